@@ -1,0 +1,1 @@
+"""Device backends implementing handio interfaces, one subpackage per device family."""

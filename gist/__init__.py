@@ -1,0 +1,1 @@
+"""The thesis algorithms as pure functions on numpy arrays (no I/O, no simulator)."""

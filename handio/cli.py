@@ -1,0 +1,176 @@
+"""The ``handio`` command line.
+
+::
+
+    handio hands                         hand specs and backends found
+    handio sim SCENE --play FILE         stream a parameter file on a MuJoCo scene
+    handio demo                          the main job on the embedded default
+    handio gist ...                      action gist tools (extract, rank, segment, synth)
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from handio.config import builtin_config_dir, config_path
+from handio.controller import TrialRecord, load_trial_plan, stream_trial
+from handio.errors import HandIOError
+from handio.registry import available_backends, backend_class, open_hand
+from handio.spec import HandSpec, load_hand_spec
+
+DEFAULT_SCENE = "screw_cap"
+DEMO_TRIAL = "screw_cap_turn.yaml"
+
+
+def rotation_deg(record: TrialRecord) -> float:
+    """How far the object turned over a trial, degrees.
+
+    A jointed object (the screw cap) reports its joint angle; a free body the angle of the
+    relative rotation between its first and last orientation.
+    """
+    if not record.world:
+        return float("nan")
+    first, last = record.world[0], record.world[-1]
+    if first.object_angle is not None and last.object_angle is not None:
+        return float(np.degrees(last.object_angle - first.object_angle))
+    dot = abs(float(np.dot(first.object_quaternion, last.object_quaternion)))
+    return float(np.degrees(2.0 * np.arccos(min(dot, 1.0))))
+
+
+def summarize(record: TrialRecord, spec: HandSpec) -> str:
+    """A few lines on what a trial did: time, object motion, contacts, safety."""
+    lines = [f"frames streamed: {record.n_frames} over {record.times[-1] - record.times[0]:.2f} s (sim clock)"]
+    if record.world:
+        moved = np.linalg.norm(record.world[-1].object_position - record.world[0].object_position)
+        lines.append(f"object rotation: {rotation_deg(record):+.1f} deg, displacement {moved * 100:.1f} cm")
+    lines.append("fingertip contact (fraction of frames touching, max level):")
+    for finger in spec.finger_names:
+        levels = np.array([s.tactile[finger].level for s in record.states if finger in s.tactile])
+        if levels.size:
+            lines.append(f"  {finger}: {np.mean(levels > 0):4.0%}  max level {levels.max()}")
+    clamped = int(np.sum(np.abs(record.sent - record.planned) > 1e-9))
+    lines.append(f"safety filter: {clamped} target values limited; watchdog {record.states[-1].watchdog.value}")
+    return "\n".join(lines)
+
+
+def _play(scene: str, plan_path: Path, seed: int, adaptive: bool | None) -> tuple[TrialRecord, HandSpec]:
+    plan = load_trial_plan(plan_path)
+    if adaptive is not None:
+        plan = plan.model_copy(update={"adaptive": adaptive})
+    with open_hand(f"mujoco://{scene}?seed={seed}") as hand:
+        record = stream_trial(hand, plan, observer=hand)  # the MuJoCo hand observes its world
+        return record, hand.spec
+
+
+def cmd_hands(args: argparse.Namespace) -> int:
+    print("hand specs (configs/hands):")
+    for path in sorted((builtin_config_dir() / "hands").glob("*.yaml")):
+        spec = load_hand_spec(path.stem)
+        print(f"  {spec.name:18s} {spec.side:5s} {spec.n_joints} joints, {spec.n_actuators} actuators")
+    print("backends (entry-point group handio.backends):")
+    for scheme, target in available_backends().items():
+        try:
+            backend_class(scheme)
+            status = "ok"
+        except HandIOError as exc:
+            status = f"unavailable: {exc}"
+        print(f"  {scheme + '://':14s} {target:36s} {status}")
+    return 0
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    record, spec = _play(args.scene, Path(args.play), args.seed, args.adaptive)
+    print(summarize(record, spec))
+    if args.plot:
+        from handio.plots import plot_trial
+
+        print(f"plot: {plot_trial(record, spec, Path(args.plot), f'{args.scene}: {args.play}')}")
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    began = time.perf_counter()
+    print(f"== hand: scripted grasp-and-turn on the {DEFAULT_SCENE} scene (MuJoCo) ==")
+    record, spec = _play(DEFAULT_SCENE, config_path("trials", DEMO_TRIAL), seed=0, adaptive=None)
+    print(summarize(record, spec))
+    try:
+        from handio.plots import plot_trial
+
+        print(f"plot: {plot_trial(record, spec, out / 'screw_cap_trial.png', 'screw cap: scripted turn')}")
+    except HandIOError as exc:
+        print(f"(no plot: {exc})")
+    from handio.cli_gist import run_gist_demo
+
+    print("\n== action gist: synthetic screw-cap demonstrations ==")
+    print(run_gist_demo(out, quick=args.quick))
+    print(f"\ndemo finished in {time.perf_counter() - began:.1f} s; files in {out}/")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``handio`` command."""
+    parser = argparse.ArgumentParser(
+        prog="handio",
+        description="In-hand manipulation learning from human demonstration, on simulated "
+        "and real Shadow hands (one typed hand interface; MuJoCo, CAN, CyberGlove backends).",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("hands", help="list hand specs and backends found")
+    p.set_defaults(func=cmd_hands)
+
+    p = sub.add_parser(
+        "sim",
+        help="stream a parameter file on a MuJoCo scene and print what happened",
+        description="Open mujoco://SCENE at its grasp pose, stream the parameter file's "
+        "meta-motion commands through the frame-streaming controller (Algorithm 3, Eq. 6.1) "
+        "and the safety filter, and print the object's motion and the fingertip contacts.",
+    )
+    p.add_argument("scene", help="scene name: screw_cap, cylinder, thin_cylinder, star_prism, tea_caddy")
+    p.add_argument("--play", required=True, metavar="FILE", help="parameter file (YAML/JSON)")
+    p.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
+    p.add_argument("--plot", metavar="PNG", help="write a chart of the trial (needs handio[viz])")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--adaptive", dest="adaptive", action="store_true", default=None,
+                       help="force adaptive grasping control on")
+    group.add_argument("--no-adaptive", dest="adaptive", action="store_false",
+                       help="force adaptive grasping control off")
+    p.set_defaults(func=cmd_sim)
+
+    p = sub.add_parser(
+        "demo",
+        help="run the main job on the embedded default (headless)",
+        description="The main job on embedded data: a scripted grasp-and-turn on the screw-cap "
+        "scene, then action gists of synthetic screw-cap demonstrations, the most popular "
+        "one, and a periodic segmentation. Charts go to --out when matplotlib is installed.",
+    )
+    p.add_argument("--out", default="handio_demo", help="folder for charts (default ./handio_demo)")
+    p.add_argument("--quick", action="store_true", help="smaller workload")
+    p.set_defaults(func=cmd_demo)
+
+    from handio.cli_gist import add_gist_parser
+
+    add_gist_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``handio`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except HandIOError as exc:
+        print(f"handio: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

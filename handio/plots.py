@@ -1,0 +1,71 @@
+"""Charts of trials (with the ``viz`` extra): joint trajectories and contact levels.
+
+The figure is the kind the thesis shows in Fig. 6.12-6.13: one panel of actuator targets and
+positions over time, one of fingertip contact levels, and the object's rotation when known.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from handio.controller import TrialRecord
+from handio.errors import BackendNotAvailableError
+from handio.spec import HandSpec
+
+
+def require_matplotlib():  # noqa: ANN201 - returns the pyplot module
+    """Import matplotlib headless, or say which extra to install."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as exc:
+        raise BackendNotAvailableError(
+            "plots need matplotlib: pip install 'handio[viz]'"
+        ) from exc
+    return plt
+
+
+def plot_trial(record: TrialRecord, spec: HandSpec, path: Path, title: str = "") -> Path:
+    """Write a PNG of a trial: actuator trajectories, contact levels and object angle.
+
+    Args:
+        record: the trial.
+        spec: the hand (actuator names and fingers).
+        path: where the PNG goes.
+        title: figure title.
+    """
+    plt = require_matplotlib()
+    t = record.times - record.times[0] if record.n_frames else record.times
+    has_angle = bool(record.world) and record.world[0].object_angle is not None
+    rows = 3 if has_angle else 2
+    fig, axes = plt.subplots(rows, 1, figsize=(10, 2.8 * rows + 1), sharex=True)
+    positions = np.array([spec.actuator_positions(s.positions) for s in record.states])
+    moving = np.flatnonzero(np.ptp(record.sent, axis=0) > 1e-3) if record.n_frames else []
+    colours = plt.get_cmap("tab20")
+    for k, a in enumerate(moving):
+        c = colours(k % 20)
+        axes[0].plot(t, np.degrees(record.sent[:, a]), "--", color=c, lw=1)
+        axes[0].plot(t, np.degrees(positions[:, a]), color=c, lw=1.5, label=spec.actuator_names[a])
+    axes[0].set_ylabel("angle (deg)\n-- target, — measured")
+    axes[0].legend(fontsize=7, ncol=4, loc="upper left")
+    for finger in spec.finger_names:
+        levels = [s.tactile[finger].level if finger in s.tactile else 0 for s in record.states]
+        axes[1].step(t, levels, where="post", label=finger)
+    axes[1].set_ylabel("contact level")
+    axes[1].set_ylim(-0.2, 5.2)
+    axes[1].legend(fontsize=8, ncol=5, loc="upper left")
+    if has_angle:
+        angle = np.degrees([w.object_angle for w in record.world])
+        axes[2].plot(t, angle - angle[0], color="k")
+        axes[2].set_ylabel("object rotation (deg)")
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,166 @@
+"""Tools for testing backends: the conformance suite and a kinematic fake hand.
+
+Every backend in this project passes :func:`check_hand`; a third-party backend's authors can
+run it in their own CI::
+
+    from handio.testing import check_hand
+    check_hand(lambda: MyHand(...))
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from handio.clock import Clock, WallClock
+from handio.errors import DeviceTimeout, HandOperationError, SafetyViolation
+from handio.interface import HandInterface
+from handio.registry import BackendURL
+from handio.safety import SafetyConfig
+from handio.spec import HandSpec, load_hand_spec
+from handio.types import HandState, TactileReading
+
+
+def check_hand(open_hand: Callable[[], HandInterface], *, read_timeout: float = 1.0) -> None:
+    """Run the conformance checks on a backend; raise AssertionError naming the failed one.
+
+    Args:
+        open_hand: makes a fresh, open hand (called twice: the lifecycle check closes one).
+        read_timeout: the timeout each read must honour, s.
+    """
+    hand = open_hand()
+    try:
+        spec = hand.spec
+        began = time.perf_counter()
+        state = hand.read(read_timeout)
+        took = time.perf_counter() - began
+        assert took <= read_timeout + 0.5, f"read took {took:.3f} s with timeout {read_timeout} s"
+        for name in ("positions", "velocities", "efforts"):
+            array = getattr(state, name)
+            assert array.shape == (spec.n_joints,), f"state.{name} has shape {array.shape}"
+            assert np.isfinite(array).all(), f"state.{name} is not finite: {array}"
+
+        huge = np.where(np.arange(spec.n_actuators) % 2 == 0, 1e6, -1e6)
+        for _ in range(3):
+            sent = hand.command(huge)
+            assert np.all(sent >= spec.actuator_lower) and np.all(sent <= spec.actuator_upper), (
+                f"command sent targets outside the limits: {sent}"
+            )
+        state = hand.read(read_timeout)
+        assert state.targets is not None, "state.targets is None after a command"
+        assert np.all(state.targets >= spec.actuator_lower), "state.targets below lower limits"
+        assert np.all(state.targets <= spec.actuator_upper), "state.targets above upper limits"
+
+        before = state.targets.copy()
+        bad = before.copy()
+        bad[0] = np.nan
+        try:
+            hand.command(bad)
+        except SafetyViolation:
+            pass
+        else:
+            raise AssertionError("a NaN target was accepted")
+        assert np.array_equal(hand.read(read_timeout).targets, before), "NaN command changed targets"
+
+        hand.command({spec.actuator_names[-1]: float(spec.actuator_lower[-1])})
+    finally:
+        hand.close()
+    hand.close()  # a second close must be harmless
+    for call in (lambda: hand.read(read_timeout), lambda: hand.command(np.zeros(spec.n_actuators))):
+        try:
+            call()
+        except HandOperationError:
+            continue
+        raise AssertionError("a call after close() did not raise HandOperationError")
+
+    with open_hand() as second:
+        second.read(read_timeout)
+    assert second.closed, "the context manager did not close the hand"
+
+
+class FakeHand(HandInterface):
+    """A kinematic hand: joints follow their targets with first-order dynamics.
+
+    No physics, no device: positions are computed from the clock when read, so it runs on a
+    :class:`~handio.clock.WallClock` (the default, like real hardware) or any other clock.
+    It exists to show that controller code runs unchanged on a wall-clock backend, and to
+    test the safety layer.
+
+    Args:
+        spec: the hand (default Shadow E right).
+        clock: defaults to a wall clock.
+        tau: time constant of the joint response, s.
+        safety: safety filter settings.
+        start: actuator positions at t = 0, rad (default: the middle of each range's lower
+            quarter, a relaxed open hand).
+        stalled: if True, reads time out (a hand that stopped answering).
+    """
+
+    def __init__(
+        self,
+        spec: HandSpec | None = None,
+        clock: Clock | None = None,
+        *,
+        tau: float = 0.05,
+        safety: SafetyConfig | None = None,
+        start: np.ndarray | None = None,
+        stalled: bool = False,
+    ) -> None:
+        spec = spec or load_hand_spec()
+        super().__init__(spec, clock or WallClock(), safety)
+        self.tau = tau
+        self.stalled = stalled
+        lo, hi = spec.lower, spec.upper
+        self._q = np.clip(np.zeros(spec.n_joints), lo, hi) if start is None else np.asarray(start, float)
+        self._goal = self._q.copy()
+        self._t = self.clock.now()
+        self.limp = False
+        self._mark_open()
+
+    @classmethod
+    def from_url(cls, url: BackendURL, **overrides: object) -> FakeHand:
+        """``fake://?tau=0.05``: a kinematic hand on the wall clock."""
+        return cls(tau=url.option("tau", 0.05, float), **overrides)  # type: ignore[arg-type]
+
+    def _advance(self) -> np.ndarray:
+        now = self.clock.now()
+        dt = max(now - self._t, 0.0)
+        velocity = np.zeros_like(self._q)
+        if not self.limp and dt > 0:
+            alpha = 1.0 - np.exp(-dt / self.tau)
+            new = self._q + alpha * (self._goal - self._q)
+            velocity = (new - self._q) / dt
+            self._q = new
+        self._t = now
+        return velocity
+
+    def _read_state(self, timeout: float | None) -> HandState:
+        if self.stalled:
+            if timeout:
+                time.sleep(timeout)
+            raise DeviceTimeout(f"FakeHand: no state within {timeout} s (stalled)")
+        velocity = self._advance()
+        return HandState(
+            time=self._t,
+            positions=self._q.copy(),
+            velocities=velocity,
+            efforts=np.zeros_like(self._q),
+            tactile={f: TactileReading(level=0, pressure=0.0) for f in self.spec.finger_names},
+        )
+
+    def _write_targets(self, targets: np.ndarray) -> None:
+        self._advance()
+        self.limp = False
+        goal = self._goal.copy()
+        for a, act in enumerate(self.spec.actuators):
+            idx = [self.spec.joint_index(j) for j in act.joints]
+            # A coupled J0 target is split evenly over J1 and J2, as Shadow's simulated
+            # transmission does.
+            goal[idx] = targets[a] / len(idx)
+        self._goal = np.clip(goal, self.spec.lower, self.spec.upper)
+
+    def _go_limp(self) -> None:
+        self._advance()
+        self.limp = True
