@@ -1,0 +1,437 @@
+"""Action gist from data-glove values: the Gaussian MRF labelling of thesis Chapter 3.
+
+Pipeline per finger (thesis §3.3):
+
+1. channel differences ``v_i^k = x[i] - x[i-1]`` (raw glove counts, signed by the layout),
+   ``v_0 = 0``;
+2. the single meta motion similarity ``I[i, j]`` of Eq. 3.1 under the conditions ``C^j`` of
+   the table of Fig. 3.4 (see :func:`condition_matrix`);
+3. the influence ``P[i, j] = sum_t I[t, j] G(t, i, sigma)`` of Eq. 3.2, computed as a
+   truncated convolution (:func:`mrf_influence`), and ``label = argmax_j P[i, j]``;
+4. a second pass for idle motion (label 9) by one of the three methods of §3.3.3;
+5. runs of equal labels become :class:`MetaMotion` s.
+
+Everything here is pure numpy/scipy on arrays; the glove layout arrives as a plain channel map
+(``handio.gloves.GloveLayout.channel_map()``), so this module knows nothing of files.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from scipy.ndimage import correlate1d
+
+FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
+"""Finger codes in thesis order: thumb, first (index), middle, ring, little."""
+
+IDLE = 9
+KINETIC_LABELS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
+REVERSE_PAIRS: dict[int, int] = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4, 9: 9}
+"""Reverse meta motion of each label (§3.4.3): 1<->7, 2<->8, 3<->5, 4<->6; idle stays idle."""
+
+ChannelMap = Mapping[str, Sequence[tuple[int, int] | None]]
+"""finger -> (v1, v2, v3, v4), each (sensor column, sign) or None for an absent sensor."""
+
+# Quadrant of each kinetic label (Fig. 3.4, as restated in THESIS_GUIDE §1.2): the required
+# sign of v3 (abduction) and v4 (MCP); a zero value satisfies both signs.
+_V3_SIGN = np.array([+1, -1, -1, +1, +1, -1, -1, +1])
+_V4_SIGN = np.array([+1, +1, -1, -1, +1, +1, -1, -1])
+_CLOSING = np.array([-1, -1, -1, -1, +1, +1, +1, +1])
+
+
+@dataclass(frozen=True)
+class GistParams:
+    """Every parameter of the extraction, with the thesis's defaults.
+
+    Attributes:
+        sigma: standard deviation of the Gaussian of Eq. 3.2, in frames; also the shortest
+            motion (§3.4.1: 5 for detail, 10 or 20 for the general context).
+        eps: the constant of Eq. 3.1 that keeps a matching frame's intensity above 0.
+        truncate: the Gaussian is cut at ``truncate * sigma`` frames; at 8 the neglected tail
+            is below 1e-14 of the peak, so the convolution equals the full sum of Eq. 3.2 to
+            floating tolerance.
+        idle_method: 1 sliding window (Eq. 3.4), 2 neighbourhood ratio (Eq. 3.5), 3 small
+            amplitude only; method 3 also runs after 1 and 2, as the thesis says.
+        threshold1: method 1: idle when more than this fraction of the window is still.
+        window: method 1: the window ``d_sw``, in frames (20 at about 20 fps).
+        idle_min_length: method 2: ``L_idle_min``, the shortest idle neighbourhood, in frames.
+        threshold2: method 2: idle when the fraction of non-idle frames in some neighbourhood
+            of ``idle_min_length`` frames around a frame is at most this (THESIS_GUIDE §1.4).
+        threshold3_deg: method 3: a kinetic motion whose every channel varies less than this
+            (max - min over its interval, degrees) becomes idle.
+        counts_per_degree: raw glove counts per degree, used to express ``threshold3_deg`` in
+            raw units; ``None`` takes the thesis's 8-bit figure (256 counts over 90 degrees,
+            Chapter 4) scaled to the recording's bit depth.
+        zero_tolerance: a difference with ``|v| <= zero_tolerance`` (raw counts) counts as
+            "still" for the idle intensity ``I9``; 0 is the thesis (exact zeros). A 12-bit
+            glove, whose noise rarely gives exact zeros, may want a few counts.
+    """
+
+    sigma: float = 5.0
+    eps: float = 0.05
+    truncate: float = 8.0
+    idle_method: Literal[1, 2, 3] = 2
+    threshold1: float = 0.90
+    window: int = 20
+    idle_min_length: int = 15
+    threshold2: float = 0.1
+    threshold3_deg: float = 0.5
+    counts_per_degree: float | None = None
+    zero_tolerance: float = 0.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "sigma": self.sigma > 0,
+            "eps": self.eps > 0,
+            "truncate": self.truncate > 0,
+            "idle_method": self.idle_method in (1, 2, 3),
+            "threshold1": 0 < self.threshold1 <= 1,
+            "window": self.window >= 1,
+            "idle_min_length": self.idle_min_length >= 1,
+            "threshold2": 0 <= self.threshold2 < 1,
+            "threshold3_deg": self.threshold3_deg >= 0,
+            "counts_per_degree": self.counts_per_degree is None or self.counts_per_degree > 0,
+            "zero_tolerance": self.zero_tolerance >= 0,
+        }
+        for name, ok in checks.items():
+            if not ok:
+                raise ValueError(f"GistParams.{name}: bad value {getattr(self, name)!r}")
+
+    def counts_per_degree_for(self, raw_bits: int) -> float:
+        """Raw counts per degree for a bit depth (8 or 12), unless given explicitly."""
+        if self.counts_per_degree is not None:
+            return self.counts_per_degree
+        return (256.0 / 90.0) * 2 ** (raw_bits - 8)
+
+
+@dataclass(frozen=True)
+class MetaMotion:
+    """One meta motion: a run of one label on one finger (thesis §1.5 of the guide).
+
+    Attributes:
+        finger: finger code (``FINGERS``).
+        label: 1..8 kinetic, 9 idle (Fig. 3.1).
+        start: first frame (inclusive).
+        end: last frame (inclusive).
+        start_time: time of the first frame, s.
+        end_time: time of the last frame, s.
+        delta: change of the channels v1..v4 over the interval, raw counts, signed as in the
+            layout (``x[end] - x[start - 1]``; absent channels 0).
+    """
+
+    finger: str
+    label: int
+    start: int
+    end: int
+    start_time: float
+    end_time: float
+    delta: tuple[float, float, float, float]
+
+    @property
+    def length(self) -> int:
+        """Number of frames."""
+        return self.end - self.start + 1
+
+
+@dataclass(frozen=True)
+class ActionGist:
+    """The meta motion sequences of the five fingers of one demonstration.
+
+    Attributes:
+        motions: per finger, its meta motions in time order, covering every frame.
+        n_frames: number of glove frames.
+        params: the extraction parameters used.
+    """
+
+    motions: dict[str, tuple[MetaMotion, ...]]
+    n_frames: int
+    params: GistParams = field(default_factory=GistParams)
+
+    def frame_labels(self, finger: str) -> np.ndarray:
+        """Per-frame labels of one finger (int array of ``n_frames``)."""
+        out = np.zeros(self.n_frames, dtype=np.int8)
+        for m in self.motions[finger]:
+            out[m.start : m.end + 1] = m.label
+        return out
+
+    def sequence(self, include_idle: bool = True) -> list[MetaMotion]:
+        """All fingers' motions ordered by start frame (the ``m`` of Eq. 5.1)."""
+        ms = [m for f in FINGERS if f in self.motions for m in self.motions[f]]
+        if not include_idle:
+            ms = [m for m in ms if m.label != IDLE]
+        return sorted(ms, key=lambda m: (m.start, FINGERS.index(m.finger)))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-data form (JSON-ready)."""
+        return {
+            "n_frames": self.n_frames,
+            "params": asdict(self.params),
+            "motions": {f: [asdict(m) for m in ms] for f, ms in self.motions.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ActionGist:
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ValueError: a field is missing or has a bad value (named in the message).
+        """
+        try:
+            motions = {
+                f: tuple(
+                    MetaMotion(**{**m, "delta": tuple(float(x) for x in m["delta"])})
+                    for m in ms
+                )
+                for f, ms in data["motions"].items()
+            }
+            return cls(motions, int(data["n_frames"]), GistParams(**data.get("params", {})))
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"ActionGist.from_dict: bad or missing field: {exc}") from exc
+
+    def to_json(self, indent: int | None = None) -> str:
+        """JSON text of :meth:`to_dict`."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    @classmethod
+    def from_json(cls, text: str) -> ActionGist:
+        """Inverse of :meth:`to_json`."""
+        return cls.from_dict(json.loads(text))
+
+
+def finger_differences(
+    raw: np.ndarray, channels: Sequence[tuple[int, int] | None]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The four signed channel values and their frame differences of one finger.
+
+    Args:
+        raw: glove values, frames x sensors (raw counts).
+        channels: (v1, v2, v3, v4), each (sensor column, sign) or None.
+
+    Returns:
+        ``(x, v)``: signed values and differences, both frames x 4; ``v[0] = 0``.
+    """
+    n = raw.shape[0]
+    x = np.zeros((n, 4))
+    for k, chan in enumerate(channels):
+        if chan is not None:
+            col, sign = chan
+            x[:, k] = sign * raw[:, col]
+    v = np.zeros_like(x)
+    v[1:] = np.diff(x, axis=0)
+    return x, v
+
+
+def condition_matrix(v: np.ndarray) -> np.ndarray:
+    """The conditions ``C^j`` of the eight kinetic meta motions (Fig. 3.4), frames x 8.
+
+    Open/close is the sign of v2, or of v1 where v2 = 0; a frame where both are 0 matches no
+    kinetic label. The quadrant needs ``v3 >= 0`` (labels 1, 4, 5, 8) or ``<= 0`` (2, 3, 6, 7)
+    and ``v4 >= 0`` (1, 2, 5, 6) or ``<= 0`` (3, 4, 7, 8); zero satisfies both, so a frame
+    may match several labels.
+    """
+    close = np.sign(np.where(v[:, 1] != 0, v[:, 1], v[:, 0]))
+    s3 = np.sign(v[:, 2])[:, None]
+    s4 = np.sign(v[:, 3])[:, None]
+    return (
+        (close[:, None] == _CLOSING[None, :])
+        & ((s3 == 0) | (s3 == _V3_SIGN[None, :]))
+        & ((s4 == 0) | (s4 == _V4_SIGN[None, :]))
+    )
+
+
+def single_similarity(v: np.ndarray, eps: float = 0.05) -> np.ndarray:
+    """Eq. 3.1: ``I[i, j] = sum_k |v_i^k| + eps`` where ``C^j`` holds, else 0 (frames x 8)."""
+    return np.where(condition_matrix(v), np.abs(v).sum(axis=1, keepdims=True) + eps, 0.0)
+
+
+def gaussian_kernel(sigma: float, truncate: float = 8.0) -> np.ndarray:
+    """The density ``G(t, i, sigma)`` of Eq. 3.2 sampled at ``t - i = -r..r``, r = truncate*sigma."""
+    radius = max(1, int(np.ceil(truncate * sigma)))
+    d = np.arange(-radius, radius + 1, dtype=float)
+    return np.exp(-(d**2) / (2 * sigma**2)) / (sigma * np.sqrt(2 * np.pi))
+
+
+def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) -> np.ndarray:
+    """Eq. 3.2: ``P[i, j] = sum_t I[t, j] G(t, i, sigma)`` as a truncated convolution.
+
+    The thesis's neighbourhood is the whole sequence; beyond ``truncate * sigma`` frames the
+    Gaussian is below floating resolution, so the result equals the full O(N^2) sum to
+    floating tolerance at O(N sigma) cost. Frames outside the recording contribute nothing.
+
+    Args:
+        intensity: ``I``, frames x labels.
+        sigma: Gaussian standard deviation, frames.
+        truncate: cut-off, in units of sigma.
+    """
+    return correlate1d(
+        intensity, gaussian_kernel(sigma, truncate), axis=0, mode="constant", cval=0.0
+    )
+
+
+def kinetic_labels(v: np.ndarray, sigma: float, eps: float = 0.05, truncate: float = 8.0) -> np.ndarray:
+    """First pass: ``argmax_j P[i, j]`` over the kinetic labels 1..8 (int array).
+
+    A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
+    nothing moved near it.
+    """
+    p = mrf_influence(single_similarity(v, eps), sigma, truncate)
+    labels = (np.argmax(p, axis=1) + 1).astype(np.int8)
+    labels[p.max(axis=1) <= 0.0] = IDLE
+    return labels
+
+
+def _runs(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end (inclusive) frame of each run of equal values."""
+    if labels.size == 0:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    change = np.flatnonzero(labels[1:] != labels[:-1]) + 1
+    starts = np.concatenate(([0], change))
+    ends = np.concatenate((change - 1, [labels.size - 1]))
+    return starts, ends
+
+
+def _window_sum(a: np.ndarray, width: int) -> np.ndarray:
+    """Sum of ``a`` over the window of ``width`` frames centred on each frame (zero-padded)."""
+    c = np.concatenate(([0.0], np.cumsum(a, dtype=float)))
+    lo = np.clip(np.arange(a.size) - width // 2, 0, a.size)
+    hi = np.clip(lo + width, 0, a.size)
+    return c[hi] - c[lo]
+
+
+def idle_mask_sliding_window(
+    still: np.ndarray, window: int, threshold1: float, min_length: float
+) -> np.ndarray:
+    """Method 1 (Eq. 3.4): idle where more than ``threshold1 * window`` frames of the window
+    centred on the frame are still; merged idle runs shorter than ``min_length`` (sigma) frames
+    are dropped.
+    """
+    mask = _window_sum(still.astype(float), window) > threshold1 * window
+    starts, ends = _runs(mask)
+    for s, e in zip(starts, ends):
+        if mask[s] and e - s + 1 < min_length:
+            mask[s : e + 1] = False
+    return mask
+
+
+def idle_mask_neighbourhood(still: np.ndarray, min_length: int, threshold2: float) -> np.ndarray:
+    """Method 2 (Eq. 3.5): a frame is idle when some neighbourhood of ``min_length`` frames
+    containing it has a non-idle fraction ``1 - r_idle`` of at most ``threshold2``.
+
+    "Expand its neighbours" is read as: any window of ``L_idle_min`` frames through the frame
+    may qualify, so idle runs are at least ``L_idle_min`` long and tolerate isolated noise.
+    """
+    n = still.size
+    if n < min_length:
+        return np.zeros(n, dtype=bool)
+    c = np.concatenate(([0.0], np.cumsum(~still, dtype=float)))
+    ok = (c[min_length:] - c[:-min_length]) <= threshold2 * min_length + 1e-9
+    # frame i is covered by the windows starting at i-L+1 .. i
+    cover = np.concatenate(([0], np.cumsum(ok)))
+    starts_lo = np.clip(np.arange(n) - min_length + 1, 0, ok.size)
+    starts_hi = np.clip(np.arange(n) + 1, 0, ok.size)
+    return (cover[starts_hi] - cover[starts_lo]) > 0
+
+
+def small_amplitude_to_idle(labels: np.ndarray, x: np.ndarray, threshold: float) -> np.ndarray:
+    """Method 3 (§3.3.3): kinetic runs whose every channel varies less than ``threshold``
+    (max - min over the run, raw counts) become idle. Returns a new label array.
+    """
+    starts, ends = _runs(labels)
+    if starts.size == 0:
+        return labels.copy()
+    spread = np.maximum.reduceat(x, starts, axis=0) - np.minimum.reduceat(x, starts, axis=0)
+    to_idle = np.all(spread < threshold, axis=1)
+    return np.where(np.repeat(to_idle, ends - starts + 1), np.int8(IDLE), labels).astype(labels.dtype)
+
+
+def label_finger(
+    x: np.ndarray, v: np.ndarray, params: GistParams, raw_bits: int = 8
+) -> np.ndarray:
+    """Per-frame labels 1..9 of one finger: kinetic pass, then the chosen idle pass.
+
+    Args:
+        x: signed channel values, frames x 4 (raw counts).
+        v: their differences, frames x 4.
+        params: extraction parameters.
+        raw_bits: bit depth of the raw values (8 or 12), for ``threshold3_deg``.
+    """
+    labels = kinetic_labels(v, params.sigma, params.eps, params.truncate)
+    still = np.all(np.abs(v) <= params.zero_tolerance, axis=1)
+    if params.idle_method == 1:
+        labels[idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma)] = IDLE
+    elif params.idle_method == 2:
+        labels[idle_mask_neighbourhood(still, params.idle_min_length, params.threshold2)] = IDLE
+    threshold3 = params.threshold3_deg * params.counts_per_degree_for(raw_bits)
+    return small_amplitude_to_idle(labels, x, threshold3)
+
+
+def motions_from_labels(
+    finger: str, labels: np.ndarray, x: np.ndarray, times: np.ndarray
+) -> tuple[MetaMotion, ...]:
+    """Turn a label array into meta motions with times and channel changes."""
+    starts, ends = _runs(labels)
+    out = []
+    for s, e in zip(starts.tolist(), ends.tolist()):
+        before = x[s - 1] if s > 0 else x[0]
+        d = x[e] - before
+        out.append(
+            MetaMotion(
+                finger, int(labels[s]), s, e, float(times[s]), float(times[e]),
+                (float(d[0]), float(d[1]), float(d[2]), float(d[3])),
+            )
+        )
+    return tuple(out)
+
+
+def extract_action_gist(
+    raw: np.ndarray,
+    times: np.ndarray,
+    channels: ChannelMap,
+    params: GistParams | None = None,
+    raw_bits: int = 8,
+) -> ActionGist:
+    """Extract the action gist of one demonstration (thesis Chapter 3).
+
+    Args:
+        raw: glove values, frames x sensors, raw counts.
+        times: time of each frame, s (strictly increasing).
+        channels: finger -> (v1, v2, v3, v4) as (sensor column, sign) or None, e.g.
+            ``GloveLayout.channel_map()``.
+        params: extraction parameters (defaults: the thesis's).
+        raw_bits: bit depth of ``raw`` (8 or 12).
+
+    Returns:
+        The :class:`ActionGist`.
+
+    Raises:
+        ValueError: shapes disagree, a channel column is out of range, or values are not finite.
+    """
+    params = params or GistParams()
+    raw = np.asarray(raw, dtype=float)
+    times = np.asarray(times, dtype=float)
+    if raw.ndim != 2 or times.shape != (raw.shape[0],):
+        raise ValueError(
+            f"raw must be frames x sensors and times one per frame; got raw {raw.shape}, "
+            f"times {times.shape}"
+        )
+    if not np.all(np.isfinite(raw)):
+        bad = np.argwhere(~np.isfinite(raw))[0]
+        raise ValueError(f"raw[{bad[0]}, {bad[1]}] is not finite: {raw[bad[0], bad[1]]!r}")
+    motions = {}
+    for finger, chans in channels.items():
+        if len(chans) != 4:
+            raise ValueError(f"channels[{finger!r}] must have 4 entries (v1..v4), got {len(chans)}")
+        for k, chan in enumerate(chans):
+            if chan is not None and not 0 <= chan[0] < raw.shape[1]:
+                raise ValueError(
+                    f"channels[{finger!r}].v{k + 1}: column {chan[0]} out of range for "
+                    f"{raw.shape[1]} sensors"
+                )
+        x, v = finger_differences(raw, chans)
+        labels = label_finger(x, v, params, raw_bits)
+        motions[finger] = motions_from_labels(finger, labels, x, times)
+    return ActionGist(motions, raw.shape[0], params)

@@ -1,0 +1,482 @@
+"""Synthetic CyberGlove demonstrations with per-frame ground truth (thesis Chapters 3 and 5).
+
+The generator is written from a model of finger motion, not from the extractor:
+
+* a *script* of :class:`Stroke` s says which finger performs which meta motion when; a stroke
+  moves the finger's four joints with minimum-jerk profiles in the directions its label
+  stands for (Fig. 3.1): flexion (DIP, PIP) closes or opens, the abduction and MCP joints
+  take the label's quadrant; the DIP sometimes moves against the PIP, as fingertips do on an
+  object (§3.3.1);
+* joints become raw sensor counts the way a CyberGlove measures them: the abduction sensors
+  read the *gap between neighbouring fingers* (so one finger's spread shows on its
+  neighbour's channel, the limitation the thesis accepts), each sensor has its own gain and
+  offset, white noise, and values are quantised to 8 bits (1..255) or 12 bits (1..4094);
+* the human adds 8-12 Hz tremor, short spurious twitches, pressure jumps of the flexion
+  sensors at touch onset, idle pauses and speed variation between strokes and cycles.
+
+Ground truth is the script: frame label = the label of the stroke active on that finger, 9
+where none is. Twitches, tremor and jumps are not meta motions of the demonstration, so they
+do not change the ground truth. Everything is seeded through one ``numpy.random.Generator``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gist.action import FINGERS, IDLE, REVERSE_PAIRS
+
+SENSORS_22: tuple[str, ...] = (
+    "G_ThumbRotate", "G_ThumbMPJ", "G_ThumbIJ", "G_ThumbAb",
+    "G_IndexMPJ", "G_IndexPIJ", "G_IndexDIJ",
+    "G_MiddleMPJ", "G_MiddlePIJ", "G_MiddleDIJ", "G_MiddleIndexAb",
+    "G_RingMPJ", "G_RingPIJ", "G_RingDIJ", "G_RingMiddleAb",
+    "G_PinkieMPJ", "G_PinkiePIJ", "G_PinkieDIJ", "G_PinkieRingAb",
+    "G_PalmArch", "G_WristPitch", "G_WristYaw",
+)  # fmt: skip
+"""The CyberGlove 22-sensor wire order (PROTOCOLS.md Part 2 §A6), as in cyberglove_22.yaml."""
+
+# Label -> direction of (v1 DIP, v2 PIP, v3 abduction, v4 MCP) in the thesis frame.
+_DIRECTIONS: dict[int, tuple[int, int, int, int]] = {
+    1: (-1, -1, +1, +1), 2: (-1, -1, -1, +1), 3: (-1, -1, -1, -1), 4: (-1, -1, +1, -1),
+    5: (+1, +1, +1, +1), 6: (+1, +1, -1, +1), 7: (+1, +1, -1, -1), 8: (+1, +1, +1, -1),
+}  # fmt: skip
+
+# Typical stroke amplitude per thesis channel (v1..v4), degrees: thumb, then the fingers.
+_AMPLITUDE_DEG = {"TH": (14.0, 18.0, 10.0, 9.0), "other": (16.0, 22.0, 6.0, 15.0)}
+
+
+@dataclass(frozen=True)
+class Stroke:
+    """One scripted meta motion.
+
+    Attributes:
+        finger: finger code.
+        label: meta motion 1..8.
+        start: start time, s.
+        duration: duration, s.
+        scale: amplitude factor (1 = typical amplitude).
+        contact: the finger touches the object during this stroke.
+    """
+
+    finger: str
+    label: int
+    start: float
+    duration: float
+    scale: float = 1.0
+    contact: bool = False
+
+
+@dataclass(frozen=True)
+class HumanModel:
+    """Sensing and human imperfections; defaults follow the thesis's descriptions (§3.3).
+
+    Attributes:
+        raw_bits: 8 (values 1..255) or 12 (CyberGlove III, 1..4094).
+        counts_per_degree: mean sensor gain for 8 bits (256 counts over 90 degrees, Chapter 4);
+            scaled by 16 for 12 bits.
+        gain_spread: relative spread of the per-sensor gain.
+        noise_counts: white sensor noise, standard deviation, counts at 8 bits.
+        tremor_deg: mean tremor amplitude, degrees (log-normally spread per finger).
+        tremor_hz: tremor frequency range, Hz.
+        twitch_rate_hz: spurious twitches per second per finger.
+        twitch_deg: twitch amplitude range, degrees.
+        twitch_s: twitch duration range, s.
+        touch_jump_counts: range of the flexion sensors' pressure jump at touch onset, counts
+            at 8 bits (held while in contact).
+        contra_dip_probability: chance that a stroke's DIP moves against its PIP.
+        speed_spread: log-normal spread of stroke durations (speed variation).
+        tactile_flicker: probability per frame of a wrong tactile contact reading.
+        tactile_latency_s: range of the delay of the tactile contact onset after the stroke.
+    """
+
+    raw_bits: int = 8
+    counts_per_degree: float = 256.0 / 90.0
+    gain_spread: float = 0.2
+    noise_counts: float = 0.08
+    tremor_deg: float = 0.04
+    tremor_hz: tuple[float, float] = (8.0, 12.0)
+    twitch_rate_hz: float = 0.15
+    twitch_deg: tuple[float, float] = (1.0, 2.5)
+    twitch_s: tuple[float, float] = (0.08, 0.2)
+    touch_jump_counts: tuple[float, float] = (2.0, 5.0)
+    contra_dip_probability: float = 0.15
+    speed_spread: float = 0.15
+    tactile_flicker: float = 0.03
+    tactile_latency_s: tuple[float, float] = (0.0, 0.1)
+
+
+@dataclass(frozen=True)
+class SyntheticDemo:
+    """A synthetic recording with its ground truth.
+
+    Attributes:
+        name: scenario name.
+        times: frame times, s.
+        raw: raw counts, frames x 22 (``SENSORS_22`` order).
+        truth: finger -> per-frame true label (1..9).
+        strokes: the script.
+        cycle_starts: true cycle (or trial) start times, s; empty for non-periodic scenarios.
+        contact: finger -> per-frame tactile contact reading (with sensor errors).
+        raw_bits: bit depth of ``raw``.
+        sensor_names: column names of ``raw``.
+    """
+
+    name: str
+    times: np.ndarray
+    raw: np.ndarray
+    truth: dict[str, np.ndarray]
+    strokes: tuple[Stroke, ...]
+    cycle_starts: np.ndarray
+    contact: dict[str, np.ndarray]
+    raw_bits: int = 8
+    sensor_names: tuple[str, ...] = field(default=SENSORS_22)
+
+    @property
+    def rate(self) -> float:
+        """Frame rate, Hz."""
+        return 1.0 / float(np.median(np.diff(self.times)))
+
+
+def _min_jerk(tau: np.ndarray) -> np.ndarray:
+    t = np.clip(tau, 0.0, 1.0)
+    return t**3 * (10 - 15 * t + 6 * t**2)
+
+
+def render(
+    strokes: list[Stroke] | tuple[Stroke, ...],
+    duration: float,
+    rate: float,
+    rng: np.random.Generator,
+    model: HumanModel | None = None,
+    name: str = "custom",
+    cycle_starts: np.ndarray | None = None,
+) -> SyntheticDemo:
+    """Render a stroke script into raw glove counts, ground truth and tactile contact.
+
+    Args:
+        strokes: the script (strokes of one finger must not overlap).
+        duration: recording length, s.
+        rate: glove frame rate, Hz.
+        rng: the random generator (all randomness comes from it).
+        model: sensing and human imperfections.
+        name: scenario name.
+        cycle_starts: true cycle start times, s, if the scenario is periodic.
+
+    Raises:
+        ValueError: overlapping strokes on one finger, or a label outside 1..8.
+    """
+    model = model or HumanModel()
+    n = int(round(duration * rate))
+    t = np.arange(n) / rate
+    joints = {f: np.zeros((n, 4)) for f in FINGERS}  # thesis frame v1..v4, degrees
+    truth = {f: np.full(n, IDLE, dtype=np.int8) for f in FINGERS}
+    contact_true = {f: np.zeros(n, dtype=bool) for f in FINGERS}
+    onsets: dict[str, list[tuple[int, int]]] = {f: [] for f in FINGERS}
+    last_end = dict.fromkeys(FINGERS, -np.inf)
+    for s in sorted(strokes, key=lambda s: (s.finger, s.start)):
+        if s.label not in _DIRECTIONS:
+            raise ValueError(f"Stroke.label: {s.label!r} is not a kinetic meta motion 1..8")
+        if s.start < last_end[s.finger] - 1e-9:
+            raise ValueError(f"Stroke at {s.start:.3f} s overlaps the previous one on {s.finger}")
+        last_end[s.finger] = s.start + s.duration
+        amp = np.array(_AMPLITUDE_DEG["TH" if s.finger == "TH" else "other"])
+        amp = amp * s.scale * rng.uniform(0.7, 1.3, 4) * np.array(_DIRECTIONS[s.label])
+        if rng.random() < model.contra_dip_probability:
+            amp[0] *= -0.3
+        joints[s.finger] += _min_jerk((t - s.start) / s.duration)[:, None] * amp
+        inside = (t >= s.start) & (t < s.start + s.duration)
+        truth[s.finger][inside] = s.label
+        if s.contact:
+            lag = rng.uniform(*model.tactile_latency_s)
+            touch = (t >= s.start + lag) & (t < s.start + s.duration)
+            contact_true[s.finger] |= touch
+            if touch.any():
+                onsets[s.finger].append((int(np.argmax(touch)), int(np.flatnonzero(touch)[-1])))
+
+    for f in FINGERS:
+        # tremor: 8-12 Hz, amplitude varying slowly, independent phase per joint
+        freq = rng.uniform(*model.tremor_hz)
+        amp = model.tremor_deg * rng.lognormal(0.0, 0.5)
+        envelope = 1.0 + 0.5 * np.sin(2 * np.pi * rng.uniform(0.05, 0.3) * t + rng.uniform(0, 6.3))
+        phases = rng.uniform(0, 2 * np.pi, 4)
+        joints[f] += amp * envelope[:, None] * np.sin(2 * np.pi * freq * t[:, None] + phases)
+        # twitches: short out-and-back bumps on a few joints
+        for _ in range(rng.poisson(model.twitch_rate_hz * duration)):
+            centre = rng.uniform(0, duration)
+            width = rng.uniform(*model.twitch_s) / 2
+            bump = np.exp(-0.5 * ((t - centre) / (width / 2)) ** 2)
+            which = rng.random(4) < 0.5
+            which[rng.integers(4)] = True
+            size = rng.uniform(*model.twitch_deg, 4) * rng.choice([-1, 1], 4) * which
+            joints[f] += bump[:, None] * size
+
+    # physical joints -> sensors (22 order); abduction sensors read gaps between fingers
+    own_abd = {f: joints[f][:, 2] for f in FINGERS}
+    th = joints["TH"]
+    angle = np.zeros((n, 22))
+    angle[:, 0], angle[:, 1], angle[:, 2], angle[:, 3] = th[:, 2], th[:, 1], th[:, 0], -th[:, 3]
+    for f, (mpj, pij, dij) in {"FF": (4, 5, 6), "MF": (7, 8, 9), "RF": (11, 12, 13),
+                               "LF": (15, 16, 17)}.items():  # fmt: skip
+        angle[:, mpj], angle[:, pij], angle[:, dij] = joints[f][:, 3], joints[f][:, 1], joints[f][:, 0]
+    angle[:, 10] = own_abd["FF"] - own_abd["MF"]
+    angle[:, 14] = own_abd["MF"] - own_abd["RF"]
+    angle[:, 18] = own_abd["RF"] - own_abd["LF"]
+    # palm arch and wrist drift slowly
+    for col in (19, 20, 21):
+        angle[:, col] = np.cumsum(rng.normal(0, 0.05, n))
+
+    scale_bits = 2 ** (model.raw_bits - 8)
+    raw_max = 255 if model.raw_bits == 8 else 4094
+    gain = model.counts_per_degree * scale_bits * rng.uniform(1 - model.gain_spread, 1 + model.gain_spread, 22)
+    offset = rng.uniform(0.35, 0.65, 22) * raw_max
+    counts = offset + gain * angle + rng.normal(0, model.noise_counts * scale_bits, (n, 22))
+    flex_cols = {"TH": (1, 2), "FF": (5, 6), "MF": (8, 9), "RF": (12, 13), "LF": (16, 17)}
+    for f, spans in onsets.items():
+        for on, off in spans:
+            col = flex_cols[f][int(rng.integers(2))]
+            counts[on : off + 1, col] += rng.uniform(*model.touch_jump_counts) * scale_bits
+    raw = np.clip(np.round(counts), 1, raw_max)
+
+    contact = {}
+    for f in FINGERS:
+        flicker = rng.random(n) < model.tactile_flicker
+        contact[f] = contact_true[f] ^ flicker
+    return SyntheticDemo(
+        name, t, raw, truth, tuple(strokes),
+        np.asarray(cycle_starts if cycle_starts is not None else [], dtype=float),
+        contact, model.raw_bits,
+    )
+
+
+def _dur(rng: np.random.Generator, base: float, model: HumanModel) -> float:
+    return base * rng.lognormal(0.0, model.speed_spread)
+
+
+def _phase(
+    rng: np.random.Generator, model: HumanModel, t0: float, moves: dict[str, int], base: float,
+    contact: bool = False, jitter: float = 0.05, scale: float = 1.0,
+) -> tuple[list[Stroke], float]:
+    """Several fingers making one move together (start jitter per finger); returns the end."""
+    out, end = [], t0
+    for f, label in moves.items():
+        start = t0 + abs(rng.normal(0, jitter))
+        d = _dur(rng, base, model)
+        out.append(Stroke(f, label, start, d, scale * rng.uniform(0.8, 1.2), contact))
+        end = max(end, start + d)
+    return out, end
+
+
+# ---------------------------------------------------------------------------------------------
+# Scenarios of the thesis (THESIS_GUIDE §6)
+
+SCREW_CAP_COMMON = {"TH": 7, "FF": 5, "MF": 2, "RF": 1}
+"""The common motions of the screw-cap trials (Fig. 3.10)."""
+
+
+def screw_cap(
+    rng: np.random.Generator, cap: int = 0, rate: float = 20.0, model: HumanModel | None = None
+) -> SyntheticDemo:
+    """Bottle screw cap unscrewed by ~90 degrees with four fingers (Fig. 3.9-3.10).
+
+    A trial: grasp (fingers close onto the cap), the twist with the common motions thumb 7,
+    first 5, middle 2, ring 1 (in contact), release. Larger caps (``cap`` 0..3) need smaller
+    flexion and a slower twist. One trial in three adds a small corrective motion.
+    """
+    if cap not in range(4):
+        raise ValueError(f"cap: {cap!r} is not one of the four cap sizes 0..3")
+    model = model or HumanModel()
+    size = 1.0 - 0.12 * cap
+    t = rng.uniform(0.6, 1.2)
+    strokes, end = _phase(rng, model, t, {"TH": 6, "FF": 6, "MF": 5, "RF": 5}, 0.7, scale=size)
+    twist, end = _phase(rng, model, end + rng.uniform(0.3, 0.6), SCREW_CAP_COMMON,
+                        1.1 + 0.15 * cap, contact=True, scale=size)  # fmt: skip
+    strokes += twist
+    release, end = _phase(rng, model, end + rng.uniform(0.3, 0.6), {"TH": 2, "FF": 3, "MF": 4, "RF": 4},
+                          0.7, scale=size)  # fmt: skip
+    strokes += release
+    if rng.random() < 1 / 3:
+        f = str(rng.choice(["FF", "MF"]))
+        strokes.append(Stroke(f, int(rng.choice([5, 7])), end + 0.4, 0.5, 0.4))
+        end += 0.9
+    return render(strokes, end + rng.uniform(0.8, 1.4), rate, rng, model, f"screw_cap_{cap}")
+
+
+def screw_cap_reverse(
+    rng: np.random.Generator, clockwise: bool, rate: float = 20.0, model: HumanModel | None = None
+) -> SyntheticDemo:
+    """Three-finger cap screwing, anticlockwise, or clockwise with every label reversed (§3.4.3).
+
+    The clockwise script is the anticlockwise one with each stroke's label replaced by its
+    reverse pair (1<->7, 2<->8, 3<->5, 4<->6), in the same order (Fig. 3.11).
+    """
+    model = model or HumanModel()
+    plan = [({"TH": 7, "FF": 5, "MF": 2}, 1.0), ({"TH": 1, "FF": 3, "MF": 8}, 0.8)]
+    strokes: list[Stroke] = []
+    t = rng.uniform(0.5, 1.0)
+    for moves, base in plan * 2:
+        if clockwise:
+            moves = {f: REVERSE_PAIRS[lab] for f, lab in moves.items()}
+        phase, t = _phase(rng, model, t, moves, base, contact=True)
+        strokes += phase
+        t += rng.uniform(0.5, 0.9)
+    name = "screw_cap_clockwise" if clockwise else "screw_cap_anticlockwise"
+    return render(strokes, t + 0.5, rate, rng, model, name)
+
+
+def star_prism(rng: np.random.Generator, rate: float = 20.0, model: HumanModel | None = None) -> SyntheticDemo:
+    """Star prism rotated laterally with four fingers (Fig. 3.7-3.8): the thumb runs 7-6-4
+    while in contact, the first, middle and ring fingers gait around the prism.
+    """
+    model = model or HumanModel()
+    plan = [
+        ({"TH": 7, "FF": 5, "MF": 6, "RF": 5}, 0.8, True),
+        ({"TH": 6, "FF": 8, "MF": 2, "RF": 3}, 0.7, True),
+        ({"TH": 4, "FF": 3, "MF": 7, "RF": 6}, 0.8, False),
+        ({"FF": 1, "MF": 4, "RF": 1}, 0.6, False),
+    ]
+    strokes: list[Stroke] = []
+    t = rng.uniform(0.5, 1.0)
+    for _ in range(2):
+        for moves, base, touch in plan:
+            phase, t = _phase(rng, model, t, moves, base, contact=touch)
+            strokes += phase
+            t += rng.uniform(0.2, 0.5)
+    return render(strokes, t + 0.8, rate, rng, model, "star_prism")
+
+
+LADLE_VARIANTS: tuple[tuple[tuple[str, int], ...], ...] = (
+    (("FF", 5), ("MF", 6), ("TH", 5), ("MF", 7)),
+    (("FF", 5), ("MF", 6), ("MF", 7), ("TH", 5)),
+    (("FF", 5), ("MF", 7), ("TH", 5), ("FF", 8)),
+)
+"""The three ranked ladle gists of Tab. 5.3 (Fig. 5.3), most popular first."""
+
+LADLE_TRIAL_VARIANTS: tuple[int, ...] = (0, 1, 0, 2, 0, 1, 0, 0, 2)
+"""Which variant each of the nine ladle trials performs: the first is the majority."""
+
+
+def ladle(rng: np.random.Generator, variant: int, rate: float = 20.0, model: HumanModel | None = None) -> SyntheticDemo:
+    """One ladle trial (Fig. 5.4, Appendix B) with thumb, first and middle finger: the motions of
+    ``LADLE_VARIANTS[variant]`` one after the other, slightly overlapping, then idle.
+    """
+    model = model or HumanModel()
+    strokes, t = [], rng.uniform(0.5, 1.0)
+    last_end = dict.fromkeys(FINGERS, 0.0)
+    for finger, label in LADLE_VARIANTS[variant]:
+        start = max(t, last_end[finger] + 0.1)
+        d = _dur(rng, 0.9, model)
+        strokes.append(Stroke(finger, label, start, d, rng.uniform(0.8, 1.2), finger != "MF"))
+        last_end[finger] = start + d
+        t = start + 0.7 * d
+    return render(strokes, max(last_end.values()) + rng.uniform(0.8, 1.5), rate, rng, model,
+                  f"ladle_variant_{variant}")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PeriodicScenario:
+    """A periodic manipulation of Tab. 5.1.
+
+    Attributes:
+        name: scenario name.
+        cycle: the phases of one cycle: (moves, base duration s, in contact).
+        repeats: range of the number of cycles.
+        duration: recording length, s (10 s, 20 s for page turning).
+        pause: range of the idle pause between cycles, s.
+        variant_probability: chance that a cycle is performed another way (a finger uses a
+            different meta motion in one phase), as the thesis's demonstrator sometimes did.
+    """
+
+    name: str
+    cycle: tuple[tuple[dict[str, int], float, bool], ...]
+    repeats: tuple[int, int]
+    duration: float
+    pause: tuple[float, float]
+    variant_probability: float = 0.15
+
+
+PERIODIC_SCENARIOS: dict[str, PeriodicScenario] = {
+    "screwdriver": PeriodicScenario(
+        "screwdriver",
+        (({"TH": 7, "FF": 5, "MF": 6}, 0.8, True), ({"TH": 1, "FF": 3, "MF": 4}, 0.6, False)),
+        (4, 5), 10.0, (0.3, 0.6),
+    ),
+    "cover_opening": PeriodicScenario(
+        "cover_opening",
+        (({"TH": 7, "FF": 6, "MF": 6, "RF": 5}, 0.6, True), ({"TH": 1, "FF": 4, "MF": 4, "RF": 3}, 0.45, False)),
+        (6, 7), 10.0, (0.15, 0.35),
+    ),
+    "star_rotation": PeriodicScenario(
+        "star_rotation",
+        (({"TH": 8, "FF": 5, "MF": 5, "RF": 6}, 0.55, True), ({"TH": 6, "FF": 2, "MF": 3}, 0.45, True),
+         ({"TH": 2, "FF": 3, "MF": 1, "RF": 4}, 0.45, False)),
+        (6, 6), 10.0, (0.1, 0.3), 0.25,
+    ),
+    "page_turning": PeriodicScenario(
+        "page_turning",
+        (({"TH": 5, "FF": 7}, 0.7, True), ({"TH": 8, "FF": 2, "MF": 1}, 0.8, False),
+         ({"TH": 3, "FF": 3, "MF": 5}, 0.6, False)),
+        (5, 8), 20.0, (0.5, 1.2), 0.2,
+    ),
+}  # fmt: skip
+
+
+def periodic(
+    rng: np.random.Generator, scenario: str | PeriodicScenario, rate: float = 15.0,
+    model: HumanModel | None = None, duration: float | None = None,
+) -> SyntheticDemo:
+    """A periodic demonstration (Tab. 5.1) at 15 fps by default, with the true cycle starts.
+
+    The cycle count is drawn from the scenario's range (for a longer ``duration``, scaled up);
+    the cycles are spread over the recording with idle pauses, speed varies per cycle, and a
+    cycle may be a variant. A cycle starts at the first stroke of its first phase.
+    """
+    model = model or HumanModel()
+    sc = PERIODIC_SCENARIOS[scenario] if isinstance(scenario, str) else scenario
+    length = sc.duration if duration is None else duration
+    repeats = int(rng.integers(sc.repeats[0], sc.repeats[1] + 1))
+    repeats = max(1, int(round(repeats * length / sc.duration)))
+    strokes: list[Stroke] = []
+    starts = []
+    t = rng.uniform(0.3, 0.8)
+    for _ in range(repeats):
+        speed = rng.lognormal(0.0, model.speed_spread)
+        variant = rng.random() < sc.variant_probability
+        phase_idx = int(rng.integers(len(sc.cycle)))
+        first = None
+        for k, (moves, base, touch) in enumerate(sc.cycle):
+            moves = dict(moves)
+            if variant and k == phase_idx:
+                f = str(rng.choice(sorted(moves)))
+                moves[f] = int(rng.integers(1, 9))
+            phase, end = _phase(rng, model, t, moves, base * speed, contact=touch)
+            first = min(s.start for s in phase) if first is None else first
+            strokes += phase
+            t = end + rng.uniform(0.02, 0.1)
+        starts.append(first)
+        t += rng.uniform(*sc.pause)
+    return render(strokes, max(t, length), rate, rng, model, sc.name, np.asarray(starts))
+
+
+SCENARIOS: dict[str, Callable[..., list[SyntheticDemo]]] = {
+    "screw_cap": lambda rng, **kw: [screw_cap(rng, cap, **kw) for cap in range(4) for _ in range(2)],
+    "screw_cap_reverse": lambda rng, **kw: [screw_cap_reverse(rng, c, **kw) for c in (False, True)],
+    "star_prism": lambda rng, **kw: [star_prism(rng, **kw)],
+    "ladle": lambda rng, **kw: [ladle(rng, v, **kw) for v in LADLE_TRIAL_VARIANTS],
+    **{name: (lambda rng, _n=name, **kw: [periodic(rng, _n, **kw) for _ in range(3)])
+       for name in PERIODIC_SCENARIOS},
+}  # fmt: skip
+"""Scenario name -> generator of its demonstration set (``rng``, then ``rate=``, ``model=``)."""
+
+
+def generate(scenario: str, seed: int = 0, **kwargs: object) -> list[SyntheticDemo]:
+    """The demonstration set of a named scenario, reproducible from ``seed``.
+
+    Raises:
+        ValueError: unknown scenario (the message lists the known ones).
+    """
+    if scenario not in SCENARIOS:
+        raise ValueError(f"scenario: unknown {scenario!r}; known: {sorted(SCENARIOS)}")
+    return SCENARIOS[scenario](np.random.default_rng(seed), **kwargs)
