@@ -1,0 +1,215 @@
+"""The ``handio gist`` command group and the gist part of ``handio demo``.
+
+``add_gist_parser(subparsers)`` adds ``gist extract | rank | segment | synth``; the main CLI
+(``handio/cli.py``) wires it in. ``run_gist_demo(out_dir, quick)`` is the main job's gist
+section: synthetic screw-cap demonstrations -> action gists -> the most popular -> its chart,
+and a periodic demonstration -> its segmentation table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from gist.action import FINGERS, ActionGist, GistParams, extract_action_gist
+from gist.popularity import rank_gists
+from gist.segmentation import (
+    evaluate_segmentation,
+    fuse_with_tactile,
+    segment_periodic,
+    tactile_segmentations,
+)
+from gist.synth import SCENARIOS, SENSORS_22, SyntheticDemo, generate
+from handio.errors import BackendNotAvailableError, ConfigError
+from handio.gloves import GloveLayout, load_glove_layout
+from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
+
+
+def _params(args: argparse.Namespace) -> GistParams:
+    return GistParams(sigma=args.sigma, idle_method=args.idle)
+
+
+def _extract(path: str, layout: GloveLayout, params: GistParams) -> tuple[GloveRecording, ActionGist]:
+    rec = load_glove_recording(path, layout)
+    gist = extract_action_gist(rec.raw, rec.times, layout.channel_map(), params, layout.raw_bits)
+    return rec, gist
+
+
+def _describe(gist: ActionGist, times: np.ndarray) -> str:
+    lines = []
+    for f in FINGERS:
+        ms = [m for m in gist.motions.get(f, ()) if m.label != 9]
+        lines.append(f"{f}: " + " ".join(f"{m.label}[{m.start_time:.2f}-{m.end_time:.2f}s]" for m in ms))
+    return "\n".join(lines)
+
+
+def _save_chart(gist: ActionGist, path: str, boundaries: tuple[int, ...] = (), title: str = "") -> str:
+    from gist.charts import action_gist_chart
+
+    fig = action_gist_chart(gist, boundaries, title)
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def _cmd_extract(args: argparse.Namespace) -> int:
+    layout = load_glove_layout(args.glove)
+    rec, gist = _extract(args.rec, layout, _params(args))
+    print(_describe(gist, rec.times))  # noqa: T201
+    if args.json:
+        Path(args.json).write_text(gist.to_json(indent=1), encoding="utf-8")
+    if args.plot:
+        _save_chart(gist, args.plot, title=Path(args.rec).name)
+    return 0
+
+
+def _cmd_rank(args: argparse.Namespace) -> int:
+    layout = load_glove_layout(args.glove)
+    gists = [_extract(p, layout, _params(args))[1].sequence(include_idle=False) for p in args.rec]
+    for place, r in enumerate(rank_gists(gists), 1):
+        print(f"{place}. {args.rec[r.index]}  score {r.score:.1f}")  # noqa: T201
+    return 0
+
+
+def _contact_from_csv(path: str, n_frames: int) -> dict[str, np.ndarray]:
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    names = data.dtype.names or ()
+    missing = [f for f in names if f != "time" and f not in FINGERS]
+    if missing:
+        raise ConfigError(f"{path}: row 1: unknown finger columns {missing}; use {list(FINGERS)}")
+    if data.shape[0] != n_frames:
+        raise ConfigError(f"{path}: {data.shape[0]} rows, the glove recording has {n_frames} frames")
+    return {f: data[f] > 0.5 for f in names if f in FINGERS}
+
+
+def _cmd_segment(args: argparse.Namespace) -> int:
+    layout = load_glove_layout(args.glove)
+    rec, gist = _extract(args.rec, layout, _params(args))
+    seg = segment_periodic(gist)
+    boundaries = seg.boundaries
+    print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")  # noqa: T201
+    if args.tactile:
+        fused = fuse_with_tactile(seg.candidates, tactile_segmentations(_contact_from_csv(args.tactile, len(rec.times))))
+        boundaries = fused.boundaries
+        print(f"fused with tactile {fused.tactile}")  # noqa: T201
+    print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))  # noqa: T201
+    print("candidates: " + ", ".join(f"{c.finger}{c.label}={c.norm:.1f}" for c in seg.candidates[:5]))  # noqa: T201
+    if args.plot:
+        _save_chart(gist, args.plot, boundaries, Path(args.rec).name)
+    return 0
+
+
+def _cmd_synth(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    demos = generate(args.scenario, args.seed)
+    for i, d in enumerate(demos):
+        stem = out / f"{d.name}_{i:02d}"
+        save_glove_recording_csv(f"{stem}.csv", GloveRecording(d.times, d.raw, SENSORS_22, d.name))
+        truth = {"labels": {f: d.truth[f].tolist() for f in FINGERS},
+                 "cycle_starts_s": d.cycle_starts.tolist(), "rate_hz": d.rate}  # fmt: skip
+        Path(f"{stem}.truth.json").write_text(json.dumps(truth), encoding="utf-8")
+        contact = np.column_stack([d.times] + [d.contact[f].astype(int) for f in FINGERS])
+        np.savetxt(f"{stem}.tactile.csv", contact, delimiter=",", header="time," + ",".join(FINGERS),
+                   comments="", fmt=["%.6f"] + ["%d"] * len(FINGERS))  # fmt: skip
+    print(f"wrote {len(demos)} demonstrations of {args.scenario!r} to {out}")  # noqa: T201
+    return 0
+
+
+def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+    """Add the ``gist`` command group; each subcommand sets ``func(args) -> exit code``."""
+    gist = subparsers.add_parser(
+        "gist",
+        help="action gists from data-glove recordings (thesis Chapters 3 and 5)",
+        description="Extract, rank and segment action gists; generate synthetic demonstrations.",
+    )
+    sub = gist.add_subparsers(dest="gist_command", required=True)
+
+    def common(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--glove", default="cyberglove_22",
+                       help="glove layout: built-in name (cyberglove_18, cyberglove_22, "
+                            "cyberglove3_22) or a YAML file (default: %(default)s)")  # fmt: skip
+        p.add_argument("--sigma", type=float, default=5.0,
+                       help="Gaussian MRF sigma in frames, the shortest motion (Eq. 3.2; default 5)")
+        p.add_argument("--idle", type=int, choices=(1, 2, 3), default=2,
+                       help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small "
+                            "amplitude (thesis §3.3.3; default 2)")  # fmt: skip
+
+    p = sub.add_parser("extract", help="extract the action gist of one recording",
+                       description="REC: CSV with a 'time' column (s) and one column per glove sensor.")
+    p.add_argument("rec", help="recording (CSV of raw glove values)")
+    common(p)
+    p.add_argument("--json", help="write the action gist as JSON here")
+    p.add_argument("--plot", help="write the action gist chart (PNG) here (needs matplotlib)")
+    p.set_defaults(func=_cmd_extract)
+
+    p = sub.add_parser("rank", help="rank demonstrations by popularity (Eq. 5.3)")
+    p.add_argument("rec", nargs="+", help="recordings of the same task")
+    common(p)
+    p.set_defaults(func=_cmd_rank)
+
+    p = sub.add_parser("segment", help="segment a periodic demonstration (Algorithm 1, 2)")
+    p.add_argument("rec", help="recording of a periodic manipulation")
+    common(p)
+    p.add_argument("--tactile", help="CSV of contact per finger (time,TH,FF,MF,RF,LF; 0/1), one row "
+                                     "per glove frame, to fuse with (Algorithm 2)")  # fmt: skip
+    p.add_argument("--plot", help="write the chart with segment lines (PNG) here")
+    p.set_defaults(func=_cmd_segment)
+
+    p = sub.add_parser("synth", help="write synthetic demonstrations with ground truth")
+    p.add_argument("scenario", choices=sorted(SCENARIOS), help="thesis scenario")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.set_defaults(func=_cmd_synth)
+    return gist
+
+
+def _gist_of(d: SyntheticDemo, params: GistParams) -> ActionGist:
+    layout = load_glove_layout("cyberglove_22")
+    return extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits)
+
+
+def run_gist_demo(out_dir: Path, quick: bool) -> str:
+    """The gist part of the main job; returns a printable summary.
+
+    Synthetic screw-cap demonstrations (four cap sizes) -> action gists -> ranked by popularity
+    -> chart of the most popular; a periodic screwdriver demonstration -> Algorithm 1 and 2 ->
+    its Tab. 5.1 row. Charts go to ``out_dir`` when matplotlib is installed.
+
+    Args:
+        out_dir: where the charts are written (created if needed).
+        quick: fewer demonstrations (for CI).
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    params = GistParams(sigma=5.0, idle_method=2)
+    demos = generate("screw_cap", seed=0)
+    if quick:
+        demos = demos[::2]
+    gists = [_gist_of(d, params) for d in demos]
+    ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
+    best = gists[ranking[0].index]
+    lines = ["Action gist: screw cap unscrewing, synthetic, four cap sizes"]
+    for place, r in enumerate(ranking, 1):
+        lines.append(f"  {place}. {demos[r.index].name} #{r.index}: score {r.score:.1f}")
+    lines.append("Most popular gist (kinetic motions per finger):")
+    lines += ["  " + s for s in _describe(best, demos[ranking[0].index].times).splitlines()]
+    periodic = generate("screwdriver", seed=1)[0]
+    pg = _gist_of(periodic, GistParams(sigma=2.0, idle_method=2))
+    seg = segment_periodic(pg)
+    fused = fuse_with_tactile(seg.candidates, tactile_segmentations(periodic.contact))
+    lines.append(f"Periodic segmentation: screwdriver, {periodic.rate:.0f} fps, winner {seg.finger} {seg.label}")
+    lines.append("  method    repeat  miss  exceed  median error (s)")
+    for name, b in (("glove", seg.boundaries), ("fusion", fused.boundaries)):
+        s = evaluate_segmentation(periodic.times[list(b)], periodic.cycle_starts)
+        med = f"{np.median(s.errors_s):.2f}" if s.errors_s else "-"
+        lines.append(f"  {name:8s}  {s.repeat:6d}  {s.miss:4d}  {s.exceed:6d}  {med}")
+    try:
+        chart = _save_chart(best, str(out_dir / "gist_most_popular.png"), title="most popular screw-cap gist")
+        seg_chart = _save_chart(pg, str(out_dir / "gist_segmentation.png"), seg.boundaries, "screwdriver")
+        lines.append(f"Charts: {chart}, {seg_chart}")
+    except BackendNotAvailableError as exc:
+        lines.append(f"Charts skipped: {exc}")
+    return "\n".join(lines)
