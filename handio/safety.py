@@ -96,7 +96,7 @@ class SafetyFilter:
         bad = ~np.isfinite(wanted)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise SafetyViolation(f"target {names[i]}: {wanted[i]!r} is not a finite number")
+            raise SafetyViolation(f"target {names[i]}: {float(wanted[i])!r} is not a finite number")
         outside = (wanted < self._lower) | (wanted > self._upper)
         if outside.any() and self.config.limit_mode == "reject":
             i = int(np.flatnonzero(outside)[0])

@@ -1,0 +1,100 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from handio.errors import SafetyViolation
+from handio.safety import SafetyConfig, SafetyFilter
+from handio.spec import load_hand_spec
+
+SPEC = load_hand_spec()
+N = SPEC.n_actuators
+
+any_float = st.floats(allow_nan=True, allow_infinity=True, width=64)
+target_arrays = st.lists(any_float, min_size=N, max_size=N).map(np.array)
+
+
+def within_limits(values):
+    return np.all(values >= SPEC.actuator_lower) and np.all(values <= SPEC.actuator_upper)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(target_arrays, min_size=1, max_size=6), st.sampled_from(["clamp", "reject"]))
+def test_random_huge_and_nan_targets_never_leave_the_limits(sequence, mode):
+    safety = SafetyFilter(SPEC, SafetyConfig(limit_mode=mode))
+    for k, wanted in enumerate(sequence):
+        try:
+            sent = safety.filter(wanted, now=0.05 * k)
+        except SafetyViolation:
+            assert (not np.isfinite(wanted).all()) or (
+                mode == "reject" and not within_limits(wanted)
+            )
+            continue
+        assert np.isfinite(wanted).all()
+        assert within_limits(sent)
+
+
+@settings(max_examples=200, deadline=None)
+@given(target_arrays, st.floats(0.0, 0.2))
+def test_slew_limit_bounds_every_step(wanted, dt):
+    safety = SafetyFilter(SPEC)
+    start = (SPEC.actuator_lower + SPEC.actuator_upper) / 2
+    safety.seed(start, now=1.0)
+    try:
+        sent = safety.filter(wanted, now=1.0 + dt)
+    except SafetyViolation:
+        assert not np.isfinite(wanted).all()
+        return
+    assert np.all(np.abs(sent - start) <= SPEC.actuator_max_velocity * dt + 1e-12)
+    assert within_limits(sent)
+
+
+def test_clamp_is_the_default_and_reject_names_the_actuator():
+    wanted = np.zeros(N)
+    wanted[SPEC.actuator_index("FFJ3")] = 5.0
+    sent = SafetyFilter(SPEC).filter(wanted, now=0.0)
+    assert sent[SPEC.actuator_index("FFJ3")] == pytest.approx(SPEC.actuator_upper[SPEC.actuator_index("FFJ3")])
+    with pytest.raises(SafetyViolation, match=r"rh_FFJ3: 5.0000 rad is outside"):
+        SafetyFilter(SPEC, SafetyConfig(limit_mode="reject")).filter(wanted, now=0.0)
+
+
+def test_nan_is_rejected_with_its_actuator():
+    wanted = np.zeros(N)
+    wanted[SPEC.actuator_index("THJ4")] = np.inf
+    with pytest.raises(SafetyViolation, match="rh_THJ4: inf is not a finite number"):
+        SafetyFilter(SPEC).filter(wanted, now=0.0)
+
+
+def test_wrong_length_is_rejected():
+    with pytest.raises(SafetyViolation, match="expected 20 values"):
+        SafetyFilter(SPEC).filter(np.zeros(24), now=0.0)
+
+
+def test_force_ceiling_lets_a_finger_open_but_not_close():
+    safety = SafetyFilter(SPEC, SafetyConfig(force_ceiling=10.0))
+    start = np.clip(np.full(N, 0.2), SPEC.actuator_lower, SPEC.actuator_upper)
+    safety.seed(start, now=0.0)
+    ff = np.array(SPEC.finger_actuators("FF"))
+    mf = np.array(SPEC.finger_actuators("MF"))
+    closer = start.copy()
+    closer[ff] += 0.05
+    closer[mf] += 0.05
+    sent = safety.filter(closer, now=1.0, tip_forces={"FF": 12.0, "MF": 3.0})
+    closing = SPEC.actuator_closing
+    # FF (over the ceiling): closing joints stay; its abduction (closing 0) may still move.
+    np.testing.assert_allclose(sent[ff][closing[ff] > 0], start[ff][closing[ff] > 0])
+    np.testing.assert_allclose(sent[ff][closing[ff] == 0], closer[ff][closing[ff] == 0])
+    np.testing.assert_allclose(sent[mf], closer[mf])  # MF under the ceiling: free
+    opener = start.copy()
+    opener[ff] -= 0.05
+    sent = safety.filter(opener, now=2.0, tip_forces={"FF": 12.0})
+    np.testing.assert_allclose(sent[ff], opener[ff])
+
+
+def test_watchdog_arms_only_after_a_command():
+    safety = SafetyFilter(SPEC, SafetyConfig(watchdog_timeout=0.1))
+    safety.seed(np.zeros(N), now=0.0)
+    assert not safety.watchdog_expired(10.0)
+    safety.filter(np.zeros(N), now=10.0)
+    assert not safety.watchdog_expired(10.1)
+    assert safety.watchdog_expired(10.11)
