@@ -126,7 +126,12 @@ def backend_class(scheme: str) -> type:
         raise BackendNotAvailableError(
             f"backend {scheme!r} could not be imported ({exc}); install the dependency it names"
         ) from exc
-    return getattr(module, class_name)
+    try:
+        return getattr(module, class_name)
+    except AttributeError:
+        raise BackendNotAvailableError(
+            f"backend {scheme!r}: module {module_name!r} has no class {class_name!r}"
+        ) from None
 
 
 def _open(url: str, kind: type[T], **overrides: Any) -> T:
