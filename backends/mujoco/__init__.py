@@ -1,0 +1,5 @@
+"""MuJoCo simulation backend: ``mujoco://SCENE`` opens :class:`MujocoHand`."""
+
+from backends.mujoco.hand import SCENES, MujocoHand, NameMap, load_name_map, scene_path
+
+__all__ = ["SCENES", "MujocoHand", "NameMap", "load_name_map", "scene_path"]

@@ -1,0 +1,398 @@
+"""MuJoCo simulation of a Shadow hand: :class:`MujocoHand`.
+
+The hand runs on a :class:`~handio.clock.SimClock` whose step is one ``mj_step`` followed by the
+watchdog poll, so the frame-streaming controller drives it exactly as it drives a real hand, only
+faster than real time. The same class runs the project's primitive-geom model
+(``configs/models/scene_*.xml``) and third-party models through a name map
+(``configs/hands/maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) Shadow hand.
+
+Fingertip contact is read from the solver: the normal forces (``mj_contactForce``) of every
+contact between a fingertip geom and a geom outside the hand are summed per finger and mapped to
+the thesis's levels 0..5 with :func:`handio.tactile.contact_level`. This costs nothing per step
+(only per read), unlike touch sensors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from handio.clock import SimClock
+from handio.config import config_path, load_model
+from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
+from handio.interface import HandInterface, WorldObserver
+from handio.registry import BackendURL
+from handio.safety import SafetyConfig
+from handio.spec import HandSpec, load_hand_spec
+from handio.tactile import contact_level
+from handio.types import HandState, TactileReading, WorldSample
+
+try:
+    import mujoco
+except ImportError as exc:  # pragma: no cover - mujoco is a core dependency today
+    raise BackendNotAvailableError(
+        "the MuJoCo backend needs the 'mujoco' package: pip install mujoco"
+    ) from exc
+
+SCENES: dict[str, str] = {
+    "cylinder": "scene_cylinder.xml",
+    "thin_cylinder": "scene_thin_cylinder.xml",
+    "screw_cap": "scene_screw_cap.xml",
+    "star_prism": "scene_star_prism.xml",
+    "tea_caddy": "scene_tea_caddy.xml",
+}
+"""Scene name (as in ``mujoco://NAME``) -> file under ``configs/models``."""
+
+DEFAULT_SCENE = "screw_cap"
+GRASP_KEY = "grasp"
+OBJECT_BODY = "object"
+OBJECT_JOINT = "object_joint"
+
+
+class JointMap(BaseModel):
+    """Where one of our joints lives in a foreign model: ``theirs = offset + sign * ours``."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str
+    sign: float = Field(default=1.0, description="+1 or -1: their axis against ours")
+    offset: float = Field(default=0.0, description="their angle at our zero, rad")
+
+
+class ActuatorMap(BaseModel):
+    """Where one of our actuators lives: ``their ctrl = offset + scale * our target``."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    name: str
+    scale: float = 1.0
+    offset: float = 0.0
+
+
+class NameMap(BaseModel):
+    """A third-party hand model described in our names (``configs/hands/maps/*.yaml``).
+
+    Attributes:
+        model: the MJCF file, either a path or ``package:relative/path`` found with
+            :mod:`importlib.resources` (e.g. ``gymnasium_robotics:envs/assets/hand/robot.xml``).
+        joints: our joint name (with prefix) -> their joint.
+        actuators: our actuator name (with prefix) -> their actuator.
+        tips: finger (``TH``, ``FF`` ...) -> their fingertip geom names.
+        object_body: the manipulated object's body, if the model has one.
+        object_joint: that object's joint (hinge: reported as ``object_angle``).
+        keyframe: the keyframe a reset goes to (None: the model's default pose).
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    model: str
+    joints: dict[str, JointMap]
+    actuators: dict[str, ActuatorMap]
+    tips: dict[str, list[str]] = Field(default_factory=dict)
+    object_body: str | None = None
+    object_joint: str | None = None
+    keyframe: str | None = None
+
+
+def scene_path(scene: str) -> Path:
+    """Resolve a scene name (``screw_cap``) or an MJCF path to a file.
+
+    Raises:
+        ConfigError: neither a known scene nor an existing file.
+    """
+    if scene in SCENES:
+        return config_path("models", SCENES[scene])
+    path = Path(scene)
+    if path.suffix == ".xml" and path.exists():
+        return path
+    raise ConfigError(
+        f"scene {scene!r} is neither a known scene ({', '.join(sorted(SCENES))}) "
+        "nor an existing .xml file"
+    )
+
+
+def load_name_map(name_or_path: str | Path) -> NameMap:
+    """Load a name map from ``configs/hands/maps/NAME.yaml`` or a path.
+
+    Raises:
+        ConfigError: missing file or a bad field.
+    """
+    text = str(name_or_path)
+    if text.endswith((".yaml", ".yml")):
+        return load_model(NameMap, config_path(text))
+    return load_model(NameMap, config_path("hands", "maps", f"{text}.yaml"))
+
+
+def _resolve_model_file(model: str) -> Path:
+    if ":" in model and not Path(model).exists():
+        package, _, relative = model.partition(":")
+        try:
+            path = Path(str(resources.files(package) / relative))
+        except ModuleNotFoundError as exc:
+            raise BackendNotAvailableError(
+                f"model {model!r}: package {package!r} is not installed"
+            ) from exc
+    else:
+        path = Path(model)
+    if not path.exists():
+        raise ConfigError(f"model file {str(path)!r} (from {model!r}) does not exist")
+    return path
+
+
+class MujocoHand(HandInterface, WorldObserver):
+    """A simulated Shadow hand in a MuJoCo scene, headless and deterministic.
+
+    Args:
+        scene: scene name (``cylinder``, ``thin_cylinder``, ``screw_cap``, ``star_prism``,
+            ``tea_caddy``) or an MJCF path; ignored when ``name_map`` gives a model.
+        seed: seed of the reset perturbation (with ``joint_noise`` > 0).
+        model_path: an MJCF file to load instead of the scene (names as ours unless mapped).
+        name_map: a :class:`NameMap`, or the name/path of one, for a third-party model.
+        spec: the hand spec (default ``shadow_e_right``).
+        safety: safety filter settings.
+        joint_noise: half-width of the uniform perturbation added to the hand's joints on
+            reset, rad (0: start exactly at the grasp keyframe).
+
+    Raises:
+        ConfigError: unknown scene, bad name map, or a spec name missing from the model.
+        HandInitializationError: MuJoCo could not compile the model.
+    """
+
+    def __init__(
+        self,
+        scene: str = DEFAULT_SCENE,
+        *,
+        seed: int = 0,
+        model_path: str | Path | None = None,
+        name_map: NameMap | str | Path | None = None,
+        spec: HandSpec | None = None,
+        safety: SafetyConfig | None = None,
+        joint_noise: float = 0.0,
+    ) -> None:
+        spec = spec or load_hand_spec("shadow_e_right")
+        if name_map is not None and not isinstance(name_map, NameMap):
+            name_map = load_name_map(name_map)
+        if name_map is not None and model_path is None:
+            model_path = _resolve_model_file(name_map.model)
+        path = Path(model_path) if model_path is not None else scene_path(scene)
+        try:
+            self._model = mujoco.MjModel.from_xml_path(str(path))
+        except ValueError as exc:
+            raise HandInitializationError(f"MuJoCo could not load {str(path)!r}: {exc}") from exc
+        self._data = mujoco.MjData(self._model)
+        self.scene = scene if model_path is None else str(path)
+        self.seed = seed
+        self.joint_noise = joint_noise
+        self._bind(spec, name_map)
+        super().__init__(spec, SimClock(self._model.opt.timestep, self._step), safety)
+        self._limp = False
+        self._mark_open()
+        self.reset(seed)
+
+    # -- construction ------------------------------------------------------------------------
+    @classmethod
+    def from_url(cls, url: BackendURL, **overrides: object) -> MujocoHand:
+        """``mujoco://screw_cap?seed=3&joint_noise=0.01&map=gymnasium_robotics_shadow``."""
+        options: dict[str, object] = {
+            "scene": url.target.strip("/") or DEFAULT_SCENE,
+            "seed": url.option("seed", 0, int),
+            "joint_noise": url.option("joint_noise", 0.0, float),
+        }
+        if "map" in url.query:
+            options["name_map"] = url.query["map"]
+        options.update(overrides)
+        return cls(**options)  # type: ignore[arg-type]
+
+    def _id(self, kind: mujoco.mjtObj, name: str, what: str) -> int:
+        index = mujoco.mj_name2id(self._model, kind, name)
+        if index < 0:
+            raise ConfigError(f"{what} {name!r} is not in the MuJoCo model {self.scene!r}")
+        return index
+
+    def _bind(self, spec: HandSpec, name_map: NameMap | None) -> None:
+        """Index our joints, actuators and fingertips in the model (by name map or by name)."""
+        m = self._model
+        joint_maps = {n: JointMap(name=n) for n in spec.joint_names}
+        act_maps = {n: ActuatorMap(name=n) for n in spec.actuator_names}
+        tips = {
+            f.name: [f"{spec.prefix}{f.tip.removesuffix('distal')}tip_geom"]
+            for f in spec.fingers
+            if f.tip is not None
+        }
+        object_body, object_joint, self._key = OBJECT_BODY, OBJECT_JOINT, GRASP_KEY
+        if name_map is not None:
+            for mapping, names, what in (
+                (name_map.joints, spec.joint_names, "joint"),
+                (name_map.actuators, spec.actuator_names, "actuator"),
+            ):
+                missing = [n for n in names if n not in mapping]
+                if missing:
+                    raise ConfigError(f"name map: {what}s {missing} are not mapped")
+            joint_maps, act_maps = dict(name_map.joints), dict(name_map.actuators)
+            tips = dict(name_map.tips)
+            object_body, object_joint = name_map.object_body, name_map.object_joint
+            self._key = name_map.keyframe
+
+        jids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, joint_maps[n].name, "joint") for n in spec.joint_names]
+        self._qadr = m.jnt_qposadr[jids].copy()
+        self._dadr = m.jnt_dofadr[jids].copy()
+        self._jsign = np.array([joint_maps[n].sign for n in spec.joint_names])
+        self._joffset = np.array([joint_maps[n].offset for n in spec.joint_names])
+        self._aid = np.array(
+            [self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, act_maps[n].name, "actuator") for n in spec.actuator_names]
+        )
+        self._ascale = np.array([act_maps[n].scale for n in spec.actuator_names])
+        self._aoffset = np.array([act_maps[n].offset for n in spec.actuator_names])
+        self._gain0 = m.actuator_gainprm[self._aid].copy()
+        self._bias0 = m.actuator_biasprm[self._aid].copy()
+
+        # A geom belongs to the hand when its body hangs from the same root as a hand joint;
+        # contacts between two hand geoms (thumb on finger) are not object contact.
+        hand_roots = set(m.body_rootid[m.jnt_bodyid[jids]].tolist())
+        self._hand_geom = np.isin(m.body_rootid[m.geom_bodyid], list(hand_roots))
+        self._tip_finger: dict[int, str] = {}
+        for finger, geoms in tips.items():
+            for g in geoms:
+                self._tip_finger[self._id(mujoco.mjtObj.mjOBJ_GEOM, g, "fingertip geom")] = finger
+        self._fingers = tuple(tips)
+
+        self._object_body = (
+            self._id(mujoco.mjtObj.mjOBJ_BODY, object_body, "object body")
+            if object_body and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, object_body) >= 0
+            else None
+        )
+        self._object_hinge: int | None = None
+        if object_joint and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, object_joint) >= 0:
+            j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, object_joint)
+            if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
+                self._object_hinge = int(m.jnt_qposadr[j])
+        self._key_id = (
+            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, self._key) if self._key else -1
+        )
+        if self._key and self._key_id < 0:
+            raise ConfigError(f"keyframe {self._key!r} is not in the MuJoCo model {self.scene!r}")
+
+    # -- simulation --------------------------------------------------------------------------
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The compiled MuJoCo model (for power users; changing it changes the simulation)."""
+        return self._model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The MuJoCo state (for power users)."""
+        return self._data
+
+    @property
+    def fingers(self) -> tuple[str, ...]:
+        """Fingers with a fingertip contact reading, e.g. ``("TH", "FF", "MF", "RF", "LF")``."""
+        return self._fingers
+
+    def _step(self) -> None:
+        mujoco.mj_step(self._model, self._data)
+        self._poll_watchdog()
+
+    def reset(self, seed: int | None = None) -> HandState:
+        """Go back to the grasp keyframe (or the model's default pose) at sim time 0.
+
+        Args:
+            seed: seed of the joint perturbation (``joint_noise``); default the constructor's.
+
+        Returns:
+            The state after the reset.
+        """
+        self._check_open("reset")
+        m, d = self._model, self._data
+        if self._key_id >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, self._key_id)
+        else:
+            mujoco.mj_resetData(m, d)
+        self.seed = self.seed if seed is None else seed
+        if self.joint_noise > 0:
+            rng = np.random.default_rng(self.seed)
+            noise = rng.uniform(-self.joint_noise, self.joint_noise, self._qadr.size)
+            d.qpos[self._qadr] += self._jsign * noise
+        self._restore_gains()
+        mujoco.mj_forward(m, d)
+        self.clock.reset()
+        # The keyframe's ctrl is what the actuators hold (a grasp squeezes past the contact
+        # pose), so the safety filter starts from it, not from the measured positions.
+        ctrl = (d.ctrl[self._aid] - self._aoffset) / self._ascale
+        self.safety.seed(ctrl, 0.0)
+        self.safety.last_command_time = None
+        return self.read()
+
+    def _restore_gains(self) -> None:
+        self._model.actuator_gainprm[self._aid] = self._gain0
+        self._model.actuator_biasprm[self._aid] = self._bias0
+        self._limp = False
+
+    # -- HandInterface hooks -----------------------------------------------------------------
+    def _read_state(self, timeout: float | None) -> HandState:
+        d = self._data
+        positions = (d.qpos[self._qadr] - self._joffset) * self._jsign
+        velocities = d.qvel[self._dadr] * self._jsign
+        efforts = d.qfrc_actuator[self._dadr] * self._jsign
+        forces = self._tip_forces()
+        tactile = {
+            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f]) for f in self._fingers
+        }
+        return HandState(
+            time=self.clock.now(),
+            positions=positions,
+            velocities=velocities,
+            efforts=efforts,
+            tactile=tactile,
+        )
+
+    def _write_targets(self, targets: np.ndarray) -> None:
+        if self._limp:
+            self._restore_gains()
+        self._data.ctrl[self._aid] = self._aoffset + self._ascale * targets
+
+    def _go_limp(self) -> None:
+        # Zero stiffness and damping of the position servos: the joints keep only their
+        # passive damping, as a real hand whose motors stopped.
+        self._model.actuator_gainprm[self._aid, 0] = 0.0
+        self._model.actuator_biasprm[self._aid, 1:3] = 0.0
+        self._limp = True
+
+    # -- WorldObserver -----------------------------------------------------------------------
+    def _tip_forces(self) -> dict[str, float]:
+        m, d = self._model, self._data
+        forces = dict.fromkeys(self._fingers, 0.0)
+        wrench = np.zeros(6)
+        for i in range(d.ncon):
+            g1, g2 = int(d.contact.geom1[i]), int(d.contact.geom2[i])
+            for tip, other in ((g1, g2), (g2, g1)):
+                finger = self._tip_finger.get(tip)
+                if finger is not None and not self._hand_geom[other]:
+                    mujoco.mj_contactForce(m, d, i, wrench)
+                    forces[finger] += float(wrench[0])
+        return forces
+
+    def observe(self) -> WorldSample:
+        """The object's pose (m, world frame; quaternion w, x, y, z) and fingertip forces (N).
+
+        Raises:
+            HandOperationError: the hand is closed.
+        """
+        self._check_open("observe")
+        d = self._data
+        if self._object_body is None:
+            position, quaternion = np.full(3, np.nan), np.array([1.0, 0.0, 0.0, 0.0])
+        else:
+            position = d.xpos[self._object_body].copy()
+            quaternion = d.xquat[self._object_body].copy()
+        angle = None if self._object_hinge is None else float(d.qpos[self._object_hinge])
+        return WorldSample(
+            time=self.clock.now(),
+            object_position=position,
+            object_quaternion=quaternion,
+            contact_forces=self._tip_forces(),
+            object_angle=angle,
+        )
