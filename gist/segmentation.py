@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gist.action import FINGERS, IDLE, ActionGist, MetaMotion
-from gist.popularity import KernelNorm, occurrence_histogram
+from gist.popularity import KernelNorm, Position, occurrence_histogram
 
 
 @dataclass(frozen=True)
@@ -44,6 +44,7 @@ def segment_periodic(
     resolution: int = 100,
     include_idle: bool = False,
     kernel: KernelNorm = "peak",
+    position: Position = "begin",
     min_segments: int = 2,
 ) -> Segmentation:
     """Algorithm 1: segment a periodic demonstration by maximising ``||H||_F`` (Eq. 5.4).
@@ -62,6 +63,9 @@ def segment_periodic(
             at similar positions, a literal reading of Definition 2; on the synthetic periodic
             set it did no better than ``peak`` (benchmarks/gist_accuracy.py), so the guide's
             reading stays the default.
+        position: where a motion sits on its finger's axis; ``begin`` (the thesis's literal
+            tau_pos) is the default here, because a segment is defined by its head motion
+            (Definition 1); on the synthetic periodic set it gave fewer misses than ``centre``.
         min_segments: candidates with fewer starts are skipped.
 
     Raises:
@@ -82,7 +86,7 @@ def segment_periodic(
             for m, s in zip(seq, segment_of):
                 if s >= 0:
                     segments[s].append(m)
-            h = occurrence_histogram(segments, resolution, include_idle, kernel)
+            h = occurrence_histogram(segments, resolution, include_idle, kernel, position)
             candidates.append(Candidate(finger, label, tuple(cuts), float(np.linalg.norm(h))))
     if not candidates:
         raise ValueError(f"no (finger, label) occurs {min_segments} times or more: nothing to segment")
