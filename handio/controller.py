@@ -7,7 +7,8 @@ motion active at ``T`` sets its finger's actuators to
     q = q_start(m) + (T - t_start(m)) / (t_end(m) - t_start(m)) * delta(m)        (Eq. 6.1)
 
 where ``t_end(m)`` is the start of the same finger's next motion (or 1) and ``q_start(m)`` is the
-hand's pose at the trial start plus the deltas of that finger's earlier motions. Frames go out at a
+hand's pose at the trial start (its current targets where it has them, else its measured pose)
+plus the deltas of that finger's earlier motions. Frames go out at a
 fixed rate (the thesis: 20 Hz) on the backend's clock and through the hand's safety filter, so the
 same code runs a simulated hand faster than real time and a real hand at wall rate.
 
@@ -210,7 +211,13 @@ def stream_trial(
     """
     spec = hand.spec
     start_state = hand.read(read_timeout)
-    start = spec.actuator_positions(start_state.positions)
+    # A position-controlled grasp is held by targets squeezed beyond the contact pose; starting
+    # Eq. 6.1 from the measured pose would relax the grip on the first frame.
+    start = (
+        start_state.targets
+        if start_state.targets is not None
+        else spec.actuator_positions(start_state.positions)
+    )
     planned = plan_frames(spec, plan.motions, plan.frames, start)
     schedule = _finger_schedule(plan.motions)
     settings = (adaptive or AdaptiveGrasping()) if plan.adaptive else None

@@ -149,6 +149,11 @@ class HandInterface(_Closable, ABC):
     def command(self, targets: Mapping[str, float] | np.ndarray) -> np.ndarray:
         """Send actuator targets through the safety filter; return what was sent.
 
+        Targets are slew-limited against the last target sent, over the time elapsed since:
+        a single command far from the current pose moves only as far as the maximum velocity
+        allows in that time. Stream targets (as :func:`handio.controller.stream_trial` does)
+        to move further.
+
         Args:
             targets: rad, either a full array in ``spec.actuator_names`` order or a mapping
                 of actuator name (with or without prefix) to value; actuators missing from a

@@ -46,7 +46,8 @@ PLAN = TrialPlan(
     frames=10,
     rate_hz=20.0,
     motions=(
-        MotionCommand(finger="FF", start=0.0, delta={"FFJ3": 0.5, "FFJ0": 0.6}),
+        # Opening the first finger: free to move on every backend, also out of a grasp.
+        MotionCommand(finger="FF", start=0.0, delta={"FFJ3": -0.25}),
         MotionCommand(finger="TH", start=0.2, delta={"THJ4": 0.3}),
     ),
 )
@@ -66,7 +67,7 @@ def test_the_same_controller_code_drives_every_backend(make):
         assert np.all(record.sent >= SPEC.actuator_lower) and np.all(record.sent <= SPEC.actuator_upper)
         final = SPEC.actuator_positions(record.states[-1].positions)
         start = SPEC.actuator_positions(record.start_state.positions)
-        assert final[FFJ3] - start[FFJ3] > 0.25  # the finger really moved
+        assert start[FFJ3] - final[FFJ3] > 0.15  # the finger really moved
         if record.world:
             assert len(record.world) == record.n_frames
 
