@@ -1,0 +1,175 @@
+"""The small optimiser interface every babbling learner implements.
+
+The thesis (§6.3.2): "no matter what a new algorithm becomes available, we only need to
+integrate it with the parameter initialization 1*, the dimension of parameter updating 2*, and
+the executing function 3*". Here those three are the :class:`SearchProblem`: its bounds (1*),
+its :meth:`SearchProblem.active` dimensions for a score (2*), and the scores the caller feeds
+back after running the trials (3*). A method subclasses :class:`Optimizer` and writes
+:meth:`Optimizer._ask` and :meth:`Optimizer._tell`; the base keeps the best solution, the
+trial count and the random generator (one seeded ``numpy.random.Generator``, so a run is
+reproducible and its pickled state resumes exactly).
+
+Scores are maximised (``S_t``); see guide §4.6 for why the thesis's "f(x) < f(p)" reads so.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from gist.learn.evaluation import Score, active_mask
+
+
+@dataclass(frozen=True)
+class SearchProblem:
+    """What an optimiser needs to know about the parameters (1* and 2*).
+
+    Attributes:
+        lower, upper: bounds per dimension (gist or conventional; equal for dummies).
+        searchable: per dimension, False for dummies and fixed joints (never changed).
+        stage: per dimension, the stage that first proves it (0-based).
+        is_time: per dimension, True for a normalised start time (steps differ from angles').
+        x0: the demonstration's initial values.
+        incremental: 2* on: only the dimensions of the passed stages plus the current one move.
+        max_score: the best possible ``S_t`` (``d_m + 1``); reaching it ends the search.
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    searchable: np.ndarray
+    stage: np.ndarray
+    is_time: np.ndarray
+    x0: np.ndarray
+    incremental: bool = True
+    max_score: float = float("inf")
+
+    def __post_init__(self) -> None:
+        n = len(self.lower)
+        for name in ("upper", "searchable", "stage", "is_time", "x0"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"SearchProblem.{name}: {len(getattr(self, name))} entries, lower has {n}")
+        if np.any(self.upper < self.lower):
+            d = int(np.flatnonzero(self.upper < self.lower)[0])
+            raise ValueError(f"SearchProblem.upper[{d}] = {self.upper[d]!r} is below lower {self.lower[d]!r}")
+
+    @property
+    def dim(self) -> int:
+        """Number of dimensions (``d_m``)."""
+        return len(self.lower)
+
+    def active(self, score: Score | None) -> np.ndarray:
+        """Dimensions that may change around a solution with this score (2*).
+
+        A solution not yet scored (None) activates the first stage only.
+        """
+        passed = 0 if score is None else score.passed
+        return active_mask(self.stage, self.searchable, passed, self.incremental)
+
+    def clip(self, x: np.ndarray) -> np.ndarray:
+        """``x`` clipped into the bounds (rows or a single vector)."""
+        return np.clip(x, self.lower, self.upper)
+
+    def uniform(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` vectors drawn uniformly in the bounds; unsearchable dimensions keep ``x0``."""
+        x = rng.uniform(self.lower, self.upper, size=(n, self.dim))
+        x[:, ~self.searchable] = self.x0[~self.searchable]
+        return x
+
+
+class Optimizer(ABC):
+    """Ask-tell babbling learner over a :class:`SearchProblem`.
+
+    Args:
+        problem: bounds, active dimensions, initial values.
+        rng: the run's random generator (seeded by the caller).
+
+    Subclasses set ``name`` and write ``_ask`` (candidates to try next, shape (n, d)) and
+    ``_tell`` (their scores, in the same order). ``iteration`` is the algorithm's own loop
+    count (PSO: swarm updates; LSRS: line-search/re-start loops), used by learning curves.
+    """
+
+    name: str = ""
+
+    def __init__(self, problem: SearchProblem, rng: np.random.Generator) -> None:
+        self.problem = problem
+        self.rng = rng
+        self.iteration = 0
+        self.trials = 0
+        self.best_x: np.ndarray = problem.x0.copy()
+        self.best_score: Score | None = None
+        self._pending: np.ndarray | None = None
+
+    @property
+    def done(self) -> bool:
+        """The search is over (iterations spent, the maximum score reached, or stuck)."""
+        if self.best_score is not None and self.best_score.total >= self.problem.max_score - 1e-9:
+            return True
+        return self._exhausted()
+
+    def ask(self) -> np.ndarray:
+        """The next candidates to try, shape (n, d), inside the bounds.
+
+        Raises:
+            RuntimeError: the previous batch was not told yet, or the search is done.
+        """
+        if self._pending is not None:
+            raise RuntimeError(f"{self.name}: ask() called twice without tell()")
+        if self.done:
+            raise RuntimeError(f"{self.name}: ask() after the search ended")
+        xs = np.atleast_2d(self._ask())
+        self._pending = xs.copy()
+        return xs
+
+    def tell(self, xs: np.ndarray, scores: Sequence[Score]) -> None:
+        """Report the scores of the candidates of the last :meth:`ask`, in order.
+
+        Raises:
+            ValueError: not the asked candidates, or not one score each.
+        """
+        if self._pending is None or np.shape(xs) != self._pending.shape or not np.array_equal(xs, self._pending):
+            raise ValueError(f"{self.name}: tell() needs exactly the candidates of the last ask()")
+        if len(scores) != len(xs):
+            raise ValueError(f"{self.name}: {len(scores)} scores for {len(xs)} candidates")
+        self._pending = None
+        self.trials += len(xs)
+        for x, s in zip(xs, scores):
+            if self.best_score is None or s.total > self.best_score.total:
+                self.best_x, self.best_score = np.array(x, dtype=float), s
+        self._tell(np.asarray(xs, dtype=float), list(scores))
+
+    @abstractmethod
+    def _ask(self) -> np.ndarray: ...
+
+    @abstractmethod
+    def _tell(self, xs: np.ndarray, scores: list[Score]) -> None: ...
+
+    @abstractmethod
+    def _exhausted(self) -> bool:
+        """The method's own stopping rule (iterations spent, bounds collapsed)."""
+
+    def describe(self) -> dict[str, Any]:
+        """Settings for logs (JSON-ready)."""
+        return {"name": self.name, "incremental": self.problem.incremental}
+
+
+OPTIMIZERS: dict[str, Callable[..., Optimizer]] = {}
+"""Method name -> class; filled by the method modules (``pso``, ``lsrs``, ``cma``)."""
+
+
+def make_optimizer(name: str, problem: SearchProblem, rng: np.random.Generator, **settings: Any) -> Optimizer:
+    """Build a registered optimiser by name with its settings.
+
+    Raises:
+        ValueError: unknown method (the message lists the known ones).
+    """
+    import gist.learn.cmaes  # noqa: F401 - registers the methods
+    import gist.learn.lsrs  # noqa: F401
+    import gist.learn.pso  # noqa: F401
+
+    if name not in OPTIMIZERS:
+        raise ValueError(f"algo: unknown {name!r}; known: {sorted(OPTIMIZERS)}")
+    return OPTIMIZERS[name](problem, rng, **settings)

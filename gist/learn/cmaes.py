@@ -1,0 +1,113 @@
+"""CMA-ES under the babbling interface (beyond the thesis), conventional and incremental.
+
+The ``cma`` package samples and adapts a Gaussian over the active dimensions, normalised to
+[0, 1] by their bounds (``cma``'s bound transform keeps samples inside). Its normal samples come
+from the run's ``numpy.random.Generator``, so a run is reproducible and resumes exactly from a
+pickled state. Above ``diagonal_above`` active dimensions (default 100, the star prism's 137)
+the covariance is diagonal (sep-CMA), which keeps the update linear in the dimension.
+
+Incremental (2*, as Alg. 5 and 7): the strategy searches the dimensions the best solution
+activates, the others held at the best's values; when the best passes another stage, a fresh
+strategy starts at the best over the larger set. A strategy that meets ``cma``'s own stopping
+rules restarts at the best with the initial step size. Conventional: all searchable dimensions
+from the start. The search ends after ``max_iter`` generations.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import cma
+import numpy as np
+
+from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem
+from gist.learn.evaluation import Score
+
+
+class _Randn:
+    """``randn(lam, n)`` for ``cma`` from a numpy Generator (picklable, unlike a lambda)."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    def __call__(self, *shape: int) -> np.ndarray:
+        return self.rng.standard_normal(shape)
+
+
+class CMAES(Optimizer):
+    """CMA-ES over the active dimensions.
+
+    Args:
+        problem: bounds and active dimensions.
+        rng: the run's random generator.
+        popsize: samples per generation (default: ``cma``'s ``4 + 3 ln n``, at least 8).
+        sigma0: initial step size as a fraction of each bound's width.
+        max_iter: generations before the search ends.
+        diagonal_above: use a diagonal covariance above this many active dimensions.
+    """
+
+    name = "cma"
+
+    def __init__(
+        self,
+        problem: SearchProblem,
+        rng: np.random.Generator,
+        *,
+        popsize: int | None = None,
+        sigma0: float = 0.2,
+        max_iter: int = 400,
+        diagonal_above: int = 100,
+    ) -> None:
+        super().__init__(problem, rng)
+        if not 0 < sigma0 <= 1 or max_iter < 1 or (popsize is not None and popsize < 2):
+            raise ValueError(f"CMAES: bad sigma0 {sigma0!r}, max_iter {max_iter!r} or popsize {popsize!r}")
+        self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter, "diagonal_above": diagonal_above}
+        self._randn = _Randn(rng)
+        self.restarts = 0
+        self._dims = np.empty(0, dtype=int)
+        self._es: cma.CMAEvolutionStrategy | None = None
+        self._u: list[np.ndarray] = []
+        self._start(problem.x0, None)
+
+    def _start(self, centre: np.ndarray, score: Score | None) -> None:
+        p = self.problem
+        dims = np.flatnonzero(p.active(score) & (p.upper - p.lower > 0))
+        self._dims = dims
+        self._passed = 0 if score is None else score.passed
+        width = p.upper[dims] - p.lower[dims]
+        u0 = np.clip((centre[dims] - p.lower[dims]) / width, 0.0, 1.0)
+        opts: dict[str, Any] = {
+            "bounds": [0.0, 1.0], "randn": self._randn, "seed": np.nan, "verbose": -9,
+            "verb_disp": 0, "verb_log": 0, "CMA_diagonal": dims.size > self.settings["diagonal_above"],
+        }  # fmt: skip
+        popsize = self.settings["popsize"] or max(8, int(4 + 3 * np.log(max(dims.size, 1))))
+        opts["popsize"] = popsize
+        self._es = cma.CMAEvolutionStrategy(u0, self.settings["sigma0"], opts)
+
+    def _exhausted(self) -> bool:
+        return self.iteration >= self.settings["max_iter"]
+
+    def _ask(self) -> np.ndarray:
+        assert self._es is not None
+        self._u = self._es.ask()
+        p = self.problem
+        xs = np.repeat(self.best_x[None, :], len(self._u), axis=0)
+        width = p.upper[self._dims] - p.lower[self._dims]
+        xs[:, self._dims] = p.lower[self._dims] + np.clip(np.array(self._u), 0.0, 1.0) * width
+        return xs
+
+    def _tell(self, xs: np.ndarray, scores: list[Score]) -> None:
+        assert self._es is not None and self.best_score is not None
+        self._es.tell(self._u, [-s.total for s in scores])
+        self.iteration += 1
+        grown = self.problem.incremental and self.best_score.passed > self._passed
+        if grown or self._es.stop():
+            self.restarts += 0 if grown else 1
+            self._start(self.best_x, self.best_score)
+
+    def describe(self) -> dict[str, Any]:
+        """Settings for logs."""
+        return {**super().describe(), **self.settings, "restarts": self.restarts}
+
+
+OPTIMIZERS["cma"] = CMAES
