@@ -1,0 +1,69 @@
+"""The console script as a user runs it: from another directory, on the installed package."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+HANDIO = Path(sys.executable).parent / "handio"
+
+
+def run(*args, cwd, timeout=120):
+    return subprocess.run([str(HANDIO), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def test_help_explains_every_command(tmp_path):
+    result = run("--help", cwd=tmp_path)
+    assert result.returncode == 0
+    for command in ("hands", "sim", "demo", "gist"):
+        assert command in result.stdout
+
+
+def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
+    result = run("demo", "--out", "out", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    rotation = float(re.search(r"object rotation: ([-+\d.]+) deg", result.stdout).group(1))
+    assert abs(rotation) >= 45.0
+    assert "TH:" in result.stdout and "max level" in result.stdout
+    assert (tmp_path / "out" / "screw_cap_trial.png").stat().st_size > 10_000
+    assert "Most popular gist" in result.stdout
+
+
+def test_sim_plays_a_parameter_file_and_plots(tmp_path):
+    plan = tmp_path / "open.yaml"
+    plan.write_text(
+        "frames: 20\nrate_hz: 20\nmotions:\n"
+        "  - {finger: FF, start: 0.0, delta: {FFJ3: -0.3}}\n"
+    )
+    result = run("sim", "cylinder", "--play", str(plan), "--plot", "trial.png", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "frames streamed: 20" in result.stdout
+    assert (tmp_path / "trial.png").exists()
+
+
+def test_a_bad_parameter_file_is_a_clear_error(tmp_path):
+    plan = tmp_path / "bad.yaml"
+    plan.write_text("frames: -3\nmotions:\n  - {finger: XX, start: 0.0}\n")
+    result = run("sim", "cylinder", "--play", str(plan), cwd=tmp_path)
+    assert result.returncode == 2
+    assert "frames" in result.stderr and "-3" in result.stderr
+    assert "motions.0.finger" in result.stderr and "'XX'" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_unknown_scene_names_the_choices(tmp_path):
+    plan = tmp_path / "p.yaml"
+    plan.write_text("motions:\n  - {finger: FF, start: 0.0}\n")
+    result = run("sim", "moon", "--play", str(plan), cwd=tmp_path)
+    assert result.returncode == 2
+    assert "moon" in result.stderr and "cylinder" in result.stderr
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "fake", "shadow-can", "cyberglove"])
+def test_hands_lists_the_built_in_backends_as_usable(tmp_path, backend):
+    result = run("hands", cwd=tmp_path)
+    assert result.returncode == 0
+    line = next(l for l in result.stdout.splitlines() if l.strip().startswith(f"{backend}://"))
+    assert line.rstrip().endswith("ok"), line
