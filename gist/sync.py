@@ -1,0 +1,125 @@
+"""Sensor synchronisation (thesis §4.2, Fig. 4.6): streams of different rates on one time base.
+
+The thesis lists three ways to align a data-glove with criteria sensors of other rates: trust
+the nearest sample, use only sensors at integer multiples of the glove's rate, or resample
+every sequence onto a standard time base. It takes the third, "for the sake of more selection
+on the sensors", and so does this module. The original time stamps and values travel with each
+resampled :class:`~gist.state.Signal`, so nothing of the recording is lost.
+
+How a stream is resampled depends on what it measures: continuous quantities linearly
+(angles after unwrapping, so -179 and +179 degrees are 2 degrees apart, not 358), contact and
+levels by the nearest sample (interpolating "touching" with "not touching" means nothing).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from gist.state import Signal, SignalKind, StateSamples
+
+_NEAREST_KINDS = ("contact", "level")
+_ANGLE_KINDS = ("angle", "rotation")
+
+
+@dataclass(frozen=True)
+class Stream:
+    """One sensor's samples at the sensor's own times.
+
+    Attributes:
+        times: s, (N,), strictly increasing.
+        values: (N,) or (N, k).
+        sensor: the sensor it came from (``polhemus``, ``tekscan``, ``camera``, ...).
+        kind: what it measures (:data:`gist.state.SignalKind`).
+
+    Raises:
+        ValueError: lengths disagree, or times do not increase.
+    """
+
+    times: np.ndarray
+    values: np.ndarray
+    sensor: str
+    kind: SignalKind
+
+    def __post_init__(self) -> None:
+        if len(self.times) != len(self.values):
+            raise ValueError(f"Stream({self.sensor}): {len(self.values)} values for {len(self.times)} times")
+        bad = np.flatnonzero(np.diff(self.times) <= 0)
+        if bad.size:
+            i = int(bad[0]) + 1
+            raise ValueError(
+                f"Stream({self.sensor}).times[{i}] = {self.times[i]!r} does not increase "
+                f"(previous {self.times[i - 1]!r})"
+            )
+
+    @property
+    def rate(self) -> float:
+        """Median sample rate, Hz."""
+        return 1.0 / float(np.median(np.diff(self.times)))
+
+
+def resample(stream: Stream, times: np.ndarray) -> np.ndarray:
+    """The stream's values at ``times``: linear, or the nearest sample for contact and levels.
+
+    Times outside the stream's span take its first or last value (no extrapolation).
+    """
+    t = np.asarray(times, dtype=float)
+    v = np.asarray(stream.values)
+    if stream.kind in _NEAREST_KINDS:
+        right = np.clip(np.searchsorted(stream.times, t), 1, len(stream.times) - 1)
+        left = right - 1
+        pick = np.where(t - stream.times[left] <= stream.times[right] - t, left, right)
+        return v[pick]
+    x = np.unwrap(v.astype(float), axis=0) if stream.kind in _ANGLE_KINDS else v.astype(float)
+    if x.ndim == 1:
+        return np.interp(t, stream.times, x)
+    return np.stack([np.interp(t, stream.times, x[:, k]) for k in range(x.shape[1])], axis=1)
+
+
+def common_span(streams: Mapping[str, Stream]) -> tuple[float, float]:
+    """The time interval every stream covers, s.
+
+    Raises:
+        ValueError: no streams, or they do not overlap.
+    """
+    if not streams:
+        raise ValueError("streams: none given")
+    start = max(float(s.times[0]) for s in streams.values())
+    stop = min(float(s.times[-1]) for s in streams.values())
+    if stop <= start:
+        raise ValueError(f"streams do not overlap in time (latest start {start:.3f} s, earliest end {stop:.3f} s)")
+    return start, stop
+
+
+def time_base(streams: Mapping[str, Stream], n: int) -> np.ndarray:
+    """The thesis's standard time base: ``n`` equally spaced times over the common span."""
+    if n < 2:
+        raise ValueError(f"n: {n!r} must be at least 2")
+    start, stop = common_span(streams)
+    return np.linspace(start, stop, n)
+
+
+def synchronise(
+    streams: Mapping[str, Stream], times: np.ndarray, progress: np.ndarray | None = None
+) -> StateSamples:
+    """Resample every stream onto ``times`` (e.g. the glove's frame times, or :func:`time_base`).
+
+    Args:
+        streams: signal name -> stream.
+        times: the common time base, s, non-decreasing.
+        progress: normalised time of each sample (default: ``(t - t[0]) / (t[-1] - t[0])``).
+
+    Returns:
+        The samples, each signal keeping its stream's original times and values.
+    """
+    t = np.asarray(times, dtype=float)
+    if progress is None:
+        span = t[-1] - t[0] if len(t) > 1 else 1.0
+        progress = (t - t[0]) / span
+    signals = {
+        name: Signal(resample(s, t), s.sensor, s.kind, source_times=s.times, source_values=s.values)
+        for name, s in streams.items()
+    }
+    return StateSamples(t, np.asarray(progress, dtype=float), signals)

@@ -1,0 +1,380 @@
+"""Files of the state side, and trials as the state gist checker sees them.
+
+* trials: :func:`save_trial` / :func:`load_trial` keep a :class:`~handio.controller.TrialRecord`
+  in one ``.npz`` (arrays plus a JSON header), so ``handio gist check TRIAL`` can read it;
+* samples: :func:`trial_samples` turns a trial (or the frames seen so far, for
+  :class:`TrialMonitor`) into the :class:`~gist.state.StateSamples` the criteria read;
+* state recordings: :func:`save_state_recording` / :func:`load_state_recording` keep tracker,
+  camera and tactile-array streams of a demonstration (``handio gist state REC``);
+* scripts: :func:`load_task` / :func:`save_gist` for state-action gists (``configs/tasks``).
+
+Every file is written to a temporary name and renamed, so a crash never leaves a half file.
+
+Signals of a trial (``sensor`` names the observer, ``mujoco`` by default):
+
+=====================  ========  ===========================================================
+signal                 kind      from
+=====================  ========  ===========================================================
+object.position        position  ``WorldSample.object_position``, m
+object.rotation        rotation  the object's joint angle (a screw cap), else its twist about
+                                 its own ``axis`` from the quaternions, rad, from 0
+object.tilt            angle     angle of the object's axis from its first direction, rad
+force.<F>              force     ``WorldSample.contact_forces``, N
+contact.<F>            contact   force above 0
+level.<F>              level     the hand's own tactile levels (``HandState.tactile``), 0..5
+=====================  ========  ===========================================================
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from gist.sources import tilt, twist_rotation
+from gist.state import Signal, StageChecker, StateActionGist, StateSamples, TrialCheck, frame_progress
+from gist.sync import Stream
+from handio.config import config_path, load_model
+from handio.controller import TrialRecord
+from handio.errors import ConfigError
+from handio.types import HandState, TactileReading, WatchdogState, WorldSample
+
+TRIAL_FORMAT = "handio-trial/1"
+STATE_FORMAT = "handio-state-recording/1"
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _npz_bytes(arrays: Mapping[str, np.ndarray], header: Mapping[str, Any]) -> bytes:
+    buf = io.BytesIO()
+    np.savez_compressed(buf, __header__=np.array(json.dumps(header)), **arrays)
+    return buf.getvalue()
+
+
+def _open_npz(path: Path, fmt: str) -> tuple[Any, dict[str, Any]]:
+    if not path.is_file():
+        raise ConfigError(f"{str(path)!r} does not exist")
+    try:
+        data = np.load(path, allow_pickle=False)
+        header = json.loads(str(data["__header__"]))
+    except (OSError, ValueError, KeyError) as exc:
+        raise ConfigError(f"{path}: not a {fmt} file ({exc})") from exc
+    if header.get("format") != fmt:
+        raise ConfigError(f"{path}: format {header.get('format')!r}, expected {fmt!r}")
+    return data, header
+
+
+# ---------------------------------------------------------------------------------------------
+# Trials
+
+
+@dataclass(frozen=True)
+class SavedTrial:
+    """A trial read back from a file.
+
+    Attributes:
+        record: the trial.
+        n_frames: frames the trial was planned with (more than streamed if it stopped early).
+        meta: free metadata saved with it (scene, plan file, seed, ...).
+    """
+
+    record: TrialRecord
+    n_frames: int
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+def save_trial(
+    path: str | Path, record: TrialRecord, n_frames: int | None = None, meta: Mapping[str, Any] | None = None
+) -> Path:
+    """Write a trial to ``path`` (``.npz``).
+
+    Args:
+        path: the file.
+        record: the trial.
+        n_frames: frames planned (default: those streamed).
+        meta: JSON-serialisable metadata to keep with it.
+
+    Raises:
+        ValueError: ``n_frames`` is below the frames streamed.
+    """
+    path = Path(path)
+    n = record.n_frames
+    planned = n if n_frames is None else int(n_frames)
+    if planned < n:
+        raise ValueError(f"n_frames: {planned} is below the {n} frames streamed")
+    states = list(record.states) + ([record.start_state] if record.start_state is not None else [])
+    tactile_fingers = sorted({f for s in states for f in s.tactile})
+    world_fingers = sorted({f for w in record.world for f in w.contact_forces})
+    arrays: dict[str, np.ndarray] = {
+        "times": record.times, "planned": record.planned, "sent": record.sent,
+        "state.time": np.array([s.time for s in states]),
+        "state.positions": np.array([s.positions for s in states]),
+        "state.velocities": np.array([s.velocities for s in states]),
+        "state.efforts": np.array([s.efforts for s in states]),
+        "state.level": np.array([[s.tactile[f].level if f in s.tactile else -1 for f in tactile_fingers] for s in states], dtype=int).reshape(len(states), len(tactile_fingers)),
+        "state.pressure": np.array([[s.tactile[f].pressure if f in s.tactile else np.nan for f in tactile_fingers] for s in states], dtype=float).reshape(len(states), len(tactile_fingers)),
+        "state.targets": np.array([np.full(record.sent.shape[1] if record.sent.ndim == 2 else 0, np.nan) if s.targets is None else s.targets for s in states]),
+        "world.time": np.array([w.time for w in record.world]),
+        "world.position": np.array([w.object_position for w in record.world]).reshape(-1, 3),
+        "world.quaternion": np.array([w.object_quaternion for w in record.world]).reshape(-1, 4),
+        "world.force": np.array([[w.contact_forces.get(f, np.nan) for f in world_fingers] for w in record.world]).reshape(len(record.world), len(world_fingers)),
+        "world.angle": np.array([np.nan if w.object_angle is None else w.object_angle for w in record.world]),
+    }  # fmt: skip
+    header = {
+        "format": TRIAL_FORMAT,
+        "n_frames": planned,
+        "has_start_state": record.start_state is not None,
+        "stopped_early": record.stopped_early,
+        "tactile_fingers": tactile_fingers,
+        "world_fingers": world_fingers,
+        "watchdog": [s.watchdog.value for s in states],
+        "flags": [list(s.flags) for s in states],
+        "lost_cycles": [s.lost_cycles for s in states],
+        "errors": [s.errors for s in states],
+        "meta": dict(meta or {}),
+    }
+    _atomic_write(path, _npz_bytes(arrays, header))
+    return path
+
+
+def load_trial(path: str | Path) -> SavedTrial:
+    """Read a trial written by :func:`save_trial`.
+
+    Raises:
+        ConfigError: no such file, or not a trial file.
+    """
+    path = Path(path)
+    data, h = _open_npz(path, TRIAL_FORMAT)
+    tf, wf = h["tactile_fingers"], h["world_fingers"]
+    states = []
+    for i, t in enumerate(data["state.time"]):
+        tactile = {
+            f: TactileReading(int(data["state.level"][i, k]), float(data["state.pressure"][i, k]))
+            for k, f in enumerate(tf) if data["state.level"][i, k] >= 0
+        }  # fmt: skip
+        targets = data["state.targets"][i] if data["state.targets"].size else None
+        states.append(HandState(
+            time=float(t), positions=data["state.positions"][i], velocities=data["state.velocities"][i],
+            efforts=data["state.efforts"][i], tactile=tactile,
+            targets=None if targets is None or np.isnan(targets).all() else targets,
+            watchdog=WatchdogState(h["watchdog"][i]), lost_cycles=int(h["lost_cycles"][i]),
+            errors=int(h["errors"][i]), flags=tuple(h["flags"][i]),
+        ))  # fmt: skip
+    world = [
+        WorldSample(
+            time=float(t), object_position=data["world.position"][i], object_quaternion=data["world.quaternion"][i],
+            contact_forces={f: float(data["world.force"][i, k]) for k, f in enumerate(wf) if not np.isnan(data["world.force"][i, k])},
+            object_angle=None if np.isnan(data["world.angle"][i]) else float(data["world.angle"][i]),
+        )
+        for i, t in enumerate(data["world.time"])
+    ]  # fmt: skip
+    start = states.pop() if h["has_start_state"] else None
+    record = TrialRecord(
+        times=data["times"], planned=data["planned"], sent=data["sent"], states=states, world=world,
+        start_state=start, stopped_early=bool(h["stopped_early"]),
+    )  # fmt: skip
+    return SavedTrial(record, int(h["n_frames"]), h.get("meta", {}))
+
+
+def frame_samples(
+    states: Sequence[HandState],
+    world: Sequence[WorldSample],
+    n_frames: int,
+    *,
+    axis: Sequence[float] = (0.0, 0.0, 1.0),
+    sensor: str = "mujoco",
+) -> StateSamples:
+    """The state samples of a trial's frames so far (see the module docstring for the signals).
+
+    Args:
+        states: the hand state after each frame.
+        world: the observer's sample after each frame (may be empty).
+        n_frames: frames the trial is planned with (sample ``j`` has progress ``(j + 1) / n_frames``).
+        axis: the object's own axis in its body frame, for ``object.rotation`` and ``object.tilt``.
+        sensor: the observer's name, recorded on the world signals.
+
+    Raises:
+        ValueError: world samples present but not one per frame.
+    """
+    n = len(states)
+    if world and len(world) != n:
+        raise ValueError(f"world: {len(world)} samples for {n} frames")
+    times = np.array([s.time for s in states], dtype=float)
+    signals: dict[str, Signal] = {}
+    if world:
+        quats = np.array([w.object_quaternion for w in world], dtype=float)
+        angles = [w.object_angle for w in world]
+        if all(a is not None for a in angles):
+            rotation = np.unwrap(np.array(angles, dtype=float))
+            rotation = rotation - rotation[0]
+        else:
+            rotation = twist_rotation(quats, np.asarray(axis, dtype=float))
+        signals["object.position"] = Signal(np.array([w.object_position for w in world], dtype=float), sensor, "position")
+        signals["object.rotation"] = Signal(rotation, sensor, "rotation")
+        signals["object.tilt"] = Signal(tilt(quats, np.asarray(axis, dtype=float)), sensor, "angle")
+        for f in sorted({f for w in world for f in w.contact_forces}):
+            force = np.array([w.contact_forces.get(f, 0.0) for w in world], dtype=float)
+            signals[f"force.{f}"] = Signal(force, sensor, "force")
+            signals[f"contact.{f}"] = Signal(force > 0.0, sensor, "contact")
+    for f in sorted({f for s in states for f in s.tactile}):
+        levels = np.array([s.tactile[f].level if f in s.tactile else 0 for s in states], dtype=int)
+        signals[f"level.{f}"] = Signal(levels, "tactile", "level")
+    return StateSamples(times, frame_progress(n, n_frames), signals)
+
+
+def trial_samples(record: TrialRecord, n_frames: int | None = None, **kwargs: Any) -> StateSamples:
+    """The state samples of a whole trial (``n_frames`` default: the frames streamed).
+
+    Keyword arguments go to :func:`frame_samples`.
+    """
+    return frame_samples(record.states, record.world, record.n_frames if n_frames is None else n_frames, **kwargs)
+
+
+class TrialMonitor:
+    """Checks a trial stage by stage while the controller streams it; stops it at a failure.
+
+    Pass it as ``on_frame`` to :func:`handio.controller.stream_trial`::
+
+        monitor = TrialMonitor(task, plan.frames)
+        record = stream_trial(hand, plan, observer=hand, on_frame=monitor)
+        monitor.result().achievement
+
+    Args:
+        gist: the script to check against.
+        n_frames: the plan's frames.
+        stop_at_failure: return False (stop the trial) at the first failed stage.
+        **kwargs: passed to :func:`frame_samples` (``axis``, ``sensor``).
+    """
+
+    def __init__(self, gist: StateActionGist, n_frames: int, stop_at_failure: bool = True, **kwargs: Any) -> None:
+        self.checker = StageChecker(gist, stop_at_failure)
+        self.n_frames = n_frames
+        self._kwargs = kwargs
+        self._states: list[HandState] = []
+        self._world: list[WorldSample] = []
+
+    def __call__(self, j: int, state: HandState, sample: WorldSample | None) -> bool:
+        """The controller's frame callback; False asks it to stop."""
+        self._states.append(state)
+        if sample is not None:
+            self._world.append(sample)
+        self.checker.update(frame_samples(self._states, self._world, self.n_frames, **self._kwargs))
+        return not (self.checker.stop_at_failure and self.checker.failed)
+
+    def result(self) -> TrialCheck:
+        """The check of the frames seen so far."""
+        return self.checker.result()
+
+
+# ---------------------------------------------------------------------------------------------
+# State recordings (demonstration sensors)
+
+
+@dataclass(frozen=True)
+class StateRecording:
+    """A demonstration's state sensors.
+
+    Attributes:
+        streams: signal name -> stream (trackers, camera tracks, ...).
+        tactile_times: tactile array sample times, s (empty without arrays).
+        tactile: finger -> (N, cells) raw fingertip array values, NaN for lost frames.
+        tactile_sensor: the arrays' sensor name.
+        meta: free metadata.
+    """
+
+    streams: dict[str, Stream]
+    tactile_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tactile: dict[str, np.ndarray] = field(default_factory=dict)
+    tactile_sensor: str = "tekscan"
+    meta: dict[str, Any] = field(default_factory=dict)
+
+
+def save_state_recording(path: str | Path, recording: StateRecording) -> Path:
+    """Write a state recording (``.npz``)."""
+    path = Path(path)
+    arrays: dict[str, np.ndarray] = {}
+    for k, (name, s) in enumerate(recording.streams.items()):
+        arrays[f"stream{k}.times"], arrays[f"stream{k}.values"] = s.times, np.asarray(s.values)
+    for f, frames in recording.tactile.items():
+        arrays[f"tactile.{f}"] = frames
+    arrays["tactile.times"] = recording.tactile_times
+    header = {
+        "format": STATE_FORMAT,
+        "streams": [{"name": n, "sensor": s.sensor, "kind": s.kind} for n, s in recording.streams.items()],
+        "tactile": sorted(recording.tactile),
+        "tactile_sensor": recording.tactile_sensor,
+        "meta": recording.meta,
+    }
+    _atomic_write(path, _npz_bytes(arrays, header))
+    return path
+
+
+def load_state_recording(path: str | Path) -> StateRecording:
+    """Read a state recording written by :func:`save_state_recording`.
+
+    Raises:
+        ConfigError: no such file, not a state recording, or a stream with bad times.
+    """
+    path = Path(path)
+    data, h = _open_npz(path, STATE_FORMAT)
+    streams = {}
+    for k, s in enumerate(h["streams"]):
+        try:
+            streams[s["name"]] = Stream(data[f"stream{k}.times"], data[f"stream{k}.values"], s["sensor"], s["kind"])
+        except ValueError as exc:
+            raise ConfigError(f"{path}: stream {s['name']!r}: {exc}") from exc
+    tactile = {f: data[f"tactile.{f}"] for f in h["tactile"]}
+    return StateRecording(streams, data["tactile.times"], tactile, h["tactile_sensor"], h.get("meta", {}))
+
+
+# ---------------------------------------------------------------------------------------------
+# Scripts
+
+
+def load_task(name_or_path: str | Path) -> StateActionGist:
+    """Load a state-action gist: a built-in task name (``cylinder_rotation``) or a file.
+
+    Raises:
+        ConfigError: no such task or file, or a bad field (the message names its path and value).
+    """
+    text = str(name_or_path)
+    p = Path(text)
+    if p.suffix in (".yaml", ".yml", ".json") and (p.is_absolute() or p.exists()):
+        path = config_path(text)
+    else:
+        path = config_path("tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml")
+    return load_model(StateActionGist, path)
+
+
+def save_gist(path: str | Path, gist: StateActionGist) -> Path:
+    """Write a state-action gist as YAML (``.yaml``/``.yml``) or JSON (``.json``).
+
+    Raises:
+        ConfigError: another suffix.
+    """
+    path = Path(path)
+    if path.suffix in (".yaml", ".yml"):
+        text = gist.to_yaml()
+    elif path.suffix == ".json":
+        text = gist.to_json()
+    else:
+        raise ConfigError(f"{path}: unknown script format {path.suffix!r}; use .yaml, .yml or .json")
+    _atomic_write(path, text.encode("utf-8"))
+    return path
