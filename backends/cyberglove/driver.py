@@ -248,6 +248,11 @@ class CyberGlove(GloveInterface):
         return self._current_stats()
 
     @property
+    def raw_bits(self) -> int:
+        """Bits per raw value: 8 (classic records) or 12 (CyberGlove III)."""
+        return 12 if self.mode == "iii" else 8
+
+    @property
     def rate(self) -> float | None:
         """The configured record rate, Hz (None when unknown or "fastest")."""
         if self.mode == "iii":

@@ -47,9 +47,11 @@ from backends.cyberglove.protocol import (
 SENSOR_ORDER_18 = (0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 14, 15, 16, 18, 19, 20, 21)
 """Indices into the 22-order of the sensors an 18-sensor glove sends (§A6: no DIPs)."""
 
+_GARBAGE_BYTES = [b for b in range(1, 256) if b not in b"SG"]
+
 FAULTS: dict[str, str] = {
-    "garbage": "8 random bytes before the record",
-    "garbage_burst": "200 random bytes before the record (call twice within 2 s for OAI's limit)",
+    "garbage": "8 random bytes (no NUL, 'S' or 'G') before the record",
+    "garbage_burst": "200 such bytes before the record (twice within 2 s: OAI's reader quits)",
     "insert_byte": "one extra byte in the middle of the record (misalignment)",
     "drop_byte": "one byte of the record left out (misalignment)",
     "truncate": "only the first half of the record, the stream goes on",
@@ -607,7 +609,10 @@ class GloveEmulator:
                 error = "g"
             elif fault == "error_s":
                 error = "s"
-            ticks = round((time.perf_counter() - self._t0) * TICK_HZ) if s.timestamp else None
+            # A streamed record is stamped with its scheduled time, as the glove samples on
+            # its own clock; thread jitter here would otherwise look like glove jitter.
+            when = self._due if kind == "S" else time.perf_counter()
+            ticks = round((when - self._t0) * TICK_HZ) if s.timestamp else None
             status = (0x01 | (s.switch << 1) | (led << 2)) if s.status else None
             record = encode_classic(
                 values, echo=kind.encode(), ticks=ticks, status=status, error=error
@@ -615,9 +620,14 @@ class GloveEmulator:
             if fault == "zero":
                 record = record[:3] + b"\x00" + record[4:]
         record = self._apply_fault(fault, record)
-        if self._send(record) and fault not in ("truncate", "truncate_end"):
-            self.sent_count += 1
+        whole = fault not in ("truncate", "truncate_end")
+        if whole:
+            # Logged before the write: a client may have the record before _send returns.
             self.sent.append((index, tuple(int(v) for v in values)))
+            self.sent_count += 1
+        if not self._send(record) and whole:
+            self.sent.pop()
+            self.sent_count -= 1
         if fault == "truncate_end":
             self._stream = None
 
@@ -636,7 +646,9 @@ class GloveEmulator:
         return record
 
     def _garbage(self, n: int) -> bytes:
-        return bytes(self._rng.randrange(256) for _ in range(n))
+        # No NUL or echo byte, so a test can count every garbage byte; NULs inside garbage
+        # are covered by the packetizer's byte-string tests.
+        return bytes(self._rng.choice(_GARBAGE_BYTES) for _ in range(n))
 
     def _send(self, record: bytes) -> bool:
         if not self.split_writes or len(record) < 4:

@@ -1,0 +1,121 @@
+"""``handio glove-emulator``: a CyberGlove on a pseudo-terminal, for drivers and recorders.
+
+::
+
+    handio glove-emulator                          22 sensors, prints the pty path
+    handio glove-emulator --source synth:screw_cap --link /tmp/glove
+    handio glove-emulator --source demo.csv --stream-at-open --fault garbage@200
+    handio glove-emulator --glove3 --stream-at-open --fault noise@50 --fault vanish@500
+
+Runs until Ctrl-C (or ``--duration``). Also ``python -m backends.cyberglove.cli``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from backends.cyberglove.emulator import FAULTS, STATES, FrameSource, GloveEmulator
+
+_EXTRA_FAULTS = {"vanish": "close the pty for good", "replug": "close the pty, back after 1 s"}
+
+
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``glove-emulator`` subcommand to a ``handio`` argparse subparsers object."""
+    faults = {**FAULTS, **_EXTRA_FAULTS}
+    p = subparsers.add_parser(
+        "glove-emulator",
+        help="a CyberGlove on a pseudo-terminal",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="faults (NAME@RECORD): "
+        + "; ".join(f"{k}: {v}" for k, v in faults.items())
+        + ". states (--state): "
+        + "; ".join(f"{k}: {v}" for k, v in STATES.items()),
+    )
+    p.add_argument("--sensors", type=int, choices=(18, 22), default=22)
+    p.add_argument(
+        "--source",
+        default="ramp",
+        help="ramp (default), synth:SCENARIO[:SEED] (gist.synth), or a recording .csv",
+    )
+    p.add_argument("--stream-at-open", action="store_true", help="stream before anyone opens")
+    p.add_argument("--glove3", action="store_true", help="with --stream-at-open: 16-bit 1S stream")
+    p.add_argument("--link", help="keep a symlink to the pty here (survives replug)")
+    p.add_argument("--split-writes", action="store_true", help="write records in random pieces")
+    p.add_argument(
+        "--fault", action="append", default=[], metavar="NAME@RECORD",
+        help="inject a fault when RECORD records have been sent (repeatable)",
+    )  # fmt: skip
+    p.add_argument("--state", action="append", default=[], choices=sorted(STATES))
+    p.add_argument("--duration", type=float, help="stop after this many seconds")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(func=cmd_glove_emulator)
+
+
+def _parse_faults(items: list[str]) -> list[tuple[int, str]]:
+    known = {**FAULTS, **_EXTRA_FAULTS}
+    out = []
+    for item in items:
+        name, _, at = item.partition("@")
+        if name not in known:
+            raise SystemExit(f"--fault {item!r}: unknown fault {name!r}; known: {sorted(known)}")
+        try:
+            out.append((int(at or 0), name))
+        except ValueError:
+            raise SystemExit(f"--fault {item!r}: RECORD {at!r} is not an integer") from None
+    return sorted(out)
+
+
+def cmd_glove_emulator(args: argparse.Namespace) -> int:
+    """Run the emulator until Ctrl-C or ``--duration``; returns the exit status."""
+    schedule = _parse_faults(args.fault)
+    if any(name == "replug" for _, name in schedule) and not args.link:
+        raise SystemExit("--fault replug@N needs --link: a new pty gets a new name")
+    emulator = GloveEmulator(
+        sensors=args.sensors,
+        source=FrameSource.load(args.source),
+        stream_at_open=args.stream_at_open,
+        glove3=args.glove3,
+        link=args.link,
+        split_writes=args.split_writes,
+        seed=args.seed,
+    )
+    for state in args.state:
+        emulator.set_state(state)
+    end = None if args.duration is None else time.monotonic() + args.duration
+    with emulator:
+        sys.stdout.write(f"{emulator.port}\n")
+        sys.stdout.flush()
+        sys.stderr.write(
+            f"CyberGlove emulator ({args.sensors} sensors, source {emulator.source.name}) on "
+            f"{emulator.port}; Ctrl-C stops\n"
+        )
+        try:
+            while end is None or time.monotonic() < end:
+                while schedule and emulator.sent_count >= schedule[0][0]:
+                    _, name = schedule.pop(0)
+                    if name == "vanish":
+                        emulator.vanish()
+                    elif name == "replug":
+                        emulator.vanish(replug_after=1.0)
+                    else:
+                        emulator.inject(name)
+                time.sleep(0.005)
+        except KeyboardInterrupt:
+            pass
+        sys.stderr.write(f"sent {emulator.sent_count} records\n")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point for ``python -m backends.cyberglove.cli``."""
+    parser = argparse.ArgumentParser(prog="handio")
+    add_parsers(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

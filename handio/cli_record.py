@@ -1,0 +1,110 @@
+"""``handio record`` and ``handio export``: glove recordings in MCAP, and CSV on one time base.
+
+::
+
+    handio record --glove cyberglove:///dev/ttyUSB0?rate=100 --out demo.mcap
+    handio record --glove URL --tactile URL --duration 60 --out demo.mcap
+    handio export demo.mcap --out demo.csv [--rate 20] [--method previous]
+
+``record`` shows a live status line (rate, lost records, errors, elapsed) on stderr and stops
+on Ctrl-C, SIGTERM or ``--duration``, closing the file properly; a SIGKILL leaves a file that
+loses at most the last ``--chunk-interval`` seconds. Also ``python -m handio.cli_record``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import threading
+
+from handio.errors import HandIOError
+from handio.record import export_csv, read_mcap, record, resample
+
+
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``record`` and ``export`` to a ``handio`` argparse subparsers object."""
+    p = subparsers.add_parser(
+        "record",
+        help="record a glove (and tactile sensors) into MCAP",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--glove", required=True, help="glove URL, e.g. cyberglove:///dev/ttyUSB0")
+    p.add_argument("--tactile", action="append", default=[], help="tactile URL (repeatable)")
+    p.add_argument("--out", required=True, help="MCAP file to write")
+    p.add_argument("--duration", type=float, help="seconds to record (default: until Ctrl-C)")
+    p.add_argument("--chunk-interval", type=float, default=0.5, help="s between chunk flushes")
+    p.add_argument("--quiet", action="store_true", help="no status line")
+    p.set_defaults(func=cmd_record)
+
+    p = subparsers.add_parser(
+        "export",
+        help="resample an MCAP recording onto one time base and write CSV",
+        description="Resample every stream of a recording onto one uniform time base (the "
+        "glove's rate unless --rate) and write CSV, with each stream's original time stamps.",
+    )
+    p.add_argument("recording", help="MCAP file written by 'handio record'")
+    p.add_argument("--out", required=True, help="CSV file to write")
+    p.add_argument("--rate", type=float, help="time base rate, Hz (default: the glove's)")
+    p.add_argument("--method", choices=("linear", "previous"), default="linear")
+    p.set_defaults(func=cmd_export)
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """Run ``handio record``; returns the exit status."""
+    stop = threading.Event()
+
+    def on_signal(signum: int, frame: object) -> None:
+        stop.set()
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        summary = record(
+            args.glove,
+            args.out,
+            tactile_urls=args.tactile,
+            duration=args.duration,
+            chunk_interval=args.chunk_interval,
+            status=None if args.quiet else sys.stderr,
+            stop=stop,
+        )
+    except HandIOError as exc:
+        sys.stderr.write(f"\nhandio record: {exc}\n")
+        return 1
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    sys.stderr.write(
+        f"wrote {summary.path}: {summary.records} glove records ({summary.rate:.1f} Hz), "
+        f"{summary.lost} lost, {summary.errors} errors\n"
+    )
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """Run ``handio export``; returns the exit status."""
+    try:
+        recording = read_mcap(args.recording)
+        table = resample(recording, args.rate, method=args.method)
+        export_csv(table, args.out)
+    except HandIOError as exc:
+        sys.stderr.write(f"handio export: {exc}\n")
+        return 1
+    note = "" if recording.complete else " (file ends early: read up to its last whole chunk)"
+    sys.stderr.write(
+        f"wrote {args.out}: {len(table.times)} rows x {len(table.columns)} columns{note}\n"
+    )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point for ``python -m handio.cli_record``."""
+    parser = argparse.ArgumentParser(prog="handio")
+    add_parsers(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
