@@ -1,0 +1,146 @@
+"""``handio virtual-hand`` and ``handio vcan-server``: the CAN test bench as its own processes.
+
+``handio.cli`` wires these in with :func:`add_parsers`::
+
+    handio vcan-server --port 29536
+    handio virtual-hand --interface socketcand --host 127.0.0.1 --port 29536 --channel can0 \\
+        --bus classic --drop 0.05
+
+Both print one ``ready ...`` line on stdout once serving (tests wait for it), and stop cleanly on
+SIGTERM or SIGINT. ``--report FILE`` makes the virtual hand write its counters and watchdog
+times (JSON, hand-clock seconds) when it stops.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+
+import can
+import numpy as np
+
+from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, MujocoPlant, Plant, VirtualHand
+from backends.shadow_can.protocol import CLASSIC_ONLY, load_protocol
+from backends.vcan.server import SocketcandServer
+from handio.errors import ConfigError
+from handio.spec import load_hand_spec
+
+
+def add_parsers(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``virtual-hand`` and ``vcan-server`` subcommands (each sets ``func``)."""
+    vh = subparsers.add_parser("virtual-hand", help="emulate the Shadow hand's firmware on a CAN bus")
+    vh.add_argument("--interface", default="socketcand", help="python-can interface (default socketcand)")
+    vh.add_argument("--channel", default="can0", help="python-can channel (default can0)")
+    vh.add_argument("--host", default="127.0.0.1", help="socketcand server address")
+    vh.add_argument("--port", type=int, default=29536, help="socketcand server port")
+    vh.add_argument("--bus", default=None, help="bus configuration: classic or fd (default: per interface)")
+    vh.add_argument("--hand", default="shadow_e_right", help="hand spec name")
+    vh.add_argument("--plant", choices=("first-order", "mujoco"), default="first-order")
+    vh.add_argument("--scene", default="cylinder", help="MuJoCo scene for --plant mujoco")
+    vh.add_argument("--tau", type=float, default=0.05, help="first-order time constant, s")
+    vh.add_argument("--drop", type=float, default=0.0, help="fraction of frames lost each way")
+    vh.add_argument("--delay", type=float, default=0.0, help="s before each status image goes out")
+    vh.add_argument("--flag", action="append", default=[], metavar="MOTOR:BITS",
+                    help="raise FLAGS bits on a motor slot, e.g. 3:0x2000 (H-bridge fault)")
+    vh.add_argument("--seed", type=int, default=0)
+    vh.add_argument("--report", type=Path, default=None, help="write counters as JSON on exit")
+    vh.set_defaults(func=cmd_virtual_hand)
+
+    vs = subparsers.add_parser("vcan-server", help="loopback CAN bus over the socketcand protocol")
+    vs.add_argument("--host", default="127.0.0.1", help="loopback address to bind (default 127.0.0.1)")
+    vs.add_argument("--port", type=int, default=29536, help="TCP port (0: pick a free one)")
+    vs.set_defaults(func=cmd_vcan_server)
+
+
+def _parse_flags(items: list[str]) -> dict[int, int]:
+    flags: dict[int, int] = {}
+    for item in items:
+        motor, _, bits = item.partition(":")
+        try:
+            m, b = int(motor), int(bits, 0)
+        except ValueError:
+            raise ConfigError(f"--flag {item!r}: expected MOTOR:BITS, e.g. 3:0x2000") from None
+        if not 0 <= m < 20:
+            raise ConfigError(f"--flag {item!r}: motor slot must be 0..19")
+        flags[m] = flags.get(m, 0) | b
+    return flags
+
+
+def _until_signal() -> threading.Event:
+    stop = threading.Event()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, lambda *_: stop.set())
+    return stop
+
+
+def cmd_virtual_hand(args: argparse.Namespace) -> int:
+    """Run the virtual hand until SIGTERM/SIGINT."""
+    spec = load_hand_spec(args.hand)
+    bus_name = args.bus or ("classic" if args.interface in CLASSIC_ONLY else None)
+    config = load_protocol().bus(bus_name)
+    plant: Plant = (
+        MujocoPlant(args.scene, spec, args.seed) if args.plant == "mujoco" else FirstOrderPlant(spec, args.tau)
+    )
+    faults = Faults(drop=args.drop, delay=args.delay, flags=_parse_flags(args.flag))
+    firmware = HandFirmware(spec, plant, bus=bus_name, faults=faults, seed=args.seed)
+    kwargs: dict[str, object] = {}
+    if args.interface == "socketcand":
+        kwargs.update(host=args.host, port=args.port, tcp_tune=True)
+    elif config.fd:
+        kwargs["fd"] = True
+    bus = can.Bus(interface=args.interface, channel=args.channel, **kwargs)
+    hand = VirtualHand(bus, firmware)
+    stop = _until_signal()
+    hand.start()
+    print(f"ready virtual-hand {args.interface}:{args.channel} bus={bus_name or 'default'}", flush=True)
+    started = time.perf_counter()
+    while not stop.wait(0.1) and hand.exception is None:
+        pass
+    hand.stop()
+    if args.report is not None:
+        fw = firmware
+        report = {
+            "uptime_s": time.perf_counter() - started,
+            "stats": vars(fw.stats),
+            "last_demand": fw.last_demand.tolist(),
+            "halted_at": [None if np.isnan(t) else t for t in fw.halted_at],
+            "positions": fw.plant.positions().tolist(),
+            "send_errors": hand.send_errors,
+        }
+        args.report.write_text(json.dumps(report))
+    if hand.exception is not None:
+        print(f"virtual-hand: stopped on {hand.exception!r}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_vcan_server(args: argparse.Namespace) -> int:
+    """Serve the loopback bus until SIGTERM/SIGINT."""
+    server = SocketcandServer(args.host, args.port)
+    stop = _until_signal()
+    server.start()
+    print(f"ready vcan-server {server.host}:{server.port}", flush=True)
+    stop.wait()
+    server.stop()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one of the two subcommands without the rest of ``handio`` (``python -m``)."""
+    parser = argparse.ArgumentParser(prog="python -m backends.shadow_can.cli")
+    add_parsers(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

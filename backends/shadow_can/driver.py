@@ -1,0 +1,568 @@
+"""The host driver: :class:`ShadowCanHand`, a :class:`~handio.interface.HandInterface` on any
+python-can bus.
+
+Two threads, as a real-time EtherCAT master and python-can's ``Notifier`` split the work:
+
+* the **cycle thread** sends one command image per period on absolute deadlines
+  (``perf_counter_ns``, so a late cycle does not shift the ones after it): the newest safe
+  targets (or no demand before the first command and after :meth:`_go_limp`), the cycle
+  counter, and the BioTac request type of the rotation;
+* the **reader thread** decodes every frame through the DBC and assembles the hand's status
+  image; the frame that echoes the counter closes it. A cycle whose complete image did not come
+  back within ``answer_timeout`` is a lost cycle.
+
+When nothing came back for ``answer_timeout`` the link counts as lost: reads raise
+:class:`~handio.errors.DeviceTimeout` saying for how long, the host stops demanding motion (as
+Shadow's EtherCAT loop halts the motors on a communication error) until the next
+:meth:`command`, and :attr:`ShadowCanHand.link` and :attr:`ShadowCanHand.last_state` say so.
+
+Positions come from the raw 12-bit channels through the hand's piecewise-linear calibration;
+velocities are a low-pass filtered difference over the hand's sampling instants; efforts are the
+rotating motor torques (a coupled J0's on both J1 and J2, as Shadow's transmission does).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections import OrderedDict, deque
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+
+import can
+import numpy as np
+
+from backends.biotac.palm import PalmTipAssembler, PalmWords, rotation
+from backends.biotac.spi import BiotacValues
+from backends.biotac.tactile import BiotacContact
+from backends.shadow_can.calibration import JointCalibration
+from backends.shadow_can.firmware import PALM
+from backends.shadow_can.protocol import (
+    CLASSIC_ONLY,
+    BusConfig,
+    ProtocolConfig,
+    ShadowCanCodec,
+    flag_names,
+    load_protocol,
+)
+from handio.clock import WallClock
+from handio.errors import (
+    ConfigError,
+    DeviceTimeout,
+    HandInitializationError,
+    HandOperationError,
+    ProtocolError,
+)
+from handio.interface import HandInterface
+from handio.registry import BackendURL
+from handio.safety import SafetyConfig
+from handio.spec import HandSpec, load_hand_spec
+from handio.types import HandState, TactileReading
+
+_BUS_OPTIONS: dict[str, type] = {
+    "host": str, "port": int, "tcp_tune": bool, "bitrate": int, "data_bitrate": int,
+    "receive_own_messages": bool,
+}
+"""URL options passed through to ``can.Bus`` (interface-specific)."""
+
+_log = logging.getLogger(__name__)
+
+
+class _SplitSegmentFilter(logging.Filter):
+    """python-can's socketcand client warns whenever a TCP segment ends inside a frame, which is
+    normal TCP behaviour and would print thousands of lines a second at 1 kHz."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "incomplete message" not in record.getMessage()
+
+
+logging.getLogger("can.interfaces.socketcand.socketcand").addFilter(_SplitSegmentFilter())
+
+
+@dataclass(frozen=True)
+class LinkStatus:
+    """What the host knows about the link to the hand.
+
+    Attributes:
+        cycles_sent: command images sent.
+        cycles_complete: status images that came back complete.
+        lost_cycles: cycles whose complete status image never came (missing echo, or a frame
+            of the image missing).
+        lost_frames: status frames missing from images whose echo did come.
+        late_echoes: echoes that came after their cycle was already counted lost.
+        hand_missed_targets: Targets frames the hand reported missing from its command images.
+        bus_errors: exceptions from the bus (send or receive).
+        protocol_errors: frames that did not decode, or ids this configuration does not use.
+        timeouts: times the link was lost (nothing for ``answer_timeout``).
+        comm_lost: the link is lost now.
+        answer_age: seconds since the last complete status image (inf: none yet).
+        hand_state: the hand's last heartbeat state (0 boot, 4 stopped, 5 operational; None:
+            no heartbeat yet).
+    """
+
+    cycles_sent: int
+    cycles_complete: int
+    lost_cycles: int
+    lost_frames: int
+    late_echoes: int
+    hand_missed_targets: int
+    bus_errors: int
+    protocol_errors: int
+    timeouts: int
+    comm_lost: bool
+    answer_age: float
+    hand_state: int | None
+
+    @property
+    def errors(self) -> int:
+        """Bus errors, protocol errors and link timeouts together (``HandState.errors``)."""
+        return self.bus_errors + self.protocol_errors + self.timeouts
+
+
+class ShadowCanHand(HandInterface):
+    """A Shadow hand speaking handio's CAN protocol, on any python-can bus.
+
+    Args:
+        bus: an open python-can bus to use (the hand shuts it down on close); default: opened
+            from ``interface``, ``channel`` and ``bus_options``.
+        interface: python-can interface name (``virtual``, ``socketcan``, ``socketcand``, ...).
+        channel: python-can channel (``hand0``, ``can0``, ...).
+        bus_config: bus configuration name in ``shadow_can.yaml`` (``classic`` or ``fd``);
+            default the protocol's default (``classic`` on interfaces without CAN FD).
+        rate_hz: host cycle rate, Hz (default: the configuration's).
+        spec: the hand (default ``shadow_e_right``).
+        calibration: joint tables (default: the spec's, ``configs/hands/calibration``).
+        protocol: bus configurations and wiring (default: the shipped file).
+        safety: safety filter settings.
+        answer_timeout: seconds without a complete status image before a cycle counts as lost
+            and, with nothing at all, the link as lost.
+        velocity_tau: time constant of the velocity low-pass, s.
+        tare_samples: BioTac readings per tip averaged into its no-contact baseline.
+        bus_options: extra ``can.Bus`` keyword arguments (``host``, ``port``, ``tcp_tune``...).
+        connect_timeout: seconds to wait for the first complete status image at open.
+
+    Raises:
+        ConfigError: a bad option (the message names it), e.g. CAN FD on socketcand.
+        HandInitializationError: the bus could not be opened, or the hand did not answer
+            within ``connect_timeout``.
+    """
+
+    def __init__(
+        self,
+        bus: can.BusABC | None = None,
+        *,
+        interface: str = "virtual",
+        channel: str = "hand0",
+        bus_config: str | None = None,
+        rate_hz: float | None = None,
+        spec: HandSpec | None = None,
+        calibration: JointCalibration | None = None,
+        protocol: ProtocolConfig | None = None,
+        safety: SafetyConfig | None = None,
+        answer_timeout: float = 0.05,
+        velocity_tau: float = 0.02,
+        tare_samples: int = 50,
+        bus_options: Mapping[str, object] | None = None,
+        connect_timeout: float = 2.0,
+    ) -> None:
+        spec = spec or load_hand_spec()
+        super().__init__(spec, WallClock(), safety)
+        self.protocol = protocol or load_protocol()
+        if bus_config is None and interface in CLASSIC_ONLY and bus is None:
+            bus_config = "classic"
+        self.bus_config: BusConfig = self.protocol.bus(bus_config)
+        if self.bus_config.fd and interface in CLASSIC_ONLY and bus is None:
+            raise ConfigError(
+                f"bus={bus_config!r} uses CAN FD frames, which interface={interface!r} cannot carry; "
+                "use bus=classic"
+            )
+        self.rate_hz = float(rate_hz or self.bus_config.rate_hz)
+        if not self.rate_hz > 0:
+            raise ConfigError(f"rate={rate_hz!r}: the cycle rate must be positive (Hz)")
+        if not answer_timeout > 0:
+            raise ConfigError(f"answer_timeout={answer_timeout!r} must be positive (s)")
+        self.answer_timeout = answer_timeout
+        self.velocity_tau = velocity_tau
+        self.codec = ShadowCanCodec(self.bus_config)
+        self.calibration = calibration or JointCalibration.load(spec.name, self.protocol.sensor_channels)
+        self._slot_actuator = np.array([spec.actuator_index(n) for n in self.protocol.motor_map])
+        self._channel_joint = np.array([spec.joint_index(n) for n in self.protocol.sensor_channels])
+        self._joint_actuator = np.zeros(spec.n_joints, dtype=int)
+        for a, act in enumerate(spec.actuators):
+            for j in act.joints:
+                self._joint_actuator[spec.joint_index(j)] = a
+        self._rotation = rotation(self.protocol.tactile_electrodes)
+        self._tips = self.protocol.tactile_tips
+        self._tip_finger = {t: t for t in self._tips if t in spec.finger_names}
+        self._assembler = {t: PalmTipAssembler(self.protocol.tactile_electrodes) for t in self._tips}
+        self._contact = {t: BiotacContact(tare_samples) for t in self._tips}
+
+        self._cv = threading.Condition()
+        self._targets: dict[str, float] | None = None
+        self._demand = False
+        self._cycle = 0
+        self._inflight: OrderedDict[int, float] = OrderedDict()
+        self._pending: dict[int, dict[str, float]] = {}
+        self._raw = np.zeros(24)
+        self._efforts = np.zeros(spec.n_actuators)
+        self._motor_flags = np.zeros(20, dtype=np.int64)
+        self._halted = 0
+        self._state: HandState | None = None
+        self._state_rx = -np.inf
+        self._prev: tuple[int, np.ndarray] | None = None
+        self._velocity = np.zeros(spec.n_joints)
+        self._tactile: dict[str, TactileReading] = {}
+        self._slow: deque[dict[str, float]] = deque(maxlen=16)
+        self._heartbeat_state: int | None = None
+        self._counts = dict.fromkeys(
+            ("sent", "complete", "lost", "lost_frames", "late", "hand_missed", "bus", "protocol", "timeouts"), 0
+        )
+        self._comm_lost = False
+        self.last_exception: BaseException | None = None
+        self.periods: deque[float] = deque(maxlen=20000)
+        """Seconds between consecutive cycle starts (the achieved period), newest last."""
+        self.round_trips: deque[float] = deque(maxlen=20000)
+        """Seconds from a command image's send to its complete status image, newest last."""
+
+        if bus is None:
+            kwargs = dict(bus_options or {})
+            if self.bus_config.fd:
+                kwargs.setdefault("fd", True)
+            try:
+                bus = can.Bus(interface=interface, channel=channel, **kwargs)
+            except (can.CanError, OSError, ValueError, ImportError, TimeoutError) as exc:
+                raise HandInitializationError(
+                    f"shadow-can: could not open interface={interface!r} channel={channel!r}: {exc}"
+                ) from exc
+        self.bus = bus
+        # HandState.time is on self.clock; the threads stamp with perf_counter, offset by this.
+        self._clock_origin = time.perf_counter() - self.clock.now()
+        # The link can only be judged lost once it had a chance to answer.
+        self._opened_at = time.perf_counter()
+        self._stop = threading.Event()
+        self._reader = threading.Thread(target=self._read_loop, name="ShadowCanHand-reader", daemon=True)
+        self._cycler = threading.Thread(target=self._cycle_loop, name="ShadowCanHand-cycle", daemon=True)
+        self._reader.start()
+        self._cycler.start()
+        self._mark_open()
+        try:
+            self._read_state(connect_timeout)
+        except DeviceTimeout as exc:
+            self.close()
+            raise HandInitializationError(
+                f"shadow-can: the hand on interface={interface!r} channel={channel!r} did not answer "
+                f"within {connect_timeout} s ({exc})"
+            ) from exc
+
+    @classmethod
+    def from_url(cls, url: BackendURL, **overrides: object) -> ShadowCanHand:
+        """``shadow-can://?interface=socketcand&host=127.0.0.1&port=29536&channel=can0&bus=classic``.
+
+        Options: ``interface`` (default ``virtual``), ``channel`` (default ``hand0``), ``bus``
+        (``classic``/``fd``), ``rate`` (Hz), ``hand`` (spec name), ``calibration`` (table name),
+        ``answer_timeout`` (s), and, passed to ``can.Bus``: ``host``, ``port``, ``tcp_tune``,
+        ``bitrate``, ``data_bitrate``, ``receive_own_messages``.
+
+        Raises:
+            ConfigError: an unknown option or a value that does not convert.
+        """
+        known = {"interface", "channel", "bus", "rate", "hand", "calibration", "answer_timeout"} | set(_BUS_OPTIONS)
+        unknown = sorted(set(url.query) - known)
+        if unknown:
+            raise ConfigError(f"{url.text}: unknown option(s) {unknown}; known: {sorted(known)}")
+        spec = load_hand_spec(url.option("hand", "shadow_e_right"))
+        protocol = load_protocol()
+        options: dict[str, object] = {
+            "interface": url.option("interface", "virtual"),
+            "channel": url.option("channel", "hand0"),
+            "bus_config": url.query.get("bus"),
+            "rate_hz": url.option("rate", 0.0, float) or None,
+            "spec": spec,
+            "calibration": JointCalibration.load(url.option("calibration", spec.name), protocol.sensor_channels),
+            "protocol": protocol,
+            "answer_timeout": url.option("answer_timeout", 0.05, float),
+            "bus_options": {k: url.option(k, None, kind) for k, kind in _BUS_OPTIONS.items() if k in url.query},
+        }
+        options.update(overrides)
+        return cls(**options)  # type: ignore[arg-type]
+
+    # -- public extras ---------------------------------------------------------------------
+    @property
+    def link(self) -> LinkStatus:
+        """Counters and the link's health now."""
+        with self._cv:
+            c = self._counts
+            return LinkStatus(
+                cycles_sent=c["sent"], cycles_complete=c["complete"], lost_cycles=c["lost"],
+                lost_frames=c["lost_frames"], late_echoes=c["late"], hand_missed_targets=c["hand_missed"],
+                bus_errors=c["bus"], protocol_errors=c["protocol"], timeouts=c["timeouts"],
+                comm_lost=self._comm_lost, answer_age=time.perf_counter() - self._state_rx,
+                hand_state=self._heartbeat_state,
+            )
+
+    @property
+    def last_state(self) -> HandState | None:
+        """The newest status image received, however old, with the link's counters; its flags
+        include ``comm_lost`` while the link is lost. None before the first."""
+        with self._cv:
+            state = self._state
+        if state is None:
+            return None
+        link = self.link
+        flags = state.flags + (("comm_lost",) if link.comm_lost else ())
+        return replace(state, flags=flags, lost_cycles=link.lost_cycles, errors=link.errors)
+
+    def read_biotac(self, timeout: float | None = 1.0) -> dict[str, BiotacValues]:
+        """Newest BioTac values per fingertip, reassembled from the palm's rotating words.
+
+        Makes the hand a :class:`backends.biotac.BiotacSource`, so
+        ``BiotacTactile(hand)`` gives a TactileInterface over the hand's tactile frames.
+
+        Raises:
+            DeviceTimeout: no fresh status image within ``timeout`` s.
+        """
+        self._read_state(timeout)
+        with self._cv:
+            return {t: a.values() for t, a in self._assembler.items()}
+
+    def slow_data(self, motor: int, slow_id: int, timeout: float = 0.5) -> int:
+        """Ask the hand for one slow-data item (``SlowDataRequest``) and wait for the answer.
+
+        Args:
+            motor: motor slot 0..19, or 255 for the palm.
+            slow_id: item id (``backends.shadow_can.firmware.SlowId``).
+            timeout: seconds to wait.
+
+        Raises:
+            DeviceTimeout: no answer within ``timeout``.
+            ProtocolError: the hand does not know the item or motor.
+        """
+        self._check_open("slow_data")
+        request = self.codec.encode(self.codec.message("SlowDataRequest"), {"ReqMotor": motor, "ReqSlowId": slow_id})
+        deadline = time.perf_counter() + timeout
+        with self._cv:
+            self._slow.clear()
+        self._send(request)
+        with self._cv:
+            while True:
+                for answer in self._slow:
+                    if int(answer["SlowMotor"]) == motor and int(answer["SlowId"]) == slow_id:
+                        if int(answer["SlowStatus"]) != 0:
+                            raise ProtocolError(
+                                f"slow data motor={motor} id={slow_id}: hand answered status {int(answer['SlowStatus'])}"
+                            )
+                        return int(answer["SlowValue"])
+                remaining = deadline - time.perf_counter()
+                if remaining <= 0:
+                    raise DeviceTimeout(f"slow data motor={motor} id={slow_id}: no answer within {timeout} s")
+                self._cv.wait(remaining)
+
+    # -- HandInterface hooks ---------------------------------------------------------------
+    def _read_state(self, timeout: float | None) -> HandState:
+        deadline = None if timeout is None else time.perf_counter() + timeout
+        with self._cv:
+            while True:
+                now = time.perf_counter()
+                age = now - self._state_rx
+                if self._state is not None and age <= self.answer_timeout:
+                    link_errors = self._counts["bus"] + self._counts["protocol"] + self._counts["timeouts"]
+                    return replace(self._state, lost_cycles=self._counts["lost"], errors=link_errors)
+                if self.closed:
+                    raise HandOperationError("ShadowCanHand.read() called after close()")
+                if deadline is not None and now >= deadline:
+                    what = "no status image yet" if self._state is None else f"last status image {age:.3f} s ago"
+                    raise DeviceTimeout(
+                        f"shadow-can: no answer from the hand ({what}; answer_timeout "
+                        f"{self.answer_timeout} s, {self._counts['lost']} cycles lost)"
+                    )
+                wait = self.answer_timeout if deadline is None else min(deadline - now, self.answer_timeout)
+                self._cv.wait(max(wait, 1e-4))
+
+    def _write_targets(self, targets: np.ndarray) -> None:
+        slots = {f"Motor{m:02d}": float(targets[a]) for m, a in enumerate(self._slot_actuator)}
+        with self._cv:
+            self._targets = slots
+            self._demand = True
+
+    def _go_limp(self) -> None:
+        # No demand: the motors' own 20 ms watchdog switches them off, as on the real hand.
+        with self._cv:
+            self._demand = False
+
+    def _close(self) -> None:
+        self._stop.set()
+        with self._cv:
+            self._cv.notify_all()
+        for thread in (self._cycler, self._reader):
+            if thread.is_alive() and thread is not threading.current_thread():
+                thread.join(1.0)
+        self.bus.shutdown()
+
+    # -- threads ---------------------------------------------------------------------------
+    def _send(self, frame: can.Message) -> None:
+        try:
+            self.bus.send(frame)
+        except (can.CanError, OSError) as exc:
+            with self._cv:
+                self._counts["bus"] += 1
+            self.last_exception = exc
+
+    def _cycle_loop(self) -> None:
+        period_ns = round(1e9 / self.rate_hz)
+        next_ns = time.perf_counter_ns()
+        last_start: int | None = None
+        while not self._stop.is_set():
+            start = time.perf_counter_ns()
+            if last_start is not None:
+                self.periods.append((start - last_start) / 1e9)
+            last_start = start
+            self._one_cycle(start / 1e9)
+            next_ns += period_ns
+            now = time.perf_counter_ns()
+            if now > next_ns + 10 * period_ns:
+                next_ns = now  # far behind (a stall): restart the grid rather than burst-send
+            remaining = (next_ns - time.perf_counter_ns()) / 1e9
+            if remaining > 0:
+                self._stop.wait(remaining)
+
+    def _one_cycle(self, now: float) -> None:
+        with self._cv:
+            cycle = self._cycle = (self._cycle + 1) & 0xFFFF
+            # Cycles whose echo is overdue are lost.
+            while self._inflight:
+                oldest, sent_at = next(iter(self._inflight.items()))
+                if now - sent_at <= self.answer_timeout:
+                    break
+                del self._inflight[oldest]
+                self._counts["lost"] += 1
+            if self._counts["sent"] and now - max(self._state_rx, self._opened_at) > self.answer_timeout:
+                if not self._comm_lost:
+                    self._comm_lost = True
+                    self._counts["timeouts"] += 1
+                    self._demand = False  # halt, as Shadow's loop does on a communication error
+                    _log.warning("shadow-can: no answer from the hand for %.3f s", self.answer_timeout)
+                self._cv.notify_all()
+            targets = self._targets if self._demand else None
+            tactile_type = self._rotation[cycle % len(self._rotation)]
+            self._inflight[cycle] = now
+            self._counts["sent"] += 1
+        for frame in self.codec.encode_command(cycle, tactile_type, targets):
+            self._send(frame)
+
+    def _read_loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                msg = self.bus.recv(0.05)
+            except (can.CanError, OSError, ValueError) as exc:
+                with self._cv:
+                    self._counts["bus"] += 1
+                self.last_exception = exc
+                self._stop.wait(0.01)  # a dead interface raises at once: don't spin
+                continue
+            if msg is not None:
+                self._on_frame(msg, time.perf_counter())
+
+    def _on_frame(self, msg: can.Message, now: float) -> None:
+        if msg.is_error_frame:
+            with self._cv:
+                self._counts["bus"] += 1
+            return
+        if msg.arbitration_id in self.codec.host_ids or msg.arbitration_id == 0x600:
+            return  # another host's command (or our own, looped back)
+        try:
+            message, signals = self.codec.decode(msg)
+        except ProtocolError as exc:
+            with self._cv:
+                self._counts["protocol"] += 1
+            self.last_exception = exc
+            return
+        with self._cv:
+            if message.name == "Heartbeat":
+                self._heartbeat_state = int(signals["HandState"])
+            elif message.name == "SlowData":
+                self._slow.append(signals)
+                self._cv.notify_all()
+            elif msg.arbitration_id == self.codec.status_close_id:
+                self._close_image(signals, now)
+            else:
+                self._pending[msg.arbitration_id] = signals
+
+    def _close_image(self, close: dict[str, float], now: float) -> None:
+        """Called under the lock with the frame that echoes a cycle."""
+        echo = int(close["Echo"])
+        seq = echo & 0xF
+        frames = [close]
+        missing = 0
+        for frame_id in self.codec.hand_ids - {self.codec.status_close_id}:
+            signals = self._pending.get(frame_id)
+            if signals is None or int(signals["Seq"]) != seq:
+                missing += 1
+            else:
+                frames.append(signals)
+        self._pending.clear()
+        sent_at = self._inflight.pop(echo, None)
+        if sent_at is None:
+            self._counts["late"] += 1
+            return
+        if missing:
+            self._counts["lost"] += 1
+            self._counts["lost_frames"] += missing
+        else:
+            self._counts["complete"] += 1
+            self.round_trips.append(now - sent_at)
+        self._counts["hand_missed"] += int(close["MissedTargets"])
+        merged: dict[str, float] = {}
+        for signals in frames:
+            merged.update(signals)
+        self._state = self._build_state(echo, sent_at, merged)
+        self._state_rx = now
+        self._comm_lost = False
+        self._cv.notify_all()
+
+    def _build_state(self, echo: int, sent_at: float, s: dict[str, float]) -> HandState:
+        for c in range(24):
+            key = f"JointRaw{c:02d}"
+            if key in s:
+                self._raw[c] = s[key]
+        positions = np.empty(self.spec.n_joints)
+        positions[self._channel_joint] = self.calibration.to_rad(self._raw)
+        if self._prev is not None:
+            cycles = (echo - self._prev[0]) & 0xFFFF
+            dt = cycles / self.rate_hz
+            if dt > 0:
+                alpha = 1.0 - np.exp(-dt / self.velocity_tau)
+                self._velocity += alpha * ((positions - self._prev[1]) / dt - self._velocity)
+        self._prev = (echo, positions)
+        if "MotorId" in s and 0 <= int(s["MotorId"]) < 20:
+            m = int(s["MotorId"])
+            self._motor_flags[m] = int(s["MotorFlags"])
+            self._efforts[self._slot_actuator[m]] = s["MotorTorque"]
+        self._halted = int(s["HaltedMask"])
+        for tip in self._tips:
+            if f"{tip}_Valid" not in s:
+                continue
+            assembler = self._assembler[tip]
+            assembler.feed(PalmWords(
+                int(s[f"{tip}_Type"]), int(s[f"{tip}_Valid"]), int(s[f"{tip}_Pac0"]),
+                int(s[f"{tip}_Pac1"]), int(s[f"{tip}_Other0"]), int(s[f"{tip}_Other1"]),
+            ))
+            if assembler.complete and tip in self._tip_finger:
+                self._tactile[self._tip_finger[tip]] = self._contact[tip].update(assembler.values())
+        tactile = {f: self._tactile.get(f, TactileReading(level=0, pressure=0.0)) for f in self._tip_finger}
+        flags: list[str] = []
+        names = self.spec.actuator_names
+        for m in range(20):
+            actuator = names[self._slot_actuator[m]]
+            flags += [f"{actuator}:{n}" for n in flag_names(int(self._motor_flags[m]))]
+            if self._halted >> m & 1:
+                flags.append(f"{actuator}:halted")
+        return HandState(
+            time=sent_at - self._clock_origin,
+            positions=positions,
+            velocities=self._velocity.copy(),
+            efforts=self._efforts[self._joint_actuator].copy(),
+            tactile=tactile,
+            flags=tuple(flags),
+        )
+

@@ -1,0 +1,541 @@
+"""The virtual hand: an emulator of the Shadow palm and motor firmware on a CAN bus.
+
+:class:`HandFirmware` is the pure part: it takes frames and the time on the hand's clock and
+returns the frames to send, so tests drive it with exact times. :class:`VirtualHand` runs it on a
+real python-can bus in a thread (``handio virtual-hand`` runs one as its own process).
+
+What it does, as the protocol says (``configs/protocols/shadow_hand.dbc``):
+
+* Latches ``Targets`` frames; on the command image's closing frame (``Sync`` / ``CommandFD``) it
+  applies them as the demand of the motors they address, advances its plant to now, and answers
+  with the status image, ``CycleStatus``/``StatusFD`` last, echoing the cycle counter.
+* Motor watchdog: a motor without a demand for 20 ms on the hand's clock halts and raises
+  ``NO_DEMAND`` (0x0400); a new demand releases it. Serious flags (injected H-bridge fault,
+  over-temperature above 60 degC, EEPROM CRC) switch the motor off until the fault is cleared.
+* Plants: first-order joint dynamics towards the targets within the joint limits (a coupled J0
+  target split evenly over J1 and J2, as Shadow's simulated transmission does), or a MuJoCo hand.
+* Joint sensors: the plant's angles through the hand's inverted calibration tables, plus one
+  count of noise. Tactile: a BioTac model per fingertip driven by the plant's tip forces, as the
+  palm sends it (PAC pair and the requested rotating pair).
+* Faults (:class:`Faults`): drop a fraction of frames in each direction, delay answers, stop
+  answering, raise motor flags.
+"""
+
+from __future__ import annotations
+
+import heapq
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import can
+import numpy as np
+
+from backends.biotac.model import BiotacModel
+from backends.biotac.palm import palm_words
+from backends.shadow_can.calibration import JointCalibration
+from backends.shadow_can.protocol import (
+    SERIOUS_FLAGS,
+    Demand,
+    MotorFlag,
+    ProtocolConfig,
+    ShadowCanCodec,
+    load_protocol,
+)
+from handio.errors import ConfigError, ProtocolError
+from handio.safety import SafetyConfig
+from handio.spec import HandSpec, load_hand_spec
+
+WATCHDOG_S = 0.020
+"""No demand for this long halts a motor (Shadow's motor firmware)."""
+HEARTBEAT_S = 0.100
+OVER_TEMPERATURE_C = 60.0
+FIRMWARE_REVISION = 0x0230
+PALM = 255
+"""``ReqMotor``/``SlowMotor`` value addressing the palm itself."""
+
+
+class SlowId:
+    """Slow-data ids (``SlowDataRequest.ReqSlowId``): Shadow's SLOW_MISC ones, plus the palm's."""
+
+    FIRMWARE_REVISION = 1
+    SERIAL = 4
+    GEAR_RATIO = 6
+    YEAR = 7
+    CONTROL_FREQUENCY = 15
+    TEMPERATURE = 32
+    VOLTAGE = 33
+    DEMANDS_OUTSIDE_LIMITS = 64
+    """Palm only: position targets received outside the joint limits (clamped by the hand)."""
+    FRAMES_RECEIVED = 65
+    FRAMES_DROPPED = 66
+    """Palm only: frames the drop fault threw away, both directions."""
+    CYCLES_ANSWERED = 67
+
+
+@dataclass
+class Faults:
+    """Faults to inject; change them while the hand runs.
+
+    Attributes:
+        drop: fraction (0..1) of frames lost in each direction, independently per frame.
+        delay: seconds between a command image's close and the status image going out.
+        silent: answer nothing at all (no status images, no heartbeats): a dead hand.
+        flags: motor index -> FLAGS bits to raise (a serious one switches the motor off).
+    """
+
+    drop: float = 0.0
+    delay: float = 0.0
+    silent: bool = False
+    flags: dict[int, int] = field(default_factory=dict)
+
+
+class Plant(Protocol):
+    """What moves behind the firmware: advanced to a time with per-actuator goals."""
+
+    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
+        """Move to time ``now`` (s) towards ``goals`` (rad, actuator order); disabled actuators
+        are off."""
+        ...
+
+    def positions(self) -> np.ndarray:
+        """Joint angles, rad, spec order."""
+        ...
+
+    def efforts(self) -> np.ndarray:
+        """Actuator efforts, raw motor units (int16 range), actuator order."""
+        ...
+
+    def tip_forces(self) -> dict[str, float]:
+        """Normal contact force per fingertip, N."""
+        ...
+
+
+class FirstOrderPlant:
+    """Joints follow their goals with a first-order lag; an actuator that is off stays put.
+
+    Args:
+        spec: the hand.
+        tau: time constant, s.
+        start: initial joint angles, rad (default: zero clipped into the limits).
+    """
+
+    def __init__(self, spec: HandSpec, tau: float = 0.05, start: np.ndarray | None = None) -> None:
+        self.spec = spec
+        self.tau = tau
+        self._q = np.clip(np.zeros(spec.n_joints) if start is None else np.asarray(start, float),
+                          spec.lower, spec.upper)
+        self._t: float | None = None
+        self._effort = np.zeros(spec.n_actuators)
+        self._actuator_of = np.zeros(spec.n_joints, dtype=int)
+        for a, act in enumerate(spec.actuators):
+            for j in act.joints:
+                self._actuator_of[spec.joint_index(j)] = a
+        self._share = np.bincount(self._actuator_of, minlength=spec.n_actuators)[self._actuator_of]
+
+    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
+        """Integrate exactly over ``now - last`` (the lag is linear, so no step-size error)."""
+        dt = 0.0 if self._t is None else max(now - self._t, 0.0)
+        self._t = now
+        alpha = 1.0 - np.exp(-dt / self.tau) if dt > 0 else 0.0
+        goal = np.clip(goals[self._actuator_of] / self._share, self.spec.lower, self.spec.upper)
+        on = enabled[self._actuator_of]
+        error = np.where(on, goal - self._q, 0.0)
+        self._effort = np.clip(2000.0 * np.bincount(self._actuator_of, error, self.spec.n_actuators),
+                               -32768, 32767)
+        self._q += alpha * error
+
+    def positions(self) -> np.ndarray:
+        """Joint angles, rad."""
+        return self._q.copy()
+
+    def efforts(self) -> np.ndarray:
+        """Proportional to the tracking error: a stand-in for the strain-gauge torque."""
+        return self._effort.copy()
+
+    def tip_forces(self) -> dict[str, float]:
+        """No world: nothing to touch."""
+        return {}
+
+
+class MujocoPlant:
+    """A MuJoCo hand behind the firmware (``backends.mujoco.MujocoHand``), stepped to the hand's
+    clock.
+
+    An actuator that is off is commanded to hold where it is (MuJoCo's position servos cannot be
+    switched off one by one through the HandInterface), which differs from a real motor that goes
+    slack; the flags and the watchdog behave as on the real hand.
+
+    Args:
+        scene: MuJoCo scene (``cylinder``, ``screw_cap``, ...).
+        spec: the hand.
+        seed: the scene's reset seed.
+    """
+
+    def __init__(self, scene: str = "cylinder", spec: HandSpec | None = None, seed: int = 0) -> None:
+        from backends.mujoco import MujocoHand  # heavy, and only this plant needs it
+
+        self.spec = spec or load_hand_spec()
+        # The firmware's own checks stand in front: the inner filter must not slew-limit or
+        # time out a second time.
+        self.hand = MujocoHand(
+            scene, seed=seed, spec=self.spec, safety=SafetyConfig(max_velocity=1e3, watchdog_timeout=1e9)
+        )
+        self._t0: float | None = None
+        self._state = self.hand.read()
+
+    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
+        """Command the goals (or hold, for actuators that are off) and step to ``now``."""
+        if self._t0 is None:
+            self._t0 = now
+        hold = self.spec.actuator_positions(self._state.positions)
+        self.hand.command(np.where(enabled, goals, hold))
+        self.hand.clock.sleep_until(now - self._t0)
+        self._state = self.hand.read()
+
+    def positions(self) -> np.ndarray:
+        """Joint angles, rad."""
+        return self._state.positions.copy()
+
+    def efforts(self) -> np.ndarray:
+        """Actuator forces (N m, from MuJoCo) x 1000, as raw int16-range units."""
+        per_joint = self._state.efforts
+        effort = np.zeros(self.spec.n_actuators)
+        for a, act in enumerate(self.spec.actuators):
+            effort[a] = sum(per_joint[self.spec.joint_index(j)] for j in act.joints)
+        return np.clip(1000.0 * effort, -32768, 32767)
+
+    def tip_forces(self) -> dict[str, float]:
+        """Fingertip normal forces from MuJoCo's contacts, N."""
+        return dict(self.hand.observe().contact_forces)
+
+    def close(self) -> None:
+        """Release the simulation."""
+        self.hand.close()
+
+
+@dataclass
+class FirmwareStats:
+    """Counters the palm keeps (and reports as slow data)."""
+
+    frames_received: int = 0
+    frames_dropped: int = 0
+    cycles_answered: int = 0
+    demands_outside_limits: int = 0
+    missed_targets: int = 0
+    undecodable: int = 0
+
+
+class HandFirmware:
+    """The palm and its 20 motor boards, emulated frame by frame (no bus, no threads).
+
+    Args:
+        spec: the hand (limits, actuators).
+        plant: what moves (default: :class:`FirstOrderPlant`).
+        protocol: bus configurations and wiring (default: shipped ``shadow_can.yaml``).
+        bus: bus configuration name (default: the protocol's default).
+        calibration: the hand's joint tables (default: the spec's name).
+        faults: what to inject.
+        seed: seed of noise, tactile models and frame drops.
+    """
+
+    def __init__(
+        self,
+        spec: HandSpec | None = None,
+        plant: Plant | None = None,
+        *,
+        protocol: ProtocolConfig | None = None,
+        bus: str | None = None,
+        calibration: JointCalibration | None = None,
+        faults: Faults | None = None,
+        seed: int = 0,
+    ) -> None:
+        self.spec = spec or load_hand_spec()
+        self.protocol = protocol or load_protocol()
+        self.codec = ShadowCanCodec(self.protocol.bus(bus))
+        self.plant: Plant = plant or FirstOrderPlant(self.spec)
+        self.calibration = calibration or JointCalibration.load(self.spec.name, self.protocol.sensor_channels)
+        self.faults = faults or Faults()
+        self.rng = np.random.default_rng(seed)
+        self.stats = FirmwareStats()
+        self._slot_actuator = np.array([self.spec.actuator_index(n) for n in self.protocol.motor_map])
+        self._channel_joint = np.array([self.spec.joint_index(n) for n in self.protocol.sensor_channels])
+        self._biotac = {tip: BiotacModel(self.rng, self.protocol.tactile_electrodes)
+                        for tip in self.protocol.tactile_tips}
+        n = self.spec.n_actuators
+        self.goals = self.spec.actuator_positions(self.plant.positions())
+        self.last_demand = np.zeros(n)
+        """Hand-clock time of each motor's last demand, s (boot time until the first)."""
+        self.halted_at = np.full(n, np.nan)
+        """Hand-clock time each motor was last halted by its watchdog, s (NaN: running)."""
+        self.flags = np.zeros(n, dtype=np.int64)
+        self.temperature = np.full(n, 31.5)
+        self._latched: dict[int, dict[str, float]] = {}
+        self._start: float | None = None
+        self._next_beat = 0.0
+        self._cycle = 0
+
+    # -- motors ----------------------------------------------------------------------------
+    def motor_flags(self) -> np.ndarray:
+        """Every motor slot's FLAGS word now (slot order)."""
+        flags = self.flags[self._slot_actuator].copy()
+        for m, bits in self.faults.flags.items():
+            flags[m] |= bits
+        hot = self.temperature[self._slot_actuator] > OVER_TEMPERATURE_C
+        flags[hot] |= int(MotorFlag.OVER_TEMPERATURE)
+        return flags
+
+    def enabled(self) -> np.ndarray:
+        """Per actuator (spec order): True while no serious flag holds it off."""
+        on = np.ones(self.spec.n_actuators, dtype=bool)
+        on[self._slot_actuator] = (self.motor_flags() & int(SERIOUS_FLAGS)) == 0
+        return on
+
+    def halted_mask(self) -> int:
+        """Bit per motor slot that a serious flag holds off."""
+        off = np.flatnonzero(self.motor_flags() & int(SERIOUS_FLAGS))
+        return int(np.sum(1 << off)) if off.size else 0
+
+    def _watchdog(self, now: float) -> None:
+        """Halt every motor whose 20 ms ran out by ``now``, at the instant it ran out.
+
+        The plant is first advanced to each expiry with the motor still on, so a late call
+        (the emulator's thread woke up late) changes nothing: on the hand's clock the motor
+        stops exactly 20 ms after its last demand, as the firmware's timer would stop it.
+        """
+        running = ~(self.flags & int(MotorFlag.NO_DEMAND)).astype(bool)
+        due = self.last_demand + WATCHDOG_S
+        expired = running & (due <= now)
+        for t in np.unique(due[expired]):
+            self.plant.advance(float(t), self.goals, self.enabled())
+            hit = expired & (due == t)
+            self.flags[hit] |= int(MotorFlag.NO_DEMAND)
+            self.halted_at[hit] = t
+
+    def next_deadline(self) -> float:
+        """The earliest hand-clock time at which something is due (a watchdog or a heartbeat)."""
+        running = ~(self.flags & int(MotorFlag.NO_DEMAND)).astype(bool)
+        due = self.last_demand[running] + WATCHDOG_S
+        return min([self._next_beat, *due.tolist()])
+
+    # -- frames ----------------------------------------------------------------------------
+    def _lost(self) -> bool:
+        if self.faults.drop and self.rng.random() < self.faults.drop:
+            self.stats.frames_dropped += 1
+            return True
+        return False
+
+    def tick(self, now: float) -> list[can.Message]:
+        """Run the timers at hand-clock time ``now``, s: watchdogs, then the heartbeat if due."""
+        if self._start is None:
+            # Boot: the watchdogs start counting now, so motors never demanded halt 20 ms later.
+            self._start = now
+            self._next_beat = now
+            self.last_demand[:] = now
+        self._watchdog(now)
+        out: list[can.Message] = []
+        if now >= self._next_beat:
+            self._next_beat = now + HEARTBEAT_S
+            if not self.faults.silent and not self._lost():
+                halted = bin(self.halted_mask()).count("1")
+                out.append(self.codec.encode(self.codec.message("Heartbeat"), {
+                    "HandState": 4 if halted == 20 else 5,
+                    "UptimeMs": int((now - self._start) * 1000) & 0xFFFFFFFF,
+                    "HaltedCount": halted,
+                    "FirmwareRev": FIRMWARE_REVISION,
+                }))
+        return out
+
+    def on_frame(self, msg: can.Message, now: float) -> list[can.Message]:
+        """Take one received frame at hand-clock time ``now``, s; return the frames to send."""
+        out = self.tick(now)
+        if self._lost():
+            return out
+        self.stats.frames_received += 1
+        if msg.arbitration_id not in self.codec.host_ids and msg.arbitration_id != 0x600:
+            return out  # another node's frame (or our own echo): not addressed to the palm
+        try:
+            message, signals = self.codec.decode(msg)
+        except ProtocolError:
+            self.stats.undecodable += 1
+            return out
+        if message.name == "SlowDataRequest":
+            return out + self._slow_data(int(signals["ReqMotor"]), int(signals["ReqSlowId"]))
+        self._latched[msg.arbitration_id] = signals
+        if msg.arbitration_id == self.codec.command_close_id:
+            status = self._cycle_close(signals, now)
+            if not self.faults.silent:
+                out += [f for f in status if not self._lost()]
+        return out
+
+    def _cycle_close(self, close: dict[str, float], now: float) -> list[can.Message]:
+        cycle = int(close["Cycle"])
+        demand = int(close["Demand"]) == Demand.POSITION
+        missed = 0
+        if demand:
+            for frame_id in self.codec.host_ids:
+                signals = self._latched.get(frame_id)
+                if signals is None:
+                    missed += 1 if frame_id in self.codec.target_ids else 0
+                    continue
+                self._apply_targets(signals, now)
+        self._latched.clear()
+        self.stats.missed_targets += missed
+        self._watchdog(now)
+        self.plant.advance(now, self.goals, self.enabled())
+        self.stats.cycles_answered += 1
+        self._cycle = cycle
+        return self.codec.encode_status(
+            cycle, self._status_signals(cycle, int(close["TactileType"]), missed, now), strict=False
+        )
+
+    def _apply_targets(self, signals: dict[str, float], now: float) -> None:
+        slots = [int(name[5:]) for name in signals if name.startswith("Motor")]
+        if not slots:
+            return
+        a = self._slot_actuator[slots]
+        value = np.array([signals[f"Motor{m:02d}"] for m in slots])
+        lower, upper = self.spec.actuator_lower[a], self.spec.actuator_upper[a]
+        # One count of the 1e-4 rad encoding of slack: a target the host clamped exactly to a
+        # limit may round past it by half a count.
+        self.stats.demands_outside_limits += int(np.sum((value < lower - 1e-4) | (value > upper + 1e-4)))
+        self.goals[a] = np.clip(value, lower, upper)
+        self.last_demand[a] = now
+        released = (self.flags[a] & MotorFlag.NO_DEMAND).astype(bool)
+        self.flags[a[released]] &= ~int(MotorFlag.NO_DEMAND)
+        self.halted_at[a[released]] = np.nan
+
+    def _status_signals(self, cycle: int, tactile_type: int, missed: int, now: float) -> dict[str, float]:
+        q = self.plant.positions()
+        raw = self.calibration.to_raw(q[self._channel_joint]) + self.rng.integers(-1, 2, size=24)
+        signals: dict[str, float] = {f"JointRaw{c:02d}": int(v) for c, v in enumerate(np.clip(raw, 0, 4095))}
+        forces = self.plant.tip_forces()
+        for tip, model in self._biotac.items():
+            values, pac = model.sample(forces.get(tip, 0.0))
+            words = palm_words(values, tactile_type, pac)
+            signals.update({
+                f"{tip}_Type": words.tactile_type, f"{tip}_Valid": words.valid,
+                f"{tip}_Pac0": words.pac0, f"{tip}_Pac1": words.pac1,
+                f"{tip}_Other0": words.other0, f"{tip}_Other1": words.other1,
+            })
+        motor = cycle % 20
+        a = self._slot_actuator[motor]
+        age = (now - float(np.max(self.last_demand))) * 1000.0
+        signals.update({
+            "MotorId": motor,
+            "MotorFlags": int(self.motor_flags()[motor]),
+            "MotorTorque": int(self.plant.efforts()[a]),
+            "MotorTemperature": round(float(self.temperature[a]) * 256) / 256,
+            "HaltedMask": self.halted_mask(),
+            "DemandAge": int(min(age, 255)),
+            "TipsPresent": 0x1F,
+            "MissedTargets": missed,
+        })
+        return signals
+
+    def _slow_data(self, motor: int, slow_id: int) -> list[can.Message]:
+        value, status = 0, 0
+        palm = {
+            SlowId.FIRMWARE_REVISION: FIRMWARE_REVISION,
+            SlowId.DEMANDS_OUTSIDE_LIMITS: self.stats.demands_outside_limits,
+            SlowId.FRAMES_RECEIVED: self.stats.frames_received,
+            SlowId.FRAMES_DROPPED: self.stats.frames_dropped,
+            SlowId.CYCLES_ANSWERED: self.stats.cycles_answered,
+        }
+        if motor == PALM:
+            value, status = (palm[slow_id], 0) if slow_id in palm else (0, 1)
+        elif 0 <= motor < 20:
+            a = self._slot_actuator[motor]
+            items = {
+                SlowId.FIRMWARE_REVISION: 0x0103,
+                SlowId.SERIAL: 1000 + motor,
+                SlowId.GEAR_RATIO: (131 << 8) | 128,
+                SlowId.YEAR: 2024,
+                SlowId.CONTROL_FREQUENCY: 5000,
+                SlowId.TEMPERATURE: int(self.temperature[a] * 256),
+                SlowId.VOLTAGE: int(24.0 * 256),
+            }
+            value, status = (items[slow_id], 0) if slow_id in items else (0, 1)
+        else:
+            status = 2
+        if self.faults.silent or self._lost():
+            return []
+        return [self.codec.encode(self.codec.message("SlowData"), {
+            "SlowMotor": motor, "SlowId": slow_id, "SlowValue": value, "SlowStatus": status,
+        })]
+
+    def overheat(self, motor: int, celsius: float = 65.0) -> None:
+        """Set motor slot ``motor``'s temperature, degC (above 60 it halts with 0x8000)."""
+        self.temperature[self._slot_actuator[motor]] = celsius
+
+
+class VirtualHand:
+    """Runs a :class:`HandFirmware` on a python-can bus, in a thread, on the wall clock.
+
+    Args:
+        bus: the bus to answer on (the virtual hand owns it and shuts it down on stop).
+        firmware: the emulated palm.
+        clock: the hand's clock, s (default ``time.perf_counter``).
+    """
+
+    def __init__(
+        self,
+        bus: can.BusABC,
+        firmware: HandFirmware,
+        clock: Callable[[], float] = time.perf_counter,
+    ) -> None:
+        self.bus = bus
+        self.firmware = firmware
+        self.clock = clock
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._delayed: list[tuple[float, int, can.Message]] = []
+        self._order = 0
+        self.send_errors = 0
+        self.exception: BaseException | None = None
+
+    def start(self) -> VirtualHand:
+        """Start answering in a daemon thread; returns self."""
+        if self._thread is not None:
+            raise ConfigError("VirtualHand.start(): already running")
+        self._thread = threading.Thread(target=self._run_guarded, name="VirtualHand", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self, timeout: float = 2.0) -> None:
+        """Stop the thread and shut the bus down. Safe to repeat."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout)
+        self.bus.shutdown()
+
+    def run(self) -> None:
+        """Answer until :meth:`stop` (or KeyboardInterrupt) in the calling thread."""
+        fw = self.firmware
+        while not self._stop.is_set():
+            now = self.clock()
+            wait = min(fw.next_deadline(), self._delayed[0][0] if self._delayed else np.inf) - now
+            msg = self.bus.recv(timeout=min(max(wait, 0.0), 0.05))
+            now = self.clock()
+            out = fw.on_frame(msg, now) if msg is not None else fw.tick(now)
+            self._send(out, now)
+
+    def _run_guarded(self) -> None:
+        try:
+            self.run()
+        except BaseException as exc:  # noqa: BLE001 - kept for the owner to inspect
+            self.exception = exc
+
+    def _send(self, frames: list[can.Message], now: float) -> None:
+        delay = self.firmware.faults.delay
+        for frame in frames:
+            self._order += 1
+            heapq.heappush(self._delayed, (now + delay, self._order, frame))
+        while self._delayed and self._delayed[0][0] <= now:
+            _, _, frame = heapq.heappop(self._delayed)
+            try:
+                self.bus.send(frame)
+            except can.CanError:
+                self.send_errors += 1
