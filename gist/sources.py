@@ -74,7 +74,10 @@ def rotation_increments(track: np.ndarray, min_step: float = 0.0) -> np.ndarray:
 
 
 def accumulated_rotation(
-    positions: np.ndarray, axis: np.ndarray | None = None, min_step: float = 0.0, smooth_sigma: float = 0.0
+    positions: np.ndarray,
+    axis: np.ndarray | None = None,
+    min_step: float = 0.0,
+    smooth_sigma: float = 0.0,
 ) -> np.ndarray:
     """Accumulated Eq. 4.3 rotation of a track about an axis (Fig. 4.11b), rad, from 0.
 
@@ -104,12 +107,15 @@ def accumulated_rotation(
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
-    return np.stack([
-        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-    ], axis=-1)  # fmt: skip
+    return np.stack(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ],
+        axis=-1,
+    )
 
 
 def _conj(q: np.ndarray) -> np.ndarray:
@@ -119,7 +125,9 @@ def _conj(q: np.ndarray) -> np.ndarray:
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate vector(s) ``v`` by unit quaternion(s) ``q`` (w, x, y, z)."""
     q = np.asarray(q, dtype=float)
-    vq = np.concatenate([np.zeros(q.shape[:-1] + (1,)), np.broadcast_to(v, q.shape[:-1] + (3,))], axis=-1)
+    vq = np.concatenate(
+        [np.zeros(q.shape[:-1] + (1,)), np.broadcast_to(v, q.shape[:-1] + (3,))], axis=-1
+    )
     return _qmul(_qmul(q, vq), _conj(q))[..., 1:]
 
 
@@ -173,7 +181,9 @@ class TactileFilter:
 
     def __post_init__(self) -> None:
         if self.median_width < 1 or self.median_width % 2 == 0:
-            raise ValueError(f"TactileFilter.median_width: {self.median_width!r} must be odd and positive")
+            raise ValueError(
+                f"TactileFilter.median_width: {self.median_width!r} must be odd and positive"
+            )
         if not 0 < self.min_fraction <= 1:
             raise ValueError(f"TactileFilter.min_fraction: {self.min_fraction!r} must be in (0, 1]")
 
@@ -221,9 +231,13 @@ def interpolate_gaps(x: np.ndarray) -> np.ndarray:
     return np.interp(idx, idx[ok], x[ok])
 
 
-def downsample_binary(times: np.ndarray, values: np.ndarray, new_times: np.ndarray, min_fraction: float = 0.5) -> np.ndarray:
-    """Down-sample a boolean stream: each new sample is True when at least ``min_fraction`` of
-    the old samples nearest to it (the bin between the midpoints to its neighbours) are.
+def downsample_binary(
+    times: np.ndarray, values: np.ndarray, new_times: np.ndarray, min_fraction: float = 0.5
+) -> np.ndarray:
+    """Down-sample a boolean stream by the majority of the old samples nearest to each new one.
+
+    A new sample is True when at least ``min_fraction`` of the old samples in its bin (between
+    the midpoints to its neighbours) are.
 
     A new sample whose bin holds no old sample takes the nearest old one.
     """

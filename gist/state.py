@@ -45,7 +45,7 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Annotated, Any, ClassVar, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 import yaml
@@ -118,13 +118,18 @@ class StateSamples:
         n = len(self.times)
         if np.shape(self.progress) != (n,):
             raise ValueError(f"progress: {np.shape(self.progress)} samples, times has {n}")
-        if n and (np.any(np.diff(self.progress) < 0) or self.progress[0] < 0 or self.progress[-1] > 1):
+        if n and (
+            np.any(np.diff(self.progress) < 0) or self.progress[0] < 0 or self.progress[-1] > 1
+        ):
             raise ValueError(
-                f"progress must be non-decreasing in [0, 1]; got {self.progress[0]!r}..{self.progress[-1]!r}"
+                "progress must be non-decreasing in [0, 1]; "
+                f"got {self.progress[0]!r}..{self.progress[-1]!r}"
             )
         if np.any(np.diff(self.times) < 0):
             i = int(np.flatnonzero(np.diff(self.times) < 0)[0]) + 1
-            raise ValueError(f"times[{i}] = {self.times[i]!r} is before times[{i - 1}] = {self.times[i - 1]!r}")
+            raise ValueError(
+                f"times[{i}] = {self.times[i]!r} is before times[{i - 1}] = {self.times[i - 1]!r}"
+            )
         for name, sig in self.signals.items():
             if len(sig.values) != n:
                 raise ValueError(f"signals[{name!r}]: {len(sig.values)} samples, times has {n}")
@@ -141,14 +146,19 @@ class StateSamples:
         try:
             return self.signals[name]
         except KeyError:
-            raise KeyError(f"signal {name!r} is not among the samples' signals {sorted(self.signals)}") from None
+            raise KeyError(
+                f"signal {name!r} is not among the samples' signals {sorted(self.signals)}"
+            ) from None
 
     def head(self, n: int) -> StateSamples:
         """The first ``n`` samples (what an incremental check has seen so far)."""
         return StateSamples(
             self.times[:n],
             self.progress[:n],
-            {k: Signal(s.values[:n], s.sensor, s.kind, s.source_times, s.source_values) for k, s in self.signals.items()},
+            {
+                k: Signal(s.values[:n], s.sensor, s.kind, s.source_times, s.source_values)
+                for k, s in self.signals.items()
+            },
         )
 
 
@@ -188,7 +198,9 @@ def _smoothed(values: np.ndarray, sigma: float) -> np.ndarray:
     return gaussian_filter1d(np.asarray(values, dtype=float), sigma, axis=0, mode="nearest")
 
 
-def direction_labels(values: np.ndarray, sigma: float = 5.0, eps: float = 0.0, truncate: float = 8.0) -> np.ndarray:
+def direction_labels(
+    values: np.ndarray, sigma: float = 5.0, eps: float = 0.0, truncate: float = 8.0
+) -> np.ndarray:
     """The 1-D Gaussian MRF of thesis §3.3 on a scalar signal (Fig. 4.10): 1 down, 2 up, 0 flat.
 
     The single similarity of sample ``i`` to pattern 1 is ``|v_i| + eps`` where
@@ -221,7 +233,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """(start, stop) index pairs of the runs of True in a boolean array."""
     m = np.concatenate(([False], np.asarray(mask, dtype=bool), [False]))
     edges = np.flatnonzero(m[1:] != m[:-1])
-    return list(zip(edges[0::2].tolist(), edges[1::2].tolist()))
+    return list(zip(edges[0::2].tolist(), edges[1::2].tolist(), strict=True))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -283,9 +295,13 @@ class _Criterion(BaseModel):
                 f"expected one of {list(self.reads)}"
             )
         passed, satisfied, value = self._evaluate(np.asarray(sig.values), lo, hi)
-        return CriterionResult(self, bool(passed), np.asarray(satisfied, dtype=bool), value, sig.sensor)  # type: ignore[arg-type]
+        return CriterionResult(
+            self, bool(passed), np.asarray(satisfied, dtype=bool), value, sig.sensor
+        )  # type: ignore[arg-type]
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         raise NotImplementedError
 
     def describe(self) -> str:
@@ -320,7 +336,9 @@ class PositionKept(_Criterion):
     threshold: float = Field(gt=0)
     smooth_sigma: float = Field(default=0.0, ge=0)
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         b = _base(lo)
         d = _smoothed(values[:hi], self.smooth_sigma)[b:hi]
         run = accumulated_variation(d)[lo - b :]
@@ -328,6 +346,7 @@ class PositionKept(_Criterion):
         return total < self.threshold, run < self.threshold, total
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         return f"{self.signal} kept"
 
 
@@ -349,7 +368,9 @@ class OrientationKept(_Criterion):
     threshold_deg: float = Field(gt=0)
     smooth_sigma: float = Field(default=0.0, ge=0)
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         b = _base(lo)
         a = _smoothed(np.unwrap(np.asarray(values[:hi], dtype=float)), self.smooth_sigma)[b:hi]
         run = np.degrees(accumulated_variation(a))[lo - b :]
@@ -357,6 +378,7 @@ class OrientationKept(_Criterion):
         return total < self.threshold_deg, run < self.threshold_deg, total
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         return f"{self.signal} kept"
 
 
@@ -387,7 +409,9 @@ class PositionWithin(_Criterion):
     reference: Literal["trial_start", "stage_start"] = "trial_start"
     norm: Literal["euclidean", "max"] = "euclidean"
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         v = np.asarray(values, dtype=float)
         v = v[:, None] if v.ndim == 1 else v
         ref = v[0] if self.reference == "trial_start" else v[_base(lo)]
@@ -397,6 +421,7 @@ class PositionWithin(_Criterion):
         return bool(ok.all()), ok, float(dist.max()) if dist.size else 0.0
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         return f"{self.signal} within {self.radius:g}"
 
 
@@ -431,22 +456,34 @@ class PositionVaries(_Criterion):
     eps: float = Field(default=0.0, ge=0)
     min_fraction: float = Field(default=0.5, gt=0, le=1)
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         v = np.asarray(values[:hi], dtype=float)
         if self.component is not None:
             if v.ndim != 2 or self.component >= v.shape[1]:
                 raise ValueError(
-                    f"position_varies: component {self.component} of signal {self.signal!r} with shape {v.shape}"
+                    f"position_varies: component {self.component} of signal {self.signal!r} "
+                    f"with shape {v.shape}"
                 )
             v = v[:, self.component]
         elif v.ndim != 1:
-            raise ValueError(f"position_varies: signal {self.signal!r} has shape {v.shape}; give a component")
+            raise ValueError(
+                f"position_varies: signal {self.signal!r} has shape {v.shape}; give a component"
+            )
         ok = direction_labels(v, self.sigma, self.eps)[lo:hi] == self.pattern
         frac = float(ok.mean()) if ok.size else 1.0
         return frac >= self.min_fraction, ok, frac
 
     def describe(self) -> str:
-        axis = "" if self.component is None else "xyz"[self.component] if self.component < 3 else str(self.component)
+        """A short label for charts and reports."""
+        axis = (
+            ""
+            if self.component is None
+            else "xyz"[self.component]
+            if self.component < 3
+            else str(self.component)
+        )
         return f"{self.signal}{'.' + axis if axis else ''} {'down' if self.pattern == 1 else 'up'}"
 
 
@@ -472,7 +509,9 @@ class Rotation(_Criterion):
     direction: Literal["clockwise", "anticlockwise", "either"]
     min_angle_deg: float = Field(default=0.0, ge=0)
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         a = np.degrees(np.asarray(values, dtype=float))
         so_far = a[lo:hi] - a[_base(lo)]
         amount = float(so_far[-1]) if so_far.size else 0.0
@@ -484,6 +523,7 @@ class Rotation(_Criterion):
         return turned > 0 and turned >= self.min_angle_deg, sign * so_far > 0, amount
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         amount = f" >={self.min_angle_deg:g} deg" if self.min_angle_deg else ""
         return f"{self.signal} {self.direction}{amount}"
 
@@ -527,11 +567,14 @@ class Contact(_FingerCriterion):
     touching: bool = True
     min_value: float = Field(default=0.0, ge=0)
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         ok = _touching(values[lo:hi], self.min_value) == self.touching
         return bool(ok.all()), ok, float(ok.mean()) if ok.size else 1.0
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         return f"{self.finger} {'on' if self.touching else 'off'}"
 
 
@@ -558,15 +601,20 @@ class ContactForce(_FingerCriterion):
     @model_validator(mode="after")
     def _ordered(self) -> ContactForce:
         if not self.lower < self.upper:
-            raise ValueError(f"contact_force: lower {self.lower!r} N must be below upper {self.upper!r} N")
+            raise ValueError(
+                f"contact_force: lower {self.lower!r} N must be below upper {self.upper!r} N"
+            )
         return self
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         f = np.asarray(values[lo:hi], dtype=float)
         ok = (f >= self.lower) & (f <= self.upper)
         return bool(ok.all()), ok, float(f.max()) if f.size else None
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         return f"{self.finger} {self.lower:g}-{self.upper:g} N"
 
 
@@ -591,7 +639,9 @@ class ContactChange(_FingerCriterion):
     to: Literal["touch", "leave"]
     min_value: float = Field(default=0.0, ge=0)
 
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
         b = _base(lo)
         c = _touching(values[b:hi], self.min_value)
         if self.to == "leave":
@@ -603,20 +653,19 @@ class ContactChange(_FingerCriterion):
         return bool(ok.all() and c[-1]), ok, None
 
     def describe(self) -> str:
+        """A short label for charts and reports."""
         return f"{self.finger} {'touches' if self.to == 'touch' else 'leaves'}"
 
 
 Criterion = Annotated[
-    Union[
-        PositionKept,
-        OrientationKept,
-        PositionWithin,
-        PositionVaries,
-        Rotation,
-        Contact,
-        ContactForce,
-        ContactChange,
-    ],
+    PositionKept
+    | OrientationKept
+    | PositionWithin
+    | PositionVaries
+    | Rotation
+    | Contact
+    | ContactForce
+    | ContactChange,
     Field(discriminator="kind"),
 ]
 """Any meta criterion; the ``kind`` field selects the class in YAML/JSON."""
@@ -627,8 +676,10 @@ Criterion = Annotated[
 
 
 class MotionAnchor(BaseModel):
-    """A checking moment named by a meta motion, as Tab. 6.1 does ("the middle finger completes
-    meta motion 2").
+    """A checking moment named by a meta motion, as Tab. 6.1 does.
+
+    Tab. 6.1's second moment, "the middle finger completes meta motion 2", is
+    ``{finger: MF, label: 2, edge: end}``.
 
     Attributes:
         finger: the finger.
@@ -645,7 +696,9 @@ class MotionAnchor(BaseModel):
     edge: Literal["start", "end"] = "end"
 
     def progress(self, action: ActionGist) -> float:
-        """The anchor's normalised time in ``action``: ``start / n_frames`` or ``(end + 1) / n_frames``.
+        """The anchor's normalised time in ``action``.
+
+        ``start / n_frames`` for a start, ``(end + 1) / n_frames`` for an end.
 
         Raises:
             ValueError: the action gist has no such motion.
@@ -666,7 +719,8 @@ class Stage(BaseModel):
     Attributes:
         end: the checking moment, normalised time in (0, 1].
         checkpoint: the moment in words (Tab. 6.1's first column).
-        anchor: the meta motion that defines the moment, if any (see :meth:`StateActionGist.resolve`).
+        anchor: the meta motion that defines the moment, if any
+            (see :meth:`StateActionGist.resolve`).
         end_time: the moment in the demonstration, s, if known.
         criteria: the criteria of the stage.
     """
@@ -703,7 +757,8 @@ class StateActionGist(BaseModel):
         for k in range(1, len(stages)):
             if not stages[k].end > stages[k - 1].end:
                 raise ValueError(
-                    f"stages[{k}].end: {stages[k].end!r} must be after stages[{k - 1}].end {stages[k - 1].end!r}"
+                    f"stages[{k}].end: {stages[k].end!r} must be after "
+                    f"stages[{k - 1}].end {stages[k - 1].end!r}"
                 )
         return stages
 
@@ -732,7 +787,9 @@ class StateActionGist(BaseModel):
                 not increasing.
         """
         stages = [
-            s if s.anchor is None else s.model_copy(update={"end": min(1.0, s.anchor.progress(action))})
+            s
+            if s.anchor is None
+            else s.model_copy(update={"end": min(1.0, s.anchor.progress(action))})
             for s in self.stages
         ]
         data = self.to_dict()
@@ -852,7 +909,9 @@ class TrialCheck:
             ValueError: not one count per stage.
         """
         if len(stage_parameters) != self.n_stages:
-            raise ValueError(f"stage_parameters: {len(stage_parameters)} counts for {self.n_stages} stages")
+            raise ValueError(
+                f"stage_parameters: {len(stage_parameters)} counts for {self.n_stages} stages"
+            )
         return float(sum(stage_parameters[: self.n_passed])) + self.achievement
 
 
@@ -864,10 +923,17 @@ def stage_bounds(ends: np.ndarray, progress: np.ndarray) -> list[tuple[int, int]
     tol = 1e-9
     stops = np.searchsorted(progress, np.asarray(ends) + tol, side="right")
     starts = np.concatenate(([0], stops[:-1]))
-    return list(zip(starts.tolist(), stops.tolist()))
+    return list(zip(starts.tolist(), stops.tolist(), strict=True))
 
 
-def check_stage(gist: StateActionGist, index: int, samples: StateSamples, lo: int, hi: int, complete: bool = True) -> StageResult:
+def check_stage(
+    gist: StateActionGist,
+    index: int,
+    samples: StateSamples,
+    lo: int,
+    hi: int,
+    complete: bool = True,
+) -> StageResult:
     """Check stage ``index`` of ``gist`` on samples ``lo..hi-1`` of ``samples``.
 
     Raises:
@@ -937,7 +1003,8 @@ class StageChecker:
             if hi <= lo:
                 prev = self.gist.stages[k - 1].end if k else 0.0
                 raise ValueError(
-                    f"stages[{k}] ({prev:g}, {stage.end:g}] holds no sample; the trial needs more frames"
+                    f"stages[{k}] ({prev:g}, {stage.end:g}] holds no sample; "
+                    "the trial needs more frames"
                 )
             result = check_stage(self.gist, k, samples, lo, hi)
             self._results.append(result)
@@ -945,8 +1012,11 @@ class StageChecker:
         return new
 
     def result(self) -> TrialCheck:
-        """The check so far; a stage the samples entered but did not complete is scored on the
-        samples it got (``complete`` False)."""
+        """The check so far.
+
+        A stage the samples entered but did not complete is scored on the samples it got
+        (``complete`` False).
+        """
         results = list(self._results)
         if not self.done and self._last is not None and len(self._last):
             k = len(results)
@@ -956,7 +1026,9 @@ class StageChecker:
         return TrialCheck(tuple(results), len(self.gist.stages))
 
 
-def check_trial(gist: StateActionGist, samples: StateSamples, stop_at_failure: bool = True) -> TrialCheck:
+def check_trial(
+    gist: StateActionGist, samples: StateSamples, stop_at_failure: bool = True
+) -> TrialCheck:
     """Check a whole (possibly early-stopped) trial against a state-action gist.
 
     Args:
@@ -1020,13 +1092,17 @@ def frame_times(action: ActionGist) -> np.ndarray:
 
     Frames between the recorded ones are interpolated linearly.
     """
-    pairs = sorted({(m.start, m.start_time) for ms in action.motions.values() for m in ms}
-                   | {(m.end, m.end_time) for ms in action.motions.values() for m in ms})  # fmt: skip
-    frames, times = zip(*pairs)
+    pairs = sorted(
+        {(m.start, m.start_time) for ms in action.motions.values() for m in ms}
+        | {(m.end, m.end_time) for ms in action.motions.values() for m in ms}
+    )
+    frames, times = zip(*pairs, strict=True)
     return np.interp(np.arange(action.n_frames), frames, times)
 
 
-def stage_ends(action: ActionGist, fingers: Iterable[str] | None = None, min_frames: int = 1) -> np.ndarray:
+def stage_ends(
+    action: ActionGist, fingers: Iterable[str] | None = None, min_frames: int = 1
+) -> np.ndarray:
     """The checking moments of an action gist: every meta motion boundary, normalised.
 
     A boundary is the frame where a finger's next meta motion begins (Fig. 4.1), and the end
@@ -1038,7 +1114,10 @@ def stage_ends(action: ActionGist, fingers: Iterable[str] | None = None, min_fra
         min_frames: shortest stage, frames.
     """
     chosen = list(action.motions) if fingers is None else list(fingers)
-    frames = sorted({m.start for f in chosen for m in action.motions.get(f, ()) if m.start > 0} | {action.n_frames})
+    frames = sorted(
+        {m.start for f in chosen for m in action.motions.get(f, ()) if m.start > 0}
+        | {action.n_frames}
+    )
     kept: list[int] = []
     for b in frames:
         if not kept and b < min_frames:
@@ -1058,31 +1137,51 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
         v = np.asarray(sig.values)
         common = {"sensor": sig.sensor}
         if sig.kind == "distance" and v.ndim == 1:
-            kept = PositionKept(signal=name, threshold=rules.kept_threshold_m, smooth_sigma=rules.smooth_sigma, **common)
+            kept = PositionKept(
+                signal=name,
+                threshold=rules.kept_threshold_m,
+                smooth_sigma=rules.smooth_sigma,
+                **common,
+            )
             if kept._evaluate(v, lo, hi)[0]:
                 out.append(kept)
             else:
                 labels = direction_labels(v[:hi], rules.sigma)[lo:hi]
                 for pattern in (1, 2):
                     if labels.size and np.mean(labels == pattern) >= rules.min_pattern_fraction:
-                        out.append(PositionVaries(signal=name, pattern=pattern, sigma=rules.sigma, **common))
+                        out.append(
+                            PositionVaries(
+                                signal=name, pattern=pattern, sigma=rules.sigma, **common
+                            )
+                        )
         elif sig.kind in ("image_position", "position"):
             radius = rules.image_radius if sig.kind == "image_position" else rules.position_radius_m
             norm = "max" if sig.kind == "image_position" else "euclidean"
-            within = PositionWithin(signal=name, radius=radius, reference="stage_start", norm=norm, **common)
+            within = PositionWithin(
+                signal=name, radius=radius, reference="stage_start", norm=norm, **common
+            )
             if within._evaluate(v, lo, hi)[0]:
                 out.append(within)
         elif sig.kind == "angle":
-            kept_a = OrientationKept(signal=name, threshold_deg=rules.kept_threshold_deg, smooth_sigma=rules.smooth_sigma, **common)
+            kept_a = OrientationKept(
+                signal=name,
+                threshold_deg=rules.kept_threshold_deg,
+                smooth_sigma=rules.smooth_sigma,
+                **common,
+            )
             if kept_a._evaluate(v, lo, hi)[0]:
                 out.append(kept_a)
         elif sig.kind == "rotation":
             turned = float(np.degrees(v[hi - 1] - v[b]))
             if abs(turned) >= rules.min_rotation_deg:
-                out.append(Rotation(
-                    signal=name, direction="anticlockwise" if turned > 0 else "clockwise",
-                    min_angle_deg=round(rules.rotation_fraction * abs(turned), 1), **common,
-                ))  # fmt: skip
+                out.append(
+                    Rotation(
+                        signal=name,
+                        direction="anticlockwise" if turned > 0 else "clockwise",
+                        min_angle_deg=round(rules.rotation_fraction * abs(turned), 1),
+                        **common,
+                    )
+                )
         elif sig.kind in ("contact", "level"):
             finger = name.rsplit(".", 1)[-1]
             if finger not in FINGERS:
@@ -1134,15 +1233,27 @@ def extract_state_gist(
     framed = StateSamples(samples.times, frame_progress(action.n_frames), samples.signals)
     ends = stage_ends(action, fingers, min_stage_frames)
     stages = []
-    for (lo, hi), end in zip(stage_bounds(ends, framed.progress), ends):
+    for (lo, hi), end in zip(stage_bounds(ends, framed.progress), ends, strict=True):
         # the checking moment is the first frame of the next stage (the recording's end last)
         end_time = None if times is None else float(times[min(hi, len(times) - 1)])
-        stages.append(Stage(end=float(end), end_time=end_time, criteria=tuple(_stage_criteria(framed, lo, hi, rules))))
-    return StateActionGist(name=name, description=description, stages=tuple(stages), action=action.to_dict())
+        stages.append(
+            Stage(
+                end=float(end),
+                end_time=end_time,
+                criteria=tuple(_stage_criteria(framed, lo, hi, rules)),
+            )
+        )
+    return StateActionGist(
+        name=name, description=description, stages=tuple(stages), action=action.to_dict()
+    )
 
 
 def motions_while(
-    action: ActionGist, finger: str, mask: np.ndarray, min_overlap: int = 1, include_idle: bool = False
+    action: ActionGist,
+    finger: str,
+    mask: np.ndarray,
+    min_overlap: int = 1,
+    include_idle: bool = False,
 ) -> list[tuple[int, ...]]:
     """The labels of a finger's meta motions during each run of ``mask`` (e.g. its contact).
 
@@ -1173,4 +1284,3 @@ def motions_while(
                 labels.append(m.label)
         out.append(tuple(labels))
     return out
-

@@ -21,7 +21,7 @@ _FINGER_KINDS = (Contact, ContactChange, ContactForce)
 
 
 def state_action_gist_chart(gist: StateActionGist, title: str = "") -> Any:
-    """Draw a state-action gist; the x axis is normalised time (the trial's, or the demonstration's).
+    """Draw a state-action gist over normalised time (the trial's, or the demonstration's).
 
     Args:
         gist: the script; its action gist, if it carries one, gives the motion bars.
@@ -40,10 +40,24 @@ def state_action_gist_chart(gist: StateActionGist, title: str = "") -> Any:
         if action is not None:
             n = action.n_frames
             for m in action.motions[finger]:
-                ax.barh(y + 0.15, m.length / n, left=m.start / n, height=0.55, color=LABEL_COLOURS[m.label],
-                        edgecolor="white", linewidth=0.3)  # fmt: skip
+                ax.barh(
+                    y + 0.15,
+                    m.length / n,
+                    left=m.start / n,
+                    height=0.55,
+                    color=LABEL_COLOURS[m.label],
+                    edgecolor="white",
+                    linewidth=0.3,
+                )
                 if m.length / n > 0.012:
-                    ax.text((m.start + m.length / 2) / n, y + 0.15, str(m.label), ha="center", va="center", fontsize=7)
+                    ax.text(
+                        (m.start + m.length / 2) / n,
+                        y + 0.15,
+                        str(m.label),
+                        ha="center",
+                        va="center",
+                        fontsize=7,
+                    )
         for k, stage in enumerate(gist.stages):
             for c in stage.criteria:
                 if isinstance(c, _FINGER_KINDS) and c.finger == finger:
@@ -54,28 +68,51 @@ def state_action_gist_chart(gist: StateActionGist, title: str = "") -> Any:
     for k, stage in enumerate(gist.stages):
         others = [c.describe() for c in stage.criteria if not isinstance(c, _FINGER_KINDS)]
         for i, text in enumerate(others):
-            ax.text((ends[k] + ends[k + 1]) / 2, -0.75 - 0.3 * i, text, ha="center", va="top", fontsize=6, rotation=0)
+            ax.text(
+                (ends[k] + ends[k + 1]) / 2,
+                -0.75 - 0.3 * i,
+                text,
+                ha="center",
+                va="top",
+                fontsize=6,
+                rotation=0,
+            )
     ax.set_xlim(0, 1)
     ax.set_ylim(-0.8 - 0.3 * _text_rows(gist), len(fingers) - 0.4)
-    ax.set_xlabel("normalised time (stage boundaries dotted; strips: contact criteria, black = touching)")
+    ax.set_xlabel(
+        "normalised time (stage boundaries dotted; strips: contact criteria, black = touching)"
+    )
     ax.set_title(title or gist.name)
     fig.tight_layout()
     return fig
 
 
 def _text_rows(gist: StateActionGist) -> int:
-    return max((sum(not isinstance(c, _FINGER_KINDS) for c in s.criteria) for s in gist.stages), default=0)
+    return max(
+        (sum(not isinstance(c, _FINGER_KINDS) for c in s.criteria) for s in gist.stages), default=0
+    )
 
 
-def _contact_cell(ax: Any, start: float, stop: float, y: float, c: Contact | ContactChange | ContactForce) -> None:
+def _contact_cell(
+    ax: Any, start: float, stop: float, y: float, c: Contact | ContactChange | ContactForce
+) -> None:
     height = 0.18
     if isinstance(c, ContactChange):
         # half filled: the second half for "touches", the first for "leaves"
-        ax.barh(y, stop - start, left=start, height=height, color="white", edgecolor="k", linewidth=0.4)
+        ax.barh(
+            y, stop - start, left=start, height=height, color="white", edgecolor="k", linewidth=0.4
+        )
         mid = (start + stop) / 2
         left = mid if c.to == "touch" else start
         ax.barh(y, (stop - start) / 2, left=left, height=height, color="k")
     else:
         touching = c.touching if isinstance(c, Contact) else c.lower > 0
-        ax.barh(y, stop - start, left=start, height=height, color="k" if touching else "white",
-                edgecolor="k", linewidth=0.4)  # fmt: skip
+        ax.barh(
+            y,
+            stop - start,
+            left=start,
+            height=height,
+            color="k" if touching else "white",
+            edgecolor="k",
+            linewidth=0.4,
+        )

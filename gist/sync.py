@@ -45,7 +45,9 @@ class Stream:
 
     def __post_init__(self) -> None:
         if len(self.times) != len(self.values):
-            raise ValueError(f"Stream({self.sensor}): {len(self.values)} values for {len(self.times)} times")
+            raise ValueError(
+                f"Stream({self.sensor}): {len(self.values)} values for {len(self.times)} times"
+            )
         bad = np.flatnonzero(np.diff(self.times) <= 0)
         if bad.size:
             i = int(bad[0]) + 1
@@ -89,7 +91,10 @@ def common_span(streams: Mapping[str, Stream]) -> tuple[float, float]:
     start = max(float(s.times[0]) for s in streams.values())
     stop = min(float(s.times[-1]) for s in streams.values())
     if stop <= start:
-        raise ValueError(f"streams do not overlap in time (latest start {start:.3f} s, earliest end {stop:.3f} s)")
+        raise ValueError(
+            f"streams do not overlap in time (latest start {start:.3f} s, "
+            f"earliest end {stop:.3f} s)"
+        )
     return start, stop
 
 

@@ -17,7 +17,15 @@ from pathlib import Path
 
 from gist.action import ActionGist
 from gist.sources import TactileFilter, tactile_contact
-from gist.state import ExtractionRules, Signal, StateSamples, TrialCheck, check_trial, extract_state_gist, frame_times
+from gist.state import (
+    ExtractionRules,
+    Signal,
+    StateSamples,
+    TrialCheck,
+    check_trial,
+    extract_state_gist,
+    frame_times,
+)
 from gist.sync import synchronise
 from handio.errors import ConfigError
 from handio.trial_io import load_state_recording, load_task, load_trial, save_gist, trial_samples
@@ -36,23 +44,34 @@ def _cmd_state(args: argparse.Namespace) -> int:
     action = _load_action(args.action)
     rec = load_state_recording(args.rec)
     times = frame_times(action)
-    samples = synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
+    samples = (
+        synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
+    )
     signals = dict(samples.signals)
     settings = TactileFilter(threshold=args.tactile_threshold)
     for finger, frames in rec.tactile.items():
         contact = tactile_contact(rec.tactile_times, frames, times, settings=settings)
-        signals[f"contact.{finger}"] = Signal(contact, rec.tactile_sensor, "contact", rec.tactile_times, frames)
+        signals[f"contact.{finger}"] = Signal(
+            contact, rec.tactile_sensor, "contact", rec.tactile_times, frames
+        )
     samples = StateSamples(times, samples.progress, signals)
     rules = ExtractionRules(kept_threshold_m=args.kept_threshold, image_radius=args.image_radius)
     fingers = args.fingers.split(",") if args.fingers else None
     gist = extract_state_gist(
-        action, samples, args.name or Path(args.rec).stem, rules,
-        fingers=fingers, min_stage_frames=args.min_stage_frames, times=times,
+        action,
+        samples,
+        args.name or Path(args.rec).stem,
+        rules,
+        fingers=fingers,
+        min_stage_frames=args.min_stage_frames,
+        times=times,
         description=f"extracted from {Path(args.rec).name} with {Path(args.action).name}",
-    )  # fmt: skip
+    )
     save_gist(args.out, gist)
     n = sum(len(s.criteria) for s in gist.stages)
-    print(f"{len(gist.stages)} stages, {n} criteria from signals {sorted(signals)}; wrote {args.out}")  # noqa: T201
+    print(  # noqa: T201
+        f"{len(gist.stages)} stages, {n} criteria from signals {sorted(signals)}; wrote {args.out}"
+    )  # noqa: T201
     if args.plot:
         from gist.state_charts import state_action_gist_chart
 
@@ -71,19 +90,24 @@ def format_check(check: TrialCheck) -> str:
         lines.append(f"stage {r.index}: {verdict:10s} {r.fraction:6.1%} of {r.n_samples} samples")
         for c in r.criteria:
             value = "" if c.value is None else f"  (value {c.value:.3g})"
-            lines.append(f"    {'ok ' if c.passed else 'no '} {c.criterion.describe():34s} {c.fraction:6.1%}  [{c.sensor}]{value}")
+            mark = "ok " if c.passed else "no "
+            label = c.criterion.describe()
+            lines.append(f"    {mark} {label:34s} {c.fraction:6.1%}  [{c.sensor}]{value}")
     failed = check.first_failed_stage
     lines.append(
-        f"all {check.n_stages} stages passed" if failed is None
+        f"all {check.n_stages} stages passed"
+        if failed is None
         else f"first failed stage: {failed}; S_a = {check.achievement:.3f} (Eq. 6.3)"
-    )  # fmt: skip
+    )
     return "\n".join(lines)
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
     trial = load_trial(args.trial)
     task = load_task(args.task)
-    check = check_trial(task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all)
+    check = check_trial(
+        task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all
+    )
     print(format_check(check))  # noqa: T201
     if args.json:
         report = {
@@ -92,13 +116,26 @@ def _cmd_check(args: argparse.Namespace) -> int:
             "first_failed_stage": check.first_failed_stage,
             "achievement": check.achievement,
             "stages": [
-                {"index": r.index, "passed": r.passed, "complete": r.complete, "fraction": r.fraction,
-                 "n_samples": r.n_samples,
-                 "criteria": [{"criterion": c.criterion.describe(), "passed": c.passed, "fraction": c.fraction,
-                               "value": c.value, "sensor": c.sensor} for c in r.criteria]}
+                {
+                    "index": r.index,
+                    "passed": r.passed,
+                    "complete": r.complete,
+                    "fraction": r.fraction,
+                    "n_samples": r.n_samples,
+                    "criteria": [
+                        {
+                            "criterion": c.criterion.describe(),
+                            "passed": c.passed,
+                            "fraction": c.fraction,
+                            "value": c.value,
+                            "sensor": c.sensor,
+                        }
+                        for c in r.criteria
+                    ],
+                }
                 for r in check.stages
             ],
-        }  # fmt: skip
+        }
         Path(args.json).write_text(json.dumps(report, indent=2), encoding="utf-8")
     return 0
 
@@ -106,32 +143,52 @@ def _cmd_check(args: argparse.Namespace) -> int:
 def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``state`` and ``check`` to the ``gist`` command group's subparsers."""
     p = gist_subparsers.add_parser(
-        "state", help="extract the state-action gist of a demonstration (thesis Chapter 4)",
+        "state",
+        help="extract the state-action gist of a demonstration (thesis Chapter 4)",
         description="REC: a state recording (.npz: tracker/camera streams, tactile arrays); "
-                    "GIST.json: the demonstration's action gist (handio gist extract --json).",
-    )  # fmt: skip
+        "GIST.json: the demonstration's action gist (handio gist extract --json).",
+    )
     p.add_argument("rec", help="state recording (.npz)")
     p.add_argument("--action", required=True, help="action gist JSON of the same demonstration")
     p.add_argument("--out", required=True, help="write the state-action gist here (.yaml or .json)")
     p.add_argument("--plot", help="write the state-action gist chart (PNG) here (needs matplotlib)")
     p.add_argument("--name", help="the script's name (default: the recording's)")
-    p.add_argument("--fingers", help="fingers whose motion boundaries make stages, e.g. TH,FF (default all)")
-    p.add_argument("--min-stage-frames", type=int, default=1, help="shortest stage, frames (default 1)")
-    p.add_argument("--kept-threshold", type=float, default=ExtractionRules.kept_threshold_m,
-                   help="Eq. 4.2 threshold for distances, m (default %(default)s)")  # fmt: skip
-    p.add_argument("--image-radius", type=float, default=ExtractionRules.image_radius,
-                   help="image position criterion, fraction of the image (default %(default)s)")  # fmt: skip
-    p.add_argument("--tactile-threshold", type=float, default=TactileFilter.threshold,
-                   help="tactile array contact threshold, summed cell units (default %(default)s)")  # fmt: skip
+    p.add_argument(
+        "--fingers", help="fingers whose motion boundaries make stages, e.g. TH,FF (default all)"
+    )
+    p.add_argument(
+        "--min-stage-frames", type=int, default=1, help="shortest stage, frames (default 1)"
+    )
+    p.add_argument(
+        "--kept-threshold",
+        type=float,
+        default=ExtractionRules.kept_threshold_m,
+        help="Eq. 4.2 threshold for distances, m (default %(default)s)",
+    )
+    p.add_argument(
+        "--image-radius",
+        type=float,
+        default=ExtractionRules.image_radius,
+        help="image position criterion, fraction of the image (default %(default)s)",
+    )
+    p.add_argument(
+        "--tactile-threshold",
+        type=float,
+        default=TactileFilter.threshold,
+        help="tactile array contact threshold, summed cell units (default %(default)s)",
+    )
     p.set_defaults(func=_cmd_state)
 
     p = gist_subparsers.add_parser(
-        "check", help="check a recorded trial against a task's state-action gist (Eq. 6.3)",
+        "check",
+        help="check a recorded trial against a task's state-action gist (Eq. 6.3)",
         description="TRIAL: a trial file (.npz, handio.trial_io.save_trial); TASK: a built-in task "
-                    "(cylinder_rotation, thin_cylinder_rotation, screw_cap, star_prism_gaiting) or a file.",
-    )  # fmt: skip
+        "(cylinder_rotation, thin_cylinder_rotation, screw_cap, star_prism_gaiting) or a file.",
+    )
     p.add_argument("trial", help="trial file (.npz)")
     p.add_argument("--task", required=True, help="task name or state-action gist file")
-    p.add_argument("--all", action="store_true", help="check every stage, not only up to the first failure")
+    p.add_argument(
+        "--all", action="store_true", help="check every stage, not only up to the first failure"
+    )
     p.add_argument("--json", help="write the result as JSON here")
     p.set_defaults(func=_cmd_check)

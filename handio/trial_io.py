@@ -39,7 +39,14 @@ from typing import Any
 import numpy as np
 
 from gist.sources import tilt, twist_rotation
-from gist.state import Signal, StageChecker, StateActionGist, StateSamples, TrialCheck, frame_progress
+from gist.state import (
+    Signal,
+    StageChecker,
+    StateActionGist,
+    StateSamples,
+    TrialCheck,
+    frame_progress,
+)
 from gist.sync import Stream
 from handio.config import config_path, load_model
 from handio.controller import TrialRecord
@@ -101,7 +108,10 @@ class SavedTrial:
 
 
 def save_trial(
-    path: str | Path, record: TrialRecord, n_frames: int | None = None, meta: Mapping[str, Any] | None = None
+    path: str | Path,
+    record: TrialRecord,
+    n_frames: int | None = None,
+    meta: Mapping[str, Any] | None = None,
 ) -> Path:
     """Write a trial to ``path`` (``.npz``).
 
@@ -123,20 +133,45 @@ def save_trial(
     tactile_fingers = sorted({f for s in states for f in s.tactile})
     world_fingers = sorted({f for w in record.world for f in w.contact_forces})
     arrays: dict[str, np.ndarray] = {
-        "times": record.times, "planned": record.planned, "sent": record.sent,
+        "times": record.times,
+        "planned": record.planned,
+        "sent": record.sent,
         "state.time": np.array([s.time for s in states]),
         "state.positions": np.array([s.positions for s in states]),
         "state.velocities": np.array([s.velocities for s in states]),
         "state.efforts": np.array([s.efforts for s in states]),
-        "state.level": np.array([[s.tactile[f].level if f in s.tactile else -1 for f in tactile_fingers] for s in states], dtype=int).reshape(len(states), len(tactile_fingers)),
-        "state.pressure": np.array([[s.tactile[f].pressure if f in s.tactile else np.nan for f in tactile_fingers] for s in states], dtype=float).reshape(len(states), len(tactile_fingers)),
-        "state.targets": np.array([np.full(record.sent.shape[1] if record.sent.ndim == 2 else 0, np.nan) if s.targets is None else s.targets for s in states]),
+        "state.level": np.array(
+            [
+                [s.tactile[f].level if f in s.tactile else -1 for f in tactile_fingers]
+                for s in states
+            ],
+            dtype=int,
+        ).reshape(len(states), len(tactile_fingers)),
+        "state.pressure": np.array(
+            [
+                [s.tactile[f].pressure if f in s.tactile else np.nan for f in tactile_fingers]
+                for s in states
+            ],
+            dtype=float,
+        ).reshape(len(states), len(tactile_fingers)),
+        "state.targets": np.array(
+            [
+                np.full(record.sent.shape[1] if record.sent.ndim == 2 else 0, np.nan)
+                if s.targets is None
+                else s.targets
+                for s in states
+            ]
+        ),
         "world.time": np.array([w.time for w in record.world]),
         "world.position": np.array([w.object_position for w in record.world]).reshape(-1, 3),
         "world.quaternion": np.array([w.object_quaternion for w in record.world]).reshape(-1, 4),
-        "world.force": np.array([[w.contact_forces.get(f, np.nan) for f in world_fingers] for w in record.world]).reshape(len(record.world), len(world_fingers)),
-        "world.angle": np.array([np.nan if w.object_angle is None else w.object_angle for w in record.world]),
-    }  # fmt: skip
+        "world.force": np.array(
+            [[w.contact_forces.get(f, np.nan) for f in world_fingers] for w in record.world]
+        ).reshape(len(record.world), len(world_fingers)),
+        "world.angle": np.array(
+            [np.nan if w.object_angle is None else w.object_angle for w in record.world]
+        ),
+    }
     header = {
         "format": TRIAL_FORMAT,
         "n_frames": planned,
@@ -167,29 +202,50 @@ def load_trial(path: str | Path) -> SavedTrial:
     for i, t in enumerate(data["state.time"]):
         tactile = {
             f: TactileReading(int(data["state.level"][i, k]), float(data["state.pressure"][i, k]))
-            for k, f in enumerate(tf) if data["state.level"][i, k] >= 0
-        }  # fmt: skip
+            for k, f in enumerate(tf)
+            if data["state.level"][i, k] >= 0
+        }
         targets = data["state.targets"][i] if data["state.targets"].size else None
-        states.append(HandState(
-            time=float(t), positions=data["state.positions"][i], velocities=data["state.velocities"][i],
-            efforts=data["state.efforts"][i], tactile=tactile,
-            targets=None if targets is None or np.isnan(targets).all() else targets,
-            watchdog=WatchdogState(h["watchdog"][i]), lost_cycles=int(h["lost_cycles"][i]),
-            errors=int(h["errors"][i]), flags=tuple(h["flags"][i]),
-        ))  # fmt: skip
+        states.append(
+            HandState(
+                time=float(t),
+                positions=data["state.positions"][i],
+                velocities=data["state.velocities"][i],
+                efforts=data["state.efforts"][i],
+                tactile=tactile,
+                targets=None if targets is None or np.isnan(targets).all() else targets,
+                watchdog=WatchdogState(h["watchdog"][i]),
+                lost_cycles=int(h["lost_cycles"][i]),
+                errors=int(h["errors"][i]),
+                flags=tuple(h["flags"][i]),
+            )
+        )
     world = [
         WorldSample(
-            time=float(t), object_position=data["world.position"][i], object_quaternion=data["world.quaternion"][i],
-            contact_forces={f: float(data["world.force"][i, k]) for k, f in enumerate(wf) if not np.isnan(data["world.force"][i, k])},
-            object_angle=None if np.isnan(data["world.angle"][i]) else float(data["world.angle"][i]),
+            time=float(t),
+            object_position=data["world.position"][i],
+            object_quaternion=data["world.quaternion"][i],
+            contact_forces={
+                f: float(data["world.force"][i, k])
+                for k, f in enumerate(wf)
+                if not np.isnan(data["world.force"][i, k])
+            },
+            object_angle=None
+            if np.isnan(data["world.angle"][i])
+            else float(data["world.angle"][i]),
         )
         for i, t in enumerate(data["world.time"])
-    ]  # fmt: skip
+    ]
     start = states.pop() if h["has_start_state"] else None
     record = TrialRecord(
-        times=data["times"], planned=data["planned"], sent=data["sent"], states=states, world=world,
-        start_state=start, stopped_early=bool(h["stopped_early"]),
-    )  # fmt: skip
+        times=data["times"],
+        planned=data["planned"],
+        sent=data["sent"],
+        states=states,
+        world=world,
+        start_state=start,
+        stopped_early=bool(h["stopped_early"]),
+    )
     return SavedTrial(record, int(h["n_frames"]), h.get("meta", {}))
 
 
@@ -206,7 +262,8 @@ def frame_samples(
     Args:
         states: the hand state after each frame.
         world: the observer's sample after each frame (may be empty).
-        n_frames: frames the trial is planned with (sample ``j`` has progress ``(j + 1) / n_frames``).
+        n_frames: frames the trial is planned with (sample ``j`` has progress
+            ``(j + 1) / n_frames``).
         axis: the object's own axis in its body frame, for ``object.rotation`` and ``object.tilt``.
         sensor: the observer's name, recorded on the world signals.
 
@@ -226,7 +283,9 @@ def frame_samples(
             rotation = rotation - rotation[0]
         else:
             rotation = twist_rotation(quats, np.asarray(axis, dtype=float))
-        signals["object.position"] = Signal(np.array([w.object_position for w in world], dtype=float), sensor, "position")
+        signals["object.position"] = Signal(
+            np.array([w.object_position for w in world], dtype=float), sensor, "position"
+        )
         signals["object.rotation"] = Signal(rotation, sensor, "rotation")
         signals["object.tilt"] = Signal(tilt(quats, np.asarray(axis, dtype=float)), sensor, "angle")
         for f in sorted({f for w in world for f in w.contact_forces}):
@@ -244,7 +303,9 @@ def trial_samples(record: TrialRecord, n_frames: int | None = None, **kwargs: An
 
     Keyword arguments go to :func:`frame_samples`.
     """
-    return frame_samples(record.states, record.world, record.n_frames if n_frames is None else n_frames, **kwargs)
+    return frame_samples(
+        record.states, record.world, record.n_frames if n_frames is None else n_frames, **kwargs
+    )
 
 
 class TrialMonitor:
@@ -263,7 +324,9 @@ class TrialMonitor:
         **kwargs: passed to :func:`frame_samples` (``axis``, ``sensor``).
     """
 
-    def __init__(self, gist: StateActionGist, n_frames: int, stop_at_failure: bool = True, **kwargs: Any) -> None:
+    def __init__(
+        self, gist: StateActionGist, n_frames: int, stop_at_failure: bool = True, **kwargs: Any
+    ) -> None:
         self.checker = StageChecker(gist, stop_at_failure)
         self.n_frames = n_frames
         self._kwargs = kwargs
@@ -310,14 +373,16 @@ def save_state_recording(path: str | Path, recording: StateRecording) -> Path:
     """Write a state recording (``.npz``)."""
     path = Path(path)
     arrays: dict[str, np.ndarray] = {}
-    for k, (name, s) in enumerate(recording.streams.items()):
+    for k, s in enumerate(recording.streams.values()):
         arrays[f"stream{k}.times"], arrays[f"stream{k}.values"] = s.times, np.asarray(s.values)
     for f, frames in recording.tactile.items():
         arrays[f"tactile.{f}"] = frames
     arrays["tactile.times"] = recording.tactile_times
     header = {
         "format": STATE_FORMAT,
-        "streams": [{"name": n, "sensor": s.sensor, "kind": s.kind} for n, s in recording.streams.items()],
+        "streams": [
+            {"name": n, "sensor": s.sensor, "kind": s.kind} for n, s in recording.streams.items()
+        ],
         "tactile": sorted(recording.tactile),
         "tactile_sensor": recording.tactile_sensor,
         "meta": recording.meta,
@@ -337,11 +402,15 @@ def load_state_recording(path: str | Path) -> StateRecording:
     streams = {}
     for k, s in enumerate(h["streams"]):
         try:
-            streams[s["name"]] = Stream(data[f"stream{k}.times"], data[f"stream{k}.values"], s["sensor"], s["kind"])
+            streams[s["name"]] = Stream(
+                data[f"stream{k}.times"], data[f"stream{k}.values"], s["sensor"], s["kind"]
+            )
         except ValueError as exc:
             raise ConfigError(f"{path}: stream {s['name']!r}: {exc}") from exc
     tactile = {f: data[f"tactile.{f}"] for f in h["tactile"]}
-    return StateRecording(streams, data["tactile.times"], tactile, h["tactile_sensor"], h.get("meta", {}))
+    return StateRecording(
+        streams, data["tactile.times"], tactile, h["tactile_sensor"], h.get("meta", {})
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -359,7 +428,9 @@ def load_task(name_or_path: str | Path) -> StateActionGist:
     if p.suffix in (".yaml", ".yml", ".json") and (p.is_absolute() or p.exists()):
         path = config_path(text)
     else:
-        path = config_path("tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml")
+        path = config_path(
+            "tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml"
+        )
     return load_model(StateActionGist, path)
 
 
@@ -375,6 +446,8 @@ def save_gist(path: str | Path, gist: StateActionGist) -> Path:
     elif path.suffix == ".json":
         text = gist.to_json()
     else:
-        raise ConfigError(f"{path}: unknown script format {path.suffix!r}; use .yaml, .yml or .json")
+        raise ConfigError(
+            f"{path}: unknown script format {path.suffix!r}; use .yaml, .yml or .json"
+        )
     _atomic_write(path, text.encode("utf-8"))
     return path

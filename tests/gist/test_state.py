@@ -6,16 +6,36 @@ from pydantic import ValidationError
 
 from gist.action import ActionGist, MetaMotion
 from gist.state import (
-    Contact, ContactChange, ContactForce, OrientationKept, PositionKept, PositionVaries, PositionWithin,
-    Rotation, Signal, Stage, StageChecker, StateActionGist, StateSamples, accumulated_variation,
-    check_trial, direction_labels, extract_state_gist, frame_progress, motions_while, stage_bounds,
+    Contact,
+    ContactChange,
+    ContactForce,
+    OrientationKept,
+    PositionKept,
+    PositionVaries,
+    PositionWithin,
+    Rotation,
+    Signal,
+    Stage,
+    StageChecker,
+    StateActionGist,
+    StateSamples,
+    accumulated_variation,
+    check_trial,
+    direction_labels,
+    extract_state_gist,
+    frame_progress,
+    motions_while,
+    stage_bounds,
     stage_ends,
-)  # fmt: skip
+)
 
 
 def samples(n=100, **signals):
     """StateSamples of n frames; signals given as name=(values, kind)."""
-    sig = {name.replace("__", "."): Signal(np.asarray(v), "test", kind) for name, (v, kind) in signals.items()}
+    sig = {
+        name.replace("__", "."): Signal(np.asarray(v), "test", kind)
+        for name, (v, kind) in signals.items()
+    }
     return StateSamples(np.arange(n) / 20.0, frame_progress(n), sig)
 
 
@@ -24,6 +44,7 @@ def one_stage(*criteria, end=1.0):
 
 
 # -- Eq. 4.2 -----------------------------------------------------------------------------------
+
 
 def test_eq_4_2_is_the_sum_of_absolute_steps():
     d = np.array([1.0, 1.5, 1.2, 1.2, 2.0])
@@ -62,10 +83,23 @@ def test_position_within_trial_start_and_stage_start():
     r = check_trial(one_stage(c), samples(p=(x, "position")), stop_at_failure=False)
     assert not r.passed and r.achievement == pytest.approx(0.6)
     # stage-start reference: the second stage starts after the jump, so it passes
-    gist = StateActionGist(name="t", stages=(
-        Stage(end=0.61, criteria=(PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),)),
-        Stage(end=1.0, criteria=(PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),)),
-    ))  # fmt: skip
+    gist = StateActionGist(
+        name="t",
+        stages=(
+            Stage(
+                end=0.61,
+                criteria=(
+                    PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),
+                ),
+            ),
+            Stage(
+                end=1.0,
+                criteria=(
+                    PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),
+                ),
+            ),
+        ),
+    )
     r = check_trial(gist, samples(p=(x, "position")), stop_at_failure=False)
     assert [s.passed for s in r.stages] == [False, True]
     # image position with the max norm: 4 % along x passes 5 %, 6 % does not
@@ -75,6 +109,7 @@ def test_position_within_trial_start_and_stage_start():
 
 
 # -- 1-D Gaussian MRF --------------------------------------------------------------------------
+
 
 def test_direction_labels_follow_the_sign_of_change_through_noise():
     rng = np.random.default_rng(1)
@@ -87,10 +122,13 @@ def test_direction_labels_follow_the_sign_of_change_through_noise():
 
 def test_position_varies_per_stage():
     x = np.concatenate([np.linspace(1, 0, 50), np.linspace(0, 1, 50)])
-    gist = StateActionGist(name="t", stages=(
-        Stage(end=0.5, criteria=(PositionVaries(sensor="p", signal="d", pattern=1),)),
-        Stage(end=1.0, criteria=(PositionVaries(sensor="p", signal="d", pattern=2),)),
-    ))  # fmt: skip
+    gist = StateActionGist(
+        name="t",
+        stages=(
+            Stage(end=0.5, criteria=(PositionVaries(sensor="p", signal="d", pattern=1),)),
+            Stage(end=1.0, criteria=(PositionVaries(sensor="p", signal="d", pattern=2),)),
+        ),
+    )
     assert check_trial(gist, samples(d=(x, "distance"))).passed
     wrong = gist.model_copy(update={"stages": gist.stages[::-1]})
     with pytest.raises(ValidationError):
@@ -102,6 +140,7 @@ def test_position_varies_per_stage():
 
 # -- rotation ----------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("direction,sign", [("anticlockwise", 1), ("clockwise", -1)])
 def test_rotation_direction_and_amount(direction, sign):
     a = sign * np.radians(np.linspace(0, 120, 100))
@@ -110,7 +149,9 @@ def test_rotation_direction_and_amount(direction, sign):
     other = Rotation(sensor="m", signal="r", direction="clockwise" if sign > 0 else "anticlockwise")
     too_much = Rotation(sensor="m", signal="r", direction="either", min_angle_deg=150)
     assert check_trial(one_stage(ok), s).passed
-    assert check_trial(one_stage(Rotation(sensor="m", signal="r", direction="either", min_angle_deg=90)), s).passed
+    assert check_trial(
+        one_stage(Rotation(sensor="m", signal="r", direction="either", min_angle_deg=90)), s
+    ).passed
     r = check_trial(one_stage(other), s)
     assert not r.passed and r.achievement == 0.0
     r = check_trial(one_stage(too_much), s)
@@ -119,18 +160,30 @@ def test_rotation_direction_and_amount(direction, sign):
 
 def test_continuous_criteria_measure_from_the_previous_stage_end():
     a = np.radians(np.concatenate([np.zeros(50), np.full(50, 95.0)]))  # a step at sample 50
-    gist = StateActionGist(name="t", stages=(
-        Stage(end=0.5), Stage(end=1.0, criteria=(Rotation(sensor="m", signal="r", direction="anticlockwise", min_angle_deg=90),)),
-    ))  # fmt: skip
+    gist = StateActionGist(
+        name="t",
+        stages=(
+            Stage(end=0.5),
+            Stage(
+                end=1.0,
+                criteria=(
+                    Rotation(sensor="m", signal="r", direction="anticlockwise", min_angle_deg=90),
+                ),
+            ),
+        ),
+    )
     assert check_trial(gist, samples(r=(a, "rotation"))).passed
 
 
 # -- contact -----------------------------------------------------------------------------------
 
+
 def test_contact_from_bool_levels_and_forces():
     on = np.r_[np.ones(80, bool), np.zeros(20, bool)]
     for values, kind in ((on, "contact"), (on * 3, "level"), (on * 2.5, "force")):
-        r = check_trial(one_stage(Contact(sensor="s", finger="TH", signal="x")), samples(x=(values, kind)))
+        r = check_trial(
+            one_stage(Contact(sensor="s", finger="TH", signal="x")), samples(x=(values, kind))
+        )
         assert not r.passed and r.achievement == pytest.approx(0.8)
     off = Contact(sensor="s", finger="TH", touching=False)
     assert check_trial(one_stage(off), samples(contact__TH=(np.zeros(100, bool), "contact"))).passed
@@ -152,29 +205,47 @@ def test_contact_change_touch_and_leave():
     assert not check_trial(one_stage(ContactChange(sensor="t", finger="RF", to="leave")), s).passed
     bounce = touch.copy()
     bounce[60:70] = False  # touches, lets go, touches again: not one clean transition
-    r = check_trial(one_stage(ContactChange(sensor="t", finger="RF", to="touch")), samples(contact__RF=(bounce, "contact")))
+    r = check_trial(
+        one_stage(ContactChange(sensor="t", finger="RF", to="touch")),
+        samples(contact__RF=(bounce, "contact")),
+    )
     assert not r.passed and r.achievement == pytest.approx(0.6)
 
 
 def test_a_criterion_refuses_a_signal_of_the_wrong_kind():
     with pytest.raises(ValueError, match="kind 'contact'"):
-        check_trial(one_stage(Rotation(sensor="m", signal="x", direction="either")), samples(x=(np.zeros(100), "contact")))
+        check_trial(
+            one_stage(Rotation(sensor="m", signal="x", direction="either")),
+            samples(x=(np.zeros(100), "contact")),
+        )
     with pytest.raises(KeyError, match="object.rotation"):
-        check_trial(one_stage(Rotation(sensor="m", signal="object.rotation", direction="either")), samples())
+        check_trial(
+            one_stage(Rotation(sensor="m", signal="object.rotation", direction="either")), samples()
+        )
 
 
 # -- the script and the checker ----------------------------------------------------------------
+
 
 def test_stage_bounds_follow_frame_progress():
     assert stage_bounds(np.array([0.3, 0.7, 1.0]), frame_progress(10)) == [(0, 3), (3, 7), (7, 10)]
 
 
 def _three_stage_gist():
-    return StateActionGist(name="t", stages=(
-        Stage(end=0.3, criteria=(Contact(sensor="s", finger="TH"),)),
-        Stage(end=0.7, criteria=(Contact(sensor="s", finger="TH"), Rotation(sensor="s", signal="r", direction="clockwise"))),
-        Stage(end=1.0, criteria=(Contact(sensor="s", finger="TH"),)),
-    ))  # fmt: skip
+    return StateActionGist(
+        name="t",
+        stages=(
+            Stage(end=0.3, criteria=(Contact(sensor="s", finger="TH"),)),
+            Stage(
+                end=0.7,
+                criteria=(
+                    Contact(sensor="s", finger="TH"),
+                    Rotation(sensor="s", signal="r", direction="clockwise"),
+                ),
+            ),
+            Stage(end=1.0, criteria=(Contact(sensor="s", finger="TH"),)),
+        ),
+    )
 
 
 def test_first_failed_stage_achievement_and_score():
@@ -185,7 +256,9 @@ def test_first_failed_stage_achievement_and_score():
     assert [s.passed for s in res.stages] == [True, False]  # stopped at the failure
     assert res.first_failed_stage == 1 and res.achievement == pytest.approx(0.75)
     assert res.score([3, 3, 4]) == pytest.approx(3.75)  # Eq. 6.4: S_b of stage 0 + S_a
-    full = check_trial(_three_stage_gist(), samples(contact__TH=(np.ones(100, bool), "contact"), r=(r, "rotation")))
+    full = check_trial(
+        _three_stage_gist(), samples(contact__TH=(np.ones(100, bool), "contact"), r=(r, "rotation"))
+    )
     assert full.passed and full.score([3, 3, 4]) == 11  # the maximum d_m + 1
 
 
@@ -202,12 +275,16 @@ def test_incremental_checking_equals_the_whole_trial_and_stops_early():
             break
     batch = check_trial(_three_stage_gist(), whole)
     inc = checker.result()
-    assert [(s.index, s.passed, s.fraction) for s in inc.stages] == [(s.index, s.passed, s.fraction) for s in batch.stages]
+    assert [(s.index, s.passed, s.fraction) for s in inc.stages] == [
+        (s.index, s.passed, s.fraction) for s in batch.stages
+    ]
     assert n == batch.stages[-1].stop  # stopped right at the failed stage's checking moment
 
 
 def test_a_trial_stopped_inside_a_stage_scores_what_it_got():
-    s = samples(contact__TH=(np.ones(100, bool), "contact"), r=(-np.radians(np.arange(100.0)), "rotation"))
+    s = samples(
+        contact__TH=(np.ones(100, bool), "contact"), r=(-np.radians(np.arange(100.0)), "rotation")
+    )
     res = check_trial(_three_stage_gist(), s.head(50))
     assert res.first_failed_stage == 1 and not res.stages[1].complete
     assert res.achievement == 1.0 and res.n_passed == 1
@@ -215,7 +292,9 @@ def test_a_trial_stopped_inside_a_stage_scores_what_it_got():
 
 def test_a_stage_without_samples_is_an_error():
     with pytest.raises(ValueError, match="no sample"):
-        check_trial(StateActionGist(name="t", stages=(Stage(end=0.01), Stage(end=1.0))), samples(n=10))
+        check_trial(
+            StateActionGist(name="t", stages=(Stage(end=0.01), Stage(end=1.0))), samples(n=10)
+        )
 
 
 def test_yaml_and_json_round_trip_and_errors_name_the_field():
@@ -224,17 +303,32 @@ def test_yaml_and_json_round_trip_and_errors_name_the_field():
     assert StateActionGist.from_yaml(g.to_json()) == g
     assert g.to_dict()["stages"][1]["criteria"][1]["kind"] == "rotation"
     with pytest.raises(ValidationError, match=r"stages\.0\.criteria\.0\.rotation\.direction"):
-        StateActionGist.from_yaml("name: x\nstages: [{end: 1, criteria: [{kind: rotation, sensor: s, signal: r, direction: left}]}]")
+        StateActionGist.from_yaml(
+            "name: x\nstages: [{end: 1, criteria: "
+            "[{kind: rotation, sensor: s, signal: r, direction: left}]}]"
+        )
     with pytest.raises(ValidationError, match="radius"):
-        StateActionGist.from_yaml("name: x\nstages: [{end: 1, criteria: [{kind: position_within, sensor: s, signal: p, radius: -1}]}]")
+        StateActionGist.from_yaml(
+            "name: x\nstages: [{end: 1, criteria: "
+            "[{kind: position_within, sensor: s, signal: p, radius: -1}]}]"
+        )
 
 
 def _action():
     mk = lambda f, lab, s, e: MetaMotion(f, lab, s, e, s / 20, e / 20, (0.0, 0.0, 0.0, 0.0))  # noqa: E731
-    return ActionGist({
-        "TH": (mk("TH", 9, 0, 19), mk("TH", 7, 20, 49), mk("TH", 6, 50, 69), mk("TH", 4, 70, 89), mk("TH", 9, 90, 99)),
-        "RF": (mk("RF", 5, 0, 29), mk("RF", 1, 30, 99)),
-    }, 100)  # fmt: skip
+    return ActionGist(
+        {
+            "TH": (
+                mk("TH", 9, 0, 19),
+                mk("TH", 7, 20, 49),
+                mk("TH", 6, 50, 69),
+                mk("TH", 4, 70, 89),
+                mk("TH", 9, 90, 99),
+            ),
+            "RF": (mk("RF", 5, 0, 29), mk("RF", 1, 30, 99)),
+        },
+        100,
+    )
 
 
 def test_stage_ends_anchors_and_motions_while():
@@ -247,7 +341,9 @@ def test_stage_ends_anchors_and_motions_while():
     ).resolve(a)
     assert g.ends.tolist() == [0.3, 0.7, 1.0] and g.action_gist() == a
     with pytest.raises(ValueError, match="occurrence 1"):
-        StateActionGist.from_yaml("name: x\nstages: [{end: 1, anchor: {finger: TH, label: 7, occurrence: 1}}]").resolve(a)
+        StateActionGist.from_yaml(
+            "name: x\nstages: [{end: 1, anchor: {finger: TH, label: 7, occurrence: 1}}]"
+        ).resolve(a)
     contact = np.zeros(100, bool)
     contact[22:88] = True
     assert motions_while(a, "TH", contact) == [(7, 6, 4)]
@@ -260,8 +356,19 @@ def test_extraction_reads_the_criteria_at_the_boundaries():
     rot = -np.radians(np.r_[np.zeros(20), np.linspace(0, 60, 50), np.full(30, 60.0)])
     s = samples(contact__TH=(c, "contact"), r=(rot, "rotation"), d=(np.full(100, 0.1), "distance"))
     g = extract_state_gist(a, s, "demo")
-    kinds = [{(type(x).__name__, getattr(x, "touching", getattr(x, "to", getattr(x, "direction", None)))) for x in st.criteria} for st in g.stages]
-    assert ("Contact", False) in kinds[0] and ("ContactChange", "touch") in kinds[1]  # frames 0-19, 20-29
+    kinds = [
+        {
+            (
+                type(x).__name__,
+                getattr(x, "touching", getattr(x, "to", getattr(x, "direction", None))),
+            )
+            for x in st.criteria
+        }
+        for st in g.stages
+    ]
+    assert ("Contact", False) in kinds[0] and ("ContactChange", "touch") in kinds[
+        1
+    ]  # frames 0-19, 20-29
     assert ("Rotation", "clockwise") in kinds[1] and ("Rotation", "clockwise") in kinds[2]
     assert ("Contact", True) in kinds[3] and ("ContactChange", "leave") in kinds[5]
     assert all(("PositionKept", None) in k for k in kinds)

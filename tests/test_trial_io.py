@@ -1,0 +1,237 @@
+"""Trial files, trials as state samples, the TrialMonitor, and the `gist state` / `gist check`
+commands; the MuJoCo cylinder trials of Tab. 6.1."""
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+
+from gist.action import extract_action_gist
+from gist.state import StateActionGist, check_trial
+from gist.synth_state import star_prism_tactile
+from handio.cli_state import add_state_parsers
+from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_trial
+from handio.errors import ConfigError
+from handio.gloves import load_glove_layout
+from handio.trial_io import (
+    StateRecording,
+    TrialMonitor,
+    load_state_recording,
+    load_task,
+    load_trial,
+    save_gist,
+    save_state_recording,
+    save_trial,
+    trial_samples,
+)
+from handio.types import HandState, TactileReading, WorldSample
+
+TASKS = ("cylinder_rotation", "thin_cylinder_rotation", "screw_cap", "star_prism_gaiting")
+
+
+def _record(n=20, drop_at=None):
+    states, world = [], []
+    for j in range(n):
+        z = 0.14 - (0.1 if drop_at is not None and j >= drop_at else 0.0)
+        half = np.radians(6.0 * j) / 2
+        force = 0.0 if drop_at is not None and j >= drop_at else 2.0
+        states.append(
+            HandState(
+                time=0.05 * (j + 1),
+                positions=np.full(3, 0.1 * j),
+                velocities=np.zeros(3),
+                efforts=np.zeros(3),
+                tactile={"TH": TactileReading(2 if force else 0, force)},
+            )
+        )
+        world.append(
+            WorldSample(
+                time=0.05 * (j + 1),
+                object_position=np.array([0.0, 0.0, z]),
+                object_quaternion=np.array([np.cos(half), 0, 0, np.sin(half)]),
+                contact_forces={f: force for f in ("TH", "FF", "MF", "RF")},
+            )
+        )
+    start = HandState(time=0.0, positions=np.zeros(3), velocities=np.zeros(3), efforts=np.zeros(3))
+    return TrialRecord(
+        times=np.array([s.time for s in states]),
+        planned=np.zeros((n, 2)),
+        sent=np.zeros((n, 2)),
+        states=states,
+        world=world,
+        start_state=start,
+    )
+
+
+def test_trial_round_trip(tmp_path):
+    rec = _record()
+    path = save_trial(tmp_path / "t.npz", rec, n_frames=30, meta={"scene": "cylinder"})
+    back = load_trial(path)
+    assert back.n_frames == 30 and back.meta == {"scene": "cylinder"}
+    r = back.record
+    assert np.array_equal(r.times, rec.times) and r.start_state.time == 0.0 and len(r.states) == 20
+    assert r.states[3].tactile["TH"] == rec.states[3].tactile["TH"]
+    assert r.world[5].contact_forces == rec.world[5].contact_forces
+    assert np.array_equal(r.world[5].object_quaternion, rec.world[5].object_quaternion)
+    assert not list(tmp_path.glob(".*tmp"))  # written under a temporary name, then renamed
+
+
+def test_bad_trial_files_name_the_problem(tmp_path):
+    with pytest.raises(ConfigError, match="does not exist"):
+        load_trial(tmp_path / "missing.npz")
+    (tmp_path / "x.npz").write_bytes(b"not a zip")
+    with pytest.raises(ConfigError, match="not a handio-trial/1 file"):
+        load_trial(tmp_path / "x.npz")
+
+
+def test_trial_samples_give_the_checker_its_signals():
+    s = trial_samples(_record(), n_frames=20)
+    assert set(s.signals) >= {
+        "object.position",
+        "object.rotation",
+        "object.tilt",
+        "contact.TH",
+        "force.FF",
+        "level.TH",
+    }
+    assert np.degrees(s.signal("object.rotation").values[-1]) == pytest.approx(6.0 * 19)
+    assert s.signal("contact.MF").kind == "contact" and s.signal("level.TH").sensor == "tactile"
+    assert s.progress[0] == pytest.approx(1 / 20) and s.progress[-1] == 1.0
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_task_files_load_and_round_trip(name, tmp_path):
+    task = load_task(name)
+    assert task.stages[-1].end == 1.0 and all(s.criteria for s in task.stages)
+    save_gist(tmp_path / "t.json", task)
+    assert load_task(tmp_path / "t.json") == task
+    assert StateActionGist.from_yaml(task.to_yaml()) == task
+
+
+def test_cylinder_task_is_tab_6_1():
+    task = load_task("cylinder_rotation")
+    kinds = [[c.kind for c in s.criteria] for s in task.stages]
+    assert (
+        kinds[1].count("contact") == 4
+        and "rotation" in kinds[1]
+        and "rotation" not in kinds[0] + kinds[2]
+    )
+    assert task.stages[1].criteria[-1].min_angle_deg == 90
+    assert all(s.criteria[0].radius == 0.05 for s in task.stages)
+
+
+def test_bad_task_file_names_the_field(tmp_path):
+    (tmp_path / "t.yaml").write_text("name: x\nstages: [{end: 1.5}]\n")
+    with pytest.raises(ConfigError, match=r"stages\.0\.end"):
+        load_task(tmp_path / "t.yaml")
+    with pytest.raises(ConfigError, match="not found"):
+        load_task("no_such_task")
+
+
+def test_monitor_stops_a_trial_at_its_first_failed_stage():
+    task = load_task("cylinder_rotation")
+    rec = _record(n=40, drop_at=8)
+    monitor = TrialMonitor(task, n_frames=40)
+    for j, (state, sample) in enumerate(zip(rec.states, rec.world, strict=True)):
+        if not monitor(j, state, sample):
+            break
+    assert j == 13  # stage 0 ends at progress 0.35 = frame 14 of 40
+    result = monitor.result()
+    assert result.first_failed_stage == 0 and result.achievement == pytest.approx(8 / 14)
+    assert check_trial(task, trial_samples(rec)).achievement == result.achievement
+
+
+def _cli(*argv):
+    parser = argparse.ArgumentParser()
+    add_state_parsers(parser.add_subparsers(dest="cmd", required=True))
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+def test_cli_state_extracts_a_script_from_a_recording(tmp_path, capsys):
+    demo = star_prism_tactile(np.random.default_rng(0))
+    action = extract_action_gist(
+        demo.glove.raw, demo.glove.times, load_glove_layout("cyberglove_22").channel_map()
+    )
+    (tmp_path / "gist.json").write_text(action.to_json())
+    save_state_recording(tmp_path / "rec.npz", StateRecording({}, demo.times, demo.arrays))
+    assert load_state_recording(tmp_path / "rec.npz").tactile.keys() == demo.arrays.keys()
+    pytest.importorskip("matplotlib")
+    assert (
+        _cli(
+            "state",
+            str(tmp_path / "rec.npz"),
+            "--action",
+            str(tmp_path / "gist.json"),
+            "--out",
+            str(tmp_path / "sag.yaml"),
+            "--plot",
+            str(tmp_path / "sag.png"),
+            "--fingers",
+            "TH",
+        )
+        == 0
+    )
+    script = load_task(tmp_path / "sag.yaml")
+    assert script.action_gist() == action and (tmp_path / "sag.png").stat().st_size > 10_000
+    th = [c for s in script.stages for c in s.criteria if getattr(c, "finger", None) == "TH"]
+    assert {c.kind for c in th} >= {"contact", "contact_change"}
+    assert "stages" in capsys.readouterr().out
+
+
+# -- MuJoCo: Tab. 6.1 on the cylinder scene ----------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def cylinder_trials():
+    registry = pytest.importorskip("handio.registry")
+    plans = {
+        "hold": TrialPlan(frames=60, rate_hz=20, motions=(MotionCommand(finger="TH", start=0.0),)),
+        "drop": TrialPlan(
+            frames=60,
+            rate_hz=20,
+            motions=tuple(
+                MotionCommand(finger=f, start=0.1, delta={f"rh_{f}J0": -1.0, f"rh_{f}J3": -0.6})
+                for f in ("FF", "MF", "RF", "LF")
+            )
+            + (MotionCommand(finger="TH", start=0.1, delta={"rh_THJ5": -0.8, "rh_THJ4": -1.0}),),
+        ),
+    }
+    out = {}
+    for name, plan in plans.items():
+        with registry.open_hand("mujoco://cylinder?seed=0") as hand:
+            out[name] = stream_trial(hand, plan, observer=hand)
+    return out
+
+
+def test_mujoco_cylinder_trials_against_tab_6_1(cylinder_trials, tmp_path, capsys):
+    task = load_task("cylinder_rotation")
+    hold = check_trial(task, trial_samples(cylinder_trials["hold"]))
+    drop = check_trial(task, trial_samples(cylinder_trials["drop"]))
+    # held: within 5 cm and four contacts through stage 0; fails at the 90-degree rotation
+    assert hold.stages[0].passed and hold.stages[0].fraction == 1.0
+    assert hold.first_failed_stage == 1 and 0 < hold.achievement < 1
+    rot = [c for c in hold.stages[1].criteria if c.criterion.kind == "rotation"][0]
+    assert not rot.passed and abs(rot.value) < 90
+    # dropped: the fingers open at 0.1 and contact is lost inside stage 0
+    assert drop.first_failed_stage == 0 and drop.achievement < 0.7
+    assert drop.score([3, 3, 4]) < hold.score([3, 3, 4])
+    # the same through a file and the CLI
+    save_trial(tmp_path / "drop.npz", cylinder_trials["drop"], n_frames=60)
+    assert (
+        _cli(
+            "check",
+            str(tmp_path / "drop.npz"),
+            "--task",
+            "cylinder_rotation",
+            "--json",
+            str(tmp_path / "r.json"),
+        )
+        == 0
+    )
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["first_failed_stage"] == 0 and report["achievement"] == pytest.approx(
+        drop.achievement
+    )
+    assert "first failed stage: 0" in capsys.readouterr().out
