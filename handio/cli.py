@@ -58,13 +58,19 @@ def summarize(record: TrialRecord, spec: HandSpec) -> str:
     return "\n".join(lines)
 
 
-def _play(scene: str, plan_path: Path, seed: int, adaptive: bool | None) -> tuple[TrialRecord, HandSpec]:
+def _play(
+    scene: str, plan_path: Path, seed: int, adaptive: bool | None, save: str | None = None
+) -> tuple[TrialRecord, HandSpec]:
     plan = load_trial_plan(plan_path)
     if adaptive is not None:
         plan = plan.model_copy(update={"adaptive": adaptive})
     with open_hand(f"mujoco://{scene}?seed={seed}") as hand:
         record = stream_trial(hand, plan, observer=hand)  # the MuJoCo hand observes its world
-        return record, hand.spec
+    if save:
+        from handio.trial_io import save_trial
+
+        save_trial(save, record, plan.frames, meta={"scene": scene, "plan": str(plan_path), "seed": seed})
+    return record, hand.spec
 
 
 def cmd_hands(args: argparse.Namespace) -> int:
@@ -84,8 +90,10 @@ def cmd_hands(args: argparse.Namespace) -> int:
 
 
 def cmd_sim(args: argparse.Namespace) -> int:
-    record, spec = _play(args.scene, Path(args.play), args.seed, args.adaptive)
+    record, spec = _play(args.scene, Path(args.play), args.seed, args.adaptive, args.save)
     print(summarize(record, spec))
+    if args.save:
+        print(f"trial: {args.save} (check it with: handio gist check {args.save} --task TASK)")
     if args.plot:
         from handio.plots import plot_trial
 
@@ -136,6 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--play", required=True, metavar="FILE", help="parameter file (YAML/JSON)")
     p.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
     p.add_argument("--plot", metavar="PNG", help="write a chart of the trial (needs handio[viz])")
+    p.add_argument("--save", metavar="TRIAL", help="write the trial record (.npz) for 'handio gist check'")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--adaptive", dest="adaptive", action="store_true", default=None,
                        help="force adaptive grasping control on")
@@ -155,8 +164,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     from handio.cli_gist import add_gist_parser
+    from handio.cli_state import add_state_parsers
 
-    add_gist_parser(sub)
+    gist = add_gist_parser(sub)
+    add_state_parsers(next(a for a in gist._actions if isinstance(a, argparse._SubParsersAction)))
     return parser
 
 
