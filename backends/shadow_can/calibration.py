@@ -63,7 +63,7 @@ class JointCalibration:
             raw = np.array([p[0] for p in tables[name]], dtype=float)
             rad = np.radians([p[1] for p in tables[name]])
             order = np.argsort(raw)
-            lut.append([_interp(c, raw[order], rad[order]) for c in counts])
+            lut.append(_interp(counts, raw[order], rad[order]))
         # Every count's angle, per channel: a wire value is an integer 0..4095, so decoding is
         # one lookup. Reversed sensors are negated so that every row rises, and rows are offset
         # far apart so that one searchsorted over the flattened table inverts all channels.
@@ -102,10 +102,10 @@ class JointCalibration:
         return np.clip(pick - np.arange(n) * 4096, 0, 4095)
 
 
-def _interp(value: float, xs: np.ndarray, ys: np.ndarray) -> float:
+def _interp(values: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     """Piecewise-linear through (xs, ys), xs ascending, extrapolated along the end segments."""
-    if value <= xs[0]:
-        return float(ys[0] + (value - xs[0]) * (ys[1] - ys[0]) / (xs[1] - xs[0]))
-    if value >= xs[-1]:
-        return float(ys[-1] + (value - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]))
-    return float(np.interp(value, xs, ys))
+    out = np.interp(values, xs, ys)
+    below, above = values < xs[0], values > xs[-1]
+    out[below] = ys[0] + (values[below] - xs[0]) * (ys[1] - ys[0]) / (xs[1] - xs[0])
+    out[above] = ys[-1] + (values[above] - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2])
+    return out

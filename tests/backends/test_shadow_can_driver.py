@@ -1,0 +1,174 @@
+"""The host driver against the virtual hand on python-can's in-process virtual bus: the
+conformance suite, lost cycles, timeouts, garbage on the bus, the limp watchdog, tactile."""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import can
+import numpy as np
+import pytest
+
+from backends.biotac import BiotacTactile
+from backends.shadow_can import Faults, HandFirmware, ShadowCanHand, SlowId, VirtualHand
+from backends.shadow_can.firmware import PALM
+from handio.errors import ConfigError, DeviceTimeout, HandInitializationError, HandOperationError
+from handio.registry import open_hand
+from handio.safety import SafetyConfig
+from handio.testing import check_hand
+from handio.types import WatchdogState
+
+_channels = itertools.count()
+
+
+@pytest.fixture
+def rig():
+    """make(bus, faults, **hand options) -> (hand, virtual hand, channel); all closed after."""
+    opened: list = []
+
+    def make(bus: str = "classic", faults: Faults | None = None, **options):
+        channel = f"shadow-test-{next(_channels)}"
+        firmware = HandFirmware(bus=bus, faults=faults, seed=0)
+        virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), firmware).start()
+        opened.append(virtual)
+        hand = ShadowCanHand(interface="virtual", channel=channel, bus_config=bus, **options)
+        opened.append(hand)
+        return hand, virtual, channel
+
+    yield make
+    for thing in reversed(opened):
+        (thing.close if isinstance(thing, ShadowCanHand) else thing.stop)()
+
+
+@pytest.mark.parametrize("bus", ["classic", "fd"])
+def test_conformance(rig, bus):
+    channel = f"shadow-test-{next(_channels)}"
+    virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus=bus)).start()
+    try:
+        check_hand(lambda: ShadowCanHand(interface="virtual", channel=channel, bus_config=bus))
+    finally:
+        virtual.stop()
+
+
+def test_targets_reach_the_hand_and_the_state_follows(rig):
+    hand, virtual, _ = rig("fd", rate_hz=500)
+    goal = (hand.spec.actuator_lower + hand.spec.actuator_upper) / 2
+    deadline = time.perf_counter() + 1.5
+    while time.perf_counter() < deadline:
+        hand.command(goal)
+        time.sleep(0.02)
+    state = hand.read()
+    np.testing.assert_allclose(hand.spec.actuator_positions(state.positions), goal, atol=0.01)
+    assert state.watchdog is WatchdogState.ACTIVE and not any("halted" in f for f in state.flags)
+    assert hand.link.lost_cycles <= 0.02 * hand.link.cycles_sent
+    assert hand.slow_data(PALM, SlowId.DEMANDS_OUTSIDE_LIMITS) == 0
+    assert set(state.tactile) == set(hand.spec.finger_names)
+
+
+def test_dropped_frames_are_lost_cycles_and_targets_stay_in_limits(rig):
+    hand, _, channel = rig("classic", Faults(drop=0.05), answer_timeout=0.05)
+    sniffer = can.Bus(interface="virtual", channel=channel)
+    try:
+        huge = np.where(np.arange(20) % 2, 1e3, -1e3)
+        end = time.perf_counter() + 1.0
+        while time.perf_counter() < end:
+            hand.command(huge)
+            time.sleep(0.01)
+        link = hand.link
+        assert link.lost_cycles > 0.1 * link.cycles_sent  # P(lost) = 1 - 0.95**13 ~ 0.49
+        assert link.hand_missed_targets > 0
+        assert hand.read().lost_cycles >= link.lost_cycles
+        seen = 0
+        while (msg := sniffer.recv(0)) is not None:
+            if msg.arbitration_id in hand.codec.target_ids:
+                signals = hand.codec.decode(msg)[1]
+                for name, value in signals.items():
+                    a = hand.spec.actuator_index(hand.protocol.motor_map[int(name[5:])])
+                    assert hand.spec.actuator_lower[a] - 1e-4 <= value <= hand.spec.actuator_upper[a] + 1e-4
+                    seen += 1
+        assert seen > 1000
+    finally:
+        sniffer.shutdown()
+
+
+def test_a_silent_hand_times_out_within_100_ms(rig):
+    hand, virtual, _ = rig("fd")
+    hand.command(np.zeros(20))
+    virtual.firmware.faults.silent = True
+    began = time.perf_counter()
+    with pytest.raises(DeviceTimeout, match="no answer from the hand"):
+        while time.perf_counter() - began < 1.0:
+            hand.read(timeout=0)
+            time.sleep(0.002)
+    assert time.perf_counter() - began < 0.1
+    time.sleep(0.02)
+    assert hand.link.comm_lost and hand.link.timeouts == 1
+    assert "comm_lost" in hand.last_state.flags
+    virtual.firmware.faults.silent = False
+    hand.read(timeout=1.0)
+    assert not hand.link.comm_lost
+
+
+def test_garbage_on_the_bus_is_counted_not_fatal(rig):
+    hand, _, channel = rig("classic")
+    noise = can.Bus(interface="virtual", channel=channel)
+    try:
+        for ident, data in ((0x7AB, b"\x01"), (0x130, b"\x00\x01"), (0x100, bytes(3))):
+            noise.send(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+        noise.send(can.Message(arbitration_id=0x1ABCDE, data=bytes(8), is_extended_id=True))
+        time.sleep(0.1)
+        assert hand.link.protocol_errors == 4
+        assert hand.read().errors == 4
+    finally:
+        noise.shutdown()
+
+
+def test_limp_watchdog_lets_the_hand_halt_its_motors(rig):
+    hand, virtual, _ = rig("fd", safety=SafetyConfig(watchdog_timeout=0.1, watchdog_action="limp"))
+    hand.command(np.zeros(20))
+    time.sleep(0.3)  # no more commands: host watchdog (0.1 s), then the motors' 20 ms
+    state = hand.read()
+    assert state.watchdog is WatchdogState.LIMP
+    assert sum(f.endswith(":halted") for f in state.flags) == 20
+    np.testing.assert_allclose(virtual.firmware.halted_at - virtual.firmware.last_demand, 0.020)
+    hand.command(np.zeros(20))
+    time.sleep(0.05)
+    assert not any(f.endswith(":halted") for f in hand.read().flags)
+
+
+def test_biotac_tactile_over_the_hands_frames(rig):
+    hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5)
+    tactile = BiotacTactile(hand, tare_samples=5)
+    time.sleep(0.3)
+    for _ in range(10):
+        readings = tactile.read_tactile()
+    assert {r.level for r in readings.values()} == {0}
+    assert set(readings) == set(hand.protocol.tactile_tips)
+    assert all(2500 < r.raw[1] < 2800 for r in readings.values())  # PDC at rest
+    tactile.close()
+
+
+def test_no_hand_on_the_bus_fails_at_open():
+    with pytest.raises(HandInitializationError, match="did not answer"):
+        ShadowCanHand(interface="virtual", channel="nobody-here", connect_timeout=0.2)
+
+
+def test_url_options(rig):
+    _, _, channel = rig("fd")
+    with open_hand(f"shadow-can://?interface=virtual&channel={channel}&rate=200") as hand:
+        assert hand.rate_hz == 200 and hand.bus_config.fd
+        hand.read()
+    with pytest.raises(ConfigError, match="unknown option.*chanel"):
+        open_hand("shadow-can://?chanel=can0")
+    with pytest.raises(ConfigError, match="CAN FD.*socketcand.*bus=classic"):
+        open_hand("shadow-can://?interface=socketcand&host=127.0.0.1&port=1&bus=fd")
+    with pytest.raises(ConfigError, match="rate"):
+        open_hand("shadow-can://?rate=fast")
+
+
+def test_calls_after_close_raise(rig):
+    hand, _, _ = rig("classic")
+    hand.close()
+    with pytest.raises(HandOperationError):
+        hand.slow_data(0, 1)
