@@ -66,9 +66,21 @@ class GistParams:
         counts_per_degree: raw glove counts per degree, used to express ``threshold3_deg`` in
             raw units; ``None`` takes the thesis's 8-bit figure (256 counts over 90 degrees,
             Chapter 4) scaled to the recording's bit depth.
-        zero_tolerance: a difference with ``|v| <= zero_tolerance`` (raw counts) counts as
-            "still" for the idle intensity ``I9``; 0 is the thesis (exact zeros). A 12-bit
-            glove, whose noise rarely gives exact zeros, may want a few counts.
+        zero_tolerance: a channel counts as "still" at frame i for the idle intensity
+            ``I9`` when its values over the frames ``i - still_window .. i`` span at most
+            this many raw counts; 0 with ``still_window = 1`` is the thesis's ``v = 0``.
+        still_window: frames looked back for the stillness test (>= 1). With
+            ``zero_tolerance = 1`` and a window of a few frames, a sensor resting on a
+            quantisation edge (flickering between two adjacent counts, which its noise and
+            tremor make it do on most frames) counts as still, while a slow but steady
+            motion of one count per frame does not; §3.3.3 asks for exactly this: "permit
+            small deviations from fixed values due to the real world sensing".
+        idle_channels: which of v1..v4 (1-based) must be still for ``I9``; (1, 2, 3, 4) is
+            the thesis's "all of v = 0". (1, 2, 4) is a reading taken here for gloves whose
+            abduction sensors read the gap between two fingers (a CyberGlove): such a sensor
+            changes when *either* neighbour spreads, so a finger at rest beside a moving one
+            would never be idle, and a change of v3 alone satisfies no kinetic condition
+            either (those need v1 or v2 to change).
     """
 
     sigma: float = 5.0
@@ -82,8 +94,12 @@ class GistParams:
     threshold3_deg: float = 0.5
     counts_per_degree: float | None = None
     zero_tolerance: float = 0.0
+    still_window: int = 1
+    idle_channels: tuple[int, ...] = (1, 2, 3, 4)
 
     def __post_init__(self) -> None:
+        # JSON gives lists; keep the frozen dataclass hashable and comparable
+        object.__setattr__(self, "idle_channels", tuple(int(k) for k in self.idle_channels))
         checks = {
             "sigma": self.sigma > 0,
             "eps": self.eps > 0,
@@ -96,6 +112,9 @@ class GistParams:
             "threshold3_deg": self.threshold3_deg >= 0,
             "counts_per_degree": self.counts_per_degree is None or self.counts_per_degree > 0,
             "zero_tolerance": self.zero_tolerance >= 0,
+            "still_window": self.still_window >= 1,
+            "idle_channels": len(self.idle_channels) > 0
+            and set(self.idle_channels) <= {1, 2, 3, 4},
         }
         for name, ok in checks.items():
             if not ok:
@@ -348,6 +367,25 @@ def small_amplitude_to_idle(labels: np.ndarray, x: np.ndarray, threshold: float)
     return np.where(np.repeat(to_idle, ends - starts + 1), np.int8(IDLE), labels).astype(labels.dtype)
 
 
+def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray:
+    """Frames at which every channel is still: its values over frames ``i - window .. i``
+    span at most ``tolerance`` raw counts (frame 0 compares with itself only).
+
+    With ``window = 1`` this is ``|v_i^k| <= tolerance`` for every k, the thesis's ``v = 0``
+    at ``tolerance = 0`` (Eq. 3.4's condition).
+
+    Args:
+        x: signed channel values, frames x channels (raw counts).
+        tolerance: largest span that counts as still, counts.
+        window: frames looked back, >= 1.
+    """
+    hi, lo = x.copy(), x.copy()
+    for lag in range(1, window + 1):
+        np.maximum(hi[lag:], x[:-lag], out=hi[lag:])
+        np.minimum(lo[lag:], x[:-lag], out=lo[lag:])
+    return np.all(hi - lo <= tolerance, axis=1)
+
+
 def label_finger(
     x: np.ndarray, v: np.ndarray, params: GistParams, raw_bits: int = 8
 ) -> np.ndarray:
@@ -360,7 +398,8 @@ def label_finger(
         raw_bits: bit depth of the raw values (8 or 12), for ``threshold3_deg``.
     """
     labels = kinetic_labels(v, params.sigma, params.eps, params.truncate)
-    still = np.all(np.abs(v) <= params.zero_tolerance, axis=1)
+    idle_cols = [k - 1 for k in sorted(set(params.idle_channels))]
+    still = still_frames(x[:, idle_cols], params.zero_tolerance, params.still_window)
     if params.idle_method == 1:
         labels[idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma)] = IDLE
     elif params.idle_method == 2:

@@ -14,9 +14,15 @@ The generator is written from a model of finger motion, not from the extractor:
 * the human adds 8-12 Hz tremor, short spurious twitches, pressure jumps of the flexion
   sensors at touch onset, idle pauses and speed variation between strokes and cycles.
 
-Ground truth is the script: frame label = the label of the stroke active on that finger, 9
-where none is. Twitches, tremor and jumps are not meta motions of the demonstration, so they
-do not change the ground truth. Everything is seeded through one ``numpy.random.Generator``.
+Ground truth is the script, read the way the glove can see it: frame label = the label of the
+stroke active on that finger, 9 where none is, except that the abduction half of a stroke's
+quadrant is the sign of the change of the finger's (noise-free) v3 channel, which for a
+CyberGlove is a gap between two fingers (:func:`_sensed_label`). A finger that keeps still
+while its neighbour moves the shared gap sensor stays idle in the truth. Idle pauses shorter
+than the shortest idle motion are not idle motions in the thesis's sense
+(:meth:`SyntheticDemo.truth_for`). Twitches, tremor and jumps are not meta motions of the
+demonstration, so they do not change the ground truth. Everything is seeded through one
+``numpy.random.Generator``.
 """
 
 from __future__ import annotations
@@ -90,6 +96,11 @@ class HumanModel:
         speed_spread: log-normal spread of stroke durations (speed variation).
         tactile_flicker: probability per frame of a wrong tactile contact reading.
         tactile_latency_s: range of the delay of the tactile contact onset after the stroke.
+        stiffness_deg: how far from rest, degrees, a joint gets before its strokes in that
+            direction shrink by a factor e (factor kept within 0.4..2.5; see :func:`render`).
+        sensed_min_deg: ground truth only: a stroke whose v3 channel (an abduction gap)
+            changes by less than this, degrees, keeps its scripted quadrant (see
+            :func:`_sensed_label`); 0.5 is the thesis's threshold3.
     """
 
     raw_bits: int = 8
@@ -106,6 +117,8 @@ class HumanModel:
     speed_spread: float = 0.15
     tactile_flicker: float = 0.03
     tactile_latency_s: tuple[float, float] = (0.0, 0.1)
+    stiffness_deg: float = 15.0
+    sensed_min_deg: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -138,6 +151,71 @@ class SyntheticDemo:
     def rate(self) -> float:
         """Frame rate, Hz."""
         return 1.0 / float(np.median(np.diff(self.times)))
+
+    def truth_for(self, min_idle_frames: float) -> dict[str, np.ndarray]:
+        """Ground truth under the thesis's definition of an idle motion.
+
+        §3.3.3: an idle section shorter than the shortest motion (``sigma`` for method 1,
+        ``L_idle_min`` for method 2) "should be considered as not idle": the finger moved,
+        stopped briefly and moved on, and the pause belongs to the motions around it. Such a
+        pause is split at its middle between the strokes before and after it (at either end
+        of the recording it goes to its one neighbour). :attr:`truth` itself keeps every
+        pause, however short.
+
+        Args:
+            min_idle_frames: the shortest idle motion, frames.
+
+        Returns:
+            finger -> per-frame label (1..9).
+        """
+        out = {}
+        for f, labels in self.truth.items():
+            lab = labels.copy()
+            change = np.flatnonzero(lab[1:] != lab[:-1]) + 1
+            starts, ends = np.r_[0, change], np.r_[change, lab.size]
+            for a, b in zip(starts.tolist(), ends.tolist()):
+                if lab[a] != IDLE or b - a >= min_idle_frames or (a == 0 and b == lab.size):
+                    continue
+                mid = a if a == 0 else b if b == lab.size else (a + b) // 2
+                lab[a:mid] = labels[a - 1] if a > 0 else labels[b]
+                lab[mid:b] = labels[b] if b < lab.size else labels[a - 1]
+            out[f] = lab
+        return out
+
+
+_ABDUCTION_GAPS: dict[str, tuple[tuple[str, float], ...]] = {
+    "TH": (("TH", 1.0),),
+    "FF": (("FF", 1.0), ("MF", -1.0)),
+    "MF": (("MF", 1.0), ("FF", -1.0)),
+    "RF": (("RF", 1.0), ("MF", -1.0)),
+    "LF": (("LF", 1.0), ("RF", -1.0)),
+}
+"""What each finger's v3 channel reads, as signed own abduction angles, through the
+cyberglove_22 layout: the thumb has its own rotation sensor; FF and MF share the index-middle
+gap (MF with the sign flipped), RF and LF read the gap to their thumb-side neighbour."""
+
+
+def _sensed_abduction(joints: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Noise-free v3 reading of every finger (degrees, frames), from the strokes' joints."""
+    return {f: sum(sign * joints[g][:, 2] for g, sign in gaps) for f, gaps in _ABDUCTION_GAPS.items()}
+
+
+def _sensed_label(label: int, sensed_v3: np.ndarray, min_change_deg: float) -> int:
+    """The meta motion the glove can see for a stroke of ``label``.
+
+    The thesis defines a meta motion on the glove channels (Eq. 3.1, Fig. 3.4), and a
+    CyberGlove's abduction sensor reads the gap to a neighbour (the limitation §3.3.1
+    accepts): when both fingers spread the same way, the gap may close while the finger
+    opens outwards. The quadrant's v3 half is therefore taken from the net change of the
+    finger's noise-free v3 channel over the stroke, unless that change is below
+    ``min_change_deg`` (too small for the glove to tell), in which case the scripted
+    direction stays.
+    """
+    change = float(sensed_v3[-1] - sensed_v3[0]) if sensed_v3.size else 0.0
+    _, d2, d3, d4 = _DIRECTIONS[label]
+    if abs(change) >= min_change_deg:
+        d3 = 1 if change > 0 else -1
+    return next(lab for lab, d in _DIRECTIONS.items() if d[1:] == (d2, d3, d4))
 
 
 def _min_jerk(tau: np.ndarray) -> np.ndarray:
@@ -176,25 +254,37 @@ def render(
     contact_true = {f: np.zeros(n, dtype=bool) for f in FINGERS}
     onsets: dict[str, list[tuple[int, int]]] = {f: [] for f in FINGERS}
     last_end = dict.fromkeys(FINGERS, -np.inf)
+    spans: list[tuple[Stroke, np.ndarray]] = []
+    posture = {f: np.zeros(4) for f in FINGERS}  # joints at the end of the last stroke, degrees
     for s in sorted(strokes, key=lambda s: (s.finger, s.start)):
         if s.label not in _DIRECTIONS:
             raise ValueError(f"Stroke.label: {s.label!r} is not a kinetic meta motion 1..8")
         if s.start < last_end[s.finger] - 1e-9:
             raise ValueError(f"Stroke at {s.start:.3f} s overlaps the previous one on {s.finger}")
         last_end[s.finger] = s.start + s.duration
+        direction = np.array(_DIRECTIONS[s.label])
         amp = np.array(_AMPLITUDE_DEG["TH" if s.finger == "TH" else "other"])
-        amp = amp * s.scale * rng.uniform(0.7, 1.3, 4) * np.array(_DIRECTIONS[s.label])
+        amp = amp * s.scale * rng.uniform(0.7, 1.3, 4) * direction
+        # joint stiffness: a joint moves less the further it already is from rest in the
+        # stroke's direction and more on its way back, so a cycle whose closings and
+        # openings do not cancel settles instead of drifting into the sensor's end stops
+        amp *= np.clip(np.exp(-direction * posture[s.finger] / model.stiffness_deg), 0.4, 2.5)
         if rng.random() < model.contra_dip_probability:
             amp[0] *= -0.3
+        posture[s.finger] += amp
         joints[s.finger] += _min_jerk((t - s.start) / s.duration)[:, None] * amp
         inside = (t >= s.start) & (t < s.start + s.duration)
-        truth[s.finger][inside] = s.label
+        spans.append((s, inside))
         if s.contact:
             lag = rng.uniform(*model.tactile_latency_s)
             touch = (t >= s.start + lag) & (t < s.start + s.duration)
             contact_true[s.finger] |= touch
             if touch.any():
                 onsets[s.finger].append((int(np.argmax(touch)), int(np.flatnonzero(touch)[-1])))
+
+    sensed = _sensed_abduction(joints)
+    for s, inside in spans:
+        truth[s.finger][inside] = _sensed_label(s.label, sensed[s.finger][inside], model.sensed_min_deg)
 
     for f in FINGERS:
         # tremor: 8-12 Hz, amplitude varying slowly, independent phase per joint
@@ -203,15 +293,19 @@ def render(
         envelope = 1.0 + 0.5 * np.sin(2 * np.pi * rng.uniform(0.05, 0.3) * t + rng.uniform(0, 6.3))
         phases = rng.uniform(0, 2 * np.pi, 4)
         joints[f] += amp * envelope[:, None] * np.sin(2 * np.pi * freq * t[:, None] + phases)
-        # twitches: short out-and-back bumps on a few joints
+        # twitches: short out-and-back bumps on a few joints. Each bump is evaluated only
+        # within 8 of its standard deviations (beyond, it is below 1e-13 of its peak), so an
+        # hour-long recording costs O(twitches), not O(twitches x frames).
         for _ in range(rng.poisson(model.twitch_rate_hz * duration)):
             centre = rng.uniform(0, duration)
             width = rng.uniform(*model.twitch_s) / 2
-            bump = np.exp(-0.5 * ((t - centre) / (width / 2)) ** 2)
             which = rng.random(4) < 0.5
             which[rng.integers(4)] = True
             size = rng.uniform(*model.twitch_deg, 4) * rng.choice([-1, 1], 4) * which
-            joints[f] += bump[:, None] * size
+            lo = max(0, int(np.floor((centre - 4 * width) * rate)))
+            hi = min(n, int(np.ceil((centre + 4 * width) * rate)) + 1)
+            bump = np.exp(-0.5 * ((t[lo:hi] - centre) / (width / 2)) ** 2)
+            joints[f][lo:hi] += bump[:, None] * size
 
     # physical joints -> sensors (22 order); abduction sensors read gaps between fingers
     own_abd = {f: joints[f][:, 2] for f in FINGERS}
