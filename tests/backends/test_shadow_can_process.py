@@ -1,0 +1,192 @@
+"""Across real process boundaries: the loopback vcan server and the virtual hand each run as
+their own process (``python -m backends.shadow_can.cli``, what ``handio vcan-server`` and
+``handio virtual-hand`` run); the host driver in this process reaches them through python-can's
+own socketcand client.
+
+* the same scripted trajectory ends in the same joint state on the virtual hand (first-order,
+  and with MuJoCo behind it) as on MuJoCo directly;
+* with 5 % of frames dropped the host counts lost cycles, and no target outside the limits is
+  ever on the bus (a third client listens) or reaches the hand (the hand's own count);
+* a killed virtual hand makes reads time out within 100 ms, and the state says so;
+* when commands stop, the hand's motor watchdog halts every motor 20 ms after its last demand
+  on the hand's clock.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import selectors
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import can
+import numpy as np
+import pytest
+
+from backends.shadow_can import ShadowCanHand
+from handio.errors import DeviceTimeout
+from handio.safety import SafetyConfig
+from handio.types import WatchdogState
+
+ROOT = Path(__file__).resolve().parents[2]
+GOAL = np.array([0, 0, 0.3, 0.3, 0, 0, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0.1, 0, 0.1, 0.2])
+"""An open hand, clear of the cylinder the MuJoCo scene starts grasping (actuator order, rad)."""
+
+
+class _Process:
+    """A CLI subprocess that announced itself with a ``ready ...`` line."""
+
+    def __init__(self, *args: str, timeout: float = 30.0) -> None:
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "backends.shadow_can.cli", *args],
+            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )
+        selector = selectors.DefaultSelector()
+        selector.register(self.proc.stdout, selectors.EVENT_READ)
+        if not selector.select(timeout):
+            self.stop()
+            raise AssertionError(f"{args[0]} did not start within {timeout} s: {self.proc.stderr.read()}")
+        self.ready = self.proc.stdout.readline().strip()
+        if not self.ready.startswith("ready"):
+            self.stop()
+            raise AssertionError(f"{args[0]} failed: {self.ready!r} {self.proc.stderr.read()}")
+
+    def stop(self) -> int:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+        for stream in (self.proc.stdout, self.proc.stderr):
+            stream.close()
+        return self.proc.returncode
+
+
+@pytest.fixture
+def bench(tmp_path):
+    """start_hand(*extra args) -> (host hand, hand process, report path), on a fresh server."""
+    server = _Process("vcan-server", "--port", "0")
+    port = int(server.ready.rsplit(":", 1)[1])
+    started: list[_Process] = []
+    hosts: list[ShadowCanHand] = []
+
+    def start_hand(*extra: str, safety: SafetyConfig | None = None):
+        report = tmp_path / f"hand{len(started)}.json"
+        hand_process = _Process(
+            "virtual-hand", "--interface", "socketcand", "--port", str(port), "--channel", "can0",
+            "--report", str(report), *extra, timeout=60,
+        )
+        started.append(hand_process)
+        host = ShadowCanHand(
+            interface="socketcand", channel="can0", bus_options={"host": "127.0.0.1", "port": port, "tcp_tune": True},
+            safety=safety, answer_timeout=0.05,
+        )
+        hosts.append(host)
+        return host, hand_process, report
+
+    start_hand.port = port
+    yield start_hand
+    for host in hosts:
+        host.close()
+    for process in started:
+        process.stop()
+    server.stop()
+
+
+def _run_trajectory(command, now, sleep_until, start: np.ndarray, rate: float = 50.0) -> None:
+    """Ramp from ``start`` to GOAL over 1 s, then hold it for 1 s, commanding at ``rate``."""
+    for k in range(1, int(2.0 * rate) + 1):
+        t = k / rate
+        command(start + (GOAL - start) * min(t, 1.0))
+        sleep_until(t)
+
+
+def _on_mujoco() -> np.ndarray:
+    from backends.mujoco import MujocoHand
+
+    with MujocoHand("cylinder") as sim:
+        start = sim.spec.actuator_positions(sim.read().positions)
+        _run_trajectory(sim.command, sim.clock.now, sim.clock.sleep_until, start)
+        return sim.read().positions
+
+
+def _on_can(host: ShadowCanHand) -> np.ndarray:
+    start = host.spec.actuator_positions(host.read().positions)
+    t0 = time.perf_counter()
+    _run_trajectory(host.command, None, lambda t: time.sleep(max(0.0, t0 + t - time.perf_counter())), start)
+    time.sleep(0.2)
+    return host.read().positions
+
+
+@pytest.mark.parametrize("plant", ["first-order", "mujoco"])
+def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
+    host, _, _ = bench("--plant", plant, "--scene", "cylinder")
+    np.testing.assert_allclose(_on_can(host), _on_mujoco(), atol=0.01)
+    assert host.link.lost_cycles <= 0.05 * host.link.cycles_sent
+
+
+def test_dropped_frames_lost_cycles_and_limits(bench):
+    host, hand_process, report = bench("--drop", "0.05", "--seed", "7")
+    sniffer = can.Bus(interface="socketcand", host="127.0.0.1", port=bench.port, channel="can0")
+    try:
+        huge = np.where(np.arange(20) % 2, 50.0, -50.0)
+        end = time.perf_counter() + 1.5
+        while time.perf_counter() < end:
+            host.command(huge)
+            time.sleep(0.01)
+        link = host.link
+        assert link.lost_cycles > 0.1 * link.cycles_sent, link
+        checked = 0
+        while (msg := sniffer.recv(0)) is not None:
+            if msg.arbitration_id in host.codec.target_ids:
+                for name, value in host.codec.decode(msg)[1].items():
+                    a = host.spec.actuator_index(host.protocol.motor_map[int(name[5:])])
+                    assert host.spec.actuator_lower[a] - 1e-4 <= value <= host.spec.actuator_upper[a] + 1e-4
+                    checked += 1
+        assert checked > 2000
+    finally:
+        sniffer.shutdown()
+    host.close()
+    assert hand_process.stop() == 0
+    stats = json.loads(report.read_text())["stats"]
+    assert stats["demands_outside_limits"] == 0 and stats["frames_dropped"] > 0
+
+
+def test_killed_hand_times_out_within_100_ms(bench):
+    host, hand_process, _ = bench()
+    host.command(np.zeros(20))
+    host.read()
+    hand_process.proc.kill()
+    killed = time.perf_counter()
+    with pytest.raises(DeviceTimeout, match="no answer"):
+        while time.perf_counter() - killed < 1.0:
+            host.read(timeout=0)
+            time.sleep(0.002)
+    assert time.perf_counter() - killed < 0.100
+    time.sleep(0.03)
+    assert host.link.comm_lost and host.link.timeouts == 1
+    assert "comm_lost" in host.last_state.flags
+
+
+def test_watchdog_halts_motors_20_ms_after_commands_stop(bench):
+    host, hand_process, report = bench(safety=SafetyConfig(watchdog_timeout=0.1, watchdog_action="limp"))
+    mid = (host.spec.actuator_lower + host.spec.actuator_upper) / 2
+    for _ in range(20):
+        host.command(mid)
+        time.sleep(0.02)
+    time.sleep(0.4)  # commands stopped: host watchdog after 0.1 s, then the motors' 20 ms
+    state = host.read()
+    assert state.watchdog is WatchdogState.LIMP
+    assert sum(f.endswith(":halted") for f in state.flags) == 20
+    host.close()
+    assert hand_process.stop() == 0
+    data = json.loads(report.read_text())
+    waited = np.array(data["halted_at"]) - np.array(data["last_demand"])
+    np.testing.assert_allclose(waited, 0.020, atol=1e-9)
