@@ -117,7 +117,11 @@ class McapRecorder:
     ) -> None:
         from mcap.writer import CompressionType, Writer
 
-        kinds = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+        kinds = {
+            "zstd": CompressionType.ZSTD,
+            "lz4": CompressionType.LZ4,
+            "none": CompressionType.NONE,
+        }
         if compression not in kinds:
             raise ConfigError(f"compression: {compression!r}; expected one of {sorted(kinds)}")
         if not chunk_interval > 0:
@@ -144,7 +148,12 @@ class McapRecorder:
         return self._schemas[name]
 
     def add_glove(
-        self, sensor_names: Iterable[str], *, raw_bits: int = 8, url: str = "", topic: str = GLOVE_TOPIC
+        self,
+        sensor_names: Iterable[str],
+        *,
+        raw_bits: int = 8,
+        url: str = "",
+        topic: str = GLOVE_TOPIC,
     ) -> int:
         """Register the glove channel; returns its id."""
         with self._lock:
@@ -176,7 +185,9 @@ class McapRecorder:
                 topic=STATS_TOPIC, message_encoding="json", schema_id=self._schema(_STATS_SCHEMA)
             )
 
-    def write(self, channel: int, host_time: float, message: dict[str, Any], sequence: int = 0) -> None:
+    def write(
+        self, channel: int, host_time: float, message: dict[str, Any], sequence: int = 0
+    ) -> None:
         """Add one message stamped ``host_time`` (s since the epoch); flush a due chunk."""
         data = json.dumps(message, separators=(",", ":")).encode()
         stamp = _ns(host_time)
@@ -206,7 +217,9 @@ class McapRecorder:
             sequence=seq % (1 << 32),
         )
 
-    def write_tactile(self, channel: int, host_time: float, readings: dict[str, TactileReading]) -> None:
+    def write_tactile(
+        self, channel: int, host_time: float, readings: dict[str, TactileReading]
+    ) -> None:
         """Add one set of fingertip readings."""
         fingers = {
             name: {
@@ -282,7 +295,9 @@ class McapRecording:
             ConfigError: the file has none.
         """
         if GLOVE_TOPIC not in self.streams:
-            raise ConfigError(f"{self.path}: no {GLOVE_TOPIC!r} stream; topics: {sorted(self.streams)}")
+            raise ConfigError(
+                f"{self.path}: no {GLOVE_TOPIC!r} stream; topics: {sorted(self.streams)}"
+            )
         return self.streams[GLOVE_TOPIC]
 
 
@@ -312,8 +327,14 @@ def read_mcap(path: str | Path) -> McapRecording:
                     try:
                         messages.setdefault(record.channel_id, []).append(json.loads(record.data))
                     except ValueError as exc:
-                        topic = channels[record.channel_id].topic if record.channel_id in channels else "?"
-                        raise ConfigError(f"{path}: topic {topic!r}: message is not JSON ({exc})") from exc
+                        topic = (
+                            channels[record.channel_id].topic
+                            if record.channel_id in channels
+                            else "?"
+                        )
+                        raise ConfigError(
+                            f"{path}: topic {topic!r}: message is not JSON ({exc})"
+                        ) from exc
                 elif isinstance(record, Footer):
                     complete = True
         except InvalidMagic as exc:
@@ -471,7 +492,9 @@ def resample(
     source: dict[str, np.ndarray] = {}
     device: dict[str, np.ndarray] = {}
     for s in streams:
-        idx = np.clip(np.searchsorted(s.host_times, base, side="right") - 1, 0, len(s.host_times) - 1)
+        idx = np.clip(
+            np.searchsorted(s.host_times, base, side="right") - 1, 0, len(s.host_times) - 1
+        )
         source[s.topic] = s.host_times[idx]
         device[s.topic] = s.device_times[idx]
         block = np.empty((len(base), len(s.columns)))
@@ -508,7 +531,10 @@ def export_csv(resampled: Resampled, path: str | Path) -> None:
         for i, t in enumerate(resampled.times):
             row = [f"{t:.6f}", *(f"{v:.6g}" for v in resampled.values[i])]
             row += [f"{resampled.source_times[k][i]:.6f}" for k in topics]
-            row += ["" if np.isnan(d) else f"{d:.6f}" for d in (resampled.device_times[k][i] for k in topics)]
+            row += [
+                "" if np.isnan(d) else f"{d:.6f}"
+                for d in (resampled.device_times[k][i] for k in topics)
+            ]
             w.writerow(row)
 
 
@@ -562,7 +588,7 @@ def record(
     stop: threading.Event | None = None,
     read_timeout: float = 0.5,
 ) -> RecordingSummary:
-    """Record a glove (and tactile devices) into an MCAP file until ``duration`` or ``stop``.
+    r"""Record a glove (and tactile devices) into an MCAP file until ``duration`` or ``stop``.
 
     Args:
         glove_url: a glove backend URL (``cyberglove:///dev/ttyUSB0?rate=100``).
@@ -584,6 +610,7 @@ def record(
     from handio.registry import open_glove, open_tactile
 
     stop = stop or threading.Event()
+    urls = list(tactile_urls)
     glove = open_glove(glove_url)
     tactiles = []
     recorder = McapRecorder(out, chunk_interval=chunk_interval)
@@ -591,7 +618,7 @@ def record(
     tactile_count = [0]
     threads: list[threading.Thread] = []
     try:
-        for url in tactile_urls:
+        for url in urls:
             tactiles.append(open_tactile(url))
         glove_channel = recorder.add_glove(
             glove.sensor_names, raw_bits=int(getattr(glove, "raw_bits", 8)), url=glove_url
@@ -611,10 +638,13 @@ def record(
                 recorder.write_tactile(channel, time.time(), readings)
                 tactile_count[0] += 1
 
-        for i, (url, device) in enumerate(zip(tactile_urls, tactiles)):
+        for i, (url, device) in enumerate(zip(urls, tactiles, strict=True)):
             channel = recorder.add_tactile(i, url=url)
             thread = threading.Thread(
-                target=read_tactile, args=(i, device, channel), name=f"record-tactile-{i}", daemon=True
+                target=read_tactile,
+                args=(i, device, channel),
+                name=f"record-tactile-{i}",
+                daemon=True,
             )
             threads.append(thread)
             thread.start()
@@ -647,12 +677,19 @@ def record(
                 recorder.write(
                     stats_channel,
                     time.time(),
-                    {"elapsed": s.elapsed, "records": s.records, "lost": s.lost, "errors": s.errors},
+                    {
+                        "elapsed": s.elapsed,
+                        "records": s.records,
+                        "lost": s.lost,
+                        "errors": s.errors,
+                    },
                 )
                 next_stats = now + 1.0
             if status is not None and now >= next_status:
                 recent = [t for t in recent if now - t <= 1.0]
-                status.write("\r" + _status_line(len(recent) / min(1.0, now - start or 1.0), summary_now()))
+                status.write(
+                    "\r" + _status_line(len(recent) / min(1.0, now - start or 1.0), summary_now())
+                )
                 status.flush()
                 next_status = now + status_interval
         result = summary_now()

@@ -62,9 +62,21 @@ from __future__ import annotations
 
 from backends.cyberglove.calibration import GloveCalibration, load_calibration
 from backends.cyberglove.driver import CyberGlove, CyberGloveSample, GloveStats
-from backends.cyberglove.emulator import FAULTS, STATES, FrameSource, GloveEmulator
 from backends.cyberglove.handmap import HAND_COLUMNS, GloveToHandMap, load_hand_map
 from backends.cyberglove.protocol import ClassicPacketizer, Glove3Packetizer, Record, TimeCode
+
+_EMULATOR_NAMES = ("FAULTS", "STATES", "FrameSource", "GloveEmulator")
+
+
+def __getattr__(name: str) -> object:
+    # The emulator needs POSIX ptys (termios); importing it lazily keeps the driver usable on
+    # Windows.
+    if name in _EMULATOR_NAMES:
+        from backends.cyberglove import emulator
+
+        return getattr(emulator, name)
+    raise AttributeError(f"module 'backends.cyberglove' has no attribute {name!r}")
+
 
 __all__ = [
     "FAULTS",

@@ -79,7 +79,9 @@ class GloveCalibration:
         for i, entry in enumerate(entries):
             where = f"{source}: cyberglove_calibration[{i}]"
             if not (isinstance(entry, list) and len(entry) == 2 and isinstance(entry[0], str)):
-                raise ConfigError(f"{where}: expected [sensor name, [[raw, degrees], ...]], got {entry!r}")
+                raise ConfigError(
+                    f"{where}: expected [sensor name, [[raw, degrees], ...]], got {entry!r}"
+                )
             name, points = entry
             if name in seen:
                 raise ConfigError(f"{where}: sensor {name!r} calibrated twice")
@@ -89,7 +91,9 @@ class GloveCalibration:
             except (TypeError, ValueError):
                 raise ConfigError(f"{where} ({name}): points {points!r} are not numbers") from None
             if table.ndim != 2 or table.shape[1] != 2 or table.shape[0] < 2:
-                raise ConfigError(f"{where} ({name}): need >= 2 [raw, degrees] points, got {points!r}")
+                raise ConfigError(
+                    f"{where} ({name}): need >= 2 [raw, degrees] points, got {points!r}"
+                )
             if not np.all(np.isfinite(table)):
                 raise ConfigError(f"{where} ({name}): points {points!r} are not all finite")
             table = table[np.argsort(table[:, 0], kind="stable")]

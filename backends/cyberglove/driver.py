@@ -213,8 +213,10 @@ class CyberGlove(GloveInterface):
             ConfigError: no port, or a bad option value.
             HandInitializationError: as the constructor.
         """
-        known = {"port", "mode", "sensors", "poll", "timestamp", "status", "rate", "fps", "baud",
-                 "layout", "reconnect", "reconnect_interval", "init_timeout", "configure"}  # fmt: skip
+        known = {
+            "port", "mode", "sensors", "poll", "timestamp", "status", "rate", "fps", "baud",
+            "layout", "reconnect", "reconnect_interval", "init_timeout", "configure",
+        }  # fmt: skip
         unknown = sorted(set(url.query) - known)
         if unknown:
             raise ConfigError(f"{url.text}: unknown option(s) {unknown}; known: {sorted(known)}")
@@ -374,7 +376,8 @@ class CyberGlove(GloveInterface):
         plugged = self._query(b"?G")
         if plugged[:1] != b"\x03":
             raise HandInitializationError(
-                f"cyberglove {self.port_name!r}: ?G = {plugged[:1].hex() or 'nothing'}, expected 03: "
+                f"cyberglove {self.port_name!r}: ?G = {plugged[:1].hex() or 'nothing'}, "
+                "expected 03: "
                 "the glove is not plugged into its interface unit (or not initialised)"
             )
         glove_sensors = self._query(b"?S")[0]
@@ -555,4 +558,3 @@ class CyberGlove(GloveInterface):
 
 
 __all__ = ["CyberGlove", "CyberGloveSample", "GloveStats"]
-

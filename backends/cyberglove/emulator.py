@@ -35,7 +35,6 @@ from pathlib import Path
 import numpy as np
 
 from backends.cyberglove.protocol import (
-    GLOVE3_SENSORS,
     STOP,
     TICK_HZ,
     UNKNOWN_COMMAND_REPLY,
@@ -655,7 +654,7 @@ class GloveEmulator:
             pieces = [record]
         else:
             cuts = sorted(self._rng.sample(range(1, len(record)), self._rng.randint(0, 2)))
-            pieces = [record[a:b] for a, b in zip([0, *cuts], [*cuts, len(record)])]
+            pieces = [record[a:b] for a, b in zip([0, *cuts], [*cuts, len(record)], strict=True)]
         for piece in pieces:
             if not self._write(piece):
                 self.overflows += 1

@@ -75,7 +75,9 @@ class GloveToHandMap:
                 try:
                     row.append(float(token))
                 except ValueError:
-                    raise ConfigError(f"{source}: line {lineno}: {token!r} is not a number") from None
+                    raise ConfigError(
+                        f"{source}: line {lineno}: {token!r} is not a number"
+                    ) from None
             if rows and len(row) != len(rows[0]):
                 raise ConfigError(
                     f"{source}: line {lineno}: {len(row)} columns, earlier rows have {len(rows[0])}"
@@ -125,7 +127,7 @@ class GloveToHandMap:
     ) -> dict[str, float]:
         """One frame's targets as ``{actuator name: rad}``, ready for ``HandInterface.command``."""
         values = self.targets(np.asarray(calibrated).reshape(-1), sensor_names)
-        return dict(zip(HAND_COLUMNS, (float(v) for v in values)))
+        return dict(zip(HAND_COLUMNS, (float(v) for v in values), strict=True))
 
 
 def load_hand_map(name_or_path: str | Path = "thesis_default") -> GloveToHandMap:

@@ -81,13 +81,13 @@ class TimeCode:
         sub = index % multiplier
         frames = index // multiplier
         whole = frames // fps
-        return cls(
-            (whole // 3600) % 100, (whole // 60) % 60, whole % 60, frames % fps, sub
-        )
+        return cls((whole // 3600) % 100, (whole // 60) % 60, whole % 60, frames % fps, sub)
 
     def encode(self) -> bytes:
         """The 14 ASCII bytes ``HH:MM:SS:FF:nS``."""
-        text = f"{self.hours:02d}:{self.minutes:02d}:{self.seconds:02d}:{self.frame:02d}:{self.sub:d}S"
+        text = (
+            f"{self.hours:02d}:{self.minutes:02d}:{self.seconds:02d}:{self.frame:02d}:{self.sub:d}S"
+        )
         return text.encode("ascii")
 
 
@@ -260,7 +260,12 @@ class ClassicPacketizer:
     """
 
     def __init__(
-        self, n_sensors: int, *, timestamp: bool = False, status: bool = False, echoes: bytes = b"SG"
+        self,
+        n_sensors: int,
+        *,
+        timestamp: bool = False,
+        status: bool = False,
+        echoes: bytes = b"SG",
     ) -> None:
         self.n_sensors = n_sensors
         self.timestamp = timestamp
@@ -417,4 +422,3 @@ class Glove3Packetizer:
             return None
         h, m, s, f, n = (int(g) for g in match.groups())
         return Record(values, timecode=TimeCode(h, m, s, f, n))
-

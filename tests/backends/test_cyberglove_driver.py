@@ -301,7 +301,10 @@ def test_openai_reader_decodes_the_iii_stream(tmp_path, stream_at_open):
     script.write_text(OAI_CLIENT)
     with GloveEmulator(stream_at_open=stream_at_open, glove3=True) as emu:
         proc = subprocess.run(
-            [sys.executable, str(script), emu.port, "20"], capture_output=True, text=True, timeout=30
+            [sys.executable, str(script), emu.port, "20"],
+            capture_output=True,
+            text=True,
+            timeout=30,
         )
         assert proc.returncode == 0, proc.stderr
         assert emu.streaming == "1S"

@@ -1,0 +1,197 @@
+"""The MCAP recorder, its reader, resampling and CSV export (with the glove emulator)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from backends.cyberglove import GloveEmulator
+from handio.errors import ConfigError, DeviceTimeout
+from handio.interface import TactileInterface
+from handio.record import (
+    GLOVE_TOPIC,
+    McapRecorder,
+    export_csv,
+    read_glove_mcap,
+    read_mcap,
+    record,
+    resample,
+)
+from handio.registry import register_backend
+from handio.types import GloveSample, TactileReading
+
+
+class FakeTactile(TactileInterface):
+    """Five fingertips at about 30 Hz; FF touches every other second."""
+
+    @classmethod
+    def from_url(cls, url, **overrides):
+        return cls()
+
+    def __init__(self):
+        self._next = time.monotonic()
+        self._mark_open()
+
+    def _read_tactile(self, timeout):
+        self._next += 1 / 30
+        delay = self._next - time.monotonic()
+        if timeout is not None and delay > timeout:
+            raise DeviceTimeout("fake tactile: nothing yet")
+        time.sleep(max(0.0, delay))
+        touch = int(time.time()) % 2
+        return {
+            f: TactileReading(level=touch if f == "FF" else 0, pressure=0.5 * touch)
+            for f in ("TH", "FF")
+        }
+
+
+register_backend("fake-tactile", f"{__name__}:FakeTactile")
+
+
+def contiguous_tail(sent: list[tuple[int, ...]], recorded: np.ndarray) -> tuple[int, int]:
+    """(first, last) index of the recorded rows in the emulator's log, checked contiguous."""
+    rows = [tuple(int(v) for v in r) for r in recorded]
+    first = sent.index(rows[0])
+    assert sent[first : first + len(rows)] == rows, (
+        "recorded records are not the sent ones in order"
+    )
+    return first, first + len(rows) - 1
+
+
+def test_record_in_process_loses_nothing(tmp_path):
+    out = tmp_path / "demo.mcap"
+    status = io.StringIO()
+    with GloveEmulator() as emu:
+        summary = record(
+            f"cyberglove://{emu.port}?rate=100&timestamp=1&status=1",
+            out,
+            tactile_urls=["fake-tactile://"],
+            duration=2.0,
+            status=status,
+        )
+        sent = [v for _, v in emu.sent]
+    rec = read_mcap(out)
+    glove = rec.glove
+    assert rec.complete and summary.records == len(glove.host_times) >= 190
+    assert summary.lost == 0 and summary.errors == 0
+    contiguous_tail(sent, glove.values)
+    assert np.all(np.diff(glove.host_times) > 0)
+    assert np.allclose(np.diff(glove.device_times), 0.01, atol=1e-4)
+    assert glove.metadata["raw_bits"] == "8" and glove.columns[0] == "G_ThumbRotate"
+    assert "/tactile/0" in rec.streams and rec.streams["/tactile/0"].columns == (
+        "FF.level", "FF.pressure", "TH.level", "TH.pressure",
+    )  # fmt: skip
+    line = status.getvalue().rsplit("\r", 1)[-1]
+    assert "Hz | records" in line and "lost 0" in line and "elapsed" in line
+
+
+def test_read_glove_mcap_uses_the_glove_clock(tmp_path):
+    out = tmp_path / "g.mcap"
+    with GloveEmulator() as emu:
+        record(f"cyberglove://{emu.port}?rate=50&timestamp=1", out, duration=0.5)
+    times, raw, names = read_glove_mcap(out)
+    assert times[0] == 0 and np.allclose(np.diff(times), 0.02, atol=1e-4)
+    assert raw.shape == (len(times), 22) and names[1] == "G_ThumbMPJ"
+
+
+def test_kill_9_leaves_a_readable_file(tmp_path):
+    out = tmp_path / "killed.mcap"
+    with GloveEmulator() as emu:
+        url = f"cyberglove://{emu.port}?rate=100&timestamp=1"
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "handio.cli_record",
+                "record",
+                "--glove",
+                url,
+                "--out",
+                str(out),
+                "--quiet",
+            ],
+            stderr=subprocess.PIPE,
+        )
+        time.sleep(3.0)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(5)
+        last_sent = emu.sent_count - 1  # the emulator logs every record it wrote
+        sent = [v for _, v in emu.sent]
+    rec = read_mcap(out)
+    assert not rec.complete
+    first, last = contiguous_tail(sent, rec.glove.values)
+    assert last_sent - last <= 100, f"lost {last_sent - last} records (> 1 s at 100 Hz)"
+    assert len(rec.glove.host_times) >= 150
+
+
+def _synthetic(tmp_path):
+    path = tmp_path / "two_rates.mcap"
+    rec = McapRecorder(path)
+    glove = rec.add_glove(["a", "b"], raw_bits=8)
+    tactile = rec.add_tactile(0)
+    t0 = 1_700_000_000.0
+    for i in range(101):  # 100 Hz, 1 s; a ramps 0..100
+        rec.write_glove(glove, GloveSample(time=t0 + i / 100, raw=np.array([i, 7])))
+    for i in range(31):  # 30 Hz; FF level 1 from i = 15
+        rec.write_tactile(
+            tactile,
+            t0 + 0.002 + i / 30,
+            {"FF": TactileReading(level=int(i >= 15), pressure=float(i))},
+        )
+    rec.close()
+    return path, t0
+
+
+def test_resample_onto_one_time_base_keeps_original_stamps(tmp_path):
+    path, t0 = _synthetic(tmp_path)
+    table = resample(read_mcap(path), rate=20)
+    cols = {c: j for j, c in enumerate(table.columns)}
+    assert table.t0 == pytest.approx(t0 + 0.002)  # the later start
+    assert np.allclose(np.diff(table.times), 0.05)
+    base = table.t0 + table.times
+    assert np.allclose(table.values[:, cols["/glove/raw/a"]], (base - t0) * 100)  # interpolated
+    level = table.values[:, cols["/tactile/0/FF.level"]]
+    assert set(level) == {0.0, 1.0}  # held, never 0.5
+    src = table.source_times["/tactile/0"]
+    assert np.all(src <= base + 1e-9) and np.all(base - src < 1 / 30 + 1e-9)
+    held = resample(read_mcap(path), rate=20, method="previous")
+    assert np.all(
+        held.values[:, cols["/glove/raw/a"]] == np.floor(held.values[:, cols["/glove/raw/a"]])
+    )
+
+
+def test_export_csv_and_cli(tmp_path):
+    path, _ = _synthetic(tmp_path)
+    out = tmp_path / "t.csv"
+    export_csv(resample(read_mcap(path), rate=10), out)
+    rows = list(csv.reader(out.open()))
+    assert rows[0][:3] == ["time", "/glove/raw/a", "/glove/raw/b"]
+    assert "/tactile/0/source_time" in rows[0] and len(rows) == 1 + 10
+    cli = tmp_path / "cli.csv"
+    proc = subprocess.run(
+        [sys.executable, "-m", "handio.cli_record", "export", str(path), "--out", str(cli)],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert len(list(csv.reader(cli.open()))) == 1 + 100  # default: the glove's 100 Hz over 0.998 s
+
+
+def test_reader_errors(tmp_path):
+    with pytest.raises(ConfigError, match="does not exist"):
+        read_mcap(tmp_path / "nope.mcap")
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(b"not an mcap file at all")
+    with pytest.raises(ConfigError, match="not an MCAP file"):
+        read_mcap(bad)
+    path, _ = _synthetic(tmp_path)
+    with pytest.raises(ConfigError, match="topics: '/nope'"):
+        resample(read_mcap(path), topics=["/nope"])
+    assert GLOVE_TOPIC in read_mcap(path).streams
