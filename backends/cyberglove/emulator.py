@@ -307,6 +307,8 @@ class GloveEmulator:
             raise ValueError(f"state: unknown {state!r}; known: {sorted(STATES)}")
         with self._lock:
             (self._states.add if on else self._states.discard)(state)
+            if state == "silence" and on:
+                self._stream = None  # a glove switched off stops streaming too
 
     def vanish(self, replug_after: float | None = None) -> None:
         """Close the pty as if the USB cable were pulled.

@@ -215,8 +215,6 @@ def test_silence_while_streaming_is_a_timeout(emulator):
     with CyberGlove(emulator.port, rate=100) as glove:
         glove.read(1.0)
         emulator.set_state("silence")
-        with emulator._lock:
-            emulator._stream = None  # glove switched off: the stream stops too
         with pytest.raises(DeviceTimeout):
             for _ in range(5):
                 glove.read(0.2)
