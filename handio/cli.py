@@ -5,7 +5,9 @@
     handio hands                         hand specs and backends found
     handio sim SCENE --play FILE         stream a parameter file on a MuJoCo scene
     handio demo                          the main job on the embedded default
-    handio gist ...                      action gist tools (extract, rank, segment, synth)
+    handio gist ...                      gist tools (extract, rank, segment, synth, state, check)
+    handio record --glove URL --out F    record a data-glove into MCAP
+    handio glove-emulator                a CyberGlove on a pseudo-terminal
 """
 
 from __future__ import annotations
@@ -163,8 +165,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="smaller workload")
     p.set_defaults(func=cmd_demo)
 
+    from backends.cyberglove.cli import add_parsers as add_glove_parsers
     from handio.cli_gist import add_gist_parser
+    from handio.cli_record import add_parsers as add_record_parsers
     from handio.cli_state import add_state_parsers
+
+    add_record_parsers(sub)
+    add_glove_parsers(sub)
 
     gist = add_gist_parser(sub)
     add_state_parsers(next(a for a in gist._actions if isinstance(a, argparse._SubParsersAction)))
