@@ -269,14 +269,14 @@ class ParameterSpace:
 
 
 def select_motions(
-    gist: ActionGist, fingers: Sequence[str], window: tuple[float, float]
+    gist: ActionGist, fingers: Sequence[str], window: tuple[int, int]
 ) -> list[MetaMotion]:
     """The meta motions a task learns: the task's fingers, starting inside the window.
 
     Args:
         gist: the chosen (most popular) action gist.
         fingers: fingers taking part (the cylinder task leaves the little finger out, §6.4.1).
-        window: demonstration time span, s, ``(t0, t1)``: motions starting in ``[t0, t1)``.
+        window: glove frames ``(f0, f1)``: motions whose first frame is in ``[f0, f1)``.
 
     Returns:
         Motions sorted by start (then finger order), leading idle motions dropped.
@@ -291,18 +291,18 @@ def select_motions(
     for f in fingers:
         if f not in FINGERS:
             raise ValueError(f"fingers: {f!r} is not one of {FINGERS}")
-        ms = [m for m in gist.motions.get(f, ()) if t0 <= m.start_time < t1]
+        ms = [m for m in gist.motions.get(f, ()) if t0 <= m.start < t1]
         while ms and ms[0].label == IDLE:
             ms.pop(0)
         chosen += ms
-    return sorted(chosen, key=lambda m: (m.start_time, FINGERS.index(m.finger)))
+    return sorted(chosen, key=lambda m: (m.start, FINGERS.index(m.finger)))
 
 
 def build_parameter_space(
     motions: Sequence[MetaMotion],
     glove_map: GloveToRobotMap,
     joints: RobotJoints,
-    window: tuple[float, float],
+    window: tuple[int, int],
     stage_ends: Sequence[float],
 ) -> ParameterSpace:
     """Eq. 6.2 vector, initial values (§6.3.1 map) and bounds (1* and Alg. 4) of a gist.
@@ -311,7 +311,9 @@ def build_parameter_space(
         motions: the motions to encode (:func:`select_motions`), sorted by start.
         glove_map: glove-to-robot map.
         joints: robot actuator limits and start pose, rad.
-        window: demonstration time span, s, mapped onto the trial's normalised [0, 1].
+        window: glove frames ``(f0, f1)`` mapped onto the trial's normalised [0, 1]: a motion
+            starting at frame ``f`` starts at ``(f - f0) / (f1 - f0)``, the progress of
+            :class:`gist.state.MotionAnchor`.
         stage_ends: normalised demonstration time of each stage checkpoint, increasing; the
             last stage also takes every motion after the last checkpoint.
 
@@ -330,7 +332,7 @@ def build_parameter_space(
     for i, m in enumerate(motions):
         if m.finger not in glove_map.fingers:
             raise ValueError(f"motion {i} ({m.finger}{m.label}): finger {m.finger!r} is not in the map")
-        t_norm = float(np.clip((m.start_time - t0) / (t1 - t0), 0.0, 1.0))
+        t_norm = float(np.clip((m.start - t0) / (t1 - t0), 0.0, 1.0))
         k = int(min(np.searchsorted(ends, t_norm, side="right"), ends.size - 1))
         tag = f"{i}:{m.finger}{m.label}"
         names.append(f"{tag}.start")

@@ -102,10 +102,13 @@ class Optimizer(ABC):
         self.best_x: np.ndarray = problem.x0.copy()
         self.best_score: Score | None = None
         self._pending: np.ndarray | None = None
+        self._cancelled = False
 
     @property
     def done(self) -> bool:
         """The search is over (iterations spent, the maximum score reached, or stuck)."""
+        if self._cancelled:
+            return True
         if self.best_score is not None and self.best_score.total >= self.problem.max_score - 1e-9:
             return True
         return self._exhausted()
@@ -140,6 +143,12 @@ class Optimizer(ABC):
             if self.best_score is None or s.total > self.best_score.total:
                 self.best_x, self.best_score = np.array(x, dtype=float), s
         self._tell(np.asarray(xs, dtype=float), list(scores))
+
+    def cancel(self) -> None:
+        """Forget the candidates of the last :meth:`ask` (a batch that will not be run); the
+        search cannot continue afterwards."""
+        self._pending = None
+        self._cancelled = True
 
     @abstractmethod
     def _ask(self) -> np.ndarray: ...

@@ -1,0 +1,186 @@
+"""``handio learn`` and the learning part of ``handio demo`` (thesis Chapter 6).
+
+``add_learn_parser(subparsers)`` adds ``learn TASK``; ``run_learning_demo(out_dir, quick)`` is
+the main job's learning section: synthetic screw-cap demonstrations -> action gists -> the most
+popular -> parameters (Eq. 6.2) -> incremental PSO in MuJoCo -> a learned cylinder rotation,
+with Fig. 6.10's curves and the playable parameter file in ``out_dir``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from gist.action import ActionGist, GistParams, extract_action_gist
+from gist.learn import make_optimizer
+from gist.popularity import rank_gists
+from gist.synth import generate
+from handio.errors import BackendNotAvailableError, ConfigError
+from handio.gloves import load_glove_layout
+from handio.learning import (
+    TASKS,
+    LearningSetup,
+    make_executor,
+    plot_learning_curves,
+    read_log,
+    run_learning,
+    setup_task,
+)
+from handio.recordings import load_glove_recording
+
+ALGOS = ("pso", "lsrs", "cma")
+
+# The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line search
+# alone far exceeds a 4,000-trial budget, as it would have in the thesis.
+DEFAULT_SETTINGS: dict[str, dict[str, object]] = {
+    "pso": {"n_particles": 200, "n_iter": 20},
+    "lsrs": {"n_particles": 200, "n_iter": 20, "n_iter_ls": 5},
+    "cma": {},
+}
+
+
+def most_popular_gist(scenario: str, seed: int = 0, quick: bool = False) -> ActionGist:
+    """The most popular action gist (Eq. 5.3) of a synthetic demonstration set."""
+    layout = load_glove_layout("cyberglove_22")
+    params = GistParams(sigma=5.0, idle_method=2)
+    demos = generate(scenario, seed=seed)
+    if quick:
+        demos = demos[::2]
+    gists = [extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits) for d in demos]
+    ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
+    return gists[ranking[0].index]
+
+
+def _action_gist(args: argparse.Namespace) -> ActionGist:
+    if args.gist:
+        return ActionGist.from_json(Path(args.gist).read_text(encoding="utf-8"))
+    if args.demo:
+        layout = load_glove_layout(args.glove)
+        recs = [load_glove_recording(p, layout) for p in args.demo]
+        params = GistParams(sigma=args.sigma, idle_method=2)
+        gists = [extract_action_gist(r.raw, r.times, layout.channel_map(), params, layout.raw_bits) for r in recs]
+        return gists[rank_gists([g.sequence(include_idle=False) for g in gists])[0].index]
+    return most_popular_gist(TASKS[args.task].demo, args.seed)
+
+
+def learn(
+    setup: LearningSetup,
+    algo: str,
+    out_dir: Path,
+    *,
+    conventional: bool = False,
+    workers: int = 2,
+    budget: int = 4000,
+    seed: int = 0,
+    resume: bool = False,
+    stop_when_passed: bool = False,
+    settings: dict[str, object] | None = None,
+) -> dict[str, object]:
+    """One learning run on a local process pool; returns a summary (JSON-ready).
+
+    Raises:
+        ConfigError: unknown algorithm.
+    """
+    if algo not in ALGOS:
+        raise ConfigError(f"algo: unknown {algo!r}; known: {list(ALGOS)}")
+    problem = setup.problem(conventional=conventional)
+    opt = make_optimizer(algo, problem, np.random.default_rng(seed), **(settings or DEFAULT_SETTINGS[algo]))
+    with make_executor(workers) as executor:
+        state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers,
+                             resume=resume, stop_when_passed=stop_when_passed)  # fmt: skip
+    best = state.optimizer.best_score
+    assert best is not None
+    return {
+        "algo": algo + (" conventional" if conventional else " incremental"), "seed": seed,
+        "d_m": setup.space.dim, "best_total": best.total, "max_score": setup.space.dim + 1,
+        "best_achievement": best.achievement, "passed": f"{best.passed}/{best.n_stages}",
+        "trials": state.optimizer.trials, "wall_s": state.wall_s,
+        "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
+        "trials_per_s": state.optimizer.trials / state.wall_s if state.wall_s else None,
+    }  # fmt: skip
+
+
+def _cmd_learn(args: argparse.Namespace) -> int:
+    gist = _action_gist(args)
+    setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive, seed=args.seed)
+    out = Path(args.out)
+    print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "  # noqa: T201
+          f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}")  # fmt: skip
+    summary = learn(setup, args.algo, out, conventional=args.conventional, workers=args.workers,
+                    budget=args.budget, seed=args.seed, resume=args.resume)  # fmt: skip
+    print(f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "  # noqa: T201
+          f"{summary['best_achievement']:.2f}, stages {summary['passed']}) after {summary['trials']} trials, "
+          f"{summary['wall_s']:.1f} s")  # fmt: skip
+    try:
+        chart = plot_learning_curves({args.algo: read_log(out)}, out / "learning_curves.png", args.task)
+        print(f"curves: {chart}")  # noqa: T201
+    except BackendNotAvailableError as exc:
+        print(f"(no curves: {exc})")  # noqa: T201
+    print(f"replay: handio sim {setup.task.scene} --play {out / 'best_plan.yaml'}")  # noqa: T201
+    return 0
+
+
+def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]
+    """Add ``handio learn TASK``; it sets ``func(args) -> exit code``."""
+    p = subparsers.add_parser(
+        "learn",
+        help="learn an in-hand skill from a demonstration (gist-guided babbling, Chapter 6)",
+        description="Parameters from the action gist (Eq. 6.2, bounds 1*), trials in MuJoCo checked "
+        "stage by stage against the task's state-action gist (Eq. 6.3-6.4), PSO/LSRS/CMA-ES. Without "
+        "--demo or --gist the task's synthetic demonstrations give the most popular gist.",
+    )
+    p.add_argument("task", choices=sorted(TASKS), help="task (scene + state-action gist script)")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--demo", nargs="+", metavar="REC", help="glove recordings (CSV) of the task")
+    src.add_argument("--gist", metavar="GIST.json", help="an action gist (handio gist extract --json)")
+    p.add_argument("--glove", default="cyberglove_22", help="glove layout for --demo (default %(default)s)")
+    p.add_argument("--sigma", type=float, default=5.0, help="GMRF sigma for --demo, frames (default 5)")
+    p.add_argument("--algo", choices=ALGOS, default="pso", help="optimiser (default pso)")
+    p.add_argument("--conventional", action="store_true",
+                   help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*")
+    p.add_argument("--workers", type=int, default=2, help="trial processes (default 2)")
+    p.add_argument("--budget", type=int, default=4000, help="most trials (default 4000, the thesis's)")
+    p.add_argument("--frames", type=int, help="frames per trial (default: the task's)")
+    p.add_argument("--adaptive", action="store_true", help="adaptive grasping control (§6.2)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pkl")
+    p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder (log, checkpoint, best plan)")
+    p.set_defaults(func=_cmd_learn)
+    return p
+
+
+def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
+    """The learning part of the main job; returns a printable summary.
+
+    Synthetic screw-cap demonstrations -> most popular action gist -> cylinder rotation
+    parameters -> incremental PSO on 2 local workers (the thesis's 20 x 200 trials; ``quick``:
+    5 x 40) -> ``out_dir/learn/best_plan.yaml`` and ``learning_curves.png``.
+    """
+    out = Path(out_dir) / "learn"
+    began = time.perf_counter()
+    gist = most_popular_gist("screw_cap", quick=quick)
+    setup = setup_task("cylinder_rotation", gist)
+    settings = {"n_particles": 40, "n_iter": 5} if quick else DEFAULT_SETTINGS["pso"]
+    summary = learn(setup, "pso", out, workers=2, budget=4000, settings=settings)
+    lines = [
+        "Learning: cylinder rotation from the most popular screw-cap gist (incremental PSO, MuJoCo)",
+        f"  parameters d_m = {setup.space.dim} (Eq. 6.2), stages {setup.space.n_stages}, "
+        f"searched {int(setup.space.searchable.sum())}",
+        f"  best S_t {summary['best_total']:.2f} of {summary['max_score']}  S_a {summary['best_achievement']:.2f}  "
+        f"stages passed {summary['passed']}",
+        f"  {summary['trials']} trials in {summary['wall_s']:.0f} s ({summary['trials_per_s']:.1f} trials/s, 2 workers)",
+    ]
+    if summary["first_pass_trials"] is not None:
+        lines.append(f"  all stages passed first after {summary['first_pass_trials']} trials")
+    try:
+        chart = plot_learning_curves({"PSO incremental": read_log(out)}, out / "learning_curves.png",
+                                     "cylinder rotation (Fig. 6.10)")  # fmt: skip
+        lines.append(f"  curves: {chart}")
+    except BackendNotAvailableError as exc:
+        lines.append(f"  curves skipped: {exc}")
+    lines.append(f"  replay: handio sim cylinder --play {out / 'best_plan.yaml'}")
+    lines.append(f"  ({time.perf_counter() - began:.0f} s)")
+    return "\n".join(lines)

@@ -1,0 +1,591 @@
+"""Running gist-guided babbling learning on a hand: trials, executors, logs, checkpoints.
+
+The thin runner of STYLE §16: :mod:`gist.params` and :mod:`gist.learn` are pure; this module
+turns a parameter vector into a :class:`~handio.controller.TrialPlan`, streams it on any
+:class:`~handio.interface.HandInterface` opened from a URL (``mujoco://cylinder`` here, the same
+code on ``shadow-can://...``), checks each stage against the task's state-action gist while the
+trial runs and stops at the first failed stage (:class:`gist.state.StageChecker`), and scores it
+(Eq. 6.3-6.4).
+
+Trials run through any :class:`concurrent.futures.Executor`: a process pool on the local cores
+by default, or a Dask cluster's executor for labs that outgrow one machine::
+
+    from distributed import Client
+    client = Client("tcp://scheduler:8786")          # or Client(LocalCluster(n_workers=8))
+    run_learning(setup, optimizer, client.get_executor(), out_dir)
+
+Every worker opens its own hand once (a process-level cache), so a trial costs only a reset.
+A run writes to its folder: ``log.jsonl`` (one JSON object per batch of trials),
+``checkpoint.pkl`` (the optimiser and the log so far; a run resumes from it to the same result),
+``best_plan.yaml`` (the learned parameters, playable with ``handio sim SCENE --play``) and
+``best.json`` (the vector, its score and the parameter names).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import pickle
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, TextIO, runtime_checkable
+
+import numpy as np
+import yaml
+
+from gist.action import ActionGist
+from gist.learn import Optimizer, Score, SearchProblem, single_checkpoint_score, staged_score
+from gist.params import (
+    GloveToRobotMap,
+    ParameterSpace,
+    RobotJoints,
+    build_parameter_space,
+    select_motions,
+)
+from gist.state import MotionAnchor, StageChecker, StageResult, StateActionGist
+from handio.config import config_path, load_yaml
+from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_trial
+from handio.errors import ConfigError
+from handio.interface import HandInterface, WorldObserver
+from handio.registry import open_hand
+from handio.spec import HandSpec
+from handio.trial_io import frame_samples, load_task
+from handio.types import HandState, WorldSample
+
+
+def load_glove_map(name_or_path: str | Path = "glove_to_shadow") -> GloveToRobotMap:
+    """Load a glove-to-robot map (``configs/maps/<name>.yaml`` or a file path).
+
+    Raises:
+        ConfigError: missing file or a bad field (named in the message).
+    """
+    text = str(name_or_path)
+    path = config_path(text) if text.endswith((".yaml", ".yml")) else config_path("maps", f"{text}.yaml")
+    try:
+        return GloveToRobotMap.from_dict(load_yaml(path))
+    except ValueError as exc:
+        raise ConfigError(f"{path}: {exc}") from exc
+
+
+def robot_joints(spec: HandSpec, start: np.ndarray) -> RobotJoints:
+    """The actuators' limits and start pose as :mod:`gist.params` wants them (no prefix), rad."""
+    names = [a.name for a in spec.actuators]
+    return RobotJoints(
+        lower=dict(zip(names, spec.actuator_lower.tolist())),
+        upper=dict(zip(names, spec.actuator_upper.tolist())),
+        start=dict(zip(names, np.asarray(start, dtype=float).tolist())),
+    )
+
+
+@runtime_checkable
+class Resettable(Protocol):
+    """A hand that can put itself and the object back at the start (a simulator)."""
+
+    def reset(self, seed: int | None = None) -> HandState: ...  # noqa: D102
+
+
+# ---------------------------------------------------------------------------------------------
+# Trial signals and the trial itself
+
+
+def graded_fraction(result: StageResult) -> float:
+    """A stage's achievement share: Eq. 6.3's sample fraction, graded by rotation amounts.
+
+    Interpretation: a ``rotation`` criterion's samples count as met whenever the object turns
+    the wanted way, so a stage that turns too little (Tab. 6.1 wants 90 degrees) can fail with
+    every sample met, ``S_a = 1``: a plateau no optimiser can climb (the thesis's PSO mean
+    ``S_a`` stayed near 0.7, Fig. 6.10b). Here a failed stage's fraction is multiplied by the
+    share of each unmet rotation amount reached (``value / min_angle_deg``, clipped to
+    [0, 1]); a passed stage, and every other criterion, keep Eq. 6.3 exactly.
+    """
+    share = 1.0
+    if not result.passed:
+        for c in result.criteria:
+            need = getattr(c.criterion, "min_angle_deg", 0.0)
+            if c.criterion.kind == "rotation" and not c.passed and need > 0:
+                sign = -1.0 if c.criterion.direction == "clockwise" else 1.0
+                turned = abs(c.value or 0.0) if c.criterion.direction == "either" else sign * (c.value or 0.0)
+                share *= float(np.clip(turned / need, 0.0, 1.0))
+    return result.fraction * share
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """How a parameter vector becomes a trial.
+
+    Attributes:
+        hand_url: where the hand is (``mujoco://cylinder``; a hardware URL on a real hand).
+        frames: ``N_frame`` of the trial.
+        rate_hz: frames per second (the thesis: 20).
+        adaptive: adaptive grasping control (§6.2) during the trial.
+        seed: the simulator's reset seed (the same for every trial: a run is deterministic).
+        hold_radius: for the single-checkpoint evaluation, the object counts as held while within
+            this distance of its start, m.
+    """
+
+    hand_url: str
+    frames: int = 60
+    rate_hz: float = 20.0
+    adaptive: bool = False
+    seed: int = 0
+    hold_radius: float = 0.05
+
+
+def plan_from_params(space: ParameterSpace, x: np.ndarray, settings: TrialSettings, scene: str | None) -> TrialPlan:
+    """The parameter file of a vector: what the trial streams and ``handio sim --play`` replays."""
+    motions = tuple(
+        MotionCommand(finger=m.finger, start=m.start, delta=m.delta)  # type: ignore[arg-type]
+        for m in space.decode(x)
+    )
+    return TrialPlan(scene=scene, frames=settings.frames, rate_hz=settings.rate_hz,
+                     adaptive=settings.adaptive, motions=motions)  # fmt: skip
+
+
+_HANDS: dict[str, HandInterface] = {}
+
+
+def _hand(url: str) -> HandInterface:
+    """This process's hand for ``url`` (opened on first use, then reused across trials)."""
+    if url not in _HANDS:
+        _HANDS[url] = open_hand(url)
+    return _HANDS[url]
+
+
+@dataclass(frozen=True)
+class TrialEvaluator:
+    """3* of Alg. 5 and 7: run one trial of a parameter vector and score it (picklable).
+
+    Attributes:
+        space: the parameter vector's meaning.
+        script: the task's state-action gist, its stage ends on the trial's [0, 1].
+        settings: trial settings.
+        scene: scene name written into parameter files.
+        stop_at_failure: stop the trial at the first failed stage (the thesis does).
+    """
+
+    space: ParameterSpace
+    script: StateActionGist
+    settings: TrialSettings
+    scene: str | None = None
+    stop_at_failure: bool = True
+
+    def __call__(self, x: np.ndarray) -> Score:
+        """``S_t`` of one trial (Eq. 6.3-6.4)."""
+        return self.run(x)[0]
+
+    def run(self, x: np.ndarray) -> tuple[Score, TrialRecord]:
+        """Run a trial; return its score and its record."""
+        hand = _hand(self.settings.hand_url)
+        if isinstance(hand, Resettable):
+            hand.reset(self.settings.seed)
+        plan = plan_from_params(self.space, x, self.settings, self.scene)
+        checker = StageChecker(self.script, stop_at_failure=self.stop_at_failure)
+        observer = hand if isinstance(hand, WorldObserver) else None
+        n = plan.frames
+        ends = self.script.ends
+        states: list[HandState] = []
+        world: list[WorldSample] = []
+        checked = 0
+
+        def on_frame(j: int, state: HandState, sample: WorldSample | None) -> bool:
+            nonlocal checked
+            states.append(state)
+            if sample is not None:
+                world.append(sample)
+            # build the samples only at checking moments: per frame would cost O(N^2)
+            if checked < len(ends) and (j + 1) / n >= ends[checked] - 1e-9:
+                checked += len(checker.update(frame_samples(states, world, n)))
+            return not (checker.done and checker.failed)
+
+        record = stream_trial(hand, plan, observer=observer, on_frame=on_frame)
+        if not checker.done:
+            checker.update(frame_samples(states, world, n))
+        check = checker.result()
+        score = staged_score(
+            [r.passed for r in check.stages], [graded_fraction(r) for r in check.stages],
+            self.space.stage_dims().tolist(), frames=record.n_frames,
+        )  # fmt: skip
+        return score, record
+
+    def held_score(self, x: np.ndarray) -> float:
+        """The thesis's single-checkpoint evaluation: the share of the trial before the object
+        left ``hold_radius`` of its start (§6.3.2, "how long the object is stably kept in hand")."""
+        hand = _hand(self.settings.hand_url)
+        if isinstance(hand, Resettable):
+            hand.reset(self.settings.seed)
+        plan = plan_from_params(self.space, x, self.settings, self.scene)
+        record = stream_trial(hand, plan, observer=hand if isinstance(hand, WorldObserver) else None)
+        pos = np.array([w.object_position for w in record.world])
+        held = np.linalg.norm(pos - pos[0], axis=1) <= self.settings.hold_radius
+        return single_checkpoint_score(held)
+
+
+# ---------------------------------------------------------------------------------------------
+# Setting a task up
+
+
+@dataclass(frozen=True)
+class LearningTask:
+    """A learnable task: a scene, its state-action gist script, the fingers that take part.
+
+    Attributes:
+        name: task name (``cylinder_rotation``).
+        scene: MuJoCo scene (``cylinder``).
+        script: state-action gist file under ``configs/tasks`` (or a path).
+        fingers: fingers whose meta motions become parameters.
+        demo: the synthetic demonstration scenario used when no recording or gist is given.
+        frames: ``N_frame`` of a trial.
+        final_checkpoint: for a script whose last stage has no anchor: the motions whose
+            completion is the last checking moment (Tab. 6.1: "the thumb and the first finger
+            complete meta motion 5 and 7", two motions, which one anchor cannot say).
+    """
+
+    name: str
+    scene: str
+    script: str
+    fingers: tuple[str, ...]
+    demo: str
+    frames: int = 60
+    final_checkpoint: tuple[MotionAnchor, ...] = ()
+
+
+_TWIST_DONE = (MotionAnchor(finger="TH", label=7), MotionAnchor(finger="FF", label=5))
+
+TASKS: dict[str, LearningTask] = {
+    "cylinder_rotation": LearningTask("cylinder_rotation", "cylinder", "cylinder_rotation.yaml",
+                                      ("TH", "FF", "MF", "RF"), "screw_cap", final_checkpoint=_TWIST_DONE),
+    "thin_cylinder_rotation": LearningTask("thin_cylinder_rotation", "thin_cylinder", "thin_cylinder_rotation.yaml",
+                                           ("TH", "FF", "MF", "RF"), "screw_cap", final_checkpoint=_TWIST_DONE),
+    "star_prism_gaiting": LearningTask("star_prism_gaiting", "star_prism", "star_prism_gaiting.yaml",
+                                       ("TH", "FF", "MF", "RF", "LF"), "star_prism", frames=120),
+}  # fmt: skip
+"""The tasks of thesis §6.4: cylinder rotation from the screw-cap gist (Tab. 6.1), the thinner
+cylinder with the same gist (Fig. 6.14), star prism gaiting with all fingers (Fig. 6.21)."""
+
+
+def trial_script(
+    script: StateActionGist, action: ActionGist, final_checkpoint: Sequence[MotionAnchor] = ()
+) -> tuple[StateActionGist, tuple[int, int]]:
+    """Put a script on an action gist's timeline and onto the trial's [0, 1].
+
+    The trial covers the demonstration up to the last checking moment (later motions could
+    never be checked, so they are not learned): stage ends are anchored on ``action``
+    (:meth:`StateActionGist.resolve`) and divided by the last one.
+
+    Args:
+        script: the task's state-action gist.
+        action: the chosen action gist.
+        final_checkpoint: motions whose completion is the last checking moment, used when the
+            script's last stage has no anchor of its own.
+
+    Returns:
+        The rescaled script and the demonstration's frame window ``(0, f1)``.
+
+    Raises:
+        ValueError: an anchor names a motion the gist lacks, or the ends are not increasing.
+    """
+    if final_checkpoint and script.stages[-1].anchor is None:
+        # the last check cannot come before the one ahead of it, whatever the gist's timing
+        earlier = [s.anchor.progress(action) if s.anchor else s.end for s in script.stages[:-1]]
+        end = max([a.progress(action) for a in final_checkpoint] + [max(earlier, default=0.0) + 1 / action.n_frames])
+        stages = list(script.stages)
+        stages[-1] = stages[-1].model_copy(update={"end": min(1.0, end)})
+        script = script.model_copy(update={"stages": tuple(stages)})
+    resolved = script.resolve(action)
+    last = float(resolved.ends[-1])
+    data = resolved.to_dict()
+    for stage in data["stages"]:
+        stage["end"] = min(1.0, stage["end"] / last)
+        stage["anchor"] = None
+    data["stages"][-1]["end"] = 1.0
+    return StateActionGist.from_dict(data), (0, max(1, round(last * action.n_frames)))
+
+
+@dataclass(frozen=True)
+class LearningSetup:
+    """Everything a run needs besides the optimiser.
+
+    Attributes:
+        task: the task.
+        space: the parameter vector (Eq. 6.2), its bounds and initial values.
+        evaluator: the trial runner (3*).
+    """
+
+    task: LearningTask
+    space: ParameterSpace
+    evaluator: TrialEvaluator
+
+    def problem(self, conventional: bool = False) -> SearchProblem:
+        """The optimiser's view: gist bounds and incremental (1*, 2*), or the conventional
+        algorithms' two-sided bounds with every dimension active."""
+        s = self.space
+        lo, up = s.bounds("conventional" if conventional else "gist")
+        return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, np.clip(s.x0, lo, up),
+                             incremental=not conventional, max_score=s.dim + 1.0)  # fmt: skip
+
+
+def setup_task(
+    task: LearningTask | str,
+    action: ActionGist,
+    *,
+    script: StateActionGist | None = None,
+    glove_map: GloveToRobotMap | None = None,
+    frames: int | None = None,
+    adaptive: bool = False,
+    seed: int = 0,
+) -> LearningSetup:
+    """Build the parameter space and trial runner of a task from an action gist.
+
+    Args:
+        task: a :data:`TASKS` name or a task.
+        action: the chosen (most popular) action gist.
+        script: the state-action gist (default: the task's file).
+        glove_map: glove-to-robot map (default ``configs/maps/glove_to_shadow.yaml``).
+        frames: trial frames (default: the task's).
+        adaptive: adaptive grasping control.
+        seed: the simulator's reset seed.
+
+    Raises:
+        ConfigError: unknown task, or a script/map that does not fit the gist.
+    """
+    if isinstance(task, str):
+        if task not in TASKS:
+            raise ConfigError(f"task: unknown {task!r}; known: {sorted(TASKS)}")
+        task = TASKS[task]
+    settings = TrialSettings(f"mujoco://{task.scene}", frames or task.frames, adaptive=adaptive, seed=seed)
+    hand = _hand(settings.hand_url)
+    start = hand.reset(seed).targets if isinstance(hand, Resettable) else hand.read().targets
+    if start is None:
+        start = hand.spec.actuator_positions(hand.read().positions)
+    try:
+        trial, window = trial_script(script or load_task(task.script), action, task.final_checkpoint)
+        motions = select_motions(action, task.fingers, window)
+        space = build_parameter_space(motions, glove_map or load_glove_map(), robot_joints(hand.spec, start),
+                                      window, trial.ends[:-1].tolist() + [1.0])  # fmt: skip
+    except ValueError as exc:
+        raise ConfigError(f"task {task.name}: {exc}") from exc
+    return LearningSetup(task, space, TrialEvaluator(space, trial, settings, task.scene))
+
+
+# ---------------------------------------------------------------------------------------------
+# Executors
+
+
+class SerialExecutor(Executor):
+    """Runs each call at submit time in this process (``--workers 1``; debugging, tests)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:  # noqa: D102
+        future: Future = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
+            future.set_exception(exc)
+        return future
+
+
+def make_executor(workers: int | None = None) -> Executor:
+    """A process pool on the local cores (``workers`` None: all of them; 1: in this process)."""
+    n = workers or os.cpu_count() or 1
+    if n < 1:
+        raise ValueError(f"workers: {workers!r} must be at least 1")
+    return SerialExecutor() if n == 1 else ProcessPoolExecutor(max_workers=n)
+
+
+# ---------------------------------------------------------------------------------------------
+# The learning loop
+
+
+@dataclass
+class RunState:
+    """What a checkpoint holds: the optimiser and the log so far."""
+
+    optimizer: Optimizer
+    log: list[dict[str, Any]] = field(default_factory=list)
+    wall_s: float = 0.0
+    first_pass_trials: int | None = None
+    first_pass_wall_s: float | None = None
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def progress_line(entry: dict[str, Any]) -> str:
+    """One line of the progress display."""
+    return (
+        f"[{entry['algo']}] iter {entry['iteration']:3d}  trials {entry['trials']:5d}  "
+        f"best S_t {entry['best_total']:7.2f}/{entry['max_score']:.0f} (S_a {entry['best_achievement']:.2f}, "
+        f"stages {entry['best_passed']}/{entry['n_stages']})  active {entry['active_dims']:3d}  "
+        f"{entry['trials_per_s']:6.1f} trials/s"
+    )
+
+
+def _chunks(n: int, workers: int) -> int:
+    return max(1, math.ceil(n / (4 * workers)))
+
+
+def run_learning(
+    setup: LearningSetup,
+    optimizer: Optimizer,
+    executor: Executor,
+    out_dir: Path | str,
+    *,
+    budget: int = 4000,
+    workers: int = 1,
+    resume: bool = False,
+    stop_when_passed: bool = False,
+    progress: TextIO | None = sys.stderr,
+) -> RunState:
+    """Learn: ask the optimiser, run the trials on the executor, tell the scores, log, checkpoint.
+
+    Args:
+        setup: task, parameter space and trial runner.
+        optimizer: a fresh optimiser (ignored when resuming from a checkpoint).
+        executor: where trials run (process pool, Dask ``client.get_executor()``, serial).
+        out_dir: the run's folder.
+        budget: most trials; a batch that would exceed it is not started.
+        workers: trial workers (for ``map``'s chunk size and the log).
+        resume: continue from ``out_dir/checkpoint.pkl`` if present.
+        stop_when_passed: end as soon as a trial passes every stage (for timing "trials to pass").
+        progress: where the progress lines go (None: silent).
+
+    Returns:
+        The final run state.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt = out / "checkpoint.pkl"
+    if resume and ckpt.exists():
+        state: RunState = pickle.loads(ckpt.read_bytes())
+    else:
+        state = RunState(optimizer)
+        (out / "log.jsonl").write_text("", encoding="utf-8")
+    opt = state.optimizer
+    problem = opt.problem
+    with (out / "log.jsonl").open("a", encoding="utf-8") as log:
+        while not opt.done and opt.trials < budget:
+            if stop_when_passed and state.first_pass_trials is not None:
+                break
+            began = time.perf_counter()
+            try:
+                xs = opt.ask()
+            except RuntimeError:  # the method's own end, e.g. LSRS bounds collapsed
+                break
+            if opt.trials + len(xs) > budget and opt.trials > 0:
+                opt.cancel()
+                break
+            scores = list(executor.map(setup.evaluator, list(xs), chunksize=_chunks(len(xs), workers)))
+            opt.tell(xs, scores)
+            took = time.perf_counter() - began
+            state.wall_s += took
+            best = opt.best_score
+            assert best is not None
+            if state.first_pass_trials is None and best.all_passed:
+                state.first_pass_trials, state.first_pass_wall_s = opt.trials, state.wall_s
+            entry = {
+                "algo": opt.name, "batch": len(state.log) + 1, "iteration": opt.iteration,
+                "trials": opt.trials, "batch_size": len(xs), "wall_s": round(state.wall_s, 3),
+                "trials_per_s": len(xs) / took if took > 0 else float("inf"),
+                "best_total": best.total, "best_achievement": best.achievement, "best_passed": best.passed,
+                "n_stages": best.n_stages, "max_score": problem.max_score,
+                "mean_total": float(np.mean([s.total for s in scores])),
+                "mean_achievement": float(np.mean([s.achievement for s in scores])),
+                "active_dims": int(problem.active(best).sum()), "workers": workers,
+            }  # fmt: skip
+            state.log.append(entry)
+            log.write(json.dumps(entry) + "\n")
+            log.flush()
+            _atomic_write(ckpt, pickle.dumps(state))
+            if progress is not None:
+                print(progress_line(entry), file=progress, flush=True)
+    write_result(setup, state, out)
+    return state
+
+
+def write_result(setup: LearningSetup, state: RunState, out: Path) -> None:
+    """Write ``best_plan.yaml`` (for ``handio sim --play``) and ``best.json``."""
+    opt = state.optimizer
+    ev = setup.evaluator
+    plan = plan_from_params(setup.space, opt.best_x, ev.settings, ev.scene)
+    header = (f"# Learned by handio learn {setup.task.name} ({opt.name}): S_t "
+              f"{opt.best_score.total if opt.best_score else float('nan'):.3f} of {setup.space.dim + 1}\n")  # fmt: skip
+    (out / "best_plan.yaml").write_text(header + yaml.safe_dump(plan.model_dump(mode="json"), sort_keys=False),
+                                        encoding="utf-8")  # fmt: skip
+    result = {
+        "task": setup.task.name, "algo": opt.describe(), "trials": opt.trials, "wall_s": state.wall_s,
+        "d_m": setup.space.dim, "max_score": setup.space.dim + 1,
+        "best_score": None if opt.best_score is None else asdict(opt.best_score),
+        "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
+        "names": list(setup.space.names), "best_x": opt.best_x.tolist(), "x0": setup.space.x0.tolist(),
+    }  # fmt: skip
+    (out / "best.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
+
+
+def read_log(out_dir: Path | str) -> list[dict[str, Any]]:
+    """The per-batch log of a run folder."""
+    lines = Path(out_dir, "log.jsonl").read_text(encoding="utf-8").splitlines()
+    return [json.loads(line) for line in lines if line.strip()]
+
+
+def iteration_curves(log: Sequence[dict[str, Any]]) -> Iterator[tuple[int, float, float, float, float]]:
+    """Per algorithm iteration: (iteration, best S_t so far, mean S_t, best S_a, mean S_a).
+
+    Batches of one iteration (LSRS runs many) are pooled, weighted by their size.
+    """
+    by_iter: dict[int, list[dict[str, Any]]] = {}
+    for e in log:
+        by_iter.setdefault(int(e["iteration"]), []).append(e)
+    for it in sorted(by_iter):
+        es = by_iter[it]
+        n = sum(e["batch_size"] for e in es)
+        yield (
+            it,
+            es[-1]["best_total"],
+            sum(e["mean_total"] * e["batch_size"] for e in es) / n,
+            es[-1]["best_achievement"],
+            sum(e["mean_achievement"] * e["batch_size"] for e in es) / n,
+        )
+
+
+def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path | str, title: str = "") -> Path:
+    """Fig. 6.10: overall score ``S_t`` and achievement ``S_a`` per iteration, per algorithm.
+
+    Args:
+        runs: label -> the run's log (:func:`read_log`).
+        path: PNG to write.
+        title: figure title.
+
+    Raises:
+        BackendNotAvailableError: matplotlib is not installed.
+    """
+    from handio.plots import require_matplotlib
+
+    plt = require_matplotlib()
+    fig, (ax_t, ax_a) = plt.subplots(1, 2, figsize=(11, 4))
+    for label, log in runs.items():
+        rows = np.array(list(iteration_curves(log)))
+        if rows.size == 0:
+            continue
+        (line,) = ax_t.plot(rows[:, 0], rows[:, 1], marker="o", ms=3, label=f"{label} best")
+        ax_t.plot(rows[:, 0], rows[:, 2], ls="--", color=line.get_color(), label=f"{label} mean")
+        ax_a.plot(rows[:, 0], rows[:, 3], marker="o", ms=3, color=line.get_color(), label=f"{label} best")
+        ax_a.plot(rows[:, 0], rows[:, 4], ls="--", color=line.get_color(), label=f"{label} mean")
+    ax_t.set(xlabel="iteration", ylabel="overall score S_t (Eq. 6.4)", title="(a) S_t")
+    ax_a.set(xlabel="iteration", ylabel="achievement score S_a (Eq. 6.3)", title="(b) S_a", ylim=(0, 1.05))
+    ax_t.legend(fontsize=7)
+    ax_a.legend(fontsize=7)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

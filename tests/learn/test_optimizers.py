@@ -1,0 +1,100 @@
+import pickle
+
+import numpy as np
+import pytest
+
+from gist.learn import make_optimizer
+from staged import StagedObjective, make_problem
+
+SMALL = {"pso": {"n_particles": 12, "n_iter": 8}, "lsrs": {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2},
+         "cma": {"max_iter": 30}}  # fmt: skip
+
+
+def _run(algo, problem, f, seed, budget=2000, on_ask=None):
+    opt = make_optimizer(algo, problem, np.random.default_rng(seed), **SMALL[algo])
+    history = []
+    while not opt.done and opt.trials < budget:
+        xs = opt.ask()
+        if on_ask:
+            on_ask(opt, xs)
+        scores = [f(x) for x in xs]
+        opt.tell(xs, scores)
+        history.append(max(s.total for s in scores))
+    return opt, history
+
+
+@pytest.mark.parametrize("algo", ["pso", "lsrs", "cma"])
+def test_same_seed_same_run(algo):
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 0.15)
+    a, ha = _run(algo, problem, f, 3)
+    b, hb = _run(algo, problem, f, 3)
+    assert ha == hb and np.array_equal(a.best_x, b.best_x)
+    assert a.best_score.total >= f(problem.x0).total
+
+
+@pytest.mark.parametrize("algo", ["pso", "lsrs"])
+def test_inactive_dimensions_never_change(algo):
+    problem, target = make_problem()
+    target[problem.stage == 1] = 5.0  # out of bounds: stage 2 can never pass
+    f = StagedObjective(problem, target, 0.2)
+    frozen = problem.stage >= 2
+    first: dict[str, np.ndarray] = {}
+
+    def check(opt, xs):
+        if "x" not in first:
+            first["x"] = xs[:, frozen].copy()
+        if algo == "pso":  # particle i keeps its own initial values
+            assert np.array_equal(xs[:, frozen], first["x"])
+        else:  # every candidate carries the frozen values of one first-loop candidate
+            for row in xs[:, frozen]:
+                assert np.any(np.all(first["x"] == row, axis=1))
+
+    opt, _ = _run(algo, problem, f, 0, on_ask=check)
+    assert opt.best_score.passed <= 1
+
+
+def test_conventional_moves_every_searchable_dimension():
+    problem, target = make_problem(incremental=False)
+    target[problem.stage == 0] = 5.0
+    f = StagedObjective(problem, target, 0.2)
+    opt, _ = _run("pso", problem, f, 0)
+    moved = np.any(opt.x != opt.p[0], axis=0) | np.any(opt.x != opt.x[0], axis=0)
+    assert np.all(moved[problem.searchable])
+    assert np.all(opt.x[:, ~problem.searchable] == problem.x0[~problem.searchable])
+
+
+def test_lsrs_bounds_shrink_and_stay_ordered():
+    problem, target = make_problem()
+    opt, _ = _run("lsrs", problem, StagedObjective(problem, target, 0.15), 1)
+    assert np.all(opt.lower <= opt.upper)
+    assert np.all(opt.lower >= problem.lower) and np.all(opt.upper <= problem.upper)
+    assert np.any((opt.upper - opt.lower) < (problem.upper - problem.lower))
+
+
+@pytest.mark.parametrize("algo", ["pso", "lsrs", "cma"])
+def test_pickled_state_resumes_to_the_same_result(algo):
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 0.15)
+    whole, _ = _run(algo, problem, f, 5)
+    opt = make_optimizer(algo, problem, np.random.default_rng(5), **SMALL[algo])
+    for _ in range(3):
+        xs = opt.ask()
+        opt.tell(xs, [f(x) for x in xs])
+    opt = pickle.loads(pickle.dumps(opt))
+    while not opt.done and opt.trials < 2000:
+        xs = opt.ask()
+        opt.tell(xs, [f(x) for x in xs])
+    assert opt.trials == whole.trials and np.array_equal(opt.best_x, whole.best_x)
+
+
+def test_ask_tell_contract():
+    problem, target = make_problem()
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=4, n_iter=2)
+    xs = opt.ask()
+    with pytest.raises(RuntimeError, match="twice"):
+        opt.ask()
+    with pytest.raises(ValueError, match="exactly"):
+        opt.tell(xs[:2], [])
+    with pytest.raises(ValueError, match="unknown"):
+        make_optimizer("nope", problem, np.random.default_rng(0))

@@ -1,0 +1,77 @@
+"""The trial runner on MuJoCo: a real trial, early stop, resume, Dask, the CLI and Gymnasium."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gist.learn import make_optimizer
+from handio.cli_learn import add_learn_parser, most_popular_gist
+from handio.controller import load_trial_plan
+from handio.learning import SerialExecutor, read_log, run_learning, setup_task
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return setup_task("cylinder_rotation", most_popular_gist("screw_cap", quick=True), frames=20)
+
+
+def _opt(setup, seed=0):
+    return make_optimizer("pso", setup.problem(), np.random.default_rng(seed), n_particles=4, n_iter=3)
+
+
+def test_a_real_trial_scores_and_stops_at_the_first_failed_stage(setup):
+    ev = setup.evaluator
+    score = ev(setup.space.x0)
+    assert 0 <= score.total <= setup.space.dim + 1 and score.frames <= 20
+    drop = setup.space.x0.copy()
+    lo, _ = setup.space.bounds("conventional")
+    drop[~setup.space.is_time] = lo[~setup.space.is_time]  # open every finger: the cylinder falls
+    dropped = ev(drop)
+    assert dropped.passed == 0 and dropped.frames < 20  # stopped at the first checking moment
+    assert 0.0 <= ev.held_score(drop) < 1.0
+
+
+def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
+    whole = run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "whole", budget=12, progress=None)
+    run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "part", budget=8, progress=None)
+    resumed = run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "part", budget=12,
+                           resume=True, progress=None)  # fmt: skip
+    assert resumed.optimizer.trials == whole.optimizer.trials == 12
+    assert np.array_equal(resumed.optimizer.best_x, whole.optimizer.best_x)
+    assert [e["best_total"] for e in read_log(tmp_path / "part")] == [e["best_total"] for e in whole.log]
+    plan = load_trial_plan(tmp_path / "whole" / "best_plan.yaml")
+    assert plan.scene == "cylinder" and len(plan.motions) == len(setup.space.motions)
+    best = json.loads((tmp_path / "whole" / "best.json").read_text())
+    assert best["d_m"] == setup.space.dim and len(best["best_x"]) == setup.space.dim
+
+
+def test_dask_gives_the_same_scores(setup):
+    distributed = pytest.importorskip("distributed")
+    xs = [setup.space.x0, setup.problem().uniform(np.random.default_rng(1), 1)[0]]
+    serial = list(SerialExecutor().map(setup.evaluator, xs))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:  # fmt: skip
+        remote = list(client.get_executor().map(setup.evaluator, xs))
+    assert remote == serial
+
+
+def test_learn_parser():
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    add_learn_parser(parser.add_subparsers())
+    args = parser.parse_args(["learn", "cylinder_rotation", "--algo", "cma", "--out", "run", "--budget", "10"])
+    assert (args.algo, args.budget, args.conventional, args.workers) == ("cma", 10, False, 2)
+
+
+def test_gymnasium_environment(setup):
+    from handio.gym_env import BabblingEnv
+
+    env = BabblingEnv(setup=setup, max_trials=2)
+    obs, info = env.reset(seed=0)
+    assert env.action_space.shape == (setup.space.dim,) and info["d_m"] == setup.space.dim
+    obs, reward, terminated, truncated, info = env.step(info["x0"])
+    assert reward == info["S_t"] == setup.evaluator(setup.space.x0).total and obs[0] == reward
+    _, _, _, truncated, _ = env.step(env.action_space.sample())
+    assert truncated
