@@ -1,0 +1,68 @@
+"""Babbling learning benchmark: best S_t, trials and wall time to pass all stages, per algorithm.
+
+    python benchmarks/learning.py [--task cylinder_rotation] [--seeds 0 1 2] [--budget 4000]
+        [--workers 2] [--algos pso lsrs cma pso-conventional] [--out bench_runs]
+
+Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn, and
+per algorithm the mean best S_t against its maximum d_m + 1. Timings depend on the machine's
+load; the JSON records the worker count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from handio.cli_learn import DEFAULT_SETTINGS, learn, most_popular_gist
+from handio.learning import TASKS, plot_learning_curves, read_log, setup_task
+
+
+def main() -> None:
+    p = argparse.ArgumentParser()
+    p.add_argument("--task", default="cylinder_rotation", choices=sorted(TASKS))
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    p.add_argument("--budget", type=int, default=4000)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--algos", nargs="+", default=["pso", "lsrs", "cma", "pso-conventional"])
+    p.add_argument("--lsrs-particles", type=int, default=DEFAULT_SETTINGS["lsrs"]["n_particles"])
+    p.add_argument("--out", default="bench_runs")
+    args = p.parse_args()
+    setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
+    runs, curves = [], {}
+    began = time.perf_counter()
+    for algo in args.algos:
+        name, conventional = algo.removesuffix("-conventional"), algo.endswith("-conventional")
+        settings = dict(DEFAULT_SETTINGS[name])
+        if name == "lsrs":
+            settings["n_particles"] = args.lsrs_particles
+        for seed in args.seeds:
+            out = Path(args.out) / args.task / f"{algo}_seed{seed}"
+            runs.append(learn(setup, name, out, conventional=conventional, workers=args.workers,
+                              budget=args.budget, seed=seed, settings=settings))  # fmt: skip
+            curves[f"{algo} s{seed}"] = read_log(out)
+    summary = {}
+    for algo in args.algos:
+        mine = [r for r in runs if r["algo"].startswith(algo.removesuffix("-conventional"))
+                and r["algo"].endswith("conventional") == algo.endswith("-conventional")]  # fmt: skip
+        passed = [r["first_pass_trials"] for r in mine if r["first_pass_trials"] is not None]
+        summary[algo] = {
+            "best_total_mean": float(np.mean([r["best_total"] for r in mine])),
+            "best_total_max": float(np.max([r["best_total"] for r in mine])),
+            "max_score": setup.space.dim + 1, "runs_passing_all": f"{len(passed)}/{len(mine)}",
+            "trials_to_pass_mean": float(np.mean(passed)) if passed else None,
+            "trials_per_s_mean": float(np.mean([r["trials_per_s"] for r in mine])),
+        }  # fmt: skip
+    try:
+        plot_learning_curves(curves, Path(args.out) / args.task / "learning_curves.png", args.task)
+    except Exception as exc:  # noqa: BLE001 - the chart is optional, the JSON is the result
+        summary["chart_error"] = str(exc)
+    print(json.dumps({"task": args.task, "d_m": setup.space.dim, "workers": args.workers, "budget": args.budget,
+                      "wall_s": time.perf_counter() - began, "summary": summary, "runs": runs}, indent=1))  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
