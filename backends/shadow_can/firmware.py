@@ -64,6 +64,8 @@ class SlowId:
     SERIAL = 4
     GEAR_RATIO = 6
     YEAR = 7
+    DATE = 8
+    """Month and day of manufacture, MMDD."""
     CONTROL_FREQUENCY = 15
     TEMPERATURE = 32
     VOLTAGE = 33
@@ -226,6 +228,8 @@ class FirmwareStats:
     demands_outside_limits: int = 0
     missed_targets: int = 0
     undecodable: int = 0
+    overruns: int = 0
+    """Command images skipped because a newer one was already waiting."""
 
 
 class HandFirmware:
@@ -453,6 +457,7 @@ class HandFirmware:
                 SlowId.SERIAL: 1000 + motor,
                 SlowId.GEAR_RATIO: (131 << 8) | 128,
                 SlowId.YEAR: 2024,
+                SlowId.DATE: 612,
                 SlowId.CONTROL_FREQUENCY: 5000,
                 SlowId.TEMPERATURE: int(self.temperature[a] * 256),
                 SlowId.VOLTAGE: int(24.0 * 256),
@@ -512,14 +517,32 @@ class VirtualHand:
         self.bus.shutdown()
 
     def run(self) -> None:
-        """Answer until :meth:`stop` (or KeyboardInterrupt) in the calling thread."""
+        """Answer until :meth:`stop` (or KeyboardInterrupt) in the calling thread.
+
+        Frames that queued up while the emulator was busy are taken together, and of several
+        command images only the newest is answered (the older ones count as
+        ``FirmwareStats.overruns``): a real palm that misses its deadline skips the cycle, it
+        never answers a backlog of stale ones, which would put every later answer out of date.
+        """
         fw = self.firmware
+        close_id = fw.codec.command_close_id
         while not self._stop.is_set():
             now = self.clock()
             wait = min(fw.next_deadline(), self._delayed[0][0] if self._delayed else np.inf) - now
             msg = self.bus.recv(timeout=min(max(wait, 0.0), 0.05))
+            batch = [] if msg is None else [msg]
+            while msg is not None and len(batch) < 1000:
+                msg = self.bus.recv(0)
+                if msg is not None:
+                    batch.append(msg)
+            closes = [i for i, m in enumerate(batch) if m.arbitration_id == close_id]
+            stale = set(closes[:-1])
+            fw.stats.overruns += len(stale)
             now = self.clock()
-            out = fw.on_frame(msg, now) if msg is not None else fw.tick(now)
+            out = fw.tick(now)
+            for i, frame in enumerate(batch):
+                if i not in stale:
+                    out += fw.on_frame(frame, now)
             self._send(out, now)
 
     def _run_guarded(self) -> None:

@@ -22,7 +22,8 @@ anything else                      before rawmode ``< error REASON >``; in rawmo
                                    :attr:`ServerStats.bad_commands` and dropped
 =================================  ===========================================================
 
-Like a CAN socket, a sender does not receive its own frames. Identifiers of 3 hex digits are
+Like a CAN socket, a sender does not receive its own frames. A client gets frames from
+:data:`RAWMODE_GRACE_S` after its ``rawmode`` on (see there why). Identifiers of 3 hex digits are
 standard, 8 digits extended. Only classic frames (0..8 data bytes) are carried: socketcand's
 ``send`` has no CAN FD form and python-can's client sends no FD flags, so a longer frame is
 refused (counted, dropped) rather than silently turned into something else. A client that stops
@@ -43,6 +44,10 @@ from handio.errors import ConfigError, HandInitializationError
 
 MAX_COMMAND = 256
 """Characters a command may span before it is discarded as garbage."""
+RAWMODE_GRACE_S = 0.05
+"""Seconds after ``< ok >`` to ``rawmode`` before frames flow to that client. python-can's client
+reads the ``< ok >`` with one ``recv`` and compares it whole, so a frame in the same TCP segment
+would fail its handshake; the client joins the bus this much later instead."""
 
 
 @dataclass
@@ -69,6 +74,7 @@ class _Client:
         self.writer = writer
         self.channel: str | None = None
         self.raw = False
+        self.raw_from = 0.0
 
 
 def parse_send(body: str) -> tuple[int, bool, bytes]:
@@ -242,6 +248,7 @@ class SocketcandServer:
             client.writer.write(b"< ok >")
         elif verb == "rawmode" and client.channel is not None:
             client.raw = True
+            client.raw_from = time.monotonic() + RAWMODE_GRACE_S
             client.writer.write(b"< ok >")
         elif verb == "echo":
             client.writer.write(b"< echo >")
@@ -254,8 +261,9 @@ class SocketcandServer:
             client.writer.write(f"< error {reason.replace('>', ')')} >".encode("ascii", "replace"))
 
     def _forward(self, sender: _Client, line: bytes) -> None:
+        now = time.monotonic()
         for client in self._channels.get(sender.channel or "", ()):
-            if client is sender or not client.raw:
+            if client is sender or not client.raw or now < client.raw_from:
                 continue
             transport = client.writer.transport
             if transport.is_closing():

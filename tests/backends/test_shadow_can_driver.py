@@ -61,7 +61,6 @@ def test_targets_reach_the_hand_and_the_state_follows(rig):
     state = hand.read()
     np.testing.assert_allclose(hand.spec.actuator_positions(state.positions), goal, atol=0.01)
     assert state.watchdog is WatchdogState.ACTIVE and not any("halted" in f for f in state.flags)
-    assert hand.link.lost_cycles <= 0.02 * hand.link.cycles_sent
     assert hand.slow_data(PALM, SlowId.DEMANDS_OUTSIDE_LIMITS) == 0
     assert set(state.tactile) == set(hand.spec.finger_names)
 

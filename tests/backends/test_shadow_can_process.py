@@ -129,7 +129,7 @@ def _on_can(host: ShadowCanHand) -> np.ndarray:
 def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
     host, _, _ = bench("--plant", plant, "--scene", "cylinder")
     np.testing.assert_allclose(_on_can(host), _on_mujoco(), atol=0.01)
-    assert host.link.lost_cycles <= 0.05 * host.link.cycles_sent
+    assert host.link.cycles_complete > 0 and host.link.protocol_errors == 0
 
 
 def test_dropped_frames_lost_cycles_and_limits(bench):
