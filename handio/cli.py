@@ -8,6 +8,8 @@
     handio gist ...                      gist tools (extract, rank, segment, synth, state, check)
     handio record --glove URL --out F    record a data-glove into MCAP
     handio glove-emulator                a CyberGlove on a pseudo-terminal
+    handio virtual-hand                  the Shadow hand's firmware, emulated on a CAN bus
+    handio vcan-server                   a loopback CAN server speaking socketcand
 """
 
 from __future__ import annotations
@@ -166,11 +168,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_demo)
 
     from backends.cyberglove.cli import add_parsers as add_glove_parsers
+    from backends.shadow_can.cli import add_parsers as add_can_parsers
     from handio.cli_gist import add_gist_parser
     from handio.cli_record import add_parsers as add_record_parsers
     from handio.cli_state import add_state_parsers
 
     add_record_parsers(sub)
+    add_can_parsers(sub)
     add_glove_parsers(sub)
 
     gist = add_gist_parser(sub)

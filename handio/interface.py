@@ -171,8 +171,7 @@ class HandInterface(_Closable, ABC):
                 self.safety.seed(self.spec.actuator_positions(state.positions), self.clock.now())
                 self._last_tactile = state.tactile
             full = self._as_array(targets)
-            forces = {finger: r.pressure for finger, r in self._last_tactile.items()}
-            safe = self.safety.filter(full, self.clock.now(), forces)
+            safe = self.safety.filter(full, self.clock.now(), self._last_tactile)
             self._watchdog = WatchdogState.ACTIVE
             self._write_targets(safe)
             return safe

@@ -8,8 +8,10 @@ Every target a :class:`~handio.interface.HandInterface` sends passes :meth:`Safe
    the spec's actuator limits is never passed on.
 3. Slew limit: no actuator moves its target faster than its maximum velocity (rad/s) allows
    over the time since the last command.
-4. Fingertip force ceiling: a finger whose tip force is above the ceiling (the thesis calls
-   contact above 10 N invalid) may open but not close further.
+4. Fingertip force ceiling: a finger in dangerous contact may open but not close further.
+   Dangerous means a tip force above the ceiling (the thesis calls contact above 10 N
+   invalid) where the sensor measures force, and contact level 5 where it does not (a
+   BioTac's level comes from its pressure, in its own units).
 
 The watchdog half (commands stopped for longer than ``watchdog_timeout``) lives here as a
 clock comparison; what happens then (hold or go limp) is carried out by the interface.
@@ -25,6 +27,10 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from handio.errors import SafetyViolation
 from handio.spec import HandSpec
+from handio.types import TactileReading
+
+DANGEROUS_LEVEL = 5
+"""The thesis's BioTac scale tops out at 5, "dangerous" (Fig. 6.20)."""
 
 
 class SafetyConfig(BaseModel):
@@ -74,14 +80,14 @@ class SafetyFilter:
         self,
         targets: np.ndarray,
         now: float,
-        tip_forces: Mapping[str, float] | None = None,
+        tactile: Mapping[str, TactileReading] | None = None,
     ) -> np.ndarray:
         """Return the safe version of ``targets`` (rad, actuator order) at time ``now`` (s).
 
         Args:
             targets: wanted actuator targets, rad.
             now: the backend clock's time, s.
-            tip_forces: fingertip force per finger, N, for the force ceiling.
+            tactile: the newest fingertip readings, for the force ceiling.
 
         Raises:
             SafetyViolation: wrong shape, a NaN/inf value, or (reject mode) a value beyond a limit.
@@ -108,8 +114,8 @@ class SafetyFilter:
         if self.last_targets is not None and self.last_time is not None:
             step = self._vmax * max(now - self.last_time, 0.0)
             safe = np.clip(safe, self.last_targets - step, self.last_targets + step)
-            if tip_forces:
-                safe = self._apply_force_ceiling(safe, tip_forces)
+            if tactile:
+                safe = self._apply_force_ceiling(safe, tactile)
             # The slew window is centred on a target inside the limits, but clip once more so
             # that no arithmetic rounding can ever carry a target past a limit.
             safe = np.clip(safe, self._lower, self._upper)
@@ -117,11 +123,19 @@ class SafetyFilter:
         self.last_time = self.last_command_time = now
         return safe.copy()
 
-    def _apply_force_ceiling(self, safe: np.ndarray, tip_forces: Mapping[str, float]) -> np.ndarray:
+    def dangerous(self, reading: TactileReading) -> bool:
+        """True for a contact above the ceiling (force in N), or at level 5 without a force."""
+        if reading.force is not None:
+            return reading.force > self.config.force_ceiling
+        return reading.level >= DANGEROUS_LEVEL
+
+    def _apply_force_ceiling(
+        self, safe: np.ndarray, tactile: Mapping[str, TactileReading]
+    ) -> np.ndarray:
         assert self.last_targets is not None
         closing = self.spec.actuator_closing
-        for finger, force in tip_forces.items():
-            if force <= self.config.force_ceiling:
+        for finger, reading in tactile.items():
+            if not self.dangerous(reading):
                 continue
             idx = np.array(self.spec.finger_actuators(finger), dtype=int)
             sign = closing[idx]

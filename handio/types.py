@@ -30,14 +30,17 @@ class TactileReading:
 
     Attributes:
         level: contact level 0 (none) .. 5 (dangerous), as the thesis's BioTac levels.
-        pressure: contact force in N (simulation) or the sensor's pressure value (BioTac PDC
-            above its tared baseline, raw units).
+        pressure: the sensor's pressure value in its own units (BioTac: PDC above its tared
+            baseline, raw counts; simulation: the contact force, N).
         raw: the raw sensor frame, if the backend has one (e.g. BioTac electrodes).
+        force: normal contact force in N where the sensor measures one (simulation); None
+            where it does not (a BioTac reports pressure, not force).
     """
 
     level: int
     pressure: float
     raw: np.ndarray | None = None
+    force: float | None = None
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 from handio.errors import SafetyViolation
 from handio.safety import SafetyConfig, SafetyFilter
 from handio.spec import load_hand_spec
+from handio.types import TactileReading
 
 SPEC = load_hand_spec()
 N = SPEC.n_actuators
@@ -79,7 +80,7 @@ def test_force_ceiling_lets_a_finger_open_but_not_close():
     closer = start.copy()
     closer[ff] += 0.05
     closer[mf] += 0.05
-    sent = safety.filter(closer, now=1.0, tip_forces={"FF": 12.0, "MF": 3.0})
+    sent = safety.filter(closer, now=1.0, tactile={"FF": touch(force=12.0), "MF": touch(force=3.0)})
     closing = SPEC.actuator_closing
     # FF (over the ceiling): closing joints stay; its abduction (closing 0) may still move.
     np.testing.assert_allclose(sent[ff][closing[ff] > 0], start[ff][closing[ff] > 0])
@@ -87,8 +88,21 @@ def test_force_ceiling_lets_a_finger_open_but_not_close():
     np.testing.assert_allclose(sent[mf], closer[mf])  # MF under the ceiling: free
     opener = start.copy()
     opener[ff] -= 0.05
-    sent = safety.filter(opener, now=2.0, tip_forces={"FF": 12.0})
+    sent = safety.filter(opener, now=2.0, tactile={"FF": touch(force=12.0)})
     np.testing.assert_allclose(sent[ff], opener[ff])
+
+
+def touch(force=None, level=3, pressure=0.0):
+    return TactileReading(level=level, pressure=pressure, force=force)
+
+
+def test_without_a_force_the_ceiling_uses_level_5_not_raw_pressure():
+    safety = SafetyFilter(SPEC)
+    # A BioTac reports pressure in raw counts: a large count is not a force above 10 N.
+    assert not safety.dangerous(touch(level=3, pressure=500.0))
+    assert safety.dangerous(touch(level=5, pressure=500.0))
+    assert safety.dangerous(touch(force=10.5, level=4))
+    assert not safety.dangerous(touch(force=9.5, level=5))
 
 
 def test_watchdog_arms_only_after_a_command():
