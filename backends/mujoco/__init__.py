@@ -1,5 +1,21 @@
 """MuJoCo simulation backend: ``mujoco://SCENE`` opens :class:`MujocoHand`."""
 
-from backends.mujoco.hand import SCENES, MujocoHand, NameMap, load_name_map, scene_path
+from backends.mujoco.hand import (
+    SCENES,
+    MujocoClock,
+    MujocoHand,
+    NameMap,
+    apply_variant,
+    load_name_map,
+    scene_path,
+)
 
-__all__ = ["SCENES", "MujocoHand", "NameMap", "load_name_map", "scene_path"]
+__all__ = [
+    "SCENES",
+    "MujocoClock",
+    "MujocoHand",
+    "NameMap",
+    "apply_variant",
+    "load_name_map",
+    "scene_path",
+]

@@ -1,10 +1,10 @@
 """MuJoCo simulation of a Shadow hand: :class:`MujocoHand`.
 
-The hand runs on a :class:`~handio.clock.SimClock` whose step is one ``mj_step`` followed by the
-watchdog poll, so the frame-streaming controller drives it exactly as it drives a real hand, only
-faster than real time. The same class runs the project's primitive-geom model
-(``configs/models/scene_*.xml``) and third-party models through a name map
-(``configs/hands/maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) Shadow hand.
+The hand runs on a :class:`MujocoClock`: ``sleep_until`` advances the physics with ``mj_step``
+and runs the watchdog check at the step where it falls due, so the frame-streaming controller
+drives it exactly as it drives a real hand, only faster than real time. The same class runs the
+project's primitive-geom model (``configs/models/scene_*.xml``) and third-party models through a
+name map (``configs/hands/maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) Shadow hand.
 
 Fingertip contact is read from the solver: the normal forces (``mj_contactForce``) of every
 contact between a fingertip geom and a geom outside the hand are summed per finger and mapped to
@@ -14,14 +14,15 @@ the thesis's levels 0..5 with :func:`handio.tactile.contact_level`. This costs n
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from handio.clock import SimClock
+from handio.clock import Clock
 from handio.config import config_path, load_model
 from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
 from handio.interface import HandInterface, WorldObserver
@@ -29,7 +30,7 @@ from handio.registry import BackendURL
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.tactile import contact_level
-from handio.types import HandState, TactileReading, WorldSample
+from handio.types import HandState, TactileReading, WatchdogState, WorldSample
 
 try:
     import mujoco
@@ -143,8 +144,141 @@ def _resolve_model_file(model: str) -> Path:
     return path
 
 
+class MujocoClock(Clock):
+    """Simulated time of one MuJoCo model, advanced by ``mj_step``.
+
+    ``sleep_until`` hands MuJoCo as many steps per call as it can (``mj_step(..., nstep)``):
+    a Python call per step would cost about as much as the physics step itself. A batch ends
+    at the step that ``due`` names, where ``check`` runs, so a per-step check (the watchdog)
+    acts at exactly the step it would act at if it were polled after every step.
+
+    Args:
+        model: the compiled model (``opt.timestep`` is the clock's step, s).
+        data: the state it advances.
+        due: given the step count now, the step count after which ``check`` must run next
+            (None: no check is pending).
+        check: run after the step that ``due`` named.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        due: Callable[[int], int | None],
+        check: Callable[[], None],
+    ) -> None:
+        self.timestep = float(model.opt.timestep)
+        self._model, self._data = model, data
+        self._due, self._check = due, check
+        self._steps = 0
+
+    @property
+    def steps(self) -> int:
+        """Steps simulated since the last :meth:`reset`."""
+        return self._steps
+
+    def now(self) -> float:
+        """Simulated seconds since the last :meth:`reset`."""
+        return self._steps * self.timestep
+
+    def sleep_until(self, t: float) -> None:
+        """Step the simulation until its time reaches ``t`` (to half a step)."""
+        target = round(t / self.timestep)
+        while self._steps < target:
+            due = self._due(self._steps)
+            n = target - self._steps if due is None else max(1, min(target, due) - self._steps)
+            mujoco.mj_step(self._model, self._data, n)
+            self._steps += n
+            if due is not None and self._steps >= due:
+                self._check()
+
+    def reset(self) -> None:
+        """Back to time zero (the simulation was reset)."""
+        self._steps = 0
+
+
+def _object_geoms(body: mujoco.MjsBody) -> list[mujoco.MjsGeom]:
+    return list(body.find_all(mujoco.mjtObj.mjOBJ_GEOM))
+
+
+def apply_variant(
+    spec: mujoco.MjSpec, object_body: str, *, friction: float | None, object_scale: float
+) -> None:
+    """Edit a model spec into a sim-to-real variant (before it is compiled).
+
+    Args:
+        spec: the model, changed in place.
+        object_body: the manipulated object's body; it and its child bodies are edited.
+        friction: sliding friction coefficient of every contact of an object geom (None:
+            unchanged). Object geoms outrank the hand's in ``priority``, so this is the
+            coefficient the contacts use; explicit ``<pair>`` contacts get it too.
+        object_scale: factor on the object's size (geom sizes, geom and child body
+            positions); its density stays, so mass scales by the cube and inertia by the
+            fifth power.
+
+    Raises:
+        ConfigError: a bad value, no such body, or a mesh geom to scale.
+    """
+    if friction is not None and not friction > 0:
+        raise ConfigError(f"friction: {friction!r} must be a positive coefficient")
+    if not object_scale > 0:
+        raise ConfigError(f"object_scale: {object_scale!r} must be a positive factor")
+    body = spec.body(object_body)
+    if body is None:
+        raise ConfigError(
+            f"friction/object_scale: the model has no object body {object_body!r} to edit"
+        )
+    geoms = _object_geoms(body)
+    if friction is not None:
+        names = set()
+        for geom in geoms:
+            geom.friction[0] = friction
+            names.add(geom.name)
+        for pair in spec.pairs:
+            if pair.geomname1 in names or pair.geomname2 in names:
+                pair.friction[0] = pair.friction[1] = friction
+    if object_scale != 1.0:
+        s = object_scale
+        for geom in geoms:
+            if geom.type in (
+                mujoco.mjtGeom.mjGEOM_MESH,
+                mujoco.mjtGeom.mjGEOM_HFIELD,
+                mujoco.mjtGeom.mjGEOM_SDF,
+            ):
+                raise ConfigError(
+                    f"object_scale: geom {geom.name!r} is a mesh/height field; only primitive "
+                    "geoms scale"
+                )
+            geom.size = geom.size * s
+            geom.pos = geom.pos * s
+            if not math.isnan(geom.fromto[0]):
+                geom.fromto = geom.fromto * s
+            if not math.isnan(geom.mass):
+                geom.mass = geom.mass * s**3
+        for child in body.find_all(mujoco.mjtObj.mjOBJ_BODY):
+            child.pos = child.pos * s
+        for b in [body, *body.find_all(mujoco.mjtObj.mjOBJ_BODY)]:
+            if b.explicitinertial:
+                b.mass, b.ipos = b.mass * s**3, b.ipos * s
+                b.inertia = b.inertia * s**5
+
+
 class MujocoHand(HandInterface, WorldObserver):
     """A simulated Shadow hand in a MuJoCo scene, headless and deterministic.
+
+    Scenes (``configs/models/scene_*.xml``, each with a ``grasp`` keyframe that holds the
+    object): ``cylinder`` (5 x 10 cm), ``thin_cylinder`` (3.6 x 13 cm), ``screw_cap`` (a cap on
+    a fixed bottle, hinged: ``object_angle`` is its angle), ``star_prism`` (five-pointed, 7 cm
+    across) and ``tea_caddy`` (7 x 7 x 10 cm box).
+
+    Sim-to-real variant: ``friction`` and ``object_scale`` edit the model (through
+    :class:`mujoco.MjSpec`, before it is compiled) so that a scene can stand in for the real
+    hand with a world that differs from the one a policy was learned in, e.g.
+    ``mujoco://cylinder?friction=0.6&object_scale=1.1``. ``friction`` becomes the sliding
+    friction coefficient of every contact of the object (hand and table); ``object_scale``
+    scales the object's geoms at constant density (mass x scale^3, inertia x scale^5). The
+    keyframe is not re-settled: a larger object starts pressed into the fingers, a smaller
+    one short of them, and the position servos take up the difference.
 
     Args:
         scene: scene name (``cylinder``, ``thin_cylinder``, ``screw_cap``, ``star_prism``,
@@ -156,9 +290,12 @@ class MujocoHand(HandInterface, WorldObserver):
         safety: safety filter settings.
         joint_noise: half-width of the uniform perturbation added to the hand's joints on
             reset, rad (0: start exactly at the grasp keyframe).
+        friction: sliding friction coefficient of the object's contacts (None: the scene's).
+        object_scale: size factor of the object (1: the scene's).
 
     Raises:
-        ConfigError: unknown scene, bad name map, or a spec name missing from the model.
+        ConfigError: unknown scene, bad name map, a spec name missing from the model, or a bad
+            variant value (the message names the option).
         HandInitializationError: MuJoCo could not compile the model.
     """
 
@@ -172,6 +309,8 @@ class MujocoHand(HandInterface, WorldObserver):
         spec: HandSpec | None = None,
         safety: SafetyConfig | None = None,
         joint_noise: float = 0.0,
+        friction: float | None = None,
+        object_scale: float = 1.0,
     ) -> None:
         spec = spec or load_hand_spec("shadow_e_right")
         if name_map is not None and not isinstance(name_map, NameMap):
@@ -179,16 +318,26 @@ class MujocoHand(HandInterface, WorldObserver):
         if name_map is not None and model_path is None:
             model_path = _resolve_model_file(name_map.model)
         path = Path(model_path) if model_path is not None else scene_path(scene)
+        self.scene = scene if model_path is None else str(path)
+        self.friction = friction
+        self.object_scale = object_scale
         try:
-            self._model = mujoco.MjModel.from_xml_path(str(path))
+            model_spec = mujoco.MjSpec.from_file(str(path))
         except ValueError as exc:
             raise HandInitializationError(f"MuJoCo could not load {str(path)!r}: {exc}") from exc
+        if friction is not None or object_scale != 1.0:
+            body = (name_map.object_body if name_map is not None else OBJECT_BODY) or OBJECT_BODY
+            apply_variant(model_spec, body, friction=friction, object_scale=object_scale)
+        try:
+            self._model = model_spec.compile()
+        except ValueError as exc:
+            raise HandInitializationError(f"MuJoCo could not compile {str(path)!r}: {exc}") from exc
         self._data = mujoco.MjData(self._model)
-        self.scene = scene if model_path is None else str(path)
         self.seed = seed
         self.joint_noise = joint_noise
         self._bind(spec, name_map)
-        super().__init__(spec, SimClock(self._model.opt.timestep, self._step), safety)
+        self._clock = MujocoClock(self._model, self._data, self._watchdog_due, self._poll_watchdog)
+        super().__init__(spec, self._clock, safety)
         self._limp = False
         self._mark_open()
         self.reset(seed)
@@ -196,12 +345,18 @@ class MujocoHand(HandInterface, WorldObserver):
     # -- construction ------------------------------------------------------------------------
     @classmethod
     def from_url(cls, url: BackendURL, **overrides: object) -> MujocoHand:
-        """``mujoco://screw_cap?seed=3&joint_noise=0.01&map=gymnasium_robotics_shadow``."""
+        """``mujoco://screw_cap?seed=3&joint_noise=0.01&friction=0.6&object_scale=1.1``.
+
+        ``map=gymnasium_robotics_shadow`` loads a third-party model through a name map.
+        """
         options: dict[str, object] = {
             "scene": url.target.strip("/") or DEFAULT_SCENE,
             "seed": url.option("seed", 0, int),
             "joint_noise": url.option("joint_noise", 0.0, float),
+            "object_scale": url.option("object_scale", 1.0, float),
         }
+        if "friction" in url.query:
+            options["friction"] = url.option("friction", 0.0, float)
         if "map" in url.query:
             options["name_map"] = url.query["map"]
         options.update(overrides)
@@ -237,13 +392,19 @@ class MujocoHand(HandInterface, WorldObserver):
             object_body, object_joint = name_map.object_body, name_map.object_joint
             self._key = name_map.keyframe
 
-        jids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, joint_maps[n].name, "joint") for n in spec.joint_names]
+        jids = [
+            self._id(mujoco.mjtObj.mjOBJ_JOINT, joint_maps[n].name, "joint")
+            for n in spec.joint_names
+        ]
         self._qadr = m.jnt_qposadr[jids].copy()
         self._dadr = m.jnt_dofadr[jids].copy()
         self._jsign = np.array([joint_maps[n].sign for n in spec.joint_names])
         self._joffset = np.array([joint_maps[n].offset for n in spec.joint_names])
         self._aid = np.array(
-            [self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, act_maps[n].name, "actuator") for n in spec.actuator_names]
+            [
+                self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, act_maps[n].name, "actuator")
+                for n in spec.actuator_names
+            ]
         )
         self._ascale = np.array([act_maps[n].scale for n in spec.actuator_names])
         self._aoffset = np.array([act_maps[n].offset for n in spec.actuator_names])
@@ -254,11 +415,14 @@ class MujocoHand(HandInterface, WorldObserver):
         # contacts between two hand geoms (thumb on finger) are not object contact.
         hand_roots = set(m.body_rootid[m.jnt_bodyid[jids]].tolist())
         self._hand_geom = np.isin(m.body_rootid[m.geom_bodyid], list(hand_roots))
-        self._tip_finger: dict[int, str] = {}
-        for finger, geoms in tips.items():
-            for g in geoms:
-                self._tip_finger[self._id(mujoco.mjtObj.mjOBJ_GEOM, g, "fingertip geom")] = finger
         self._fingers = tuple(tips)
+        # geom id -> index into self._fingers, -1 for a geom that is no fingertip
+        self._tip_index = np.full(m.ngeom, -1)
+        for k, geoms in enumerate(tips.values()):
+            for g in geoms:
+                self._tip_index[self._id(mujoco.mjtObj.mjOBJ_GEOM, g, "fingertip geom")] = k
+        self._forces_at: int | None = None
+        self._forces: dict[str, float] = {}
 
         self._object_body = (
             self._id(mujoco.mjtObj.mjOBJ_BODY, object_body, "object body")
@@ -270,9 +434,7 @@ class MujocoHand(HandInterface, WorldObserver):
             j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, object_joint)
             if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE:
                 self._object_hinge = int(m.jnt_qposadr[j])
-        self._key_id = (
-            mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, self._key) if self._key else -1
-        )
+        self._key_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, self._key) if self._key else -1
         if self._key and self._key_id < 0:
             raise ConfigError(f"keyframe {self._key!r} is not in the MuJoCo model {self.scene!r}")
 
@@ -292,9 +454,18 @@ class MujocoHand(HandInterface, WorldObserver):
         """Fingers with a fingertip contact reading, e.g. ``("TH", "FF", "MF", "RF", "LF")``."""
         return self._fingers
 
-    def _step(self) -> None:
-        mujoco.mj_step(self._model, self._data)
-        self._poll_watchdog()
+    def _watchdog_due(self, steps: int) -> int | None:
+        """The first step count at which the watchdog expires (None: it cannot now)."""
+        last = self.safety.last_command_time
+        if self._watchdog is not WatchdogState.ACTIVE or last is None:
+            return None
+        dt = self._model.opt.timestep
+        # Start just below the deadline and walk up with the filter's own test, so rounding
+        # cannot move the expiry by a step against a per-step poll.
+        due = max(steps + 1, math.floor((last + self.safety.config.watchdog_timeout) / dt))
+        while not self.safety.watchdog_expired(due * dt):
+            due += 1
+        return due
 
     def reset(self, seed: int | None = None) -> HandState:
         """Go back to the grasp keyframe (or the model's default pose) at sim time 0.
@@ -319,6 +490,7 @@ class MujocoHand(HandInterface, WorldObserver):
         self._restore_gains()
         mujoco.mj_forward(m, d)
         self.clock.reset()
+        self._forces_at = None
         # The keyframe's ctrl is what the actuators hold (a grasp squeezes past the contact
         # pose), so the safety filter starts from it, not from the measured positions.
         ctrl = (d.ctrl[self._aid] - self._aoffset) / self._ascale
@@ -339,7 +511,8 @@ class MujocoHand(HandInterface, WorldObserver):
         efforts = d.qfrc_actuator[self._dadr] * self._jsign
         forces = self._tip_forces()
         tactile = {
-            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f]) for f in self._fingers
+            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f])
+            for f in self._fingers
         }
         return HandState(
             time=self.clock.now(),
@@ -363,17 +536,25 @@ class MujocoHand(HandInterface, WorldObserver):
 
     # -- WorldObserver -----------------------------------------------------------------------
     def _tip_forces(self) -> dict[str, float]:
+        """Normal force per finger, N, summed over its tip's contacts with non-hand geoms."""
+        # read() and observe() both ask once a frame; the contacts change only with a step.
+        if self._forces_at == self._clock.steps:
+            return dict(self._forces)
         m, d = self._model, self._data
-        forces = dict.fromkeys(self._fingers, 0.0)
+        totals = np.zeros(len(self._fingers))
+        g1, g2 = d.contact.geom1, d.contact.geom2
+        k1, k2 = self._tip_index[g1], self._tip_index[g2]
         wrench = np.zeros(6)
-        for i in range(d.ncon):
-            g1, g2 = int(d.contact.geom1[i]), int(d.contact.geom2[i])
-            for tip, other in ((g1, g2), (g2, g1)):
-                finger = self._tip_finger.get(tip)
-                if finger is not None and not self._hand_geom[other]:
-                    mujoco.mj_contactForce(m, d, i, wrench)
-                    forces[finger] += float(wrench[0])
-        return forces
+        for i in np.flatnonzero(
+            ((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])
+        ):
+            mujoco.mj_contactForce(m, d, int(i), wrench)
+            totals[k1[i] if k1[i] >= 0 else k2[i]] += wrench[0]
+        self._forces_at, self._forces = (
+            self._clock.steps,
+            dict(zip(self._fingers, totals.tolist(), strict=True)),
+        )
+        return dict(self._forces)
 
     def observe(self) -> WorldSample:
         """The object's pose (m, world frame; quaternion w, x, y, z) and fingertip forces (N).

@@ -6,6 +6,7 @@
 <mujoco model="scene_cylinder">
   <include file="shadow_e_right.xml"/>
   <include file="common.xml"/>
+  <include file="table.xml"/>
 
   <worldbody>
     <body name="object" pos="0 0 0.14">

@@ -17,16 +17,19 @@
   the other, as the real tendon-and-spring finger does when it wraps an object.
 
   Contact: hand geoms have contype 1, conaffinity 0, so hand links never collide with each other
-  (a speed choice: the scripted and learned motions keep fingers apart); objects and the table
-  have conaffinity 1 and collide with every hand geom. Fingertip geoms are named rh_xxtip_geom;
-  the backend reads their contact normal forces with mj_contactForce.
+  (a speed choice: the scripted and learned motions keep fingers apart); free objects and the
+  table have conaffinity 1 and collide with every hand geom. A scene may instead list explicit
+  <pair>s (the screw cap does: no broad phase, analytic capsule pairs). Fingertip geoms are named
+  rh_xxtip_geom; the backend reads their contact normal forces with mj_contactForce.
 -->
 <mujoco model="shadow_e_right">
   <compiler angle="radian" autolimits="true"/>
 
   <default>
     <default class="rh_hand">
-      <joint damping="0.1" armature="0.001" frictionloss="0.01"/>
+      <!-- no joint frictionloss (Menagerie has 0.01 N m): against kp 1.5-3 N m/rad servos it
+           shifts a pose by a few mrad, and its 24 constraint rows doubled the solver's work -->
+      <joint damping="0.1" armature="0.001"/>
       <geom type="capsule" contype="1" conaffinity="0" condim="4" friction="1.0 0.02 0.001"
             solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.2 0.2 0.22 1"/>
       <site type="sphere" size="0.004" rgba="0.9 0.3 0.3 1" group="3"/>

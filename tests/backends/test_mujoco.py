@@ -1,16 +1,18 @@
-"""MujocoHand: grasp hold, drop, contact, determinism, limits, the name map, conformance."""
+"""MujocoHand: grasp, drop, contact, determinism, limits, variants, name map, conformance."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from backends.mujoco import MujocoHand
+from backends.mujoco import SCENES, MujocoHand
+from handio.errors import ConfigError
 from handio.registry import open_hand
 from handio.spec import load_hand_spec
 from handio.testing import check_hand
 
 FINGERS = ("TH", "FF", "MF", "RF", "LF")
+FREE_SCENES = ("cylinder", "thin_cylinder", "star_prism", "tea_caddy")
 
 
 def _hold(hand: MujocoHand, targets: np.ndarray, seconds: float, rate_hz: float = 20.0) -> None:
@@ -22,20 +24,31 @@ def _hold(hand: MujocoHand, targets: np.ndarray, seconds: float, rate_hz: float 
         hand.command(targets)
 
 
-def test_grasp_holds_cylinder_for_two_seconds() -> None:
-    with MujocoHand("cylinder") as hand:
+@pytest.mark.parametrize("scene", FREE_SCENES)
+def test_grasp_holds_object_for_two_seconds(scene: str) -> None:
+    with MujocoHand(scene) as hand:
         start = hand.observe().object_position
         _hold(hand, hand.read().targets, 2.0)
         end = hand.observe().object_position
-        assert np.linalg.norm(end - start) < 0.01, f"object moved {end - start} m"
-        assert end[2] > 0.12
+        assert np.linalg.norm(end - start) < 0.01, f"{scene}: object moved {end - start} m"
 
 
-def test_open_hand_drops_cylinder_to_table() -> None:
-    with MujocoHand("cylinder") as hand:
+@pytest.mark.parametrize("scene", FREE_SCENES)
+def test_open_hand_drops_object_to_table(scene: str) -> None:
+    with MujocoHand(scene) as hand:
+        start = hand.observe().object_position
         _hold(hand, np.clip(np.zeros(20), hand.spec.actuator_lower, hand.spec.actuator_upper), 2.0)
-        position = hand.observe().object_position
-        assert position[2] < 0.06, f"cylinder centre at {position[2]:.3f} m, not on the table"
+        end = hand.observe().object_position
+        # every object's centre is at least 8 cm above the table in the grasp, at most 6.5 cm
+        # above it when it rests there
+        assert end[2] < 0.066 and start[2] - end[2] > 0.05, f"{scene}: centre {start} -> {end} m"
+
+
+@pytest.mark.parametrize("scene", sorted(SCENES))
+def test_grasp_keyframe_touches_with_every_fingertip(scene: str) -> None:
+    with MujocoHand(scene) as hand:
+        forces = hand.observe().contact_forces
+        assert all(0.05 < forces[f] < 10.0 for f in FINGERS), forces
 
 
 def test_contact_on_touching_fingers_only() -> None:
@@ -104,8 +117,40 @@ def test_gymnasium_robotics_model_through_name_map() -> None:
         assert np.isfinite(hand.observe().object_position).all()
 
 
-def test_conformance_suite() -> None:
-    check_hand(lambda: MujocoHand("screw_cap"))
+@pytest.mark.parametrize("scene", sorted(SCENES))
+def test_conformance_suite(scene: str) -> None:
+    check_hand(lambda: MujocoHand(scene))
+
+
+def test_variant_changes_object_size_mass_and_friction() -> None:
+    with (
+        MujocoHand("cylinder") as base,
+        open_hand("mujoco://cylinder?friction=0.6&object_scale=1.1") as variant,
+    ):
+        assert isinstance(variant, MujocoHand)
+        b, v = base.model, variant.model
+        assert v.geom("object_geom").size[:2] == pytest.approx(1.1 * b.geom("object_geom").size[:2])
+        assert v.geom("object_geom").friction[0] == pytest.approx(0.6)
+        assert b.geom("object_geom").friction[0] == pytest.approx(1.0)
+        body = "object"
+        assert v.body(body).mass[0] == pytest.approx(1.1**3 * b.body(body).mass[0])
+        assert v.body(body).inertia == pytest.approx(1.1**5 * b.body(body).inertia)
+        # object geoms outrank the fingertips, so the contacts use the variant's coefficient
+        assert v.geom("object_geom").priority > v.geom("rh_thtip_geom").priority
+    with MujocoHand("screw_cap", friction=0.5) as cap:
+        assert all(cap.model.pair_friction[:, :2].ravel() == 0.5)
+    with MujocoHand("star_prism", object_scale=1.2) as star, MujocoHand("star_prism") as ref:
+        arm, ref_arm = star.model.geom("object_arm0"), ref.model.geom("object_arm0")
+        assert arm.pos == pytest.approx(1.2 * ref_arm.pos)
+
+
+def test_variant_rejects_bad_values() -> None:
+    with pytest.raises(ConfigError, match="object_scale"):
+        MujocoHand("cylinder", object_scale=0.0)
+    with pytest.raises(ConfigError, match="friction"):
+        open_hand("mujoco://cylinder?friction=-1")
+    with pytest.raises(ConfigError, match="friction"):
+        open_hand("mujoco://cylinder?friction=high")
 
 
 def test_watchdog_limp_zeroes_the_servos() -> None:
@@ -117,3 +162,25 @@ def test_watchdog_limp_zeroes_the_servos() -> None:
         hand.clock.sleep_until(hand.clock.now() + 1.0)
         assert hand.read().watchdog is WatchdogState.LIMP
         assert np.all(hand.model.actuator_gainprm[:, 0] == 0.0)
+
+
+def test_watchdog_acts_at_the_step_a_per_step_poll_would() -> None:
+    # The clock hands MuJoCo many steps per call; going limp must still happen on the first
+    # step past the timeout, so one long sleep equals a sleep per step, bit for bit.
+    from handio.safety import SafetyConfig
+    from handio.types import WatchdogState
+
+    def run(per_step: bool) -> np.ndarray:
+        with MujocoHand("cylinder", safety=SafetyConfig(watchdog_action="limp")) as hand:
+            hand.command(hand.read().targets)
+            end = hand.clock.now() + 0.5 + 0.1
+            if per_step:  # the reference: a read (which polls the watchdog) after every step
+                while hand.clock.now() < end - hand.clock.timestep / 2:
+                    hand.clock.sleep_until(hand.clock.now() + hand.clock.timestep)
+                    hand.read()
+            else:
+                hand.clock.sleep_until(end)
+            assert hand.read().watchdog is WatchdogState.LIMP
+            return hand.data.qpos.copy()
+
+    assert np.array_equal(run(per_step=True), run(per_step=False))
