@@ -4,6 +4,7 @@
 
     handio hands                         hand specs and backends found
     handio sim SCENE --play FILE         stream a parameter file on a MuJoCo scene
+    handio play FILE --hand URL          stream a parameter file to any hand
     handio demo                          the main job on the embedded default
     handio gist ...                      gist tools (extract, rank, segment, synth, state, check)
     handio record --glove URL --out F    record a data-glove into MCAP
@@ -24,6 +25,7 @@ import numpy as np
 from handio.config import builtin_config_dir, config_path
 from handio.controller import TrialRecord, load_trial_plan, stream_trial
 from handio.errors import HandIOError
+from handio.interface import WorldObserver
 from handio.registry import available_backends, backend_class, open_hand
 from handio.spec import HandSpec, load_hand_spec
 
@@ -48,7 +50,7 @@ def rotation_deg(record: TrialRecord) -> float:
 
 def summarize(record: TrialRecord, spec: HandSpec) -> str:
     """A few lines on what a trial did: time, object motion, contacts, safety."""
-    lines = [f"frames streamed: {record.n_frames} over {record.times[-1] - record.times[0]:.2f} s (sim clock)"]
+    lines = [f"frames streamed: {record.n_frames} over {record.times[-1] - record.times[0]:.2f} s on the hand's clock"]
     if record.world:
         moved = np.linalg.norm(record.world[-1].object_position - record.world[0].object_position)
         lines.append(f"object rotation: {rotation_deg(record):+.1f} deg, displacement {moved * 100:.1f} cm")
@@ -105,6 +107,18 @@ def cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_play(args: argparse.Namespace) -> int:
+    plan = load_trial_plan(args.file)
+    with open_hand(args.hand) as hand:
+        observer = hand if isinstance(hand, WorldObserver) else None
+        record = stream_trial(hand, plan, observer=observer)
+        spec = hand.spec
+    print(summarize(record, spec))
+    last = record.states[-1]
+    print(f"lost cycles: {last.lost_cycles}, errors: {last.errors}")
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     began = time.perf_counter()
@@ -155,6 +169,17 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                        help="force adaptive grasping control off")
     p.set_defaults(func=cmd_sim)
+
+    p = sub.add_parser(
+        "play",
+        help="stream a parameter file to any hand (simulated or real) by URL",
+        description="The same controller as 'sim', on any backend: e.g. --hand "
+        "'shadow-can://?interface=socketcan&channel=can0' for a real hand, or the virtual hand "
+        "through 'handio vcan-server'. Runs on the hand's clock (wall time for hardware).",
+    )
+    p.add_argument("file", help="parameter file (YAML/JSON), e.g. a learned one")
+    p.add_argument("--hand", required=True, metavar="URL", help="hand URL (see 'handio hands')")
+    p.set_defaults(func=cmd_play)
 
     p = sub.add_parser(
         "demo",
