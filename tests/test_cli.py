@@ -67,3 +67,33 @@ def test_hands_lists_the_built_in_backends_as_usable(tmp_path, backend):
     assert result.returncode == 0
     line = next(l for l in result.stdout.splitlines() if l.strip().startswith(f"{backend}://"))
     assert line.rstrip().endswith("ok"), line
+
+
+def _start(args, cwd):
+    """Start a handio service and return (process, its 'ready ...' line)."""
+    proc = subprocess.Popen([str(HANDIO), *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    assert line.startswith("ready"), (line, proc.poll())
+    return proc, line
+
+
+def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
+    """The lab path: loopback CAN server, the hand's firmware and the host, three processes."""
+    server, ready = _start(["vcan-server", "--port", "0"], tmp_path)
+    procs = [server]
+    try:
+        port = ready.split(":")[-1].strip()
+        hand, _ = _start(["virtual-hand", "--interface", "socketcand", "--host", "127.0.0.1",
+                          "--port", port, "--channel", "can0"], tmp_path)
+        procs.append(hand)
+        plan = tmp_path / "p.yaml"
+        plan.write_text("frames: 10\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: 0.4}}\n")
+        url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0"
+        result = run("play", str(plan), "--hand", url, cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        assert "frames streamed: 10" in result.stdout
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+            proc.wait(timeout=10)
