@@ -14,12 +14,21 @@ CM = load_glove_layout("cyberglove_22").channel_map()
 GIST_SCENARIOS = ("screw_cap", "screw_cap_reverse", "star_prism", "ladle")
 
 
+BEST = {"zero_tolerance": 1.0, "still_window": 3, "idle_channels": (1, 2, 4)}
+"""Quantisation-aware stillness on the finger's own sensors (see GistParams); the thesis's
+literal settings are the defaults."""
+
+
 def agreement(demos, params):
+    """Frame agreement against the truth under the thesis's shortest idle motion for the
+    method (L_idle_min for method 2, sigma otherwise; SyntheticDemo.truth_for)."""
+    min_idle = params.idle_min_length if params.idle_method == 2 else params.sigma
     exact, tol, kinetic = [], [], []
     for d in demos:
         g = extract_action_gist(d.raw, d.times, CM, params)
+        truth = d.truth_for(min_idle)
         for f in FINGERS:
-            lab, gt = g.frame_labels(f), d.truth[f]
+            lab, gt = g.frame_labels(f), truth[f]
             ok = lab == gt
             near = np.zeros_like(ok)
             bounds = np.flatnonzero(gt[1:] != gt[:-1]) + 1
@@ -74,11 +83,14 @@ def main():
     out = {"action_gist": {}, "segmentation": {}}
     demos = [d for sc in GIST_SCENARIOS for d in generate(sc, seed=21)]
     periodic_demos = [d for sc in PERIODIC_SCENARIOS for d in generate(sc, seed=21)]
-    for idle in (1, 2, 3):
-        for sigma in (2, 3, 5, 10):
-            p = GistParams(sigma=sigma, idle_method=idle)
-            out["action_gist"][f"idle{idle}_sigma{sigma}"] = {
-                "gist_scenarios": agreement(demos, p), "periodic_scenarios": agreement(periodic_demos, p)}
+    for setting, extra in (("thesis", {}), ("best", BEST)):
+        for idle in (1, 2, 3):
+            for sigma in (2, 3, 5, 10):
+                p = GistParams(sigma=sigma, idle_method=idle, **extra)
+                out["action_gist"][f"{setting}_idle{idle}_sigma{sigma}"] = {
+                    "gist_scenarios": agreement(demos, p),
+                    "periodic_scenarios": agreement(periodic_demos, p),
+                    "all": agreement(demos + periodic_demos, p)}
     for idle in (1, 2, 3):
         for sigma in (2, 3, 5):
             rows, summary = segmentation_table(sigma, idle)

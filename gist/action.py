@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from scipy.ndimage import correlate1d
+from numpy.lib.stride_tricks import sliding_window_view
 
 FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
 """Finger codes in thesis order: thumb, first (index), middle, ring, little."""
@@ -41,6 +41,12 @@ ChannelMap = Mapping[str, Sequence[tuple[int, int] | None]]
 _V3_SIGN = np.array([+1, -1, -1, +1, +1, -1, -1, +1])
 _V4_SIGN = np.array([+1, +1, -1, -1, +1, +1, -1, -1])
 _CLOSING = np.array([-1, -1, -1, -1, +1, +1, +1, +1])
+_SIGNS = np.array([-1, 0, 1])
+_CONDITION_TABLE = np.array([
+    (c == _CLOSING) & ((a == 0) | (a == _V3_SIGN)) & ((b == 0) | (b == _V4_SIGN))
+    for c in _SIGNS for a in _SIGNS for b in _SIGNS
+])  # fmt: skip
+"""``C^j`` for each (open/close, v3, v4) sign triple, indexed ``9 (c+1) + 3 (s3+1) + (s4+1)``."""
 
 
 @dataclass(frozen=True)
@@ -252,19 +258,16 @@ def condition_matrix(v: np.ndarray) -> np.ndarray:
     and ``v4 >= 0`` (1, 2, 5, 6) or ``<= 0`` (3, 4, 7, 8); zero satisfies both, so a frame
     may match several labels.
     """
-    close = np.sign(np.where(v[:, 1] != 0, v[:, 1], v[:, 0]))
-    s3 = np.sign(v[:, 2])[:, None]
-    s4 = np.sign(v[:, 3])[:, None]
-    return (
-        (close[:, None] == _CLOSING[None, :])
-        & ((s3 == 0) | (s3 == _V3_SIGN[None, :]))
-        & ((s4 == 0) | (s4 == _V4_SIGN[None, :]))
-    )
+    close = np.sign(np.where(v[:, 1] != 0, v[:, 1], v[:, 0])).astype(np.int8)
+    s3 = np.sign(v[:, 2]).astype(np.int8)
+    s4 = np.sign(v[:, 3]).astype(np.int8)
+    # 27 sign patterns, each one row of the table: a lookup instead of 8 comparisons a frame
+    return _CONDITION_TABLE[(close + 1) * 9 + (s3 + 1) * 3 + (s4 + 1)]
 
 
 def single_similarity(v: np.ndarray, eps: float = 0.05) -> np.ndarray:
     """Eq. 3.1: ``I[i, j] = sum_k |v_i^k| + eps`` where ``C^j`` holds, else 0 (frames x 8)."""
-    return np.where(condition_matrix(v), np.abs(v).sum(axis=1, keepdims=True) + eps, 0.0)
+    return condition_matrix(v) * (np.abs(v).sum(axis=1, keepdims=True) + eps)
 
 
 def gaussian_kernel(sigma: float, truncate: float = 8.0) -> np.ndarray:
@@ -281,26 +284,65 @@ def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) ->
     Gaussian is below floating resolution, so the result equals the full O(N^2) sum to
     floating tolerance at O(N sigma) cost. Frames outside the recording contribute nothing.
 
+    The direct sum is evaluated as dense matrix products: the frames are cut into blocks of
+    ``B`` outputs, each needing ``B + 2r`` inputs, and one banded ``B x (B + 2r)`` matrix of
+    kernel values multiplies all blocks and columns at once. That does about
+    ``(B + 2r) / (2r + 1)`` times the multiply-adds of a plain filter, but at BLAS speed, so
+    an hour of 100 Hz data is several times faster than ``scipy.ndimage.correlate1d``; it
+    stays an exact float64 sum (no FFT rounding, zeros stay zeros). Rows are processed in
+    chunks to bound the temporary memory.
+
     Args:
-        intensity: ``I``, frames x labels.
+        intensity: ``I``, frames x labels (any number of label columns).
         sigma: Gaussian standard deviation, frames.
         truncate: cut-off, in units of sigma.
     """
-    return correlate1d(
-        intensity, gaussian_kernel(sigma, truncate), axis=0, mode="constant", cval=0.0
-    )
+    intensity = np.asarray(intensity, dtype=float)
+    kernel = gaussian_kernel(sigma, truncate)
+    n, cols = intensity.shape
+    r = (kernel.size - 1) // 2
+    block = max(64, 2 * r)
+    band = np.zeros((block, block + 2 * r))
+    for i in range(block):
+        band[i, i : i + 2 * r + 1] = kernel
+    out = np.empty((n, cols))
+    chunk = block * max(1, 32768 // block)
+    for lo in range(0, n, chunk):
+        hi = min(n, lo + chunk)
+        n_blocks = -(-(hi - lo) // block)
+        padded = np.zeros((n_blocks * block + 2 * r, cols))
+        src_lo, src_hi = max(0, lo - r), min(n, lo + n_blocks * block + r)
+        padded[src_lo - (lo - r) : src_hi - (lo - r)] = intensity[src_lo:src_hi]
+        windows = sliding_window_view(padded, (block + 2 * r, cols))[::block, 0]
+        stacked = windows.transpose(1, 0, 2).reshape(block + 2 * r, n_blocks * cols)
+        res = (band @ stacked).reshape(block, n_blocks, cols).transpose(1, 0, 2)
+        out[lo:hi] = res.reshape(n_blocks * block, cols)[: hi - lo]
+    return out
+
+
+def labels_from_influence(p: np.ndarray) -> np.ndarray:
+    """``argmax_j P[i, j]`` + 1 over the kinetic columns, idle where there is no evidence.
+
+    Labels whose influence is within a relative 1e-12 of the largest count as tied, and the
+    first of them wins: a frame with a zero v3 or v4 matches two labels with equal intensity
+    (Fig. 3.4), and the summation order of a matrix product must not break that tie.
+    A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
+    nothing moved near it.
+
+    Args:
+        p: influence, frames x 8.
+    """
+    top = p.max(axis=1, keepdims=True)
+    labels = (np.argmax(p >= top * (1.0 - 1e-12), axis=1) + 1).astype(np.int8)
+    labels[top[:, 0] <= 0.0] = IDLE
+    return labels
 
 
 def kinetic_labels(v: np.ndarray, sigma: float, eps: float = 0.05, truncate: float = 8.0) -> np.ndarray:
-    """First pass: ``argmax_j P[i, j]`` over the kinetic labels 1..8 (int array).
-
-    A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
-    nothing moved near it.
+    """First pass: ``argmax_j P[i, j]`` over the kinetic labels 1..8 (int array); see
+    :func:`labels_from_influence` for ties and frames without evidence.
     """
-    p = mrf_influence(single_similarity(v, eps), sigma, truncate)
-    labels = (np.argmax(p, axis=1) + 1).astype(np.int8)
-    labels[p.max(axis=1) <= 0.0] = IDLE
-    return labels
+    return labels_from_influence(mrf_influence(single_similarity(v, eps), sigma, truncate))
 
 
 def _runs(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -379,6 +421,9 @@ def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray
         tolerance: largest span that counts as still, counts.
         window: frames looked back, >= 1.
     """
+    if window == 1:
+        v = np.abs(np.diff(x, axis=0))
+        return np.concatenate(([True], np.all(v <= tolerance, axis=1)))
     hi, lo = x.copy(), x.copy()
     for lag in range(1, window + 1):
         np.maximum(hi[lag:], x[:-lag], out=hi[lag:])
@@ -387,7 +432,11 @@ def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray
 
 
 def label_finger(
-    x: np.ndarray, v: np.ndarray, params: GistParams, raw_bits: int = 8
+    x: np.ndarray,
+    v: np.ndarray,
+    params: GistParams,
+    raw_bits: int = 8,
+    influence: np.ndarray | None = None,
 ) -> np.ndarray:
     """Per-frame labels 1..9 of one finger: kinetic pass, then the chosen idle pass.
 
@@ -396,8 +445,13 @@ def label_finger(
         v: their differences, frames x 4.
         params: extraction parameters.
         raw_bits: bit depth of the raw values (8 or 12), for ``threshold3_deg``.
+        influence: ``P`` of Eq. 3.2 (frames x 8) if already computed from ``v``, as
+            :func:`extract_action_gist` does for all fingers in one convolution.
     """
-    labels = kinetic_labels(v, params.sigma, params.eps, params.truncate)
+    if influence is None:
+        labels = kinetic_labels(v, params.sigma, params.eps, params.truncate)
+    else:
+        labels = labels_from_influence(influence)
     idle_cols = [k - 1 for k in sorted(set(params.idle_channels))]
     still = still_frames(x[:, idle_cols], params.zero_tolerance, params.still_window)
     if params.idle_method == 1:
@@ -460,7 +514,7 @@ def extract_action_gist(
     if not np.all(np.isfinite(raw)):
         bad = np.argwhere(~np.isfinite(raw))[0]
         raise ValueError(f"raw[{bad[0]}, {bad[1]}] is not finite: {raw[bad[0], bad[1]]!r}")
-    motions = {}
+    per_finger = {}
     for finger, chans in channels.items():
         if len(chans) != 4:
             raise ValueError(f"channels[{finger!r}] must have 4 entries (v1..v4), got {len(chans)}")
@@ -470,7 +524,14 @@ def extract_action_gist(
                     f"channels[{finger!r}].v{k + 1}: column {chan[0]} out of range for "
                     f"{raw.shape[1]} sensors"
                 )
-        x, v = finger_differences(raw, chans)
-        labels = label_finger(x, v, params, raw_bits)
+        per_finger[finger] = finger_differences(raw, chans)
+    if not per_finger:
+        return ActionGist({}, raw.shape[0], params)
+    # one convolution for all fingers' label columns: the FFT set-up is paid once
+    intensity = np.hstack([single_similarity(v, params.eps) for _, v in per_finger.values()])
+    influence = mrf_influence(intensity, params.sigma, params.truncate)
+    motions = {}
+    for k, (finger, (x, v)) in enumerate(per_finger.items()):
+        labels = label_finger(x, v, params, raw_bits, influence[:, 8 * k : 8 * k + 8])
         motions[finger] = motions_from_labels(finger, labels, x, times)
     return ActionGist(motions, raw.shape[0], params)

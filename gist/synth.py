@@ -254,7 +254,8 @@ def render(
     contact_true = {f: np.zeros(n, dtype=bool) for f in FINGERS}
     onsets: dict[str, list[tuple[int, int]]] = {f: [] for f in FINGERS}
     last_end = dict.fromkeys(FINGERS, -np.inf)
-    spans: list[tuple[Stroke, np.ndarray]] = []
+    steps = {f: np.zeros((n + 1, 4)) for f in FINGERS}  # stroke amplitudes held after each end
+    spans: list[tuple[Stroke, slice]] = []
     posture = {f: np.zeros(4) for f in FINGERS}  # joints at the end of the last stroke, degrees
     for s in sorted(strokes, key=lambda s: (s.finger, s.start)):
         if s.label not in _DIRECTIONS:
@@ -272,15 +273,20 @@ def render(
         if rng.random() < model.contra_dip_probability:
             amp[0] *= -0.3
         posture[s.finger] += amp
-        joints[s.finger] += _min_jerk((t - s.start) / s.duration)[:, None] * amp
-        inside = (t >= s.start) & (t < s.start + s.duration)
-        spans.append((s, inside))
+        # the profile is 0 before the stroke and 1 after it: only its own frames are
+        # evaluated, the held amplitude is added once at the end through a cumulative sum
+        i0, i1 = np.searchsorted(t, (s.start, s.start + s.duration), side="left")
+        joints[s.finger][i0:i1] += _min_jerk((t[i0:i1] - s.start) / s.duration)[:, None] * amp
+        steps[s.finger][i1] += amp
+        spans.append((s, slice(i0, i1)))
         if s.contact:
             lag = rng.uniform(*model.tactile_latency_s)
-            touch = (t >= s.start + lag) & (t < s.start + s.duration)
-            contact_true[s.finger] |= touch
-            if touch.any():
-                onsets[s.finger].append((int(np.argmax(touch)), int(np.flatnonzero(touch)[-1])))
+            c0, c1 = np.searchsorted(t, (s.start + lag, s.start + s.duration), side="left")
+            contact_true[s.finger][c0:c1] = True
+            if c1 > c0:
+                onsets[s.finger].append((int(c0), int(c1) - 1))
+    for f in FINGERS:
+        joints[f] += np.cumsum(steps[f], axis=0)[:n]
 
     sensed = _sensed_abduction(joints)
     for s, inside in spans:

@@ -141,3 +141,22 @@ def test_labels_change_slowly_with_sigma():
         prev = lab
     assert max(changes[3:]) < 0.15  # from sigma 4 on, one step of sigma moves few frames
     assert np.mean(changes) < 0.08
+
+
+def test_quantisation_flicker_is_still_but_slow_motion_is_not():
+    from gist.action import still_frames
+
+    flicker = np.tile([[10.0], [11.0]], (10, 1))
+    ramp = np.arange(20.0)[:, None]
+    assert still_frames(flicker, 1, 3).all()
+    assert not still_frames(ramp, 1, 3)[3:].any()
+    assert np.array_equal(still_frames(flicker, 0, 1)[1:], np.zeros(19, bool))
+
+
+def test_truth_for_absorbs_pauses_shorter_than_an_idle_motion():
+    d = generate("screw_cap", 3)[0]
+    d.truth["FF"][:] = 9
+    d.truth["FF"][10:20], d.truth["FF"][24:40] = 5, 7  # a 4-frame pause between two strokes
+    t = d.truth_for(15)["FF"]
+    assert t[20:22].tolist() == [5, 5] and t[22:24].tolist() == [7, 7]
+    assert t[:10].tolist() == [5] * 10 and (t[40:] == 9).all()
