@@ -17,7 +17,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from gist.action import GistParams  # noqa: E402, extract_action_gist
+from gist.action import GistParams, extract_action_gist  # noqa: E402
 from gist.segmentation import segment_periodic  # noqa: E402
 from gist.synth import periodic  # noqa: E402
 from handio.gloves import load_glove_layout  # noqa: E402
