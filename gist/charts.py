@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+from handio.plots import require_matplotlib
 from gist.action import FINGERS, IDLE, ActionGist
 
 # Cool (blue) series for opening 1-4, warm (red) series for closing 5-8, grey for idle.
@@ -19,21 +20,6 @@ LABEL_COLOURS: dict[int, str] = {
     5: "#fcae91", 6: "#fb6a4a", 7: "#de2d26", 8: "#a50f15",
     IDLE: "#d9d9d9",
 }  # fmt: skip
-
-
-def _pyplot() -> Any:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-    except ImportError as exc:
-        from handio.errors import BackendNotAvailableError
-
-        raise BackendNotAvailableError(
-            "charts need matplotlib; install the 'viz' extra: pip install 'handio[viz]'"
-        ) from exc
-    return plt
 
 
 def action_gist_chart(
@@ -53,7 +39,7 @@ def action_gist_chart(
     Raises:
         BackendNotAvailableError: matplotlib is not installed.
     """
-    plt = _pyplot()
+    plt = require_matplotlib()
     fingers = [f for f in FINGERS if f in gist.motions]
     fig, ax = plt.subplots(figsize=(10, 0.6 * len(fingers) + 1.2))
     for row, finger in enumerate(fingers):

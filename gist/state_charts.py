@@ -14,7 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 from gist.action import FINGERS
-from gist.charts import LABEL_COLOURS, _pyplot
+from gist.charts import LABEL_COLOURS
+from handio.plots import require_matplotlib
 from gist.state import Contact, ContactChange, ContactForce, StateActionGist
 
 _FINGER_KINDS = (Contact, ContactChange, ContactForce)
@@ -30,7 +31,7 @@ def state_action_gist_chart(gist: StateActionGist, title: str = "") -> Any:
     Raises:
         BackendNotAvailableError: matplotlib is not installed.
     """
-    plt = _pyplot()
+    plt = require_matplotlib()
     action = gist.action_gist()
     fingers = [f for f in FINGERS if action is None or f in action.motions]
     fig, ax = plt.subplots(figsize=(12, 1.0 + 0.75 * len(fingers) + 0.25 * _text_rows(gist)))

@@ -16,11 +16,11 @@ from handio.spec import HandSpec
 
 
 def require_matplotlib():  # noqa: ANN201 - returns the pyplot module
-    """Import matplotlib headless, or say which extra to install."""
+    """Import matplotlib headless (Agg unless a backend was chosen), or name the extra."""
     try:
         import matplotlib
 
-        matplotlib.use("Agg")
+        matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
     except ImportError as exc:
         raise BackendNotAvailableError(

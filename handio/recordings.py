@@ -8,8 +8,8 @@ The CSV format (one row per frame):
   (any other header text), taken in the layout's wire order;
 * ``time`` in seconds, strictly increasing; values are raw glove counts.
 
-Other formats plug in through :data:`RECORDING_READERS`, keyed by file suffix. The MCAP
-recorder (a later issue) registers its reader there under ``".mcap"``; nothing here reads MCAP.
+Other formats plug in through :data:`RECORDING_READERS`, keyed by file suffix: ``.mcap`` files
+written by ``handio record`` (:mod:`handio.record`) are read there too.
 """
 
 from __future__ import annotations
@@ -107,8 +107,23 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
     return GloveRecording(times, raw, tuple(layout.sensors), str(path))
 
 
-RECORDING_READERS: dict[str, Callable[[Path, GloveLayout], GloveRecording]] = {".csv": _read_csv}
-"""Reader per file suffix. The MCAP recorder adds ``".mcap"`` here when it exists."""
+def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
+    from handio.record import read_glove_mcap
+
+    times, raw, names = read_glove_mcap(path)
+    if tuple(names) != tuple(layout.sensors):
+        raise ConfigError(
+            f"{path}: recorded sensors {list(names)} are not those of the layout "
+            f"({list(layout.sensors)}); pass the glove layout the recording was made with"
+        )
+    return GloveRecording(times, raw, tuple(names), str(path))
+
+
+RECORDING_READERS: dict[str, Callable[[Path, GloveLayout], GloveRecording]] = {
+    ".csv": _read_csv,
+    ".mcap": _read_mcap,
+}
+"""Reader per file suffix."""
 
 
 def load_glove_recording(path: str | Path, layout: GloveLayout) -> GloveRecording:

@@ -71,7 +71,7 @@ def test_csv_round_trip_and_bad_files(tmp_path):
         with pytest.raises(ConfigError, match=msg):
             load_glove_recording(bad, layout)
     with pytest.raises(ConfigError, match="unsupported"):
-        load_glove_recording(tmp_path / "x.mcap", layout)
+        load_glove_recording(tmp_path / "x.bag", layout)
 
 
 def _parser():
