@@ -1,7 +1,8 @@
 <!--
   Screw cap on a fixed bottle (the thesis's unscrewing demonstrations): the cap turns on a vertical
-  hinge with dry friction (frictionloss, N m) and some damping, like a loose thread; it cannot come
-  off, so WorldSample.object_angle is the hinge angle (rad, positive anticlockwise from above).
+  hinge with dry friction (frictionloss 0.03 N m, a loosened cap's thread: enough that a cap the
+  fingers let go of stops at once, 1.2 N of tangential push at the rim) and some damping; it cannot
+  come off, so WorldSample.object_angle is the hinge angle (rad, positive anticlockwise from above).
   Keyframe "grasp": all five fingertips on the cap.
 
   Collision (a speed choice, this is the default scene): the cap collides as a capsule whose
@@ -39,7 +40,7 @@
       <geom name="bottle_neck" class="cap" type="cylinder" size="0.018 0.0275" pos="0 0 0.1175"
             rgba="0.3 0.6 0.4 0.8"/>
       <body name="object" pos="0 0 0.16">
-        <joint name="object_joint" type="hinge" axis="0 0 1" frictionloss="0.01" damping="0.002"
+        <joint name="object_joint" type="hinge" axis="0 0 1" frictionloss="0.03" damping="0.002"
                armature="0.0001"/>
         <!-- a solid cylinder's inertia, not the capsule's -->
         <inertial pos="0 0 0" mass="0.02" diaginertia="4.625e-6 4.625e-6 6.25e-6"/>

@@ -184,3 +184,27 @@ def test_watchdog_acts_at_the_step_a_per_step_poll_would() -> None:
             return hand.data.qpos.copy()
 
     assert np.array_equal(run(per_step=True), run(per_step=False))
+
+
+def test_demo_trial_turns_the_cap_under_control() -> None:
+    from handio.config import config_path
+    from handio.controller import load_trial_plan, stream_trial
+
+    plan = load_trial_plan(config_path("trials", "screw_cap_turn.yaml"))
+    # the fingers' last motion starts where they stop moving
+    stop = max(m.start for m in plan.motions)
+    with MujocoHand("screw_cap") as hand:
+        record = stream_trial(hand, plan, observer=hand)
+        angles = np.degrees([w.object_angle for w in record.world])
+        forces = np.array([[w.contact_forces[f] for f in FINGERS] for w in record.world])
+        at_stop = angles[round(stop * plan.frames) - 1]
+        _hold(hand, hand.read().targets, 1.0)
+        after = np.degrees(hand.observe().object_angle)
+    assert angles[-1] >= 45.0, f"cap turned {angles[-1]:.1f} deg"
+    assert abs(angles[-1] - at_stop) < 3.0, (
+        f"{at_stop:.1f} deg at the stop, {angles[-1]:.1f} at the end"
+    )
+    assert abs(after - angles[-1]) < 1.0, f"cap went on turning to {after:.1f} deg"
+    assert forces.max() < 10.0, f"peak fingertip forces {forces.max(axis=0)} N"
+    touching = (forces > 0.05).mean(axis=0)
+    assert np.all(touching >= 0.85), dict(zip(FINGERS, touching.round(2), strict=True))
