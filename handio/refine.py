@@ -1,0 +1,257 @@
+"""The refinement session: a person (or a scripted teacher) says better / worse / equal.
+
+This is the I/O half of thesis Chapter 7; the algorithm is :mod:`gist.human_reward`. The
+session runs the starting solution once (the first "previous trial"), then loops: the learner
+proposes a one-parameter change, the trial runs on any hand, the teacher compares it with the
+previous trial, the learner updates. After every answer the learner's state is written
+atomically and the trial appended to a JSON-lines log, so an interrupted session resumes where
+it stopped, with the same random choices.
+
+Keys at the terminal: ``b`` better, ``w`` worse, ``e`` equal, ``s`` skip (no answer: the tactile
+score decides), ``r`` run the same trial again, ``q`` stop (resume later).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, TextIO
+
+import numpy as np
+
+from gist.human_reward import Answer, HumanRewardLearner
+from handio.controller import TrialRecord
+
+KEYS: dict[str, str] = {"b": "better", "w": "worse", "e": "equal", "s": "skip", "r": "repeat", "q": "quit"}
+PROMPT = "[b]etter [w]orse [e]qual [s]kip [r]epeat [q]uit > "
+
+
+def tactile_score(record: TrialRecord) -> float:
+    """``S_c`` (Sec. 7.2.4): the sum of fingertip contact levels over fingers and samples."""
+    return float(sum(r.level for state in record.states for r in state.tactile.values()))
+
+
+@dataclass
+class TrialOutcome:
+    """What one trial gave.
+
+    Attributes:
+        tactile: the tactile score ``S_c``.
+        hidden: a score the learner never sees (the task's ``S_t`` in simulation), for a
+            scripted teacher and for reporting; None on a real hand.
+        details: short facts for the summary line (e.g. object rotation).
+    """
+
+    tactile: float
+    hidden: float | None = None
+    details: dict[str, Any] = field(default_factory=dict)
+
+
+TrialRunner = Callable[[np.ndarray], TrialOutcome]
+"""Runs the parameters on a hand and scores the trial."""
+
+
+class Teacher(Protocol):
+    """Who answers after each trial: a person at the terminal, or a scripted oracle."""
+
+    def baseline(self, outcome: TrialOutcome) -> None:
+        """See the first trial, the one later trials are compared with."""
+
+    def ask(self, outcome: TrialOutcome, summary: str) -> str:
+        """Return one of ``better``, ``worse``, ``equal``, ``skip``, ``repeat``, ``quit``."""
+
+
+class TerminalTeacher:
+    """Asks the person at the terminal, one key per answer (no Enter needed on a tty).
+
+    Args:
+        stdin: where keys come from (a tty gets cbreak mode while waiting).
+        stdout: where summaries and prompts go.
+    """
+
+    def __init__(self, stdin: TextIO | None = None, stdout: TextIO | None = None) -> None:
+        self.stdin = stdin or sys.stdin
+        self.stdout = stdout or sys.stdout
+
+    def baseline(self, outcome: TrialOutcome) -> None:
+        """Show the starting trial."""
+        self.stdout.write(f"start: tactile score S_c = {outcome.tactile:.0f} {_details(outcome)}\n")
+        self.stdout.flush()
+
+    def ask(self, outcome: TrialOutcome, summary: str) -> str:
+        """Print the summary and wait for a valid key."""
+        self.stdout.write(summary + "\n")
+        while True:
+            self.stdout.write(PROMPT)
+            self.stdout.flush()
+            key = self._read_key()
+            if key == "":
+                self.stdout.write("\n(end of input: stopping)\n")
+                return "quit"
+            if key.lower() in KEYS:
+                answer = KEYS[key.lower()]
+                self.stdout.write(f"{answer}\n")
+                return answer
+            self.stdout.write(f"\n{key!r} is not one of {', '.join(KEYS)}\n")
+
+    def _read_key(self) -> str:
+        fd = self.stdin.fileno() if hasattr(self.stdin, "fileno") else None
+        if fd is not None and os.isatty(fd):
+            import termios
+            import tty
+
+            saved = termios.tcgetattr(fd)
+            try:
+                tty.setcbreak(fd)
+                return os.read(fd, 1).decode(errors="replace")
+            finally:
+                termios.tcsetattr(fd, termios.TCSADRAIN, saved)
+        line = self.stdin.readline()
+        return line.strip()[:1] if line else ""
+
+
+class ScriptedTeacher:
+    """An oracle that compares hidden scores, wrong at a given rate (for tests and benchmarks).
+
+    Args:
+        error_rate: probability that a better/worse answer comes out reversed.
+        tolerance: hidden scores closer than this are "equal".
+        seed: seeds the errors.
+    """
+
+    def __init__(self, error_rate: float = 0.0, tolerance: float = 1e-6, seed: int = 0) -> None:
+        if not 0.0 <= error_rate <= 1.0:
+            raise ValueError(f"error_rate must be in [0, 1], got {error_rate!r}")
+        self.error_rate = error_rate
+        self.tolerance = tolerance
+        self.rng = np.random.default_rng(seed)
+        self.previous: float | None = None
+        self.wrong = 0
+
+    def baseline(self, outcome: TrialOutcome) -> None:
+        """Remember the starting trial's hidden score."""
+        self.previous = _hidden(outcome)
+
+    def ask(self, outcome: TrialOutcome, summary: str) -> str:
+        """Compare with the previous trial's hidden score."""
+        current = _hidden(outcome)
+        assert self.previous is not None, "baseline() first"
+        diff, self.previous = current - self.previous, current
+        if abs(diff) <= self.tolerance:
+            return "equal"
+        truth = "better" if diff > 0 else "worse"
+        if self.rng.random() < self.error_rate:
+            self.wrong += 1
+            return "worse" if truth == "better" else "better"
+        return truth
+
+
+def _hidden(outcome: TrialOutcome) -> float:
+    if outcome.hidden is None:
+        raise ValueError("a scripted teacher needs TrialOutcome.hidden (a score to compare)")
+    return outcome.hidden
+
+
+def _details(outcome: TrialOutcome) -> str:
+    return " ".join(f"{k}={v}" for k, v in outcome.details.items())
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+@dataclass
+class SessionFiles:
+    """Where a session keeps its state (resume point) and its JSON-lines trial log."""
+
+    folder: Path
+
+    @property
+    def state(self) -> Path:
+        """The learner's state after the last answer."""
+        return self.folder / "refine_state.json"
+
+    @property
+    def log(self) -> Path:
+        """One JSON object per trial."""
+        return self.folder / "refine_log.jsonl"
+
+
+def run_session(
+    learner: HumanRewardLearner,
+    run_trial: TrialRunner,
+    teacher: Teacher,
+    folder: Path,
+    *,
+    names: Sequence[str] | None = None,
+    angle: Sequence[bool] | None = None,
+    max_trials: int | None = None,
+    out: TextIO | None = None,
+) -> HumanRewardLearner:
+    """Run (or resume) a refinement session until the bounds are narrow, ``max_trials``, or quit.
+
+    Args:
+        learner: the starting learner; ignored when ``folder`` holds a saved state (resume).
+        run_trial: runs a parameter vector on the hand and scores it.
+        teacher: who answers.
+        folder: where the state and the log live.
+        names: a label per parameter for the summaries.
+        angle: per parameter, True if it is an angle in rad (shown in degrees).
+        max_trials: stop after this many answered or skipped trials in this call.
+        out: where progress lines go (default stdout).
+
+    Returns:
+        The learner in its final state (``best_params`` is the refined solution).
+    """
+    out = out or sys.stdout
+    files = SessionFiles(Path(folder))
+    files.folder.mkdir(parents=True, exist_ok=True)
+    if files.state.exists():
+        learner = HumanRewardLearner.from_dict(json.loads(files.state.read_text(encoding="utf-8")))
+        out.write(f"resuming after {len(learner.history)} trials (score S = {learner.score:.1f})\n")
+        teacher.baseline(run_trial(learner.params))
+    else:
+        start = run_trial(learner.params)
+        learner.score = learner.best_score = start.tactile
+        teacher.baseline(start)
+        _write_atomic(files.state, learner.to_json())
+    d = learner.params.shape[0]
+    names = list(names) if names is not None else [f"p{i}" for i in range(d)]
+    angle = list(angle) if angle is not None else [False] * d
+
+    trials = 0
+    while not learner.done and (max_trials is None or trials < max_trials):
+        proposal = learner.propose()
+        i = proposal.index
+        unit, scale = ("deg", np.degrees(1.0)) if angle[i] else ("", 1.0)
+        while True:
+            outcome = run_trial(proposal.params)
+            summary = (
+                f"trial {len(learner.history) + 1}: {names[i]} {proposal.old * scale:+.2f} -> "
+                f"{proposal.new * scale:+.2f} {unit} (bounds {learner.lower[i] * scale:+.2f}.."
+                f"{learner.upper[i] * scale:+.2f}); tactile S_c = {outcome.tactile:.0f} "
+                f"(previous S = {learner.score:.1f}) {_details(outcome)}"
+            )
+            answer = teacher.ask(outcome, summary)
+            if answer != "repeat":
+                break
+        if answer == "quit":
+            out.write(f"stopped; resume with the same command (state in {files.state})\n")
+            # The state on disk predates this proposal, so a resume proposes it again.
+            return learner
+        given: Answer | None = None if answer == "skip" else answer  # type: ignore[assignment]
+        step = learner.update(proposal, outcome.tactile, given)
+        entry = asdict(step) | {"name": names[i], "hidden": outcome.hidden, "details": outcome.details}
+        with files.log.open("a", encoding="utf-8") as log:
+            log.write(json.dumps(entry) + "\n")
+        _write_atomic(files.state, learner.to_json())
+        trials += 1
+    if learner.done:
+        out.write(f"done: every bound is narrower than its width limit after {len(learner.history)} trials\n")
+    return learner
