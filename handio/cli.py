@@ -7,6 +7,7 @@
     handio play FILE --hand URL          stream a parameter file to any hand
     handio demo                          the main job on the embedded default
     handio gist ...                      gist tools (extract, rank, segment, synth, state, check)
+    handio learn TASK ...                gist-guided babbling learning (PSO, LSRS, CMA-ES)
     handio record --glove URL --out F    record a data-glove into MCAP
     handio glove-emulator                a CyberGlove on a pseudo-terminal
     handio virtual-hand                  the Shadow hand's firmware, emulated on a CAN bus
@@ -135,6 +136,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     print("\n== action gist: synthetic screw-cap demonstrations ==")
     print(run_gist_demo(out, quick=args.quick))
+    from handio.cli_learn import run_learning_demo
+
+    print("\n== learning: cylinder rotation from the most popular screw-cap gist (MuJoCo) ==")
+    print(run_learning_demo(out, quick=args.quick))
     print(f"\ndemo finished in {time.perf_counter() - began:.1f} s; files in {out}/")
     return 0
 
@@ -185,19 +190,23 @@ def build_parser() -> argparse.ArgumentParser:
         "demo",
         help="run the main job on the embedded default (headless)",
         description="The main job on embedded data: a scripted grasp-and-turn on the screw-cap "
-        "scene, then action gists of synthetic screw-cap demonstrations, the most popular "
-        "one, and a periodic segmentation. Charts go to --out when matplotlib is installed.",
+        "scene; action gists of synthetic screw-cap demonstrations, the most popular one, and a "
+        "periodic segmentation; then incremental PSO learns a cylinder rotation from that gist "
+        "in MuJoCo. Charts go to --out when matplotlib is installed.",
     )
     p.add_argument("--out", default="handio_demo", help="folder for charts (default ./handio_demo)")
-    p.add_argument("--quick", action="store_true", help="smaller workload")
+    p.add_argument("--quick", action="store_true",
+                   help="smaller learning budget (5 x 40 trials instead of the thesis's 20 x 200)")
     p.set_defaults(func=cmd_demo)
 
     from backends.cyberglove.cli import add_parsers as add_glove_parsers
     from backends.shadow_can.cli import add_parsers as add_can_parsers
     from handio.cli_gist import add_gist_parser
+    from handio.cli_learn import add_learn_parser
     from handio.cli_record import add_parsers as add_record_parsers
     from handio.cli_state import add_state_parsers
 
+    add_learn_parser(sub)
     add_record_parsers(sub)
     add_can_parsers(sub)
     add_glove_parsers(sub)

@@ -22,7 +22,7 @@ def test_help_explains_every_command(tmp_path):
 
 
 def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
-    result = run("demo", "--out", "out", cwd=tmp_path)
+    result = run("demo", "--quick", "--out", "out", cwd=tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
     rotation = float(re.search(r"object rotation: ([-+\d.]+) deg", result.stdout).group(1))
     assert abs(rotation) >= 45.0
