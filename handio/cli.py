@@ -8,6 +8,7 @@
     handio demo                          the main job on the embedded default
     handio gist ...                      gist tools (extract, rank, segment, synth, state, check)
     handio learn TASK ...                gist-guided babbling learning (PSO, LSRS, CMA-ES)
+    handio refine PARAMS --hand URL      refine on a hand with better/worse/equal answers
     handio record --glove URL --out F    record a data-glove into MCAP
     handio glove-emulator                a CyberGlove on a pseudo-terminal
     handio virtual-hand                  the Shadow hand's firmware, emulated on a CAN bus
@@ -203,10 +204,12 @@ def build_parser() -> argparse.ArgumentParser:
     from backends.shadow_can.cli import add_parsers as add_can_parsers
     from handio.cli_gist import add_gist_parser
     from handio.cli_learn import add_learn_parser
+    from handio.cli_refine import add_refine_parser
     from handio.cli_record import add_parsers as add_record_parsers
     from handio.cli_state import add_state_parsers
 
     add_learn_parser(sub)
+    add_refine_parser(sub)
     add_record_parsers(sub)
     add_can_parsers(sub)
     add_glove_parsers(sub)

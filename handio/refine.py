@@ -13,10 +13,11 @@ score decides), ``r`` run the same trial again, ``q`` stop (resume later).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TextIO
@@ -84,34 +85,45 @@ class TerminalTeacher:
 
     def ask(self, outcome: TrialOutcome, summary: str) -> str:
         """Print the summary and wait for a valid key."""
-        self.stdout.write(summary + "\n")
-        while True:
-            self.stdout.write(PROMPT)
-            self.stdout.flush()
-            key = self._read_key()
-            if key == "":
-                self.stdout.write("\n(end of input: stopping)\n")
-                return "quit"
-            if key.lower() in KEYS:
-                answer = KEYS[key.lower()]
-                self.stdout.write(f"{answer}\n")
-                return answer
-            self.stdout.write(f"\n{key!r} is not one of {', '.join(KEYS)}\n")
+        # Single keys (no Enter) on a tty; the mode is set before the prompt appears, so a key
+        # typed the moment it shows is not left in a line buffer.
+        with self._single_keys() as read_key:
+            self.stdout.write(summary + "\n")
+            while True:
+                self.stdout.write(PROMPT)
+                self.stdout.flush()
+                key = read_key()
+                if key == "":
+                    self.stdout.write("\n(end of input: stopping)\n")
+                    return "quit"
+                if key.lower() in KEYS:
+                    answer = KEYS[key.lower()]
+                    self.stdout.write(f"{answer}\n")
+                    return answer
+                self.stdout.write(f"\n{key!r} is not one of {', '.join(KEYS)}\n")
 
-    def _read_key(self) -> str:
+    @contextlib.contextmanager
+    def _single_keys(self) -> Iterator[Callable[[], str]]:
         fd = self.stdin.fileno() if hasattr(self.stdin, "fileno") else None
-        if fd is not None and os.isatty(fd):
-            import termios
-            import tty
+        if fd is None or not os.isatty(fd):
 
-            saved = termios.tcgetattr(fd)
-            try:
-                tty.setcbreak(fd)
-                return os.read(fd, 1).decode(errors="replace")
-            finally:
-                termios.tcsetattr(fd, termios.TCSADRAIN, saved)
-        line = self.stdin.readline()
-        return line.strip()[:1] if line else ""
+            def first_char_of_line() -> str:
+                line = self.stdin.readline()
+                if not line:
+                    return ""  # end of input
+                return line.strip()[:1] or " "  # an empty line is asked again
+
+            yield first_char_of_line
+            return
+        import termios
+        import tty
+
+        saved = termios.tcgetattr(fd)
+        try:
+            tty.setcbreak(fd)
+            yield lambda: os.read(fd, 1).decode(errors="replace")
+        finally:
+            termios.tcsetattr(fd, termios.TCSADRAIN, saved)
 
 
 class ScriptedTeacher:
@@ -251,6 +263,11 @@ def run_session(
         with files.log.open("a", encoding="utf-8") as log:
             log.write(json.dumps(entry) + "\n")
         _write_atomic(files.state, learner.to_json())
+        out.write(
+            f"  trial {len(learner.history)}: {names[i]} {answer}; S {step.score_before:.1f} -> "
+            f"{step.score_after:.1f} (best {learner.best_score:.1f}) {_details(outcome)}\n"
+        )
+        out.flush()
         trials += 1
     if learner.done:
         out.write(f"done: every bound is narrower than its width limit after {len(learner.history)} trials\n")
