@@ -104,7 +104,10 @@ class TerminalTeacher:
 
     @contextlib.contextmanager
     def _single_keys(self) -> Iterator[Callable[[], str]]:
-        fd = self.stdin.fileno() if hasattr(self.stdin, "fileno") else None
+        try:
+            fd: int | None = self.stdin.fileno()
+        except (AttributeError, OSError):  # io.StringIO and other in-memory streams
+            fd = None
         if fd is None or not os.isatty(fd):
 
             def first_char_of_line() -> str:
