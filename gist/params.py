@@ -271,12 +271,18 @@ class ParameterSpace:
 def select_motions(
     gist: ActionGist, fingers: Sequence[str], window: tuple[int, int]
 ) -> list[MetaMotion]:
-    """The meta motions a task learns: the task's fingers, starting inside the window.
+    """The meta motions a task learns: the task's fingers, completed inside the window.
+
+    Interpretation: a motion counts when it starts at or after ``f0`` and completes by the
+    last checking moment ``f1`` (its last frame is before ``f1``). A motion still running at
+    the last check (the release that follows the twist) could not be proved by any
+    checkpoint (§6.3.2: parameters are proved by the criteria after them), and Fig. 6.8
+    counts the thumb's motions "up to" a moment defined by the thumb completing meta motion 7.
 
     Args:
         gist: the chosen (most popular) action gist.
         fingers: fingers taking part (the cylinder task leaves the little finger out, §6.4.1).
-        window: glove frames ``(f0, f1)``: motions whose first frame is in ``[f0, f1)``.
+        window: glove frames ``(f0, f1)``: motions with ``f0 <= start`` and ``end < f1``.
 
     Returns:
         Motions sorted by start (then finger order), leading idle motions dropped.
@@ -291,7 +297,7 @@ def select_motions(
     for f in fingers:
         if f not in FINGERS:
             raise ValueError(f"fingers: {f!r} is not one of {FINGERS}")
-        ms = [m for m in gist.motions.get(f, ()) if t0 <= m.start < t1]
+        ms = [m for m in gist.motions.get(f, ()) if t0 <= m.start and m.end < t1]
         while ms and ms[0].label == IDLE:
             ms.pop(0)
         chosen += ms

@@ -492,9 +492,18 @@ class Rotation(_Criterion):
 
     Reads a ``rotation`` signal: the accumulated angle, rad, anticlockwise positive about the
     axis (right-hand rule; seen from the axis' tip looking back, anticlockwise). The stage's
-    rotation is the change from the stage's start to its last sample. Sample ``i`` meets the
-    criterion when the rotation so far is in the wanted direction; the stage passes when the
-    rotation is in the wanted direction and at least ``min_angle_deg`` (Tab. 6.1: 90).
+    rotation is the change from the stage's start to its last sample; the stage passes when
+    the rotation is in the wanted direction and at least ``min_angle_deg`` (Tab. 6.1: 90).
+
+    Sample ``i`` of the ``n`` in the stage meets the criterion (``q_i`` of Eq. 6.3) when the
+    rotation so far is in the wanted direction and at least ``min_angle_deg * (i + 1) / n``.
+    Interpretation: the thesis only says a sample "equals the criterion"; for an amount due by
+    the end of the stage, a sample is read as meeting it when the rotation keeps pace with a
+    steady turn to that amount. ``q_i`` stays binary, so Eq. 6.3 is exact; the last sample
+    meets it exactly when the stage's amount is reached; and a stage that turns too little no
+    longer has every sample met (``S_a = 1`` while failing leaves an optimiser no slope to
+    climb): its share grows with how far and how early it turns. With ``min_angle_deg = 0``
+    this is the plain direction test.
 
     Attributes:
         signal: the rotation signal's name.
@@ -520,7 +529,9 @@ class Rotation(_Criterion):
         else:
             sign = 1.0 if self.direction == "anticlockwise" else -1.0
         turned = sign * amount
-        return turned > 0 and turned >= self.min_angle_deg, sign * so_far > 0, amount
+        pace = self.min_angle_deg * np.arange(1, so_far.size + 1) / max(so_far.size, 1)
+        satisfied = (sign * so_far > 0) & (sign * so_far >= pace)
+        return turned > 0 and turned >= self.min_angle_deg, satisfied, amount
 
     def describe(self) -> str:
         """A short label for charts and reports."""
@@ -719,8 +730,9 @@ class Stage(BaseModel):
     Attributes:
         end: the checking moment, normalised time in (0, 1].
         checkpoint: the moment in words (Tab. 6.1's first column).
-        anchor: the meta motion that defines the moment, if any
-            (see :meth:`StateActionGist.resolve`).
+        anchor: the meta motion that defines the moment, or several whose latest edge is the
+            moment (Tab. 6.1: "the thumb and the first finger complete meta motion 5 and 7");
+            None keeps ``end`` (see :meth:`StateActionGist.resolve`).
         end_time: the moment in the demonstration, s, if known.
         criteria: the criteria of the stage.
     """
@@ -729,9 +741,20 @@ class Stage(BaseModel):
 
     end: float = Field(gt=0, le=1)
     checkpoint: str = ""
-    anchor: MotionAnchor | None = None
+    anchor: MotionAnchor | tuple[MotionAnchor, ...] | None = None
     end_time: float | None = None
     criteria: tuple[Criterion, ...] = ()
+
+    def anchored_end(self, action: ActionGist) -> float | None:
+        """The moment the anchor names in ``action`` (the latest of several), or None.
+
+        Raises:
+            ValueError: an anchor names a motion the action gist lacks.
+        """
+        if self.anchor is None:
+            return None
+        anchors = self.anchor if isinstance(self.anchor, tuple) else (self.anchor,)
+        return max(a.progress(action) for a in anchors)
 
 
 class StateActionGist(BaseModel):
@@ -780,18 +803,23 @@ class StateActionGist(BaseModel):
     def resolve(self, action: ActionGist) -> StateActionGist:
         """Put the stages' anchors on ``action``'s timeline and pair the script with it.
 
-        Stages without an anchor keep their ``end``.
+        Stages without an anchor keep their ``end``. Interpretation: the checking moments are
+        taken in the script's order, so an anchored moment that the gist places at or before
+        the previous one (fingers that end a shared motion together, in another order than the
+        script lists them) is checked one frame after it.
 
         Raises:
             ValueError: an anchor names a motion the action gist lacks, or the resolved ends are
                 not increasing.
         """
-        stages = [
-            s
-            if s.anchor is None
-            else s.model_copy(update={"end": min(1.0, s.anchor.progress(action))})
-            for s in self.stages
-        ]
+        stages: list[Stage] = []
+        previous = 0.0
+        for s in self.stages:
+            end = s.anchored_end(action)
+            if end is not None:
+                s = s.model_copy(update={"end": min(1.0, max(end, previous + 1 / action.n_frames))})
+            stages.append(s)
+            previous = s.end
         data = self.to_dict()
         data["stages"] = [s.model_dump(mode="json") for s in stages]
         return StateActionGist.model_validate({**data, "action": action.to_dict()})

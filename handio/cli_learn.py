@@ -9,6 +9,7 @@ with Fig. 6.10's curves and the playable parameter file in ``out_dir``.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from pathlib import Path
 
@@ -42,10 +43,18 @@ DEFAULT_SETTINGS: dict[str, dict[str, object]] = {
 }
 
 
+GIST_PARAMS = GistParams(sigma=5.0, idle_method=2, zero_tolerance=1, still_window=3, idle_channels=(1, 2, 4))
+"""Extraction settings for the demonstrations the learning stage reads: the best setting of
+:class:`~gist.action.GistParams` (a sensor flickering between two counts is still, the
+CyberGlove's between-finger abduction sensors do not keep a finger from idling) at sigma 5
+frames, which gives the popular screw-cap gist the structure of Fig. 6.8 (thumb 6-7, first
+6-5, middle 5-2, ring 5-idle-1 up to the last check of Tab. 6.1: ``d_m = 40``)."""
+
+
 def most_popular_gist(scenario: str, seed: int = 0, quick: bool = False) -> ActionGist:
     """The most popular action gist (Eq. 5.3) of a synthetic demonstration set."""
     layout = load_glove_layout("cyberglove_22")
-    params = GistParams(sigma=5.0, idle_method=2)
+    params = GIST_PARAMS
     demos = generate(scenario, seed=seed)
     if quick:
         demos = demos[::2]
@@ -60,7 +69,7 @@ def _action_gist(args: argparse.Namespace) -> ActionGist:
     if args.demo:
         layout = load_glove_layout(args.glove)
         recs = [load_glove_recording(p, layout) for p in args.demo]
-        params = GistParams(sigma=args.sigma, idle_method=2)
+        params = dataclasses.replace(GIST_PARAMS, sigma=args.sigma)
         gists = [extract_action_gist(r.raw, r.times, layout.channel_map(), params, layout.raw_bits) for r in recs]
         return gists[rank_gists([g.sequence(include_idle=False) for g in gists])[0].index]
     return most_popular_gist(TASKS[args.task].demo, args.seed)
@@ -144,7 +153,8 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument("--workers", type=int, default=2, help="trial processes (default 2)")
     p.add_argument("--budget", type=int, default=4000, help="most trials (default 4000, the thesis's)")
     p.add_argument("--frames", type=int, help="frames per trial (default: the task's)")
-    p.add_argument("--adaptive", action="store_true", help="adaptive grasping control (§6.2)")
+    p.add_argument("--no-adaptive", dest="adaptive", action="store_false",
+                   help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pkl")
     p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder (log, checkpoint, best plan)")

@@ -47,7 +47,7 @@ from gist.params import (
     build_parameter_space,
     select_motions,
 )
-from gist.state import MotionAnchor, StageChecker, StageResult, StateActionGist
+from gist.state import StageChecker, StateActionGist
 from handio.config import config_path, load_yaml
 from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_trial
 from handio.errors import ConfigError
@@ -93,27 +93,6 @@ class Resettable(Protocol):
 # Trial signals and the trial itself
 
 
-def graded_fraction(result: StageResult) -> float:
-    """A stage's achievement share: Eq. 6.3's sample fraction, graded by rotation amounts.
-
-    Interpretation: a ``rotation`` criterion's samples count as met whenever the object turns
-    the wanted way, so a stage that turns too little (Tab. 6.1 wants 90 degrees) can fail with
-    every sample met, ``S_a = 1``: a plateau no optimiser can climb (the thesis's PSO mean
-    ``S_a`` stayed near 0.7, Fig. 6.10b). Here a failed stage's fraction is multiplied by the
-    share of each unmet rotation amount reached (``value / min_angle_deg``, clipped to
-    [0, 1]); a passed stage, and every other criterion, keep Eq. 6.3 exactly.
-    """
-    share = 1.0
-    if not result.passed:
-        for c in result.criteria:
-            need = getattr(c.criterion, "min_angle_deg", 0.0)
-            if c.criterion.kind == "rotation" and not c.passed and need > 0:
-                sign = -1.0 if c.criterion.direction == "clockwise" else 1.0
-                turned = abs(c.value or 0.0) if c.criterion.direction == "either" else sign * (c.value or 0.0)
-                share *= float(np.clip(turned / need, 0.0, 1.0))
-    return result.fraction * share
-
-
 @dataclass(frozen=True)
 class TrialSettings:
     """How a parameter vector becomes a trial.
@@ -136,12 +115,38 @@ class TrialSettings:
     hold_radius: float = 0.05
 
 
-def plan_from_params(space: ParameterSpace, x: np.ndarray, settings: TrialSettings, scene: str | None) -> TrialPlan:
-    """The parameter file of a vector: what the trial streams and ``handio sim --play`` replays."""
+def wanted_contact(script: StateActionGist, finger: str, t: float) -> bool | None:
+    """The contact a finger's motion starting at normalised time ``t`` wants (for §6.2).
+
+    Read from the stage that holds ``t``: a ``contact`` criterion on the finger wants its
+    ``touching``; a ``contact_force`` one with a lower bound above 0 wants touching; otherwise
+    (no criterion, or a contact change, whose direction adaptive grasping cannot follow) the
+    motion does not care.
+    """
+    k = int(min(np.searchsorted(script.ends, t, side="right"), len(script.stages) - 1))
+    for c in script.stages[k].criteria:
+        if getattr(c, "finger", None) != finger:
+            continue
+        if c.kind == "contact":
+            return bool(c.touching)
+        if c.kind == "contact_force" and c.lower > 0:
+            return True
+    return None
+
+
+def plan_from_params(
+    space: ParameterSpace, x: np.ndarray, settings: TrialSettings, scene: str | None, script: StateActionGist
+) -> TrialPlan:
+    """The parameter file of a vector: what the trial streams and ``handio sim --play`` replays.
+
+    Each motion carries the contact its stage wants (:func:`wanted_contact`), which adaptive
+    grasping follows when ``settings.adaptive`` is on.
+    """
     motions = tuple(
-        MotionCommand(finger=m.finger, start=m.start, delta=m.delta)  # type: ignore[arg-type]
+        MotionCommand(finger=m.finger, start=m.start, delta=m.delta,  # type: ignore[arg-type]
+                      contact=wanted_contact(script, m.finger, m.start))
         for m in space.decode(x)
-    )
+    )  # fmt: skip
     return TrialPlan(scene=scene, frames=settings.frames, rate_hz=settings.rate_hz,
                      adaptive=settings.adaptive, motions=motions)  # fmt: skip
 
@@ -183,7 +188,7 @@ class TrialEvaluator:
         hand = _hand(self.settings.hand_url)
         if isinstance(hand, Resettable):
             hand.reset(self.settings.seed)
-        plan = plan_from_params(self.space, x, self.settings, self.scene)
+        plan = plan_from_params(self.space, x, self.settings, self.scene, self.script)
         checker = StageChecker(self.script, stop_at_failure=self.stop_at_failure)
         observer = hand if isinstance(hand, WorldObserver) else None
         n = plan.frames
@@ -207,7 +212,7 @@ class TrialEvaluator:
             checker.update(frame_samples(states, world, n))
         check = checker.result()
         score = staged_score(
-            [r.passed for r in check.stages], [graded_fraction(r) for r in check.stages],
+            [r.passed for r in check.stages], [r.fraction for r in check.stages],
             self.space.stage_dims().tolist(), frames=record.n_frames,
         )  # fmt: skip
         return score, record
@@ -218,7 +223,7 @@ class TrialEvaluator:
         hand = _hand(self.settings.hand_url)
         if isinstance(hand, Resettable):
             hand.reset(self.settings.seed)
-        plan = plan_from_params(self.space, x, self.settings, self.scene)
+        plan = plan_from_params(self.space, x, self.settings, self.scene, self.script)
         record = stream_trial(hand, plan, observer=hand if isinstance(hand, WorldObserver) else None)
         pos = np.array([w.object_position for w in record.world])
         held = np.linalg.norm(pos - pos[0], axis=1) <= self.settings.hold_radius
@@ -240,9 +245,6 @@ class LearningTask:
         fingers: fingers whose meta motions become parameters.
         demo: the synthetic demonstration scenario used when no recording or gist is given.
         frames: ``N_frame`` of a trial.
-        final_checkpoint: for a script whose last stage has no anchor: the motions whose
-            completion is the last checking moment (Tab. 6.1: "the thumb and the first finger
-            complete meta motion 5 and 7", two motions, which one anchor cannot say).
     """
 
     name: str
@@ -251,16 +253,12 @@ class LearningTask:
     fingers: tuple[str, ...]
     demo: str
     frames: int = 60
-    final_checkpoint: tuple[MotionAnchor, ...] = ()
-
-
-_TWIST_DONE = (MotionAnchor(finger="TH", label=7), MotionAnchor(finger="FF", label=5))
 
 TASKS: dict[str, LearningTask] = {
     "cylinder_rotation": LearningTask("cylinder_rotation", "cylinder", "cylinder_rotation.yaml",
-                                      ("TH", "FF", "MF", "RF"), "screw_cap", final_checkpoint=_TWIST_DONE),
+                                      ("TH", "FF", "MF", "RF"), "screw_cap"),
     "thin_cylinder_rotation": LearningTask("thin_cylinder_rotation", "thin_cylinder", "thin_cylinder_rotation.yaml",
-                                           ("TH", "FF", "MF", "RF"), "screw_cap", final_checkpoint=_TWIST_DONE),
+                                           ("TH", "FF", "MF", "RF"), "screw_cap"),
     "star_prism_gaiting": LearningTask("star_prism_gaiting", "star_prism", "star_prism_gaiting.yaml",
                                        ("TH", "FF", "MF", "RF", "LF"), "star_prism", frames=120),
 }  # fmt: skip
@@ -268,9 +266,7 @@ TASKS: dict[str, LearningTask] = {
 cylinder with the same gist (Fig. 6.14), star prism gaiting with all fingers (Fig. 6.21)."""
 
 
-def trial_script(
-    script: StateActionGist, action: ActionGist, final_checkpoint: Sequence[MotionAnchor] = ()
-) -> tuple[StateActionGist, tuple[int, int]]:
+def trial_script(script: StateActionGist, action: ActionGist) -> tuple[StateActionGist, tuple[int, int]]:
     """Put a script on an action gist's timeline and onto the trial's [0, 1].
 
     The trial covers the demonstration up to the last checking moment (later motions could
@@ -280,8 +276,6 @@ def trial_script(
     Args:
         script: the task's state-action gist.
         action: the chosen action gist.
-        final_checkpoint: motions whose completion is the last checking moment, used when the
-            script's last stage has no anchor of its own.
 
     Returns:
         The rescaled script and the demonstration's frame window ``(0, f1)``.
@@ -289,13 +283,6 @@ def trial_script(
     Raises:
         ValueError: an anchor names a motion the gist lacks, or the ends are not increasing.
     """
-    if final_checkpoint and script.stages[-1].anchor is None:
-        # the last check cannot come before the one ahead of it, whatever the gist's timing
-        earlier = [s.anchor.progress(action) if s.anchor else s.end for s in script.stages[:-1]]
-        end = max([a.progress(action) for a in final_checkpoint] + [max(earlier, default=0.0) + 1 / action.n_frames])
-        stages = list(script.stages)
-        stages[-1] = stages[-1].model_copy(update={"end": min(1.0, end)})
-        script = script.model_copy(update={"stages": tuple(stages)})
     resolved = script.resolve(action)
     last = float(resolved.ends[-1])
     data = resolved.to_dict()
@@ -336,7 +323,7 @@ def setup_task(
     script: StateActionGist | None = None,
     glove_map: GloveToRobotMap | None = None,
     frames: int | None = None,
-    adaptive: bool = False,
+    adaptive: bool = True,
     seed: int = 0,
 ) -> LearningSetup:
     """Build the parameter space and trial runner of a task from an action gist.
@@ -347,7 +334,8 @@ def setup_task(
         script: the state-action gist (default: the task's file).
         glove_map: glove-to-robot map (default ``configs/maps/glove_to_shadow.yaml``).
         frames: trial frames (default: the task's).
-        adaptive: adaptive grasping control.
+        adaptive: adaptive grasping control (§6.2; on, as the thesis does "for a first
+            attempt of the tasks").
         seed: the simulator's reset seed.
 
     Raises:
@@ -363,7 +351,7 @@ def setup_task(
     if start is None:
         start = hand.spec.actuator_positions(hand.read().positions)
     try:
-        trial, window = trial_script(script or load_task(task.script), action, task.final_checkpoint)
+        trial, window = trial_script(script or load_task(task.script), action)
         motions = select_motions(action, task.fingers, window)
         space = build_parameter_space(motions, glove_map or load_glove_map(), robot_joints(hand.spec, start),
                                       window, trial.ends[:-1].tolist() + [1.0])  # fmt: skip
@@ -513,7 +501,7 @@ def write_result(setup: LearningSetup, state: RunState, out: Path) -> None:
     """Write ``best_plan.yaml`` (for ``handio sim --play``) and ``best.json``."""
     opt = state.optimizer
     ev = setup.evaluator
-    plan = plan_from_params(setup.space, opt.best_x, ev.settings, ev.scene)
+    plan = plan_from_params(setup.space, opt.best_x, ev.settings, ev.scene, ev.script)
     header = (f"# Learned by handio learn {setup.task.name} ({opt.name}): S_t "
               f"{opt.best_score.total if opt.best_score else float('nan'):.3f} of {setup.space.dim + 1}\n")  # fmt: skip
     (out / "best_plan.yaml").write_text(header + yaml.safe_dump(plan.model_dump(mode="json"), sort_keys=False),

@@ -211,7 +211,8 @@ def test_mujoco_cylinder_trials_against_tab_6_1(cylinder_trials, tmp_path, capsy
     drop = check_trial(task, trial_samples(cylinder_trials["drop"]))
     # held: within 5 cm and four contacts through stage 0; fails at the 90-degree rotation
     assert hold.stages[0].passed and hold.stages[0].fraction == 1.0
-    assert hold.first_failed_stage == 1 and 0 < hold.achievement < 1
+    # a hold that hardly turns keeps pace with none of the 90-degree turn (Rotation's q_i)
+    assert hold.first_failed_stage == 1 and hold.achievement < 0.1
     rot = [c for c in hold.stages[1].criteria if c.criterion.kind == "rotation"][0]
     assert not rot.passed and abs(rot.value) < 90
     # dropped: the fingers open at 0.1 and contact is lost inside stage 0

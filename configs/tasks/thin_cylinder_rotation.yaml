@@ -28,6 +28,8 @@ stages:
       - {kind: contact_force, sensor: mujoco, finger: RF, lower: 0.05, upper: 10.0}
       - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: either, min_angle_deg: 90}
   - checkpoint: the thumb and the first finger complete meta motion 5 and 7
+    # the later of the two ends
+    anchor: [{finger: TH, label: 7, edge: end}, {finger: FF, label: 5, edge: end}]
     end: 1.0
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}

@@ -109,3 +109,52 @@ def test_map_errors_name_the_field():
         GloveToRobotMap.from_dict({"counts_per_degree": 2.8, "fingers": {"FF": {"FFJ0": {"channels": ["v9"]}}}})
     with pytest.raises(ValueError, match="counts_per_degree"):
         GloveToRobotMap.from_dict({"counts_per_degree": -1, "fingers": {}})
+
+
+def test_synthetic_screw_cap_gist_gives_40_parameters():
+    # Fig. 6.8's structure up to the last check of Tab. 6.1 (the thumb and the first finger
+    # complete 7 and 5): thumb 6-7, first 6-5, middle 5-2, ring 5-idle-1; the release after it
+    # is not learned
+    from handio.cli_learn import most_popular_gist
+    from handio.learning import setup_task
+
+    setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
+    assert setup.space.dim == 40
+    assert [f"{m.finger}{m.label}" for m in setup.space.motions] == [
+        "MF5", "TH6", "FF6", "RF5", "RF9", "RF1", "TH7", "MF2", "FF5"
+    ]  # fmt: skip
+    assert setup.evaluator.script.ends[-1] == 1.0 and setup.space.stage_dims().sum() == 40
+
+
+def test_an_anchor_of_several_motions_ends_with_the_last_and_keeps_the_order():
+    from gist.state import StateActionGist
+
+    script = StateActionGist.from_dict({"name": "t", "stages": [
+        {"end": 0.5, "anchor": {"finger": "MF", "label": 2, "edge": "end"}},
+        {"end": 1.0, "anchor": [{"finger": "TH", "label": 7}, {"finger": "FF", "label": 5}]},
+    ]})  # fmt: skip
+
+    def ends(th7_end: int, ff5_end: int, mf2_end: int) -> list[float]:
+        motions = {"TH": (_m("TH", 7, 0, th7_end),), "FF": (_m("FF", 5, 0, ff5_end),),
+                   "MF": (_m("MF", 2, 0, mf2_end),)}  # fmt: skip
+        return script.resolve(ActionGist(motions, 100)).ends.tolist()
+
+    assert ends(70, 79, 59) == pytest.approx([0.6, 0.8])  # the later of TH 7 and FF 5
+    assert ends(70, 79, 84) == pytest.approx([0.85, 0.86])  # checked in order: a frame later
+
+
+def test_rotation_samples_keep_pace_with_the_required_turn():
+    from gist.state import Rotation, Signal, StateSamples
+
+    crit = Rotation(sensor="m", signal="r", direction="either", min_angle_deg=90)
+
+    def check(turn_deg: np.ndarray):
+        t = np.linspace(0.1, 1, turn_deg.size)
+        return crit.evaluate(StateSamples(t, t, {"r": Signal(np.radians(turn_deg), "m", "rotation")}), 0, t.size)
+
+    steady = check(np.linspace(0, 90, 11) * 1.1)  # a steady turn that ends past 90
+    early = check(np.minimum(np.arange(11) * 20.0, 60))  # quick, but stops at 60
+    late = check(np.minimum(np.arange(11) * 20.0, 40))
+    assert steady.passed and not early.passed and not late.passed
+    assert 0 < late.fraction < early.fraction < 1
+
