@@ -42,19 +42,41 @@ class WallClock(Clock):
 
 
 class SimClock(Clock):
-    """Simulated time advanced by a physics step function.
+    """Simulated time advanced by a physics step function, in batches.
+
+    ``sleep_until`` hands the simulator as many steps per call as it can (MuJoCo's
+    ``mj_step(model, data, nstep)``): a Python call per step would cost about as much as the
+    physics step itself. A batch ends at the step that ``due`` names, where ``check`` runs, so a
+    per-step check (the watchdog) acts at exactly the step it would act at if it were polled
+    after every step.
 
     Args:
-        timestep: seconds simulated by one call of ``step``.
-        step: advances the simulation by one timestep (and runs any per-step checks).
+        timestep: seconds simulated by one step.
+        advance: advances the simulation by ``n`` steps.
+        due: given the step count now, the step count after which ``check`` must run next
+            (None: no check is pending). Without it, no check runs.
+        check: run after the step that ``due`` named.
     """
 
-    def __init__(self, timestep: float, step: Callable[[], None]) -> None:
+    def __init__(
+        self,
+        timestep: float,
+        advance: Callable[[int], None],
+        due: Callable[[int], int | None] | None = None,
+        check: Callable[[], None] | None = None,
+    ) -> None:
         if not timestep > 0:
             raise ValueError(f"timestep must be positive, got {timestep!r}")
         self.timestep = timestep
-        self._step = step
+        self._advance = advance
+        self._due = due
+        self._check = check
         self._steps = 0
+
+    @property
+    def steps(self) -> int:
+        """Steps simulated since the last :meth:`reset`."""
+        return self._steps
 
     def now(self) -> float:
         """Simulated seconds since the last :meth:`reset`."""
@@ -62,10 +84,14 @@ class SimClock(Clock):
 
     def sleep_until(self, t: float) -> None:
         """Step the simulation until its time reaches ``t`` (to half a step)."""
-        target_steps = round(t / self.timestep)
-        while self._steps < target_steps:
-            self._step()
-            self._steps += 1
+        target = round(t / self.timestep)
+        while self._steps < target:
+            due = self._due(self._steps) if self._due is not None else None
+            n = target - self._steps if due is None else max(1, min(target, due) - self._steps)
+            self._advance(n)
+            self._steps += n
+            if due is not None and self._steps >= due and self._check is not None:
+                self._check()
 
     def reset(self) -> None:
         """Back to time zero (the simulation was reset)."""

@@ -20,6 +20,7 @@ Every read takes ``timeout`` in seconds (None waits forever, 0 polls) and raises
 
 from __future__ import annotations
 
+import math
 import threading
 import warnings
 from abc import ABC, abstractmethod
@@ -140,10 +141,9 @@ class HandInterface(_Closable, ABC):
         with self._lock:
             self._poll_watchdog()
             self._last_tactile = state.tactile
+            last = self.safety.last_targets
             return replace(
-                state,
-                targets=None if self.safety.last_targets is None else self.safety.last_targets.copy(),
-                watchdog=self._watchdog,
+                state, targets=None if last is None else last.copy(), watchdog=self._watchdog
             )
 
     def command(self, targets: Mapping[str, float] | np.ndarray) -> np.ndarray:
@@ -208,6 +208,22 @@ class HandInterface(_Closable, ABC):
             except NotImplementedError:
                 pass  # holding the last safe targets is the safe fallback
         self._watchdog = WatchdogState.HOLDING
+
+    def _watchdog_due_step(self, steps: int) -> int | None:
+        """The first step count at which the watchdog expires (None while it cannot).
+
+        A simulated backend hands this to its :class:`~handio.clock.SimClock` as ``due``.
+        """
+        last = self.safety.last_command_time
+        timestep = getattr(self.clock, "timestep", None)
+        if self._watchdog is not WatchdogState.ACTIVE or last is None or timestep is None:
+            return None
+        # Start just below the deadline and walk up with the filter's own test, so rounding
+        # cannot move the expiry by a step against a per-step poll.
+        due = max(steps + 1, math.floor((last + self.safety.config.watchdog_timeout) / timestep))
+        while not self.safety.watchdog_expired(due * timestep):
+            due += 1
+        return due
 
     def _watchdog_loop(self) -> None:
         period = self.safety.config.watchdog_timeout / 10

@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from handio.clock import Clock, WallClock
+from handio.clock import Clock, SimClock, WallClock
 from handio.errors import DeviceTimeout, HandOperationError, SafetyViolation
 from handio.interface import HandInterface
 from handio.registry import BackendURL
@@ -118,6 +118,22 @@ class FakeHand(HandInterface):
         self._t = self.clock.now()
         self.limp = False
         self._mark_open()
+
+    @classmethod
+    def simulated(cls, timestep: float = 0.001, **kwargs: object) -> FakeHand:
+        """A FakeHand on a stepped :class:`~handio.clock.SimClock` whose watchdog acts at its
+        exact step, as a simulator backend's does (keyword arguments as the constructor's)."""
+        hand: FakeHand | None = None
+
+        def due(steps: int) -> int | None:
+            return hand._watchdog_due_step(steps) if hand is not None else None
+
+        def check() -> None:
+            assert hand is not None
+            hand._poll_watchdog()
+
+        hand = cls(clock=SimClock(timestep, lambda n: None, due=due, check=check), **kwargs)  # type: ignore[arg-type]
+        return hand
 
     @classmethod
     def from_url(cls, url: BackendURL, **overrides: object) -> FakeHand:

@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from handio.clock import SimClock
 from handio.controller import MotionCommand, TrialPlan, plan_frames, stream_trial
 from handio.errors import ConfigError, SafetyViolation
 from handio.registry import open_hand
@@ -36,10 +35,7 @@ def test_a_motion_may_only_move_its_own_finger():
 
 
 def sim_clock_fake() -> FakeHand:
-    holder = {}
-    hand = FakeHand(clock=SimClock(0.002, lambda: holder["h"]._poll_watchdog()), tau=0.02)
-    holder["h"] = hand
-    return hand
+    return FakeHand.simulated(0.002, tau=0.02)
 
 
 PLAN = TrialPlan(
@@ -108,9 +104,7 @@ class TouchingFake(FakeHand):
 def test_adaptive_grasping_follows_the_three_rules(level, wanted, direction):
     plan = TrialPlan(frames=10, adaptive=True,
                      motions=(MotionCommand(finger="FF", start=0.0, delta={}, contact=wanted),))
-    holder = {}
-    hand = TouchingFake(clock=SimClock(0.002, lambda: holder["h"]._poll_watchdog()))
-    holder["h"] = hand
+    hand = TouchingFake.simulated(0.002)
     hand.level = level
     with hand:
         start = SPEC.actuator_positions(hand.read().positions)

@@ -3,7 +3,6 @@ import time
 import numpy as np
 import pytest
 
-from handio.clock import SimClock
 from handio.errors import DeviceTimeout, HandOperationError
 from handio.safety import SafetyConfig
 from handio.testing import FakeHand, check_hand
@@ -13,12 +12,7 @@ TIMEOUT = 0.1
 
 
 def sim_fake_hand(action: str) -> FakeHand:
-    """A FakeHand on a stepped clock whose step polls the watchdog, as MuJoCo's does."""
-    holder: dict[str, FakeHand] = {}
-    clock = SimClock(0.001, lambda: holder["hand"]._poll_watchdog())
-    hand = FakeHand(clock=clock, safety=SafetyConfig(watchdog_timeout=TIMEOUT, watchdog_action=action))
-    holder["hand"] = hand
-    return hand
+    return FakeHand.simulated(safety=SafetyConfig(watchdog_timeout=TIMEOUT, watchdog_action=action))
 
 
 @pytest.mark.parametrize("action, expected", [("hold", WatchdogState.HOLDING), ("limp", WatchdogState.LIMP)])

@@ -2,7 +2,6 @@
 
 from backends.mujoco.hand import (
     SCENES,
-    MujocoClock,
     MujocoHand,
     NameMap,
     apply_variant,
@@ -12,7 +11,6 @@ from backends.mujoco.hand import (
 
 __all__ = [
     "SCENES",
-    "MujocoClock",
     "MujocoHand",
     "NameMap",
     "apply_variant",

@@ -1,8 +1,9 @@
 """MuJoCo simulation of a Shadow hand: :class:`MujocoHand`.
 
-The hand runs on a :class:`MujocoClock`: ``sleep_until`` advances the physics with ``mj_step``
-and runs the watchdog check at the step where it falls due, so the frame-streaming controller
-drives it exactly as it drives a real hand, only faster than real time. The same class runs the
+The hand runs on a :class:`handio.clock.SimClock`: ``sleep_until`` advances the physics
+with ``mj_step`` in batches and runs the watchdog check at the step where it falls due, so
+the frame-streaming controller drives it exactly as it drives a real hand, only faster than
+real time. The same class runs the
 project's primitive-geom model (``configs/models/scene_*.xml``) and third-party models through a
 name map (``configs/hands/maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) Shadow hand.
 
@@ -15,14 +16,13 @@ the thesis's levels 0..5 with :func:`handio.tactile.contact_level`. This costs n
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from handio.clock import Clock
+from handio.clock import SimClock
 from handio.config import config_path, load_model
 from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
 from handio.interface import HandInterface, WorldObserver
@@ -30,7 +30,7 @@ from handio.registry import BackendURL
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.tactile import contact_level
-from handio.types import HandState, TactileReading, WatchdogState, WorldSample
+from handio.types import HandState, TactileReading, WorldSample
 
 try:
     import mujoco
@@ -142,59 +142,6 @@ def _resolve_model_file(model: str) -> Path:
     if not path.exists():
         raise ConfigError(f"model file {str(path)!r} (from {model!r}) does not exist")
     return path
-
-
-class MujocoClock(Clock):
-    """Simulated time of one MuJoCo model, advanced by ``mj_step``.
-
-    ``sleep_until`` hands MuJoCo as many steps per call as it can (``mj_step(..., nstep)``):
-    a Python call per step would cost about as much as the physics step itself. A batch ends
-    at the step that ``due`` names, where ``check`` runs, so a per-step check (the watchdog)
-    acts at exactly the step it would act at if it were polled after every step.
-
-    Args:
-        model: the compiled model (``opt.timestep`` is the clock's step, s).
-        data: the state it advances.
-        due: given the step count now, the step count after which ``check`` must run next
-            (None: no check is pending).
-        check: run after the step that ``due`` named.
-    """
-
-    def __init__(
-        self,
-        model: mujoco.MjModel,
-        data: mujoco.MjData,
-        due: Callable[[int], int | None],
-        check: Callable[[], None],
-    ) -> None:
-        self.timestep = float(model.opt.timestep)
-        self._model, self._data = model, data
-        self._due, self._check = due, check
-        self._steps = 0
-
-    @property
-    def steps(self) -> int:
-        """Steps simulated since the last :meth:`reset`."""
-        return self._steps
-
-    def now(self) -> float:
-        """Simulated seconds since the last :meth:`reset`."""
-        return self._steps * self.timestep
-
-    def sleep_until(self, t: float) -> None:
-        """Step the simulation until its time reaches ``t`` (to half a step)."""
-        target = round(t / self.timestep)
-        while self._steps < target:
-            due = self._due(self._steps)
-            n = target - self._steps if due is None else max(1, min(target, due) - self._steps)
-            mujoco.mj_step(self._model, self._data, n)
-            self._steps += n
-            if due is not None and self._steps >= due:
-                self._check()
-
-    def reset(self) -> None:
-        """Back to time zero (the simulation was reset)."""
-        self._steps = 0
 
 
 def _object_geoms(body: mujoco.MjsBody) -> list[mujoco.MjsGeom]:
@@ -336,7 +283,12 @@ class MujocoHand(HandInterface, WorldObserver):
         self.seed = seed
         self.joint_noise = joint_noise
         self._bind(spec, name_map)
-        self._clock = MujocoClock(self._model, self._data, self._watchdog_due, self._poll_watchdog)
+        self._clock = SimClock(
+            float(self._model.opt.timestep),
+            lambda n: mujoco.mj_step(self._model, self._data, n),
+            due=self._watchdog_due_step,
+            check=self._poll_watchdog,
+        )
         super().__init__(spec, self._clock, safety)
         self._limp = False
         self._mark_open()
@@ -453,19 +405,6 @@ class MujocoHand(HandInterface, WorldObserver):
     def fingers(self) -> tuple[str, ...]:
         """Fingers with a fingertip contact reading, e.g. ``("TH", "FF", "MF", "RF", "LF")``."""
         return self._fingers
-
-    def _watchdog_due(self, steps: int) -> int | None:
-        """The first step count at which the watchdog expires (None: it cannot now)."""
-        last = self.safety.last_command_time
-        if self._watchdog is not WatchdogState.ACTIVE or last is None:
-            return None
-        dt = self._model.opt.timestep
-        # Start just below the deadline and walk up with the filter's own test, so rounding
-        # cannot move the expiry by a step against a per-step poll.
-        due = max(steps + 1, math.floor((last + self.safety.config.watchdog_timeout) / dt))
-        while not self.safety.watchdog_expired(due * dt):
-            due += 1
-        return due
 
     def reset(self, seed: int | None = None) -> HandState:
         """Go back to the grasp keyframe (or the model's default pose) at sim time 0.
