@@ -51,13 +51,11 @@ frames, which gives the popular screw-cap gist the structure of Fig. 6.8 (thumb 
 6-5, middle 5-2, ring 5-idle-1 up to the last check of Tab. 6.1: ``d_m = 40``)."""
 
 
-def most_popular_gist(scenario: str, seed: int = 0, quick: bool = False) -> ActionGist:
-    """The most popular action gist (Eq. 5.3) of a synthetic demonstration set."""
+def most_popular_gist(scenario: str, seed: int = 0) -> ActionGist:
+    """The most popular action gist (Eq. 5.3) of a synthetic demonstration set (under 1 s)."""
     layout = load_glove_layout("cyberglove_22")
     params = GIST_PARAMS
     demos = generate(scenario, seed=seed)
-    if quick:
-        demos = demos[::2]
     gists = [extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits) for d in demos]
     ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
     return gists[ranking[0].index]
@@ -171,7 +169,7 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
     """
     out = Path(out_dir) / "learn"
     began = time.perf_counter()
-    gist = most_popular_gist("screw_cap", quick=quick)
+    gist = most_popular_gist("screw_cap")
     setup = setup_task("cylinder_rotation", gist)
     settings = {"n_particles": 40, "n_iter": 5} if quick else DEFAULT_SETTINGS["pso"]
     summary = learn(setup, "pso", out, workers=2, budget=4000, settings=settings)

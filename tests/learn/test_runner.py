@@ -13,7 +13,7 @@ from handio.learning import SerialExecutor, read_log, run_learning, setup_task
 
 @pytest.fixture(scope="module")
 def setup():
-    return setup_task("cylinder_rotation", most_popular_gist("screw_cap", quick=True), frames=20)
+    return setup_task("cylinder_rotation", most_popular_gist("screw_cap"), frames=20)
 
 
 def _opt(setup, seed=0):

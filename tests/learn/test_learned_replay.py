@@ -1,0 +1,31 @@
+"""The committed learned cylinder rotation replays and is checked against Tab. 6.1.
+
+Learning did not pass the 90-degree stage (see the file's header: in this grasp a one-stroke
+turn with four contacts reaches about 30 degrees), so the replay asserts what was achieved:
+stage 1 passed; in stage 2 the cylinder turns but the four contacts are lost, with the share of
+samples the learning scored (S_t 22.11 = 22 + S_a 0.11).
+"""
+
+import pytest
+
+from gist.state import check_trial
+from handio.cli_learn import most_popular_gist
+from handio.config import config_path
+from handio.controller import load_trial_plan, stream_trial
+from handio.learning import setup_task
+from handio.registry import open_hand
+from handio.trial_io import frame_samples
+
+
+def test_learned_cylinder_rotation_replays_as_scored():
+    plan = load_trial_plan(config_path("trials", "cylinder_rotation_learned.yaml"))
+    setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
+    script = setup.evaluator.script
+    with open_hand("mujoco://cylinder?seed=0") as hand:
+        record = stream_trial(hand, plan, observer=hand)
+    samples = frame_samples(record.states, record.world, plan.frames)
+    check = check_trial(script, samples, stop_at_failure=False)
+    assert check.stages[0].passed and check.first_failed_stage == 1
+    contacts = [c for c in check.stages[1].criteria if c.criterion.kind == "contact"]
+    assert not all(c.passed for c in contacts)
+    assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(22.11, abs=0.01)
