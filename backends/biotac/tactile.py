@@ -1,7 +1,10 @@
 """BioTac contact levels and the :class:`~handio.interface.TactileInterface` over any source.
 
 Contact is judged against a baseline tared at no contact (SynTouch's advice, PROTOCOLS B4): the
-mean of the first ``tare_samples`` readings, or of the readings after :meth:`BiotacContact.tare`.
+mean of the first ``tare_samples`` fresh readings, or of those after :meth:`BiotacContact.tare`.
+A source that repeats slow values between refreshes (the Shadow palm's rotation sends PDC once
+every 11 cycles) marks which readings carry a new PDC, so that a tare averages distinct samples
+rather than one sample counted eleven times.
 The level is the PDC rise above the baseline on a count scale (``DEFAULT_PDC_THRESHOLDS``, the
 project's choice within the 10-30 count contact threshold the sources suggest); electrodes lift
 a reading to at least level 1 when more than ``electrode_count`` of them dropped by more than
@@ -30,7 +33,7 @@ class BiotacContact:
     """Baseline taring and contact level of one BioTac.
 
     Args:
-        tare_samples: readings averaged into the baseline.
+        tare_samples: fresh readings (a new PDC sample each) averaged into the baseline.
         thresholds: PDC counts above baseline where levels 1..5 begin (ascending).
         electrode_drop: counts an electrode must fall below its baseline to count as pressed.
         electrode_count: more pressed electrodes than this mean contact.
@@ -70,14 +73,26 @@ class BiotacContact:
         """True once a baseline exists."""
         return self.baseline_pdc is not None
 
-    def update(self, values: BiotacValues) -> TactileReading:
-        """Judge one reading; while taring it counts towards the baseline and reads level 0.
+    @property
+    def tare_count(self) -> int:
+        """Fresh readings averaged so far into the baseline being tared (``tare_samples`` once
+        tared)."""
+        return self._n
+
+    def update(self, values: BiotacValues, *, fresh: bool = True) -> TactileReading:
+        """Judge one reading; while taring it reads level 0 and, if fresh, joins the baseline.
+
+        Args:
+            values: the newest value of every channel.
+            fresh: the reading carries a new PDC sample (False: PDC repeats an earlier one).
 
         Returns:
             The reading: level 0..5 and ``pressure`` = PDC above baseline (raw counts).
         """
         raw = values.as_raw()
         if self.baseline_pdc is None:
+            if not fresh:
+                return TactileReading(level=0, pressure=0.0, raw=raw)
             self._pdc_sum += values.pdc
             elec = values.electrodes.astype(float)
             self._elec_sum = elec if self._elec_sum is None else self._elec_sum + elec

@@ -7,7 +7,9 @@
         --bus classic --drop 0.05
 
 Both print one ``ready ...`` line on stdout once serving (tests wait for it), and stop cleanly on
-SIGTERM or SIGINT. ``--report FILE`` makes the virtual hand write its counters and watchdog
+SIGTERM or SIGINT. With ``--plant mujoco`` the object is placed in the hand ``--place-after``
+seconds (default 2.0) after the host's first command image, so that the host's BioTac tare
+(about 1.06 s at the classic bus's 250 Hz) sees free fingertips; the ``ready`` line says when. ``--report FILE`` makes the virtual hand write its counters and watchdog
 times (JSON, hand-clock seconds) when it stops.
 """
 
@@ -30,6 +32,10 @@ from backends.vcan.server import SocketcandServer
 from handio.errors import ConfigError
 from handio.spec import load_hand_spec
 
+DEFAULT_PLACE_AFTER_S = 2.0
+"""``--plant mujoco``: seconds from the host's first command image to placing the object; twice
+the host's default BioTac tare at 250 Hz (1.06 s), so the tare ends with the fingertips free."""
+
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``virtual-hand`` and ``vcan-server`` subcommands (each sets ``func``)."""
@@ -43,6 +49,10 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     vh.add_argument("--plant", choices=("first-order", "mujoco"), default="first-order")
     vh.add_argument("--scene", default="cylinder", help="MuJoCo scene for --plant mujoco")
     vh.add_argument("--tau", type=float, default=0.05, help="first-order time constant, s")
+    vh.add_argument("--place-after", type=float, default=None, metavar="SECONDS",
+                    help="--plant mujoco: place the object in the hand this many seconds after the "
+                    f"host's first command image, the fingertips free until then for the host's "
+                    f"BioTac tare (default {DEFAULT_PLACE_AFTER_S}; 0: at once)")
     vh.add_argument("--drop", type=float, default=0.0, help="fraction of frames lost each way")
     vh.add_argument("--delay", type=float, default=0.0, help="s before each status image goes out")
     vh.add_argument("--flag", action="append", default=[], metavar="MOTOR:BITS",
@@ -83,11 +93,16 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
     spec = load_hand_spec(args.hand)
     bus_name = args.bus or ("classic" if args.interface in CLASSIC_ONLY else None)
     config = load_protocol().bus(bus_name)
+    place_after = args.place_after
+    if args.plant == "mujoco":
+        place_after = DEFAULT_PLACE_AFTER_S if place_after is None else place_after
+    elif place_after is not None:
+        raise ConfigError(f"--place-after {place_after!r}: the {args.plant} plant holds no object to place")
+    faults = Faults(drop=args.drop, delay=args.delay, flags=_parse_flags(args.flag))
     plant: Plant = (
         MujocoPlant(args.scene, spec, args.seed) if args.plant == "mujoco" else FirstOrderPlant(spec, args.tau)
     )
-    faults = Faults(drop=args.drop, delay=args.delay, flags=_parse_flags(args.flag))
-    firmware = HandFirmware(spec, plant, bus=bus_name, faults=faults, seed=args.seed)
+    firmware = HandFirmware(spec, plant, bus=bus_name, faults=faults, seed=args.seed, place_after=place_after)
     kwargs: dict[str, object] = {}
     if args.interface == "socketcand":
         kwargs.update(host=args.host, port=args.port, tcp_tune=True)
@@ -97,7 +112,8 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
     hand = VirtualHand(bus, firmware)
     stop = _until_signal()
     hand.start()
-    print(f"ready virtual-hand {args.interface}:{args.channel} bus={bus_name or 'default'}", flush=True)
+    placement = "" if place_after is None else f" place_after={place_after:g}s"
+    print(f"ready virtual-hand {args.interface}:{args.channel} bus={bus_name or 'default'}{placement}", flush=True)
     started = time.perf_counter()
     while not stop.wait(0.1) and hand.exception is None:
         pass
@@ -110,6 +126,7 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
             "last_demand": fw.last_demand.tolist(),
             "halted_at": [None if np.isnan(t) else t for t in fw.halted_at],
             "positions": fw.plant.positions().tolist(),
+            "placed_at": fw.placed_at,
             "send_errors": hand.send_errors,
         }
         args.report.write_text(json.dumps(report))

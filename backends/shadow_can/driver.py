@@ -16,6 +16,15 @@ When nothing came back for ``answer_timeout`` the link counts as lost: reads rai
 Shadow's EtherCAT loop halts the motors on a communication error) until the next
 :meth:`command`, and :attr:`ShadowCanHand.link` and :attr:`ShadowCanHand.last_state` say so.
 
+BioTac taring: each fingertip's no-contact baseline is the mean of its first ``tare_samples``
+fresh PDC samples after open (or after :meth:`ShadowCanHand.tare`). The palm sends PDC once per
+rotation of the tactile request types (11 cycles for 19 electrodes), so a tare takes
+``(tare_samples + 1) * 11 / rate_hz`` seconds after the first status image, the extra rotation
+filling in every channel: 1.06 s at the classic bus's 250 Hz with the default 23 samples,
+0.26 s at CAN FD's 1 kHz. Until then the tip reads level 0 and ``HandState.flags`` holds
+``"<tip>:taring"``; :meth:`ShadowCanHand.wait_tared` blocks until every tip is tared. Start the
+driver with the fingertips free and place the object after that, as an operator does.
+
 Positions come from the raw 12-bit channels through the hand's piecewise-linear calibration;
 velocities are a low-pass filtered difference over the hand's sampling instants; efforts are the
 rotating motor torques (a coupled J0's on both J1 and J2, as Shadow's transmission does).
@@ -33,7 +42,7 @@ from dataclasses import dataclass, replace
 import can
 import numpy as np
 
-from backends.biotac.palm import PalmTipAssembler, PalmWords, rotation
+from backends.biotac.palm import TYPE_PDC, VALID_OTHER0, PalmTipAssembler, PalmWords, rotation
 from backends.biotac.spi import BiotacValues
 from backends.biotac.tactile import BiotacContact
 from backends.shadow_can.calibration import JointCalibration
@@ -138,7 +147,8 @@ class ShadowCanHand(HandInterface):
         answer_timeout: seconds without a complete status image before a cycle counts as lost
             and, with nothing at all, the link as lost.
         velocity_tau: time constant of the velocity low-pass, s.
-        tare_samples: BioTac readings per tip averaged into its no-contact baseline.
+        tare_samples: fresh PDC samples per tip averaged into its no-contact baseline (one per
+            rotation of the tactile types: the default takes about 1 s at 250 Hz).
         bus_options: extra ``can.Bus`` keyword arguments (``host``, ``port``, ``tcp_tune``...).
         connect_timeout: seconds to wait for the first complete status image at open.
 
@@ -162,7 +172,7 @@ class ShadowCanHand(HandInterface):
         safety: SafetyConfig | None = None,
         answer_timeout: float = 0.05,
         velocity_tau: float = 0.02,
-        tare_samples: int = 50,
+        tare_samples: int = 23,
         bus_options: Mapping[str, object] | None = None,
         connect_timeout: float = 2.0,
     ) -> None:
@@ -312,6 +322,45 @@ class ShadowCanHand(HandInterface):
         link = self.link
         flags = state.flags + (("comm_lost",) if link.comm_lost else ())
         return replace(state, flags=flags, lost_cycles=link.lost_cycles, errors=link.errors)
+
+    @property
+    def tared(self) -> bool:
+        """True once every fingertip's BioTac has its no-contact baseline."""
+        with self._cv:
+            return all(c.tared for c in self._contact.values())
+
+    def tare(self) -> None:
+        """Re-tare every fingertip from the next fresh samples (call it with nothing touching)."""
+        with self._cv:
+            for contact in self._contact.values():
+                contact.tare()
+
+    def wait_tared(self, timeout: float = 5.0) -> None:
+        """Block until every fingertip's BioTac is tared, so that contact levels mean contact.
+
+        Args:
+            timeout: seconds to wait (a tare takes about 1.06 s at 250 Hz, module docstring).
+
+        Raises:
+            DeviceTimeout: a tip was still taring after ``timeout`` s; the message names each
+                one with the samples it has.
+            HandOperationError: the hand is closed.
+        """
+        self._check_open("wait_tared")
+        deadline = time.perf_counter() + timeout
+        with self._cv:
+            while not all(c.tared for c in self._contact.values()):
+                remaining = deadline - time.perf_counter()
+                if remaining <= 0:
+                    taring = ", ".join(
+                        f"{tip} {c.tare_count}/{c.tare_samples}" for tip, c in self._contact.items() if not c.tared
+                    )
+                    raise DeviceTimeout(
+                        f"shadow-can: BioTac tare not complete within timeout={timeout} s (fresh PDC "
+                        f"samples: {taring}; one arrives every {len(self._rotation)} answered cycles at "
+                        f"{self.rate_hz:g} Hz, {self._counts['lost']} cycles lost)"
+                    )
+                self._cv.wait(min(remaining, 0.05))
 
     def read_biotac(self, timeout: float | None = 1.0) -> dict[str, BiotacValues]:
         """Newest BioTac values per fingertip, reassembled from the palm's rotating words.
@@ -543,14 +592,18 @@ class ShadowCanHand(HandInterface):
             if f"{tip}_Valid" not in s:
                 continue
             assembler = self._assembler[tip]
-            assembler.feed(PalmWords(
+            words = PalmWords(
                 int(s[f"{tip}_Type"]), int(s[f"{tip}_Valid"]), int(s[f"{tip}_Pac0"]),
                 int(s[f"{tip}_Pac1"]), int(s[f"{tip}_Other0"]), int(s[f"{tip}_Other1"]),
-            ))
-            if assembler.complete and tip in self._tip_finger:
-                self._tactile[self._tip_finger[tip]] = self._contact[tip].update(assembler.values())
+            )
+            assembler.feed(words)
+            if assembler.complete:
+                fresh = words.tactile_type == TYPE_PDC and bool(words.valid & VALID_OTHER0)
+                reading = self._contact[tip].update(assembler.values(), fresh=fresh)
+                if tip in self._tip_finger:
+                    self._tactile[self._tip_finger[tip]] = reading
         tactile = {f: self._tactile.get(f, TactileReading(level=0, pressure=0.0)) for f in self._tip_finger}
-        flags: list[str] = []
+        flags = [f"{tip}:taring" for tip, contact in self._contact.items() if not contact.tared]
         names = self.spec.actuator_names
         for m in range(20):
             actuator = names[self._slot_actuator[m]]

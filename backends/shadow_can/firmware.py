@@ -19,6 +19,15 @@ What it does, as the protocol says (``configs/protocols/shadow_hand.dbc``):
   palm sends it (PAC pair and the requested rotating pair).
 * Faults (:class:`Faults`): drop a fraction of frames in each direction, delay answers, stop
   answering, raise motor flags.
+* Object placement (``place_after``): on the real hand the operator starts the driver with the
+  fingertips free, so that the BioTacs tare at no contact, and then places the object in the
+  hand (thesis Chapter 7). The firmware emulates that: until ``place_after`` seconds after the
+  host's first command image, the scene stands still in its start pose with the object not yet
+  in the hand. Every BioTac reads its resting values (no force) and the plant is not advanced,
+  because a MuJoCo scene cannot move its fingers without the object they grasp; targets the
+  host sends meanwhile are latched, and the plant starts from its start pose towards them at
+  placement. Joint readings are the start pose's until then; motor flags, the watchdog and
+  heartbeats run as always.
 """
 
 from __future__ import annotations
@@ -243,6 +252,12 @@ class HandFirmware:
         calibration: the hand's joint tables (default: the spec's name).
         faults: what to inject.
         seed: seed of noise, tactile models and frame drops.
+        place_after: seconds after the host's first command image at which the object is placed
+            in the hand (module docstring); None: it is there from boot. Meant for a plant
+            that holds an object (:class:`MujocoPlant`).
+
+    Raises:
+        ConfigError: a negative ``place_after``.
     """
 
     def __init__(
@@ -255,7 +270,14 @@ class HandFirmware:
         calibration: JointCalibration | None = None,
         faults: Faults | None = None,
         seed: int = 0,
+        place_after: float | None = None,
     ) -> None:
+        if place_after is not None and not place_after >= 0:
+            raise ConfigError(f"place_after={place_after!r}: must be >= 0 s (or None: placed from boot)")
+        self.place_after = place_after
+        self.placed_at: float | None = None
+        """Hand-clock time the object is placed, s: set at the host's first command image
+        (None before it, and always when ``place_after`` is None)."""
         self.spec = spec or load_hand_spec()
         self.protocol = protocol or load_protocol()
         self.codec = ShadowCanCodec(self.protocol.bus(bus))
@@ -280,6 +302,16 @@ class HandFirmware:
         self._start: float | None = None
         self._next_beat = 0.0
         self._cycle = 0
+
+    def placed(self, now: float) -> bool:
+        """True when the object is in the hand at hand-clock time ``now``, s."""
+        if self.place_after is None:
+            return True
+        return self.placed_at is not None and now >= self.placed_at
+
+    def _advance(self, now: float) -> None:
+        if self.placed(now):
+            self.plant.advance(now, self.goals, self.enabled())
 
     # -- motors ----------------------------------------------------------------------------
     def motor_flags(self) -> np.ndarray:
@@ -313,7 +345,7 @@ class HandFirmware:
         due = self.last_demand + WATCHDOG_S
         expired = running & (due <= now)
         for t in np.unique(due[expired]):
-            self.plant.advance(float(t), self.goals, self.enabled())
+            self._advance(float(t))
             hit = expired & (due == t)
             self.flags[hit] |= int(MotorFlag.NO_DEMAND)
             self.halted_at[hit] = t
@@ -375,6 +407,8 @@ class HandFirmware:
         return out
 
     def _cycle_close(self, close: dict[str, float], now: float) -> list[can.Message]:
+        if self.place_after is not None and self.placed_at is None:
+            self.placed_at = now + self.place_after
         cycle = int(close["Cycle"])
         demand = int(close["Demand"]) == Demand.POSITION
         missed = 0
@@ -388,7 +422,7 @@ class HandFirmware:
         self._latched.clear()
         self.stats.missed_targets += missed
         self._watchdog(now)
-        self.plant.advance(now, self.goals, self.enabled())
+        self._advance(now)
         self.stats.cycles_answered += 1
         self._cycle = cycle
         return self.codec.encode_status(
@@ -415,7 +449,7 @@ class HandFirmware:
         q = self.plant.positions()
         raw = self.calibration.to_raw(q[self._channel_joint]) + self.rng.integers(-1, 2, size=24)
         signals: dict[str, float] = {f"JointRaw{c:02d}": int(v) for c, v in enumerate(np.clip(raw, 0, 4095))}
-        forces = self.plant.tip_forces()
+        forces = self.plant.tip_forces() if self.placed(now) else {}
         for tip, model in self._biotac.items():
             values, pac = model.sample(forces.get(tip, 0.0))
             words = palm_words(values, tactile_type, pac)

@@ -163,6 +163,18 @@ def test_contact_tares_then_grades_pdc_rise():
     assert not contact.tared
 
 
+def test_only_fresh_readings_count_towards_the_tare():
+    contact = BiotacContact(tare_samples=3)
+    rest = np.full(19, 2500)
+    for pdc in (2600, 2602, 2604):
+        contact.update(_values(pdc, rest))
+        for _ in range(10):  # the same PDC repeated until the next rotation
+            contact.update(_values(pdc, rest), fresh=False)
+    assert contact.tared and contact.tare_count == 3 and contact.baseline_pdc == 2602
+    # A contact that arrives after the tare is measured against the free baseline.
+    assert contact.update(_values(2800, rest), fresh=False).level == 3
+
+
 def test_electrodes_flag_a_light_touch_pdc_misses():
     contact = BiotacContact(tare_samples=1)
     rest = np.full(19, 2500)

@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 from backends.biotac import BiotacTactile
-from backends.shadow_can import Faults, HandFirmware, ShadowCanHand, SlowId, VirtualHand
+from backends.shadow_can import Faults, FirstOrderPlant, HandFirmware, ShadowCanHand, SlowId, VirtualHand
 from backends.shadow_can.firmware import PALM
 from handio.errors import ConfigError, DeviceTimeout, HandInitializationError, HandOperationError
 from handio.registry import open_hand
 from handio.safety import SafetyConfig
+from handio.spec import load_hand_spec
 from handio.testing import check_hand
 from handio.types import WatchdogState
 
@@ -27,9 +28,9 @@ def rig():
     """make(bus, faults, **hand options) -> (hand, virtual hand, channel); all closed after."""
     opened: list = []
 
-    def make(bus: str = "classic", faults: Faults | None = None, **options):
+    def make(bus: str = "classic", faults: Faults | None = None, *, plant=None, place_after=None, **options):
         channel = f"shadow-test-{next(_channels)}"
-        firmware = HandFirmware(bus=bus, faults=faults, seed=0)
+        firmware = HandFirmware(plant=plant, bus=bus, faults=faults, seed=0, place_after=place_after)
         virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), firmware).start()
         opened.append(virtual)
         hand = ShadowCanHand(interface="virtual", channel=channel, bus_config=bus, **options)
@@ -146,6 +147,37 @@ def test_biotac_tactile_over_the_hands_frames(rig):
     assert set(readings) == set(hand.protocol.tactile_tips)
     assert all(2500 < r.raw[1] < 2800 for r in readings.values())  # PDC at rest
     tactile.close()
+
+
+class HeldPlant(FirstOrderPlant):
+    """A first-order hand whose FF and TH tips press an object with 4 N."""
+
+    def tip_forces(self) -> dict[str, float]:
+        return {"FF": 4.0, "TH": 4.0}
+
+
+def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
+    # 5 fresh PDC samples: 6 rotations of 11 cycles = 0.13 s at 500 Hz; the object comes at 0.4 s.
+    hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5, plant=HeldPlant(load_hand_spec()), place_after=0.4)
+    assert "FF:taring" in hand.read().flags
+    hand.wait_tared(1.0)
+    state = hand.read()
+    assert hand.tared and not any(f.endswith(":taring") for f in state.flags)
+    assert {r.level for r in state.tactile.values()} == {0}
+    assert not virtual.firmware.placed(time.perf_counter())
+    time.sleep(0.4)
+    levels = {f: r.level for f, r in hand.read().tactile.items()}
+    assert levels["FF"] >= 3 and levels["TH"] >= 3 and levels["MF"] == 0
+    hand.tare()  # re-taring now, with the object held, puts it in the baseline
+    assert not hand.tared
+    hand.wait_tared(1.0)
+    assert {r.level for r in hand.read().tactile.values()} == {0}
+
+
+def test_wait_tared_times_out_naming_the_tips(rig):
+    hand, _, _ = rig("fd", rate_hz=500, tare_samples=1000)
+    with pytest.raises(DeviceTimeout, match=r"tare not complete within timeout=0.1 s .*FF \d+/1000"):
+        hand.wait_tared(0.1)
 
 
 def test_no_hand_on_the_bus_fails_at_open():

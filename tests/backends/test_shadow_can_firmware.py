@@ -1,13 +1,23 @@
 """The virtual hand's firmware on exact hand-clock times: cycles, the 20 ms motor watchdog,
-flags, faults, slow data, and the first-order plant within the joint limits."""
+flags, faults, slow data, the first-order plant within the joint limits, and the object placed
+``place_after`` seconds after the host's first command image."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from backends.shadow_can import Faults, HandFirmware, MotorFlag, ShadowCanCodec, SlowId, load_protocol
+from backends.shadow_can import (
+    Faults,
+    FirstOrderPlant,
+    HandFirmware,
+    MotorFlag,
+    ShadowCanCodec,
+    SlowId,
+    load_protocol,
+)
 from backends.shadow_can.firmware import PALM, WATCHDOG_S
+from handio.errors import ConfigError
 from handio.spec import load_hand_spec
 
 SPEC = load_hand_spec()
@@ -154,3 +164,31 @@ def test_joint_sensors_read_back_through_the_calibration(firmware):
     angles = firmware.calibration.to_rad(np.array([raw[f"JointRaw{c:02d}"] for c in range(24)]))
     truth = firmware.plant.positions()[[SPEC.joint_index(c) for c in PROTOCOL.sensor_channels]]
     np.testing.assert_allclose(angles, truth, atol=0.01)  # one count of noise and quantisation
+
+
+class HeldPlant(FirstOrderPlant):
+    """A first-order hand whose FF tip presses an object with 3 N."""
+
+    def tip_forces(self) -> dict[str, float]:
+        return {"FF": 3.0}
+
+
+def test_the_object_is_placed_place_after_seconds_after_the_first_command_image():
+    fw = HandFirmware(SPEC, HeldPlant(SPEC), bus="fd", seed=2, place_after=0.5)
+    fw.tick(0.0)
+    assert fw.placed_at is None and not fw.placed(10.0)  # no host yet: still waiting
+    rest = fw._biotac["FF"].pdc_rest
+    goal = _targets(0.1)
+
+    def ff_pdc(now):
+        return _cycle(fw, round(now * 1000), now, goal, kind=1)["TactileFD"]["FF_Other0"]
+
+    assert abs(ff_pdc(1.0) - rest) < 10  # the first command image: the fingertips are free
+    assert fw.placed_at == 1.5
+    before = fw.plant.positions()
+    assert abs(ff_pdc(1.4) - rest) < 10
+    np.testing.assert_array_equal(fw.plant.positions(), before)  # the scene stands still
+    assert ff_pdc(1.5) - rest > 150  # 3 N at 60 counts/N
+    assert ff_pdc(1.6) - rest > 150 and not np.array_equal(fw.plant.positions(), before)
+    with pytest.raises(ConfigError, match="place_after=-1"):
+        HandFirmware(SPEC, place_after=-1)

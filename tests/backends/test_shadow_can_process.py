@@ -4,7 +4,8 @@ their own process (``python -m backends.shadow_can.cli``, what ``handio vcan-ser
 own socketcand client.
 
 * the same scripted trajectory ends in the same joint state on the virtual hand (first-order,
-  and with MuJoCo behind it) as on MuJoCo directly;
+  and with MuJoCo behind it) as on MuJoCo directly; ``--place-after`` is a MuJoCo option and
+  the ``ready`` line says it;
 * with 5 % of frames dropped the host counts lost cycles, and no target outside the limits is
   ever on the bus (a third client listens) or reaches the hand (the hand's own count);
 * a killed virtual hand makes reads time out within 100 ms, and the state says so;
@@ -127,9 +128,21 @@ def _on_can(host: ShadowCanHand) -> np.ndarray:
 
 @pytest.mark.parametrize("plant", ["first-order", "mujoco"])
 def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
-    host, _, _ = bench("--plant", plant, "--scene", "cylinder")
+    # The trajectory starts at once: the object is in the hand from the first command image.
+    placement = ("--place-after", "0") if plant == "mujoco" else ()
+    host, process, _ = bench("--plant", plant, "--scene", "cylinder", *placement)
+    assert ("place_after=0s" in process.ready) == (plant == "mujoco")
     np.testing.assert_allclose(_on_can(host), _on_mujoco(), atol=0.01)
     assert host.link.cycles_complete > 0 and host.link.protocol_errors == 0
+
+
+def test_place_after_needs_a_plant_with_an_object():
+    result = subprocess.run(
+        [sys.executable, "-m", "backends.shadow_can.cli", "virtual-hand", "--place-after", "1"],
+        cwd=ROOT, capture_output=True, text=True, timeout=30,
+    )
+    assert result.returncode == 2
+    assert "--place-after 1.0: the first-order plant holds no object" in result.stderr
 
 
 def test_dropped_frames_lost_cycles_and_limits(bench):
