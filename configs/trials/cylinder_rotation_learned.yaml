@@ -1,5 +1,5 @@
 # Learned cylinder rotation (handio learn cylinder_rotation, incremental PSO, 20 x 200 = 4,000
-# trials, seed 1; benchmarks/learning.py): the best of three seeds, S_t 22.11 of 41.
+# trials, seed 2; benchmarks/learning.py): the best of three seeds, S_t 22.14 of 41.
 # It passes stage 1 of Tab. 6.1 (within 5 cm, four fingers in contact until the ring finger
 # starts meta motion 1) and fails stage 2: the cylinder does not turn 90 degrees while all four
 # fingertips stay on it. In this grasp (cylinder upright under the palm, FF/MF/RF on one side)
@@ -12,66 +12,66 @@ rate_hz: 20.0
 adaptive: true
 motions:
 - finger: MF
-  start: 0.6397226397806324
+  start: 0.6381451848043781
   delta:
-    MFJ4: -0.1509068018610137
-    MFJ3: 0.3519608078948077
-    MFJ0: 0.8131345454534533
+    MFJ4: -0.12758208343154628
+    MFJ3: 0.21080388121894011
+    MFJ0: 1.0360341822243757
   contact: true
 - finger: TH
-  start: 0.6117942853113459
+  start: 0.6999320735219547
   delta:
-    THJ5: -0.6489374679119281
-    THJ4: 0.012078024294498975
-    THJ3: 0.09560733237545244
-    THJ2: 0.19069233462158958
-    THJ1: 0.496933857224702
+    THJ5: -0.43552605297468305
+    THJ4: 0.010145155640458588
+    THJ3: 0.1254826662502803
+    THJ2: 0.3133967782518415
+    THJ1: 0.54590127592288
   contact: true
 - finger: FF
-  start: 0.4350580526666329
+  start: 0.48857714578394607
   delta:
-    FFJ4: -0.19501549233834892
-    FFJ3: 0.27817618198108635
-    FFJ0: 0.9898794853986352
+    FFJ4: -0.26351792280525727
+    FFJ3: 0.17160223403783514
+    FFJ0: 0.8034883006246581
   contact: true
 - finger: RF
-  start: 0.7215252698792207
+  start: 0.7068248195163327
   delta:
-    RFJ4: 0.20660939593108338
-    RFJ3: 0.21180617579890781
-    RFJ0: 1.1661802429352481
+    RFJ4: 0.18652336179694473
+    RFJ3: 0.3960249359946079
+    RFJ0: 0.9660127737614197
   contact: true
 - finger: RF
-  start: 0.7215252698792207
+  start: 0.7068248195163327
   delta: {}
   contact: true
 - finger: RF
-  start: 0.7215252698792207
+  start: 0.7068248195163327
   delta:
-    RFJ4: 0.1531812564437417
-    RFJ3: 0.2042037616443036
-    RFJ0: -0.8545328897759791
+    RFJ4: 0.11170546313066454
+    RFJ3: 0.09001455036929756
+    RFJ0: -0.5302416410993828
   contact: true
 - finger: TH
-  start: 0.7252070130288756
+  start: 0.6999320735219547
   delta:
-    THJ5: -0.5744307893646695
-    THJ4: -0.24660490566833015
-    THJ3: -0.27279122303622055
-    THJ2: 0.05903626515502637
-    THJ1: 0.4520445587181189
+    THJ5: -0.9241916277099971
+    THJ4: -0.3921175913974522
+    THJ3: -0.11017161249726297
+    THJ2: 0.09210817771117018
+    THJ1: 0.2774698435492782
   contact: true
 - finger: MF
-  start: 0.6397226397806324
+  start: 0.6381451848043781
   delta:
-    MFJ4: -0.14035239147841075
-    MFJ3: 0.1288993308011973
-    MFJ0: -0.5424186773288621
+    MFJ4: -0.080753942505294
+    MFJ3: 0.13262438446360356
+    MFJ0: -0.7305400929943653
   contact: true
 - finger: FF
-  start: 0.5754488722475983
+  start: 0.48857714578394607
   delta:
-    FFJ4: 0.28489469039134074
-    FFJ3: 0.156596762240244
-    FFJ0: 0.37361426755572613
+    FFJ4: 0.19116673885659813
+    FFJ3: 0.15320238613296677
+    FFJ0: 0.5224101735055607
   contact: true
