@@ -149,6 +149,7 @@ def _cmd_refine(args: argparse.Namespace) -> int:
     if args.teacher == "oracle" and args.task is None:
         raise ConfigError("--teacher oracle needs --task (the hidden score it answers from)")
     with open_hand(args.hand) as hand:
+        hand.wait_ready()  # with the fingertips free: BioTacs tare here
         state = hand.read()
         start = state.targets if state.targets is not None else hand.spec.actuator_positions(state.positions)
         # Check the plan against this hand before anything moves.

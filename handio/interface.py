@@ -176,6 +176,17 @@ class HandInterface(_Closable, ABC):
             self._write_targets(safe)
             return safe
 
+    def wait_ready(self, timeout: float = 5.0) -> None:
+        """Block until the hand's readings mean what they say (e.g. tactile sensors tared).
+
+        Call it once after opening, with nothing touching the fingertips, before trials are
+        scored. Most backends are ready at once; a hand with BioTacs tares them here.
+
+        Raises:
+            DeviceTimeout: not ready within ``timeout`` s.
+        """
+        self._check_open("wait_ready")
+
     # -- hooks -----------------------------------------------------------------------------
     @abstractmethod
     def _read_state(self, timeout: float | None) -> HandState:

@@ -335,6 +335,10 @@ class ShadowCanHand(HandInterface):
             for contact in self._contact.values():
                 contact.tare()
 
+    def wait_ready(self, timeout: float = 5.0) -> None:
+        """The BioTacs' no-contact baseline is the hand's only warm-up: :meth:`wait_tared`."""
+        self.wait_tared(timeout)
+
     def wait_tared(self, timeout: float = 5.0) -> None:
         """Block until every fingertip's BioTac is tared, so that contact levels mean contact.
 
