@@ -112,6 +112,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
 def cmd_play(args: argparse.Namespace) -> int:
     plan = load_trial_plan(args.file)
     with open_hand(args.hand) as hand:
+        hand.wait_ready()
         observer = hand if isinstance(hand, WorldObserver) else None
         record = stream_trial(hand, plan, observer=observer)
         spec = hand.spec
