@@ -176,6 +176,8 @@ def test_killed_hand_times_out_within_100_ms(bench):
     host, hand_process, _ = bench()
     host.command(np.zeros(20))
     host.read()
+    # A loaded machine may already have had a short outage; this one must count once.
+    before = host.link.timeouts
     hand_process.proc.kill()
     killed = time.perf_counter()
     with pytest.raises(DeviceTimeout, match="no answer"):
@@ -184,7 +186,7 @@ def test_killed_hand_times_out_within_100_ms(bench):
             time.sleep(0.002)
     assert time.perf_counter() - killed < 0.100
     time.sleep(0.03)
-    assert host.link.comm_lost and host.link.timeouts == 1
+    assert host.link.comm_lost and host.link.timeouts == before + 1
     assert "comm_lost" in host.last_state.flags
 
 
