@@ -162,3 +162,40 @@ def test_piped_answers_work_without_a_terminal():
     assert teacher.ask(TrialOutcome(tactile=3.0), "trial 1") == "worse"
     assert out.getvalue().count("is not one of") == 2
     assert TerminalTeacher(stdin=io.StringIO(""), stdout=io.StringIO()).ask(TrialOutcome(1.0), "") == "quit"
+
+
+def _service(args, cwd):
+    proc = subprocess.Popen([str(HANDIO), *args], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    assert line.startswith("ready"), (line, proc.poll(), proc.stderr.read() if proc.poll() is not None else "")
+    return proc, line
+
+
+def test_session_on_the_virtual_hand_over_can_scores_biotac_levels(tmp_path):
+    """The virtual hand (MuJoCo behind its firmware) in another process, on the loopback server."""
+    (tmp_path / "plan.yaml").write_text(PLAN)
+    server, ready = _service(["vcan-server", "--port", "0"], tmp_path)
+    procs = [server]
+    try:
+        port = ready.split(":")[-1].strip()
+        hand, _ = _service(["virtual-hand", "--interface", "socketcand", "--host", "127.0.0.1",
+                            "--port", port, "--channel", "can0", "--plant", "mujoco",
+                            "--scene", "cylinder"], tmp_path)
+        procs.append(hand)
+        url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0"
+        result = subprocess.run(
+            [str(HANDIO), "refine", "plan.yaml", "--hand", url, "--session", "s", "--max-trials", "2"],
+            cwd=tmp_path, input="b\nw\n", capture_output=True, text=True, timeout=120,
+        )
+        assert result.returncode == 0, result.stdout + result.stderr
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+            proc.wait(timeout=10)
+    entries = log_lines(tmp_path / "s")
+    assert [e["answer"] for e in entries] == ["better", "worse"]
+    # S_c sums BioTac contact levels from the hand's CAN tactile frames: the held cylinder
+    # touches the fingertips, so the score is well above zero.
+    assert all(e["tactile"] > 0 for e in entries)
+    assert (tmp_path / "s" / "refined_plan.yaml").exists()
