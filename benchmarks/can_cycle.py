@@ -26,6 +26,8 @@ import numpy as np
 
 from backends.shadow_can import HandFirmware, ShadowCanHand, VirtualHand, bus_load, load_dbc, load_protocol, max_rate
 
+HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -68,7 +70,7 @@ def _in_process(bus: str, rate: float, seconds: float) -> dict:
 
 def _start(*args: str) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen(
-        [sys.executable, "-m", "backends.shadow_can.cli", *args], cwd=ROOT, stdout=subprocess.PIPE,
+        [HANDIO, *args], cwd=ROOT, stdout=subprocess.PIPE,
         text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )
     return proc, proc.stdout.readline().strip()

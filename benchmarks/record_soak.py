@@ -3,7 +3,7 @@
     python benchmarks/record_soak.py [--duration 60] [--rate 100] [--kill-after 20]
 
 Part 1 records ``--duration`` s at ``--rate`` Hz through a pseudo-terminal in a subprocess
-(``python -m handio.cli_record record``) and checks that the recorded records are exactly the
+(``handio record``) and checks that the recorded records are exactly the
 emulator's, in order, with no gap on the glove's own clock. Part 2 starts another recorder,
 SIGKILLs it after ``--kill-after`` s and counts what the file lost against what the emulator
 had sent when the kill happened.
@@ -25,6 +25,8 @@ import numpy as np
 
 from backends.cyberglove import GloveEmulator
 from handio.record import read_mcap
+
+HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 
 
 def _locate(sent: list[tuple[int, ...]], values: np.ndarray) -> tuple[int, int, bool]:
@@ -49,7 +51,7 @@ def main() -> None:
         out = tmp / "soak.mcap"
         t = time.monotonic()
         proc = subprocess.run(
-            [sys.executable, "-m", "handio.cli_record", "record", "--glove", url, "--out", str(out),
+            [HANDIO, "record", "--glove", url, "--out", str(out),
              "--duration", str(args.duration), "--quiet"],
             capture_output=True, text=True,
         )  # fmt: skip
@@ -78,9 +80,7 @@ def main() -> None:
         killed = tmp / "killed.mcap"
         proc = subprocess.Popen(
             [
-                sys.executable,
-                "-m",
-                "handio.cli_record",
+                HANDIO,
                 "record",
                 "--glove",
                 url,

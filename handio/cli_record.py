@@ -8,7 +8,7 @@
 
 ``record`` shows a live status line (rate, lost records, errors, elapsed) on stderr and stops
 on Ctrl-C, SIGTERM or ``--duration``, closing the file properly; a SIGKILL leaves a file that
-loses at most the last ``--chunk-interval`` seconds. Also ``python -m handio.cli_record``.
+loses at most the last ``--chunk-interval`` seconds.
 """
 
 from __future__ import annotations
@@ -96,15 +96,3 @@ def cmd_export(args: argparse.Namespace) -> int:
         f"wrote {args.out}: {len(table.times)} rows x {len(table.columns)} columns{note}\n"
     )
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Entry point for ``python -m handio.cli_record``."""
-    parser = argparse.ArgumentParser(prog="handio")
-    add_parsers(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+from pathlib import Path
 import time
 
 import numpy as np
@@ -27,6 +28,8 @@ from handio.record import (
 )
 from handio.registry import register_backend
 from handio.types import GloveSample, TactileReading
+
+HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 
 
 class FakeTactile(TactileInterface):
@@ -108,9 +111,7 @@ def test_kill_9_leaves_a_readable_file(tmp_path):
         url = f"cyberglove://{emu.port}?rate=100&timestamp=1"
         proc = subprocess.Popen(
             [
-                sys.executable,
-                "-m",
-                "handio.cli_record",
+                HANDIO,
                 "record",
                 "--glove",
                 url,
@@ -177,7 +178,7 @@ def test_export_csv_and_cli(tmp_path):
     assert "/tactile/0/source_time" in rows[0] and len(rows) == 1 + 10
     cli = tmp_path / "cli.csv"
     proc = subprocess.run(
-        [sys.executable, "-m", "handio.cli_record", "export", str(path), "--out", str(cli)],
+        [HANDIO, "export", str(path), "--out", str(cli)],
         capture_output=True, text=True, timeout=60,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr

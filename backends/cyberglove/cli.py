@@ -7,7 +7,7 @@
     handio glove-emulator --source demo.csv --stream-at-open --fault garbage@200
     handio glove-emulator --glove3 --stream-at-open --fault noise@50 --fault vanish@500
 
-Runs until Ctrl-C (or ``--duration``). Also ``python -m backends.cyberglove.cli``.
+Runs until Ctrl-C (or ``--duration``).
 """
 
 from __future__ import annotations
@@ -107,15 +107,3 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
             pass
         sys.stderr.write(f"sent {emulator.sent_count} records\n")
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Entry point for ``python -m backends.cyberglove.cli``."""
-    parser = argparse.ArgumentParser(prog="handio")
-    add_parsers(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.func(args)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -145,19 +145,3 @@ def cmd_vcan_server(args: argparse.Namespace) -> int:
     stop.wait()
     server.stop()
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Run one of the two subcommands without the rest of ``handio`` (``python -m``)."""
-    parser = argparse.ArgumentParser(prog="python -m backends.shadow_can.cli")
-    add_parsers(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args))
-    except ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 import textwrap
 import time
 
@@ -20,6 +21,8 @@ from handio.errors import (
     ProtocolError,
 )
 from handio.registry import open_glove
+
+HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 
 
 @pytest.fixture
@@ -256,7 +259,7 @@ def test_emulator_unknown_command_and_queries(emulator):
 def test_emulator_cli_serves_a_glove(tmp_path):
     link = tmp_path / "glove"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "backends.cyberglove.cli", "glove-emulator", "--link", str(link),
+        [HANDIO, "glove-emulator", "--link", str(link),
          "--duration", "5", "--fault", "garbage@5"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip

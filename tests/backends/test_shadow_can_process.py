@@ -1,6 +1,6 @@
 """Across real process boundaries: the loopback vcan server and the virtual hand each run as
-their own process (``python -m backends.shadow_can.cli``, what ``handio vcan-server`` and
-``handio virtual-hand`` run); the host driver in this process reaches them through python-can's
+their own process (the installed ``handio vcan-server`` and ``handio virtual-hand``); the
+host driver in this process reaches them through python-can's
 own socketcand client.
 
 * the same scripted trajectory ends in the same joint state on the virtual hand (first-order,
@@ -33,6 +33,8 @@ from handio.errors import DeviceTimeout
 from handio.safety import SafetyConfig
 from handio.types import WatchdogState
 
+HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
+
 ROOT = Path(__file__).resolve().parents[2]
 GOAL = np.array([0, 0, 0.3, 0.3, 0, 0, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0.1, 0, 0.1, 0.2])
 """An open hand, clear of the cylinder the MuJoCo scene starts grasping (actuator order, rad)."""
@@ -43,7 +45,7 @@ class _Process:
 
     def __init__(self, *args: str, timeout: float = 30.0) -> None:
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "backends.shadow_can.cli", *args],
+            [HANDIO, *args],
             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
             env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )
@@ -138,7 +140,7 @@ def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
 
 def test_place_after_needs_a_plant_with_an_object():
     result = subprocess.run(
-        [sys.executable, "-m", "backends.shadow_can.cli", "virtual-hand", "--place-after", "1"],
+        [HANDIO, "virtual-hand", "--place-after", "1"],
         cwd=ROOT, capture_output=True, text=True, timeout=30,
     )
     assert result.returncode == 2
