@@ -450,7 +450,7 @@ class MujocoHand(HandInterface, WorldObserver):
         efforts = d.qfrc_actuator[self._dadr] * self._jsign
         forces = self._tip_forces()
         tactile = {
-            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f])
+            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f], force=forces[f])
             for f in self._fingers
         }
         return HandState(
