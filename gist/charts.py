@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from handio.plots import require_matplotlib
 from gist.action import FINGERS, IDLE, ActionGist
+from handio.plots import require_matplotlib
 
 # Cool (blue) series for opening 1-4, warm (red) series for closing 5-8, grey for idle.
 LABEL_COLOURS: dict[int, str] = {

@@ -81,7 +81,7 @@ def _play(
     return record, hand.spec
 
 
-def cmd_hands(args: argparse.Namespace) -> int:
+def _cmd_hands(args: argparse.Namespace) -> int:
     print("hand specs (configs/hands):")
     for path in sorted((builtin_config_dir() / "hands").glob("*.yaml")):
         spec = load_hand_spec(path.stem)
@@ -97,7 +97,7 @@ def cmd_hands(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_sim(args: argparse.Namespace) -> int:
+def _cmd_sim(args: argparse.Namespace) -> int:
     record, spec = _play(args.scene, Path(args.play), args.seed, args.adaptive, args.save)
     print(summarize(record, spec))
     if args.save:
@@ -109,7 +109,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_play(args: argparse.Namespace) -> int:
+def _cmd_play(args: argparse.Namespace) -> int:
     plan = load_trial_plan(args.file)
     with open_hand(args.hand) as hand:
         hand.wait_ready()
@@ -122,7 +122,7 @@ def cmd_play(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_demo(args: argparse.Namespace) -> int:
+def _cmd_demo(args: argparse.Namespace) -> int:
     out = Path(args.out)
     began = time.perf_counter()
     print(f"== hand: scripted grasp-and-turn on the {DEFAULT_SCENE} scene (MuJoCo) ==")
@@ -156,7 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("hands", help="list hand specs and backends found")
-    p.set_defaults(func=cmd_hands)
+    p.set_defaults(func=_cmd_hands)
 
     p = sub.add_parser(
         "sim",
@@ -175,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="force adaptive grasping control on")
     group.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                        help="force adaptive grasping control off")
-    p.set_defaults(func=cmd_sim)
+    p.set_defaults(func=_cmd_sim)
 
     p = sub.add_parser(
         "play",
@@ -186,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("file", help="parameter file (YAML/JSON), e.g. a learned one")
     p.add_argument("--hand", required=True, metavar="URL", help="hand URL (see 'handio hands')")
-    p.set_defaults(func=cmd_play)
+    p.set_defaults(func=_cmd_play)
 
     p = sub.add_parser(
         "demo",
@@ -199,14 +199,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="handio_demo", help="folder for charts (default ./handio_demo)")
     p.add_argument("--quick", action="store_true",
                    help="smaller learning budget (5 x 40 trials instead of the thesis's 20 x 200)")
-    p.set_defaults(func=cmd_demo)
+    p.set_defaults(func=_cmd_demo)
 
     from backends.cyberglove.cli import add_parsers as add_glove_parsers
     from backends.shadow_can.cli import add_parsers as add_can_parsers
     from handio.cli_gist import add_gist_parser
     from handio.cli_learn import add_learn_parser
-    from handio.cli_refine import add_refine_parser
     from handio.cli_record import add_parsers as add_record_parsers
+    from handio.cli_refine import add_refine_parser
     from handio.cli_state import add_state_parsers
 
     add_learn_parser(sub)

@@ -57,7 +57,7 @@ def _save_chart(gist: ActionGist, path: str, boundaries: tuple[int, ...] = (), t
 def _cmd_extract(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
     rec, gist = _extract(args.rec, layout, _params(args))
-    print(_describe(gist, rec.times))  # noqa: T201
+    print(_describe(gist, rec.times))
     if args.json:
         Path(args.json).write_text(gist.to_json(indent=1), encoding="utf-8")
     if args.plot:
@@ -69,7 +69,7 @@ def _cmd_rank(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
     gists = [_extract(p, layout, _params(args))[1].sequence(include_idle=False) for p in args.rec]
     for place, r in enumerate(rank_gists(gists), 1):
-        print(f"{place}. {args.rec[r.index]}  score {r.score:.1f}")  # noqa: T201
+        print(f"{place}. {args.rec[r.index]}  score {r.score:.1f}")
     return 0
 
 
@@ -89,13 +89,13 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     rec, gist = _extract(args.rec, layout, _params(args))
     seg = segment_periodic(gist)
     boundaries = seg.boundaries
-    print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")  # noqa: T201
+    print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")
     if args.tactile:
         fused = fuse_with_tactile(seg.candidates, tactile_segmentations(_contact_from_csv(args.tactile, len(rec.times))))
         boundaries = fused.boundaries
-        print(f"fused with tactile {fused.tactile}")  # noqa: T201
-    print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))  # noqa: T201
-    print("candidates: " + ", ".join(f"{c.finger}{c.label}={c.norm:.1f}" for c in seg.candidates[:5]))  # noqa: T201
+        print(f"fused with tactile {fused.tactile}")
+    print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))
+    print("candidates: " + ", ".join(f"{c.finger}{c.label}={c.norm:.1f}" for c in seg.candidates[:5]))
     if args.plot:
         _save_chart(gist, args.plot, boundaries, Path(args.rec).name)
     return 0
@@ -114,7 +114,7 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         contact = np.column_stack([d.times] + [d.contact[f].astype(int) for f in FINGERS])
         np.savetxt(f"{stem}.tactile.csv", contact, delimiter=",", header="time," + ",".join(FINGERS),
                    comments="", fmt=["%.6f"] + ["%d"] * len(FINGERS))  # fmt: skip
-    print(f"wrote {len(demos)} demonstrations of {args.scenario!r} to {out}")  # noqa: T201
+    print(f"wrote {len(demos)} demonstrations of {args.scenario!r} to {out}")
     return 0
 
 

@@ -114,19 +114,19 @@ def _cmd_learn(args: argparse.Namespace) -> int:
     gist = _action_gist(args)
     setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive, seed=args.seed)
     out = Path(args.out)
-    print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "  # noqa: T201
+    print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
           f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}")  # fmt: skip
     summary = learn(setup, args.algo, out, conventional=args.conventional, workers=args.workers,
                     budget=args.budget, seed=args.seed, resume=args.resume)  # fmt: skip
-    print(f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "  # noqa: T201
+    print(f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "
           f"{summary['best_achievement']:.2f}, stages {summary['passed']}) after {summary['trials']} trials, "
           f"{summary['wall_s']:.1f} s")  # fmt: skip
     try:
         chart = plot_learning_curves({args.algo: read_log(out)}, out / "learning_curves.png", args.task)
-        print(f"curves: {chart}")  # noqa: T201
+        print(f"curves: {chart}")
     except BackendNotAvailableError as exc:
-        print(f"(no curves: {exc})")  # noqa: T201
-    print(f"replay: handio sim {setup.task.scene} --play {out / 'best_plan.yaml'}")  # noqa: T201
+        print(f"(no curves: {exc})")
+    print(f"replay: handio sim {setup.task.scene} --play {out / 'best_plan.yaml'}")
     return 0
 
 

@@ -69,16 +69,16 @@ def _cmd_state(args: argparse.Namespace) -> int:
     )
     save_gist(args.out, gist)
     n = sum(len(s.criteria) for s in gist.stages)
-    print(  # noqa: T201
+    print(
         f"{len(gist.stages)} stages, {n} criteria from signals {sorted(signals)}; wrote {args.out}"
-    )  # noqa: T201
+    )
     if args.plot:
         from gist.state_charts import state_action_gist_chart
 
         fig = state_action_gist_chart(gist)
         Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(args.plot, dpi=110)
-        print(f"chart: {args.plot}")  # noqa: T201
+        print(f"chart: {args.plot}")
     return 0
 
 
@@ -108,7 +108,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     check = check_trial(
         task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all
     )
-    print(format_check(check))  # noqa: T201
+    print(format_check(check))
     if args.json:
         report = {
             "task": task.name,

@@ -219,7 +219,8 @@ class TrialEvaluator:
 
     def held_score(self, x: np.ndarray) -> float:
         """The thesis's single-checkpoint evaluation: the share of the trial before the object
-        left ``hold_radius`` of its start (§6.3.2, "how long the object is stably kept in hand")."""
+        left ``hold_radius`` of its start (§6.3.2, "how long the object is stably kept in hand").
+        """
         hand = _hand(self.settings.hand_url)
         if isinstance(hand, Resettable):
             hand.reset(self.settings.seed)
@@ -309,7 +310,8 @@ class LearningSetup:
 
     def problem(self, conventional: bool = False) -> SearchProblem:
         """The optimiser's view: gist bounds and incremental (1*, 2*), or the conventional
-        algorithms' two-sided bounds with every dimension active."""
+        algorithms' two-sided bounds with every dimension active.
+        """
         s = self.space
         lo, up = s.bounds("conventional" if conventional else "gist")
         return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, np.clip(s.x0, lo, up),

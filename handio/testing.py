@@ -122,7 +122,8 @@ class FakeHand(HandInterface):
     @classmethod
     def simulated(cls, timestep: float = 0.001, **kwargs: object) -> FakeHand:
         """A FakeHand on a stepped :class:`~handio.clock.SimClock` whose watchdog acts at its
-        exact step, as a simulator backend's does (keyword arguments as the constructor's)."""
+        exact step, as a simulator backend's does (keyword arguments as the constructor's).
+        """
         hand: FakeHand | None = None
 
         def due(steps: int) -> int | None:

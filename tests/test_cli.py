@@ -65,7 +65,7 @@ def test_unknown_scene_names_the_choices(tmp_path):
 def test_hands_lists_the_built_in_backends_as_usable(tmp_path, backend):
     result = run("hands", cwd=tmp_path)
     assert result.returncode == 0
-    line = next(l for l in result.stdout.splitlines() if l.strip().startswith(f"{backend}://"))
+    line = next(ln for ln in result.stdout.splitlines() if ln.strip().startswith(f"{backend}://"))
     assert line.rstrip().endswith("ok"), line
 
 
@@ -89,7 +89,8 @@ def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
         procs.append(hand)
         plan = tmp_path / "p.yaml"
         plan.write_text("frames: 10\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: 0.4}}\n")
-        url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0"
+        # A generous answer timeout: this checks the session, not the link latency.
+        url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0&answer_timeout=0.5"
         result = run("play", str(plan), "--hand", url, cwd=tmp_path)
         assert result.returncode == 0, result.stderr
         assert "frames streamed: 10" in result.stdout

@@ -14,7 +14,6 @@ import numpy as np
 from backends.biotac.spi import PAC, PDC, TAC, TDC, BiotacValues, encode_word, odd_parity_ok
 
 
-
 class BiotacModel:
     """One simulated BioTac.
 

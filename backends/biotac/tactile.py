@@ -76,7 +76,8 @@ class BiotacContact:
     @property
     def tare_count(self) -> int:
         """Fresh readings averaged so far into the baseline being tared (``tare_samples`` once
-        tared)."""
+        tared).
+        """
         return self._n
 
     def update(self, values: BiotacValues, *, fresh: bool = True) -> TactileReading:

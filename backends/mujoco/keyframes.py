@@ -119,10 +119,10 @@ def main() -> None:
         args.scene, ctrl, close_s=args.close, settle_s=args.settle, start_key=args.start_key
     )
     # printing is this command's whole job
-    print(key_xml(data))  # noqa: T201
-    print(f"object moved {moved * 1000:.1f} mm after the release")  # noqa: T201
+    print(key_xml(data))
+    print(f"object moved {moved * 1000:.1f} mm after the release")
     forces = {f: round(v, 2) for f, v in tip_forces(model, data).items()}
-    print("tip forces, N:", forces)  # noqa: T201
+    print("tip forces, N:", forces)
 
 
 if __name__ == "__main__":

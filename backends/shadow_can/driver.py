@@ -46,7 +46,6 @@ from backends.biotac.palm import TYPE_PDC, VALID_OTHER0, PalmTipAssembler, PalmW
 from backends.biotac.spi import BiotacValues
 from backends.biotac.tactile import BiotacContact
 from backends.shadow_can.calibration import JointCalibration
-from backends.shadow_can.firmware import PALM
 from backends.shadow_can.protocol import (
     CLASSIC_ONLY,
     BusConfig,
@@ -80,7 +79,8 @@ _log = logging.getLogger(__name__)
 
 class _SplitSegmentFilter(logging.Filter):
     """python-can's socketcand client warns whenever a TCP segment ends inside a frame, which is
-    normal TCP behaviour and would print thousands of lines a second at 1 kHz."""
+    normal TCP behaviour and would print thousands of lines a second at 1 kHz.
+    """
 
     def filter(self, record: logging.LogRecord) -> bool:
         return "incomplete message" not in record.getMessage()
@@ -314,7 +314,8 @@ class ShadowCanHand(HandInterface):
     @property
     def last_state(self) -> HandState | None:
         """The newest status image received, however old, with the link's counters; its flags
-        include ``comm_lost`` while the link is lost. None before the first."""
+        include ``comm_lost`` while the link is lost. None before the first.
+        """
         with self._cv:
             state = self._state
         if state is None:

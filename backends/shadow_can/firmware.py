@@ -108,7 +108,8 @@ class Plant(Protocol):
 
     def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
         """Move to time ``now`` (s) towards ``goals`` (rad, actuator order); disabled actuators
-        are off."""
+        are off.
+        """
         ...
 
     def positions(self) -> np.ndarray:

@@ -146,7 +146,8 @@ class Optimizer(ABC):
 
     def cancel(self) -> None:
         """Forget the candidates of the last :meth:`ask` (a batch that will not be run); the
-        search cannot continue afterwards."""
+        search cannot continue afterwards.
+        """
         self._pending = None
         self._cancelled = True
 

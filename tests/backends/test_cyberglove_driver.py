@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 import textwrap
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest

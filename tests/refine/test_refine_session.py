@@ -75,7 +75,7 @@ class Terminal:
 
 
 def log_lines(session):
-    return [json.loads(l) for l in (session / "refine_log.jsonl").read_text().splitlines()]
+    return [json.loads(line) for line in (session / "refine_log.jsonl").read_text().splitlines()]
 
 
 def test_terminal_session_completes_logs_and_resumes(tmp_path):
@@ -183,7 +183,8 @@ def test_session_on_the_virtual_hand_over_can_scores_biotac_levels(tmp_path):
                             "--port", port, "--channel", "can0", "--plant", "mujoco",
                             "--scene", "cylinder"], tmp_path)
         procs.append(hand)
-        url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0"
+        # A generous answer timeout: this checks the session, not the link latency.
+        url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0&answer_timeout=0.5"
         result = subprocess.run(
             [str(HANDIO), "refine", "plan.yaml", "--hand", url, "--session", "s", "--max-trials", "2"],
             cwd=tmp_path, input="b\nw\n", capture_output=True, text=True, timeout=120,
