@@ -73,7 +73,8 @@ def plan_parameters(plan: TrialPlan, spec: HandSpec, start: np.ndarray) -> PlanP
     """
     keys, values, lower, upper, names = [], [], [], [], []
     order = sorted(range(len(plan.motions)), key=lambda i: plan.motions[i].start)
-    now = np.asarray(start, dtype=float).copy()
+    # A measured pose can sit a hair outside a limit (sensor noise); plan from inside them.
+    now = np.clip(np.asarray(start, dtype=float), spec.actuator_lower, spec.actuator_upper)
     for i in order:
         motion: MotionCommand = plan.motions[i]
         for name, delta in motion.delta.items():

@@ -200,3 +200,12 @@ def test_session_on_the_virtual_hand_over_can_scores_biotac_levels(tmp_path):
     # touches the fingertips, so the score is well above zero.
     assert all(e["tactile"] > 0 for e in entries)
     assert (tmp_path / "s" / "refined_plan.yaml").exists()
+
+
+def test_a_start_pose_a_hair_outside_a_limit_still_gives_valid_bounds():
+    spec = load_hand_spec()
+    plan = TrialPlan(frames=10, motions=(MotionCommand(finger="FF", start=0.0, delta={"FFJ0": 0.1}),))
+    start = np.zeros(spec.n_actuators)
+    start[spec.actuator_index("FFJ0")] = spec.actuator_upper[spec.actuator_index("FFJ0")] + 1e-4
+    p = plan_parameters(plan, spec, start)
+    assert p.lower[0] <= p.values[0] <= p.upper[0]
