@@ -2,6 +2,7 @@
 
     python benchmarks/learning.py [--task cylinder_rotation] [--seeds 0 1 2] [--budget 4000]
         [--workers 2] [--algos pso lsrs cma pso-conventional] [--out bench_runs]
+        [--stop-when-passed]
 
 Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn, and
 per algorithm the mean best S_t against its maximum d_m + 1. Timings depend on the machine's
@@ -30,6 +31,9 @@ def main() -> None:
     p.add_argument("--algos", nargs="+", default=["pso", "lsrs", "cma", "pso-conventional"])
     p.add_argument("--lsrs-particles", type=int, default=DEFAULT_SETTINGS["lsrs"]["n_particles"])
     p.add_argument("--out", default="bench_runs")
+    p.add_argument(
+        "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
+    )
     args = p.parse_args()
     setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
     runs, curves = [], {}
@@ -42,7 +46,8 @@ def main() -> None:
         for seed in args.seeds:
             out = Path(args.out) / args.task / f"{algo}_seed{seed}"
             runs.append(learn(setup, name, out, conventional=conventional, workers=args.workers,
-                              budget=args.budget, seed=seed, settings=settings))  # fmt: skip
+                              budget=args.budget, seed=seed, settings=settings,
+                              stop_when_passed=args.stop_when_passed))  # fmt: skip
             curves[f"{algo} s{seed}"] = read_log(out)
     summary = {}
     for algo in args.algos:

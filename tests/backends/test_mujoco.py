@@ -33,7 +33,7 @@ def test_grasp_holds_object_for_two_seconds(scene: str) -> None:
         assert np.linalg.norm(end - start) < 0.01, f"{scene}: object moved {end - start} m"
 
 
-@pytest.mark.parametrize("scene", FREE_SCENES)
+@pytest.mark.parametrize("scene", [s for s in FREE_SCENES if s != "cylinder"])
 def test_open_hand_drops_object_to_table(scene: str) -> None:
     with MujocoHand(scene) as hand:
         start = hand.observe().object_position
@@ -44,20 +44,36 @@ def test_open_hand_drops_object_to_table(scene: str) -> None:
         assert end[2] < 0.066 and start[2] - end[2] > 0.05, f"{scene}: centre {start} -> {end} m"
 
 
+def test_open_hand_leaves_the_rod_on_its_stand() -> None:
+    # the cylinder scene's rod lies on a stand (its weight is the stand's, not the grasp's)
+    with MujocoHand("cylinder") as hand:
+        start = hand.observe().object_position
+        _hold(hand, np.clip(np.zeros(20), hand.spec.actuator_lower, hand.spec.actuator_upper), 2.0)
+        end = hand.observe().object_position
+        assert abs(end[2] - start[2]) < 0.003 and np.linalg.norm(end - start) < 0.03, f"{start} -> {end} m"
+
+
+# the fingers each scene's grasp keyframe touches with (the cylinder task leaves LF out, open)
+KEYFRAME_FINGERS = {"cylinder": ("TH", "FF", "MF", "RF")}
+
+
 @pytest.mark.parametrize("scene", sorted(SCENES))
 def test_grasp_keyframe_touches_with_every_fingertip(scene: str) -> None:
     with MujocoHand(scene) as hand:
         forces = hand.observe().contact_forces
-        assert all(0.05 < forces[f] < 10.0 for f in FINGERS), forces
+        assert all(0.05 < forces[f] < 10.0 for f in KEYFRAME_FINGERS.get(scene, FINGERS)), forces
 
 
 def test_contact_on_touching_fingers_only() -> None:
     with MujocoHand("cylinder") as hand:
+        # TH/FF/MF/RF on the rod, LF open
         tactile = hand.read().tactile
         assert set(tactile) == set(FINGERS)
-        assert all(tactile[f].level > 0 for f in FINGERS), tactile
+        assert all(tactile[f].level > 0 for f in KEYFRAME_FINGERS["cylinder"]), tactile
+        assert tactile["LF"].level == 0, tactile
         forces = hand.observe().contact_forces
-        assert all(0.0 < forces[f] < 10.0 for f in FINGERS), forces
+        assert all(0.0 < forces[f] < 10.0 for f in KEYFRAME_FINGERS["cylinder"]), forces
+        assert forces.get("LF", 0.0) == 0.0, forces
     with MujocoHand("screw_cap") as hand:
         # Open the little finger only: it loses contact, the others keep theirs.
         targets = hand.read().targets.copy()

@@ -1,9 +1,10 @@
 """The committed learned cylinder rotation replays and is checked against Tab. 6.1.
 
-Learning did not pass the 90-degree stage (see the file's header: in this grasp a one-stroke
-turn with four contacts reaches about 30 degrees), so the replay asserts what was achieved:
-stage 1 passed; in stage 2 the cylinder turns but the four contacts are lost, with the share of
-samples the learning scored (S_t 22.14 = 22 + S_a 0.14).
+Learning did not pass the 90-degree stage on the pencil-roll scene (see the file's header: a
+designed trial passes all stages, PSO's 4,000 trials did not find one), so the replay asserts
+what was achieved: stage 1 passed; in stage 2 the rod is pushed off its stand (it leaves the
+5 cm radius and the four contacts are lost), with the share of samples the learning scored
+(S_t 22.29 = 22 + S_a 0.29).
 """
 
 import pytest
@@ -28,4 +29,6 @@ def test_learned_cylinder_rotation_replays_as_scored():
     assert check.stages[0].passed and check.first_failed_stage == 1
     contacts = [c for c in check.stages[1].criteria if c.criterion.kind == "contact"]
     assert not all(c.passed for c in contacts)
-    assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(22.14, abs=0.01)
+    held = [c for c in check.stages[1].criteria if c.criterion.kind == "position_within"]
+    assert not held[0].passed
+    assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(22.29, abs=0.01)
