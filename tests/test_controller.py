@@ -49,7 +49,7 @@ PLAN = TrialPlan(
 )
 
 
-@pytest.mark.parametrize("make", [FakeHand, sim_clock_fake, lambda: open_hand("mujoco://cylinder")],
+@pytest.mark.parametrize("make", [FakeHand, sim_clock_fake, lambda: open_hand("mujoco://tea_caddy")],
                          ids=["wall-clock fake", "sim-clock fake", "mujoco"])
 def test_the_same_controller_code_drives_every_backend(make):
     with make() as hand:

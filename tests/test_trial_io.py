@@ -136,9 +136,11 @@ def test_monitor_stops_a_trial_at_its_first_failed_stage():
     for j, (state, sample) in enumerate(zip(rec.states, rec.world, strict=True)):
         if not monitor(j, state, sample):
             break
-    assert j == 13  # stage 0 ends at progress 0.35 = frame 14 of 40
+    # Stage 0 ends at progress 0.53: its samples are frames 1..21 of 40 (progress <= 0.53), and
+    # the check runs at the first frame past that end.
+    assert j == 21
     result = monitor.result()
-    assert result.first_failed_stage == 0 and result.achievement == pytest.approx(8 / 14)
+    assert result.first_failed_stage == 0 and result.achievement == pytest.approx(8 / 21)
     assert check_trial(task, trial_samples(rec)).achievement == result.achievement
 
 

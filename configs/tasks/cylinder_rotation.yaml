@@ -11,7 +11,7 @@ description: >-
 stages:
   - checkpoint: the ring finger is about to start meta motion 1
     anchor: {finger: RF, label: 1, edge: start}
-    end: 0.35
+    end: 0.53   # resolved on the most popular synthetic screw-cap gist (handio learn)
     criteria:
       # "The cylinder does not move more than 5 cm away from the original position"
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
@@ -22,7 +22,7 @@ stages:
       - {kind: contact, sensor: mujoco, finger: RF, touching: true}
   - checkpoint: the middle finger completes meta motion 2
     anchor: {finger: MF, label: 2, edge: end}
-    end: 0.7
+    end: 0.988  # likewise
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact, sensor: mujoco, finger: TH, touching: true}

@@ -10,7 +10,7 @@ description: >-
 stages:
   - checkpoint: the ring finger is about to start meta motion 1
     anchor: {finger: RF, label: 1, edge: start}
-    end: 0.35
+    end: 0.53   # resolved on the most popular synthetic screw-cap gist (handio learn)
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact_force, sensor: mujoco, finger: TH, lower: 0.05, upper: 10.0}
@@ -19,7 +19,7 @@ stages:
       - {kind: contact_force, sensor: mujoco, finger: RF, lower: 0.05, upper: 10.0}
   - checkpoint: the middle finger completes meta motion 2
     anchor: {finger: MF, label: 2, edge: end}
-    end: 0.7
+    end: 0.988  # likewise
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact_force, sensor: mujoco, finger: TH, lower: 0.05, upper: 10.0}

@@ -1,0 +1,44 @@
+"""Recorded MuJoCo trials checked against the cylinder task (Tab. 6.1), as `handio gist check` does."""
+
+import pytest
+
+from backends.mujoco import MujocoHand
+from gist.state import check_trial
+from handio.config import config_path
+from handio.controller import MotionCommand, TrialPlan, load_trial_plan, stream_trial
+from handio.trial_io import load_task, load_trial, save_trial, trial_samples
+
+TASK = load_task("cylinder_rotation")
+
+
+def record(plan: TrialPlan, tmp_path):
+    with MujocoHand("cylinder") as hand:
+        trial = stream_trial(hand, plan, observer=hand)
+    path = save_trial(tmp_path / "trial.npz", trial, plan.frames)
+    return trial, load_trial(path)
+
+
+def test_the_designed_rotation_passes_every_stage(tmp_path):
+    plan = load_trial_plan(config_path("trials", "cylinder_rotation_designed.yaml"))
+    trial, _ = record(plan, tmp_path)
+    check = check_trial(TASK, trial_samples(trial, plan.frames), stop_at_failure=False)
+    assert check.passed and check.n_passed == 3 and check.achievement == 1.0
+    rotation = next(c for c in check.stages[1].criteria if c.criterion.kind == "rotation")
+    assert abs(rotation.value) >= 90.0
+
+
+def test_a_dropped_rod_fails_the_first_stage_with_its_fraction(tmp_path):
+    opening = {"FFJ3": -0.8, "FFJ0": -1.2, "MFJ3": -0.8, "MFJ0": -1.2, "RFJ3": -0.8, "RFJ0": -1.2}
+    motions = tuple(
+        MotionCommand(finger=f, start=0.0, delta={k: v for k, v in opening.items() if k.startswith(f)})
+        for f in ("FF", "MF", "RF")
+    )
+    plan = TrialPlan(frames=60, rate_hz=20.0, motions=motions + (
+        MotionCommand(finger="TH", start=0.0, delta={"THJ4": -0.6}),))
+    trial, saved = record(plan, tmp_path)
+    check = check_trial(TASK, trial_samples(trial, plan.frames))
+    assert check.first_failed_stage == 0 and not check.passed
+    assert 0.0 < check.achievement < 1.0  # S_a (Eq. 6.3): the samples before contact was lost
+    # The saved file checks the same.
+    again = check_trial(TASK, trial_samples(saved.record, saved.n_frames))
+    assert again.first_failed_stage == 0 and again.achievement == pytest.approx(check.achievement)
