@@ -114,17 +114,24 @@ class PlanTrials:
         task: a state-action gist to score trials with (for the scripted teacher and the log);
             needs a hand that observes its world (the simulator).
         seed: the simulator's reset seed between trials (a real hand is reset by a person).
+        dims: parameters per stage for ``S_b`` (Eq. 6.4); default :func:`stage_dims` of the
+            plan. A learning run assigns parameters to stages by the demonstration's start
+            times, which its search may have moved: pass its ``ParameterSpace.stage_dims()``
+            to score exactly as it did.
     """
 
     def __init__(self, hand: HandInterface, plan: TrialPlan, parameters: PlanParameters,
-                 task: str | None, seed: int = 0) -> None:  # fmt: skip
+                 task: str | None, seed: int = 0, dims: list[int] | None = None) -> None:  # fmt: skip
         self.hand, self.plan, self.parameters, self.seed = hand, plan, parameters, seed
         self.observer = hand if isinstance(hand, WorldObserver) else None
         self.task = None
+        self.dims = dims
         if task is not None:
             from handio.trial_io import load_task
 
             self.task = load_task(task)
+            if self.dims is None:
+                self.dims = stage_dims(plan, self.task.ends, hand.spec)
 
     def __call__(self, x: np.ndarray) -> TrialOutcome:
         """Run one trial and score it."""
@@ -139,8 +146,8 @@ class PlanTrials:
             from handio.trial_io import trial_samples
 
             check = check_trial(self.task, trial_samples(record, plan.frames))
-            dims = stage_dims(plan, self.task.ends, self.hand.spec)
-            hidden = float(sum(dims[: check.n_passed]) + check.achievement)  # S_t, Eq. 6.4
+            assert self.dims is not None
+            hidden = float(sum(self.dims[: check.n_passed]) + check.achievement)  # S_t, Eq. 6.4
             details = {"stages": f"{check.n_passed}/{check.n_stages}", "S_t": round(hidden, 3)}
         return TrialOutcome(tactile=tactile_score(record), hidden=hidden, details=details)
 
