@@ -18,6 +18,7 @@ import numpy as np
 
 from handio.config import config_path
 from handio.errors import ConfigError
+from handio.gloves import load_glove_layout
 
 HAND_COLUMNS: tuple[str, ...] = (
     "THJ1", "THJ2", "THJ3", "THJ4", "THJ5",
@@ -26,14 +27,7 @@ HAND_COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 """The 20 columns, Shadow's order; every one is an actuator of ``shadow_e_*``."""
 
-GLOVE_ROWS: tuple[str, ...] = (
-    "G_ThumbRotate", "G_ThumbMPJ", "G_ThumbIJ", "G_ThumbAb",
-    "G_IndexMPJ", "G_IndexPIJ", "G_IndexDIJ",
-    "G_MiddleMPJ", "G_MiddlePIJ", "G_MiddleDIJ", "G_MiddleIndexAb",
-    "G_RingMPJ", "G_RingPIJ", "G_RingDIJ", "G_RingMiddleAb",
-    "G_PinkieMPJ", "G_PinkiePIJ", "G_PinkieDIJ", "G_PinkieRingAb",
-    "G_PalmArch", "G_WristPitch", "G_WristYaw",
-)  # fmt: skip
+GLOVE_ROWS: tuple[str, ...] = tuple(load_glove_layout("cyberglove_22").sensors)
 """The 22 rows, the 22-sensor wire order of PROTOCOLS.md §A6."""
 
 
