@@ -14,11 +14,6 @@ CM = load_glove_layout("cyberglove_22").channel_map()
 GIST_SCENARIOS = ("screw_cap", "screw_cap_reverse", "star_prism", "ladle")
 
 
-BEST = {"zero_tolerance": 1.0, "still_window": 3, "idle_channels": (1, 2, 4)}
-"""Quantisation-aware stillness on the finger's own sensors (see GistParams); the thesis's
-literal settings are the defaults."""
-
-
 def agreement(demos, params):
     """Frame agreement against the truth under the thesis's shortest idle motion for the
     method (L_idle_min for method 2, sigma otherwise; SyntheticDemo.truth_for)."""
@@ -83,10 +78,11 @@ def main():
     out = {"action_gist": {}, "segmentation": {}}
     demos = [d for sc in GIST_SCENARIOS for d in generate(sc, seed=21)]
     periodic_demos = [d for sc in PERIODIC_SCENARIOS for d in generate(sc, seed=21)]
-    for setting, extra in (("thesis", {}), ("best", BEST)):
+    # "thesis": the literal defaults; "best": GistParams.best (quantisation-aware stillness).
+    for setting, make in (("thesis", GistParams), ("best", GistParams.best)):
         for idle in (1, 2, 3):
             for sigma in (2, 3, 5, 10):
-                p = GistParams(sigma=sigma, idle_method=idle, **extra)
+                p = make(sigma=sigma, idle_method=idle)
                 out["action_gist"][f"{setting}_idle{idle}_sigma{sigma}"] = {
                     "gist_scenarios": agreement(demos, p),
                     "periodic_scenarios": agreement(periodic_demos, p),

@@ -126,6 +126,17 @@ class GistParams:
             if not ok:
                 raise ValueError(f"GistParams.{name}: bad value {getattr(self, name)!r}")
 
+    @classmethod
+    def best(cls, sigma: float = 5.0, idle_method: Literal[1, 2, 3] = 2) -> GistParams:
+        """The settings that agree best with ground truth on the synthetic set (benchmarks/
+        gist_accuracy.py): a sensor flickering between two counts is still (``zero_tolerance``
+        1 over a ``still_window`` of 3 frames), and the shared abduction gap sensor does not
+        keep a finger from idling (``idle_channels`` v1, v2, v4). The thesis-literal settings
+        stay the defaults of :class:`GistParams`.
+        """
+        return cls(sigma=sigma, idle_method=idle_method, zero_tolerance=1.0, still_window=3,
+                   idle_channels=(1, 2, 4))  # fmt: skip
+
     def counts_per_degree_for(self, raw_bits: int) -> float:
         """Raw counts per degree for a bit depth (8 or 12), unless given explicitly."""
         if self.counts_per_degree is not None:

@@ -137,7 +137,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from handio.cli_gist import run_gist_demo
 
     print("\n== action gist: synthetic screw-cap demonstrations ==")
-    print(run_gist_demo(out, quick=args.quick))
+    print(run_gist_demo(out))
     from handio.cli_learn import run_learning_demo
 
     print("\n== learning: cylinder rotation from the most popular screw-cap gist (MuJoCo) ==")

@@ -1,7 +1,7 @@
 """The ``handio gist`` command group and the gist part of ``handio demo``.
 
 ``add_gist_parser(subparsers)`` adds ``gist extract | rank | segment | synth``; the main CLI
-(``handio/cli.py``) wires it in. ``run_gist_demo(out_dir, quick)`` is the main job's gist
+(``handio/cli.py``) wires it in. ``run_gist_demo(out_dir)`` is the main job's gist
 section: synthetic screw-cap demonstrations -> action gists -> the most popular -> its chart,
 and a periodic demonstration -> its segmentation table.
 """
@@ -29,6 +29,8 @@ from handio.recordings import GloveRecording, load_glove_recording, save_glove_r
 
 
 def _params(args: argparse.Namespace) -> GistParams:
+    if args.best:
+        return GistParams.best(sigma=args.sigma, idle_method=args.idle)
     return GistParams(sigma=args.sigma, idle_method=args.idle)
 
 
@@ -136,6 +138,9 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
         p.add_argument("--idle", type=int, choices=(1, 2, 3), default=2,
                        help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small "
                             "amplitude (thesis §3.3.3; default 2)")  # fmt: skip
+        p.add_argument("--best", action="store_true",
+                       help="quantisation-aware stillness (GistParams.best) instead of the thesis's "
+                            "exact zeros: agrees better with ground truth on 8-bit gloves")  # fmt: skip
 
     p = sub.add_parser("extract", help="extract the action gist of one recording",
                        description="REC: CSV with a 'time' column (s) and one column per glove sensor.")
@@ -171,7 +176,7 @@ def _gist_of(d: SyntheticDemo, params: GistParams) -> ActionGist:
     return extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits)
 
 
-def run_gist_demo(out_dir: Path, quick: bool) -> str:
+def run_gist_demo(out_dir: Path) -> str:
     """The gist part of the main job; returns a printable summary.
 
     Synthetic screw-cap demonstrations (four cap sizes) -> action gists -> ranked by popularity
@@ -180,14 +185,12 @@ def run_gist_demo(out_dir: Path, quick: bool) -> str:
 
     Args:
         out_dir: where the charts are written (created if needed).
-        quick: fewer demonstrations (for CI).
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    params = GistParams(sigma=5.0, idle_method=2)
+    # The settings the learning stage reads the demonstrations with (handio.cli_learn).
+    params = GistParams.best(sigma=5.0)
     demos = generate("screw_cap", seed=0)
-    if quick:
-        demos = demos[::2]
     gists = [_gist_of(d, params) for d in demos]
     ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
     best = gists[ranking[0].index]
@@ -197,7 +200,8 @@ def run_gist_demo(out_dir: Path, quick: bool) -> str:
     lines.append("Most popular gist (kinetic motions per finger):")
     lines += ["  " + s for s in _describe(best, demos[ranking[0].index].times).splitlines()]
     periodic = generate("screwdriver", seed=1)[0]
-    pg = _gist_of(periodic, GistParams(sigma=2.0, idle_method=2))
+    # Algorithm 1's best setting on the synthetic periodic set (benchmarks/gist_accuracy.py).
+    pg = _gist_of(periodic, GistParams(sigma=3.0, idle_method=1))
     seg = segment_periodic(pg)
     fused = fuse_with_tactile(seg.candidates, tactile_segmentations(periodic.contact))
     lines.append(f"Periodic segmentation: screwdriver, {periodic.rate:.0f} fps, winner {seg.finger} {seg.label}")

@@ -43,7 +43,7 @@ DEFAULT_SETTINGS: dict[str, dict[str, object]] = {
 }
 
 
-GIST_PARAMS = GistParams(sigma=5.0, idle_method=2, zero_tolerance=1, still_window=3, idle_channels=(1, 2, 4))
+GIST_PARAMS = GistParams.best(sigma=5.0)
 """Extraction settings for the demonstrations the learning stage reads: the best setting of
 :class:`~gist.action.GistParams` (a sensor flickering between two counts is still, the
 CyberGlove's between-finger abduction sensors do not keep a finger from idling) at sigma 5

@@ -100,6 +100,6 @@ def test_cli_synth_extract_rank_segment(tmp_path, capsys):
 
 
 def test_gist_demo(tmp_path):
-    text = run_gist_demo(tmp_path, quick=True)
+    text = run_gist_demo(tmp_path)
     assert "Most popular" in text and "repeat" in text
     assert (tmp_path / "gist_most_popular.png").stat().st_size > 1000
