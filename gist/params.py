@@ -267,6 +267,35 @@ class ParameterSpace:
             out.append(MotionParams(m.finger, m.label, t, delta))
         return out
 
+    def encode(self, motions: Sequence[MotionParams]) -> np.ndarray:
+        """The parameter vector of meta-motion commands, one per motion of the space in its
+        order (the inverse of :meth:`decode`; a parameter file's ``motions`` qualify).
+
+        An actuator a command does not name changes by 0, as the controller reads it; idle
+        motions keep their dummies. Actuator names may carry the hand prefix (``rh_FFJ3``).
+
+        Raises:
+            ValueError: a different number of motions, a motion on another finger than the
+                space's, or an actuator that is not a parameter of its motion.
+        """
+        if len(motions) != len(self.motions):
+            raise ValueError(f"motions: {len(motions)} commands for a space of {len(self.motions)} motions")
+        x = self.x0.copy()
+        for i, (m, cmd) in enumerate(zip(self.motions, motions)):
+            if cmd.finger != m.finger:
+                raise ValueError(f"motions[{i}].finger: {cmd.finger!r}, but motion {i} of the gist is on {m.finger}")
+            dims = np.flatnonzero(self.motion_of == i)
+            x[dims[0]] = cmd.start
+            if m.label == IDLE:
+                continue
+            delta = {name.split("_", 1)[-1]: float(v) for name, v in cmd.delta.items()}
+            unknown = sorted(set(delta) - {self.actuator[d] for d in dims[1:]})
+            if unknown:
+                raise ValueError(f"motions[{i}].delta: {unknown} are not actuators of the {m.finger} motion")
+            for d in dims[1:]:
+                x[d] = delta.get(self.actuator[d], 0.0)
+        return x
+
 
 def select_motions(
     gist: ActionGist, fingers: Sequence[str], window: tuple[int, int]

@@ -104,6 +104,36 @@ def test_stages_and_decoding(joints):
         space.decode(x[:-1])
 
 
+def test_encode_is_the_inverse_of_decode(joints):
+    space = _space(joints, ends=(0.32, 1.0))
+    rng = np.random.default_rng(3)
+    x = rng.uniform(space.gist_lower, space.gist_upper)
+    x[~space.searchable] = space.x0[~space.searchable]
+    motions = space.decode(x)
+    y = space.encode(motions)
+    assert space.decode(y) == motions
+    np.testing.assert_array_equal(space.encode(space.decode(y)), y)
+
+
+def test_encode_reads_unnamed_actuators_as_no_change_and_names_bad_commands(joints):
+    space = _space(joints)
+    motions = space.decode(space.x0)
+    th = next(i for i, m in enumerate(motions) if m.finger == "TH" and m.delta)
+    joint = next(iter(motions[th].delta))
+    del motions[th].delta[joint]
+    motions[th].delta[f"rh_{next(iter(motions[th].delta))}"] = 0.05  # the hand prefix is accepted
+    x = space.encode(motions)
+    assert x[space.names.index(f"{th}:TH{space.motions[th].label}.{joint}")] == 0.0
+    with pytest.raises(ValueError, match="1 commands"):
+        space.encode(motions[:1])
+    motions[th].delta["FFJ3"] = 0.1
+    with pytest.raises(ValueError, match=r"motions\[\d+\]\.delta: \['FFJ3'\]"):
+        space.encode(motions)
+    swapped = [motions[1], motions[0], *motions[2:]]
+    with pytest.raises(ValueError, match=r"motions\[0\]\.finger"):
+        space.encode(swapped)
+
+
 def test_map_errors_name_the_field():
     with pytest.raises(ValueError, match="FFJ0.channels"):
         GloveToRobotMap.from_dict({"counts_per_degree": 2.8, "fingers": {"FF": {"FFJ0": {"channels": ["v9"]}}}})
