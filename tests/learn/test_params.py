@@ -117,13 +117,17 @@ def test_encode_is_the_inverse_of_decode(joints):
 
 def test_encode_reads_unnamed_actuators_as_no_change_and_names_bad_commands(joints):
     space = _space(joints)
-    motions = space.decode(space.x0)
+    motions = space.decode(np.random.default_rng(4).uniform(space.gist_lower, space.gist_upper))
     th = next(i for i, m in enumerate(motions) if m.finger == "TH" and m.delta)
-    joint = next(iter(motions[th].delta))
+    joint, prefixed = [a for a, v in motions[th].delta.items() if v != 0.0][:2]
     del motions[th].delta[joint]
-    motions[th].delta[f"rh_{next(iter(motions[th].delta))}"] = 0.05  # the hand prefix is accepted
+    del motions[th].delta[prefixed]
+    motions[th].delta[f"rh_{prefixed}"] = 0.05  # the hand prefix is accepted
     x = space.encode(motions)
-    assert x[space.names.index(f"{th}:TH{space.motions[th].label}.{joint}")] == 0.0
+    tag = f"{th}:TH{space.motions[th].label}"
+    unnamed = space.names.index(f"{tag}.{joint}")
+    assert x[unnamed] == 0.0
+    assert x[space.names.index(f"{tag}.{prefixed}")] == 0.05
     with pytest.raises(ValueError, match="1 commands"):
         space.encode(motions[:1])
     motions[th].delta["FFJ3"] = 0.1
