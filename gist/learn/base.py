@@ -15,7 +15,7 @@ Scores are maximised (``S_t``); see guide §4.6 for why the thesis's "f(x) < f(p
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -164,6 +164,19 @@ class Optimizer(ABC):
     def describe(self) -> dict[str, Any]:
         """Settings for logs (JSON-ready)."""
         return {"name": self.name, "incremental": self.problem.incremental}
+
+
+def check_settings(owner: str, settings: Mapping[str, Any], **rules: tuple[bool, str]) -> None:
+    """Raise ValueError naming the first setting that breaks its rule.
+
+    Args:
+        owner: the method's class name, for the message (``PSO.n_iter: 0 must be at least 1``).
+        settings: the method's settings by name.
+        rules: per setting, whether it holds and what it must be.
+    """
+    for field, (ok, rule) in rules.items():
+        if not ok:
+            raise ValueError(f"{owner}.{field}: {settings[field]!r} must be {rule}")
 
 
 OPTIMIZERS: dict[str, Callable[..., Optimizer]] = {}

@@ -20,7 +20,7 @@ from typing import Any
 import cma
 import numpy as np
 
-from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem
+from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
 from gist.learn.evaluation import Score
 
 
@@ -59,9 +59,10 @@ class CMAES(Optimizer):
         diagonal_above: int = 100,
     ) -> None:
         super().__init__(problem, rng)
-        if not 0 < sigma0 <= 1 or max_iter < 1 or (popsize is not None and popsize < 2):
-            raise ValueError(f"CMAES: bad sigma0 {sigma0!r}, max_iter {max_iter!r} or popsize {popsize!r}")
         self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter, "diagonal_above": diagonal_above}
+        check_settings("CMAES", self.settings, sigma0=(0 < sigma0 <= 1, "in (0, 1]"),
+                       max_iter=(max_iter >= 1, "at least 1"),
+                       popsize=(popsize is None or popsize >= 2, "None or at least 2"))  # fmt: skip
         self._randn = _Randn(rng)
         self.restarts = 0
         self._dims = np.empty(0, dtype=int)

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem
+from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
 from gist.learn.evaluation import Score
 
 _COLLAPSED = 1e-12
@@ -67,16 +67,13 @@ class LSRS(Optimizer):
         demo_particles: int = 1,
     ) -> None:
         super().__init__(problem, rng)
-        if not 1 <= n_iter_ls < 6:
-            raise ValueError(f"LSRS.n_iter_ls: {n_iter_ls!r} must be 1..5 (thesis: below 6)")
-        if n_particles < 1 or n_iter < 1 or not 0 <= demo_particles <= n_particles:
-            raise ValueError(
-                f"LSRS: bad n_particles {n_particles!r}, n_iter {n_iter!r} or demo_particles {demo_particles!r}"
-            )
         self.settings = {"n_particles": n_particles, "n_iter": n_iter, "n_iter_ls": n_iter_ls,
                          "angle_step_deg": angle_step_deg, "time_step": time_step,
                          "delta_angle_deg": delta_angle_deg, "delta_time": delta_time,
                          "demo_particles": demo_particles}  # fmt: skip
+        check_settings("LSRS", self.settings, n_particles=(n_particles >= 1, "at least 1"),
+                       n_iter=(n_iter >= 1, "at least 1"), n_iter_ls=(1 <= n_iter_ls < 6, "1..5 (thesis: below 6)"),
+                       demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"))  # fmt: skip
         t = problem.is_time
         self._step0 = np.where(t, time_step, np.radians(angle_step_deg))
         self._delta = np.where(t, delta_time, np.radians(delta_angle_deg))

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem
+from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
 from gist.learn.evaluation import Score
 
 
@@ -62,13 +62,11 @@ class PSO(Optimizer):
         demo_particles: int = 1,
     ) -> None:
         super().__init__(problem, rng)
-        checks = {"n_particles": n_particles >= 1, "n_iter": n_iter >= 1, "cluster_size": cluster_size >= 1,
-                  "demo_particles": 0 <= demo_particles <= n_particles}  # fmt: skip
-        for field, ok in checks.items():
-            if not ok:
-                raise ValueError(f"PSO.{field}: bad value {locals()[field]!r}")
         self.settings = {"n_particles": n_particles, "n_iter": n_iter, "w": w, "phi_p": phi_p,
                          "phi_c": phi_c, "cluster_size": cluster_size, "demo_particles": demo_particles}  # fmt: skip
+        check_settings("PSO", self.settings, n_particles=(n_particles >= 1, "at least 1"),
+                       n_iter=(n_iter >= 1, "at least 1"), cluster_size=(cluster_size >= 1, "at least 1"),
+                       demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"))  # fmt: skip
         self.x = problem.uniform(rng, n_particles)
         self.x[:demo_particles] = problem.x0
         span = np.abs(problem.upper - problem.lower)
@@ -88,7 +86,8 @@ class PSO(Optimizer):
             act = self.problem.active(self.p_score[i])
             r_p = self.rng.random(self.problem.dim)
             r_c = self.rng.random(self.problem.dim)
-            v = s["w"] * self.v[i] + s["phi_p"] * r_p * (self.p[i] - self.x[i]) + s["phi_c"] * r_c * (self.centre - self.x[i])
+            v = (s["w"] * self.v[i] + s["phi_p"] * r_p * (self.p[i] - self.x[i])
+                 + s["phi_c"] * r_c * (self.centre - self.x[i]))  # fmt: skip
             self.v[i, act] = v[act]
             self.x[i, act] = np.clip(self.x[i, act] + v[act], self.problem.lower[act], self.problem.upper[act])
         return self.x.copy()

@@ -2,9 +2,9 @@ import pickle
 
 import numpy as np
 import pytest
+from staged import StagedObjective, make_problem
 
 from gist.learn import make_optimizer
-from staged import StagedObjective, make_problem
 
 SMALL = {"pso": {"n_particles": 12, "n_iter": 8}, "lsrs": {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2},
          "cma": {"max_iter": 30}}  # fmt: skip
@@ -98,3 +98,19 @@ def test_ask_tell_contract():
         opt.tell(xs[:2], [])
     with pytest.raises(ValueError, match="unknown"):
         make_optimizer("nope", problem, np.random.default_rng(0))
+
+
+@pytest.mark.parametrize(
+    ("algo", "settings", "message"),
+    [
+        ("pso", {"n_iter": 0}, r"PSO\.n_iter: 0 must be at least 1"),
+        ("pso", {"n_particles": 5, "demo_particles": 6}, r"PSO\.demo_particles: 6 must be 0\.\.n_particles"),
+        ("lsrs", {"n_iter_ls": 6}, r"LSRS\.n_iter_ls: 6 must be 1\.\.5"),
+        ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
+        ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
+    ],
+)
+def test_bad_settings_name_the_setting_and_its_value(algo, settings, message):
+    problem, _ = make_problem()
+    with pytest.raises(ValueError, match=message):
+        make_optimizer(algo, problem, np.random.default_rng(0), **settings)

@@ -52,8 +52,8 @@ def test_dask_gives_the_same_scores(setup):
     distributed = pytest.importorskip("distributed")
     xs = [setup.space.x0, setup.problem().uniform(np.random.default_rng(1), 1)[0]]
     serial = list(SerialExecutor().map(setup.evaluator, xs))
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:  # fmt: skip
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    with cluster, distributed.Client(cluster) as client:
         remote = list(client.get_executor().map(setup.evaluator, xs))
     assert remote == serial
 
