@@ -165,30 +165,41 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
 
     Synthetic screw-cap demonstrations -> most popular action gist -> cylinder rotation
     parameters -> incremental PSO on 2 local workers (the thesis's 20 x 200 trials; ``quick``:
-    5 x 40) -> ``out_dir/learn/best_plan.yaml`` and ``learning_curves.png``.
+    5 x 40), then incremental CMA-ES (up to 4,000 trials, ending when every stage passes;
+    ``quick``: 200) -> ``out_dir/learn/<algo>/best_plan.yaml`` and
+    ``out_dir/learn/learning_curves.png``.
     """
     out = Path(out_dir) / "learn"
     began = time.perf_counter()
     gist = most_popular_gist("screw_cap")
     setup = setup_task("cylinder_rotation", gist)
-    settings = {"n_particles": 40, "n_iter": 5} if quick else DEFAULT_SETTINGS["pso"]
-    summary = learn(setup, "pso", out, workers=2, budget=4000, settings=settings)
+    pso_settings = {"n_particles": 40, "n_iter": 5} if quick else DEFAULT_SETTINGS["pso"]
+    runs = (
+        ("pso", "PSO incremental (the thesis's)", pso_settings),
+        ("cma", "CMA-ES incremental (beyond the thesis)", DEFAULT_SETTINGS["cma"]),
+    )
     lines = [
-        "Learning: cylinder rotation from the most popular screw-cap gist (incremental PSO, MuJoCo)",
+        "Learning: cylinder rotation from the most popular screw-cap gist (MuJoCo)",
         f"  parameters d_m = {setup.space.dim} (Eq. 6.2), stages {setup.space.n_stages}, "
         f"searched {int(setup.space.searchable.sum())}",
-        f"  best S_t {summary['best_total']:.2f} of {summary['max_score']}  S_a {summary['best_achievement']:.2f}  "
-        f"stages passed {summary['passed']}",
-        f"  {summary['trials']} trials in {summary['wall_s']:.0f} s ({summary['trials_per_s']:.1f} trials/s, 2 workers)",
     ]
-    if summary["first_pass_trials"] is not None:
-        lines.append(f"  all stages passed first after {summary['first_pass_trials']} trials")
+    curves = {}
+    for algo, title, settings in runs:
+        summary = learn(setup, algo, out / algo, workers=2, budget=200 if quick else 4000, settings=settings,
+                        stop_when_passed=algo == "cma")  # fmt: skip
+        lines += [
+            f"  {title}: best S_t {summary['best_total']:.2f} of {summary['max_score']}  "
+            f"S_a {summary['best_achievement']:.2f}  stages passed {summary['passed']}",
+            f"    {summary['trials']} trials in {summary['wall_s']:.0f} s "
+            f"({summary['trials_per_s']:.1f} trials/s, 2 workers)"
+            + ("" if summary["first_pass_trials"] is None else "; every stage passed"),
+            f"    replay: handio sim cylinder --play {out / algo / 'best_plan.yaml'}",
+        ]
+        curves[title.split(" (")[0]] = read_log(out / algo)
     try:
-        chart = plot_learning_curves({"PSO incremental": read_log(out)}, out / "learning_curves.png",
-                                     "cylinder rotation (Fig. 6.10)")  # fmt: skip
+        chart = plot_learning_curves(curves, out / "learning_curves.png", "cylinder rotation (Fig. 6.10)")
         lines.append(f"  curves: {chart}")
     except BackendNotAvailableError as exc:
         lines.append(f"  curves skipped: {exc}")
-    lines.append(f"  replay: handio sim cylinder --play {out / 'best_plan.yaml'}")
     lines.append(f"  ({time.perf_counter() - began:.0f} s)")
     return "\n".join(lines)

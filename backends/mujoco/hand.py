@@ -214,10 +214,9 @@ class MujocoHand(HandInterface, WorldObserver):
     """A simulated Shadow hand in a MuJoCo scene, headless and deterministic.
 
     Scenes (``configs/models/scene_*.xml``, each with a ``grasp`` keyframe that holds the
-    object): ``cylinder`` (a 14 x 70 mm rod lying on a stand), ``thin_cylinder`` (3.6 x 13 cm,
-    upright), ``screw_cap`` (a cap on
-    a fixed bottle, hinged: ``object_angle`` is its angle), ``star_prism`` (five-pointed, 7 cm
-    across) and ``tea_caddy`` (7 x 7 x 10 cm box).
+    object): ``cylinder`` (a 14 x 70 mm rod lying on a stand), ``thin_cylinder`` (the same with
+    a 12 mm rod), ``screw_cap`` (a cap on a fixed bottle, hinged: ``object_angle`` is its angle),
+    ``star_prism`` (five-pointed, 7 cm across) and ``tea_caddy`` (7 x 7 x 10 cm box).
 
     Sim-to-real variant: ``friction`` and ``object_scale`` edit the model (through
     :class:`mujoco.MjSpec`, before it is compiled) so that a scene can stand in for the real

@@ -1,11 +1,9 @@
-# Learned cylinder rotation (handio learn cylinder_rotation, incremental PSO, 20 x 200 = 4,000
-# trials, seed 2; benchmarks/learning.py): the best of three seeds, S_t 22.29 of 41, on the
-# pencil-roll scene (configs/models/scene_cylinder.xml: a 14 mm rod on a stand, rolled about its
-# own axis under the fingertips). It passes stage 1 of Tab. 6.1 (within 5 cm, four fingers in
-# contact until the ring finger starts meta motion 1) and fails stage 2. The scene can pass all
-# three stages (a designed trial does, S_t 41: the middle and ring fingers' MCP flexion rolls
-# the rod about 98 degrees while the thumb gives way a little and the first finger barely moves),
-# but that region of the gist's box is narrow and 4,000 PSO trials did not find it.
+# Learned cylinder rotation (handio learn cylinder_rotation --algo cma, incremental CMA-ES,
+# seed 0; benchmarks/learning.py): every stage of Tab. 6.1 passed (S_t 41 of 41) after 3,124
+# trials. On the pencil-roll scene (configs/models/scene_cylinder.xml: a 14 mm rod on a stand,
+# rolled about its own axis under the fingertips) the rod turns steadily to 97 degrees by the
+# second checkpoint, stays within 5 cm, and all four fingertips touch it at every frame. The
+# later stages' joint changes grew from the null motion (gist/learn/cmaes.py, grow_from).
 # Replay: handio sim cylinder --play configs/trials/cylinder_rotation_learned.yaml
 scene: cylinder
 frames: 60
@@ -13,66 +11,66 @@ rate_hz: 20.0
 adaptive: true
 motions:
 - finger: MF
-  start: 0.5477936245351975
+  start: 0.4600056473452319
   delta:
-    MFJ4: -0.05797910602177594
-    MFJ3: 0.20162336335223408
-    MFJ0: 0.5408420251083643
+    MFJ4: 0.13534024632319697
+    MFJ3: 0.1605138523114873
+    MFJ0: 0.30502139023987745
   contact: true
 - finger: TH
-  start: 0.7656942633611556
+  start: 0.9404013747505435
   delta:
-    THJ5: -0.7205656916838998
-    THJ4: 0.01160757618012001
-    THJ3: 0.12464165786137338
-    THJ2: 0.1658933809486084
-    THJ1: 0.4393949172071696
+    THJ5: -0.12008032168348981
+    THJ4: 0.018980797909751428
+    THJ3: 0.16111488216078035
+    THJ2: 0.2292763204904701
+    THJ1: 0.08909874432610285
   contact: true
 - finger: FF
-  start: 0.7314838935213529
+  start: 0.45144096869012007
   delta:
-    FFJ4: -0.21821781076211527
-    FFJ3: 0.18708766700174534
-    FFJ0: 0.9237047767600479
+    FFJ4: -0.09480314747746615
+    FFJ3: 0.06900904349259773
+    FFJ0: 0.033141623906851
   contact: true
 - finger: RF
-  start: 0.4846036752670711
+  start: 0.5071424104594876
   delta:
-    RFJ4: 0.1678784530535084
-    RFJ3: 0.23281622677595312
-    RFJ0: 0.8349940149015196
+    RFJ4: 0.03021213868761612
+    RFJ3: 0.20441918119414343
+    RFJ0: 0.3632363786121769
   contact: true
 - finger: RF
-  start: 0.759280068915547
+  start: 0.7056184295629037
   delta: {}
   contact: true
 - finger: RF
-  start: 0.759280068915547
+  start: 0.7056184295629037
   delta:
-    RFJ4: 0.1568941691340892
-    RFJ3: 0.1415525387188101
-    RFJ0: -0.867083463148611
+    RFJ4: 0.026483098806425347
+    RFJ3: 0.09896368518818525
+    RFJ0: -0.00010185525093886483
   contact: true
 - finger: TH
-  start: 0.7656942633611556
+  start: 0.9830337068633592
   delta:
-    THJ5: -0.5466342465398605
-    THJ4: -0.6275858483490457
-    THJ3: -0.1173877627854483
-    THJ2: 0.07153140770515419
-    THJ1: 0.2904994551714213
+    THJ5: -0.03754590347972009
+    THJ4: -0.3968600747046056
+    THJ3: -0.024192719238609772
+    THJ2: 0.02279335984244194
+    THJ1: 0.014495873603585232
   contact: true
 - finger: MF
-  start: 0.7731617463139839
+  start: 0.9968523636884351
   delta:
-    MFJ4: 0.011990296225737673
-    MFJ3: 0.12705595994185384
-    MFJ0: -0.648281928872969
+    MFJ4: 0.10625311866355208
+    MFJ3: 0.00030575236469596094
+    MFJ0: -0.020594827903241075
   contact: true
 - finger: FF
-  start: 0.7314838935213529
+  start: 0.966317845118984
   delta:
-    FFJ4: 0.23959627068120448
-    FFJ3: 0.13263132543098707
-    FFJ0: 0.6978913210935179
+    FFJ4: 0.0427373891601915
+    FFJ3: 0.035916282413445286
+    FFJ0: 0.036262237184148026
   contact: true

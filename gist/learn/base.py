@@ -73,6 +73,15 @@ class SearchProblem:
         """``x`` clipped into the bounds (rows or a single vector)."""
         return np.clip(x, self.lower, self.upper)
 
+    @property
+    def still(self) -> np.ndarray:
+        """The null motion: no joint change (0, clipped into the bounds).
+
+        Start times and unsearchable dimensions keep ``x0``.
+        """
+        angle = self.searchable & ~self.is_time
+        return np.where(angle, np.clip(0.0, self.lower, self.upper), self.x0)
+
     def uniform(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` vectors drawn uniformly in the bounds; unsearchable dimensions keep ``x0``."""
         x = rng.uniform(self.lower, self.upper, size=(n, self.dim))

@@ -11,11 +11,22 @@ activates, the others held at the best's values; when the best passes another st
 strategy starts at the best over the larger set. A strategy that meets ``cma``'s own stopping
 rules restarts at the best with the initial step size. Conventional: all searchable dimensions
 from the start. The search ends after ``max_iter`` generations.
+
+Where the search starts (``grow_from``; measured on the cylinder rotation with
+``benchmarks/learning.py``, see the README): the first stage's joint changes start at the
+demonstration's values, as the thesis initialises (§6.3.1). The later stages' joint changes
+start, by default, at the null motion (``"still"``: no change, the demonstration's start
+times), because the stage before has just proved the grasp it ends in, while the
+demonstration's changes for them are a human's twist of a screw cap, many times what the
+robot's object takes: large uninformed changes throw the object, small ones keep it and can
+grow. ``"demo"`` starts every stage at the demonstration's values. The step size ``sigma0`` (a
+fraction of each bound's width, 0.05 by default) sets how far a fresh strategy looks around
+its start.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import cma
 import numpy as np
@@ -44,6 +55,8 @@ class CMAES(Optimizer):
         sigma0: initial step size as a fraction of each bound's width.
         max_iter: generations before the search ends.
         diagonal_above: use a diagonal covariance above this many active dimensions.
+        grow_from: where the joint changes of the stages after the first start: ``"still"``
+            (the null motion) or ``"demo"`` (the demonstration's values).
     """
 
     name = "cma"
@@ -54,21 +67,27 @@ class CMAES(Optimizer):
         rng: np.random.Generator,
         *,
         popsize: int | None = None,
-        sigma0: float = 0.2,
+        sigma0: float = 0.05,
         max_iter: int = 400,
         diagonal_above: int = 100,
+        grow_from: Literal["still", "demo"] = "still",
     ) -> None:
         super().__init__(problem, rng)
-        self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter, "diagonal_above": diagonal_above}
+        self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter,
+                         "diagonal_above": diagonal_above, "grow_from": grow_from}  # fmt: skip
         check_settings("CMAES", self.settings, sigma0=(0 < sigma0 <= 1, "in (0, 1]"),
                        max_iter=(max_iter >= 1, "at least 1"),
-                       popsize=(popsize is None or popsize >= 2, "None or at least 2"))  # fmt: skip
+                       popsize=(popsize is None or popsize >= 2, "None or at least 2"),
+                       grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"))  # fmt: skip
+        if grow_from == "still":
+            later = problem.stage > 0
+            self.best_x[later] = problem.still[later]
         self._randn = _Randn(rng)
         self.restarts = 0
         self._dims = np.empty(0, dtype=int)
         self._es: cma.CMAEvolutionStrategy | None = None
         self._u: list[np.ndarray] = []
-        self._start(problem.x0, None)
+        self._start(self.best_x, None)
 
     def _start(self, centre: np.ndarray, score: Score | None) -> None:
         p = self.problem

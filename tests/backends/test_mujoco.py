@@ -33,7 +33,10 @@ def test_grasp_holds_object_for_two_seconds(scene: str) -> None:
         assert np.linalg.norm(end - start) < 0.01, f"{scene}: object moved {end - start} m"
 
 
-@pytest.mark.parametrize("scene", [s for s in FREE_SCENES if s != "cylinder"])
+ON_STAND = ("cylinder", "thin_cylinder")
+
+
+@pytest.mark.parametrize("scene", [s for s in FREE_SCENES if s not in ON_STAND])
 def test_open_hand_drops_object_to_table(scene: str) -> None:
     with MujocoHand(scene) as hand:
         start = hand.observe().object_position
@@ -44,17 +47,18 @@ def test_open_hand_drops_object_to_table(scene: str) -> None:
         assert end[2] < 0.066 and start[2] - end[2] > 0.05, f"{scene}: centre {start} -> {end} m"
 
 
-def test_open_hand_leaves_the_rod_on_its_stand() -> None:
-    # the cylinder scene's rod lies on a stand (its weight is the stand's, not the grasp's)
-    with MujocoHand("cylinder") as hand:
+@pytest.mark.parametrize("scene", ON_STAND)
+def test_open_hand_leaves_the_rod_on_its_stand(scene: str) -> None:
+    # the cylinder scenes' rod lies on a stand (its weight is the stand's, not the grasp's)
+    with MujocoHand(scene) as hand:
         start = hand.observe().object_position
         _hold(hand, np.clip(np.zeros(20), hand.spec.actuator_lower, hand.spec.actuator_upper), 2.0)
         end = hand.observe().object_position
         assert abs(end[2] - start[2]) < 0.003 and np.linalg.norm(end - start) < 0.03, f"{start} -> {end} m"
 
 
-# the fingers each scene's grasp keyframe touches with (the cylinder task leaves LF out, open)
-KEYFRAME_FINGERS = {"cylinder": ("TH", "FF", "MF", "RF")}
+# the fingers each scene's grasp keyframe touches with (the cylinder tasks leave LF out, open)
+KEYFRAME_FINGERS = {"cylinder": ("TH", "FF", "MF", "RF"), "thin_cylinder": ("TH", "FF", "MF", "RF")}
 
 
 @pytest.mark.parametrize("scene", sorted(SCENES))

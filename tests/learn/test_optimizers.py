@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from staged import StagedObjective, make_problem
 
-from gist.learn import make_optimizer
+from gist.learn import SearchProblem, make_optimizer
 
 SMALL = {"pso": {"n_particles": 12, "n_iter": 8}, "lsrs": {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2},
          "cma": {"max_iter": 30}}  # fmt: skip
@@ -52,6 +52,30 @@ def test_inactive_dimensions_never_change(algo):
 
     opt, _ = _run(algo, problem, f, 0, on_ask=check)
     assert opt.best_score.passed <= 1
+
+
+def test_still_is_no_joint_change_inside_the_bounds_with_the_demonstrations_times():
+    lower, upper = np.array([0.0, -1.0, 0.2, -0.5, 0.0]), np.array([1.0, 0.0, 1.0, 0.5, 0.0])
+    is_time = np.array([True, False, False, False, False])
+    searchable = np.array([True, True, True, True, False])
+    x0 = np.array([0.4, -0.7, 0.6, 0.3, 0.0])
+    problem = SearchProblem(lower, upper, searchable, np.zeros(5, dtype=int), is_time, x0)
+    assert problem.still.tolist() == [0.4, 0.0, 0.2, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("grow_from", ["still", "demo"])
+def test_cma_holds_the_later_stages_at_their_start_until_the_first_passes(grow_from):
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 0.15)
+    opt = make_optimizer("cma", problem, np.random.default_rng(0), max_iter=60, grow_from=grow_from)
+    later = problem.stage > 0
+    start = (problem.still if grow_from == "still" else problem.x0)[later]
+    assert np.any(problem.still[later] != problem.x0[later])  # the two starts differ
+    while opt.best_score is None or opt.best_score.passed == 0:
+        xs = opt.ask()
+        assert np.all(xs[:, later] == start)
+        opt.tell(xs, [f(x) for x in xs])
+    assert opt.best_score.passed >= 1
 
 
 def test_conventional_moves_every_searchable_dimension():
@@ -108,6 +132,7 @@ def test_ask_tell_contract():
         ("lsrs", {"n_iter_ls": 6}, r"LSRS\.n_iter_ls: 6 must be 1\.\.5"),
         ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
         ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
+        ("cma", {"grow_from": "zero"}, r"CMAES\.grow_from: 'zero' must be 'still' or 'demo'"),
     ],
 )
 def test_bad_settings_name_the_setting_and_its_value(algo, settings, message):
