@@ -17,11 +17,9 @@
   <include file="shadow_e_right.xml"/>
   <include file="common.xml"/>
   <include file="table.xml"/>
+  <include file="stand.xml"/>
 
   <worldbody>
-    <!-- the stand: 8 x 10 cm block, top at z = 0.153 (the rod's underside) -->
-    <geom name="stand" type="box" size="0.04 0.05 0.0765" pos="0.02 0 0.0765" contype="1"
-          conaffinity="1" condim="3" friction="0.8 0.005 0.0001" rgba="0.5 0.4 0.3 1"/>
     <!-- the rod's own axis (body z, the axis object.rotation is measured about) along world y -->
     <body name="object" pos="0.008 -0.005 0.16" quat="0.70710678 0.70710678 0 0">
       <freejoint name="object_joint"/>
