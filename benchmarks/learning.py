@@ -1,7 +1,7 @@
 """Babbling learning benchmark: best S_t, trials and wall time to pass all stages, per algorithm.
 
     python benchmarks/learning.py [--task cylinder_rotation] [--seeds 0 1 2] [--budget 4000]
-        [--workers 2] [--algos pso lsrs cma pso-conventional] [--out bench_runs]
+        [--workers 2] [--algos pso pso-local lsrs cma pso-conventional] [--out bench_runs]
         [--stop-when-passed]
 
 Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn, and
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from handio.cli_learn import DEFAULT_SETTINGS, learn, most_popular_gist
+from handio.cli_learn import METHODS, learn, most_popular_gist
 from handio.learning import TASKS, plot_learning_curves, read_log, setup_task
 
 
@@ -28,8 +28,9 @@ def main() -> None:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     p.add_argument("--budget", type=int, default=4000)
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--algos", nargs="+", default=["pso", "lsrs", "cma", "pso-conventional"])
-    p.add_argument("--lsrs-particles", type=int, default=DEFAULT_SETTINGS["lsrs"]["n_particles"])
+    p.add_argument("--algos", nargs="+", default=["pso", "pso-local", "lsrs", "cma", "pso-conventional"],
+                   help="methods of handio learn --algo; suffix -conventional: two-sided bounds, all dimensions active")
+    p.add_argument("--lsrs-particles", type=int, default=METHODS["lsrs"].settings["n_particles"])
     p.add_argument("--out", default="bench_runs")
     p.add_argument(
         "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
@@ -40,7 +41,7 @@ def main() -> None:
     began = time.perf_counter()
     for algo in args.algos:
         name, conventional = algo.removesuffix("-conventional"), algo.endswith("-conventional")
-        settings = dict(DEFAULT_SETTINGS[name])
+        settings = dict(METHODS[name].settings)
         if name == "lsrs":
             settings["n_particles"] = args.lsrs_particles
         for seed in args.seeds:
@@ -51,8 +52,8 @@ def main() -> None:
             curves[f"{algo} s{seed}"] = read_log(out)
     summary = {}
     for algo in args.algos:
-        mine = [r for r in runs if r["algo"].startswith(algo.removesuffix("-conventional"))
-                and r["algo"].endswith("conventional") == algo.endswith("-conventional")]  # fmt: skip
+        mine = [r for r in runs if (r["method"], r["conventional"])
+                == (algo.removesuffix("-conventional"), algo.endswith("-conventional"))]  # fmt: skip
         passed = [r["first_pass_trials"] for r in mine if r["first_pass_trials"] is not None]
         summary[algo] = {
             "best_total_mean": float(np.mean([r["best_total"] for r in mine])),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -32,15 +33,38 @@ from handio.learning import (
 )
 from handio.recordings import load_glove_recording
 
-ALGOS = ("pso", "lsrs", "cma")
 
-# The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line search
-# alone far exceeds a 4,000-trial budget, as it would have in the thesis.
-DEFAULT_SETTINGS: dict[str, dict[str, object]] = {
-    "pso": {"n_particles": 200, "n_iter": 20},
-    "lsrs": {"n_particles": 200, "n_iter": 20, "n_iter_ls": 5},
-    "cma": {},
+@dataclass(frozen=True)
+class Method:
+    """A learning method of ``handio learn --algo``: an optimiser and its settings.
+
+    Attributes:
+        optimizer: the registered optimiser (:func:`gist.learn.make_optimizer`).
+        settings: its keyword settings.
+        title: a line for summaries and charts.
+    """
+
+    optimizer: str
+    settings: dict[str, object]
+    title: str
+
+
+METHODS: dict[str, Method] = {
+    # The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line
+    # search alone far exceeds a 4,000-trial budget, as it would have in the thesis.
+    "pso": Method("pso", {"n_particles": 200, "n_iter": 20}, "PSO (the thesis's settings)"),
+    "lsrs": Method("lsrs", {"n_particles": 200, "n_iter": 20, "n_iter_ls": 5}, "LSRS (the thesis's)"),
+    # The same 4,000 trials, searched locally: started around the demonstration and the null
+    # motion, asynchronous as Alg. 5, constriction coefficients (gist/learn/pso.py; README).
+    "pso-local": Method(
+        "pso",
+        {"n_particles": 50, "n_iter": 80, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962, "cluster_size": 5,
+         "demo_particles": 0, "start_spread": 0.05, "batch": 8},
+        "PSO local (started at the demonstration, asynchronous)",
+    ),  # fmt: skip
+    "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
 }
+ALGOS = tuple(METHODS)
 
 
 GIST_PARAMS = GistParams.best(sigma=5.0)
@@ -88,20 +112,24 @@ def learn(
 ) -> dict[str, object]:
     """One learning run on a local process pool; returns a summary (JSON-ready).
 
+    ``algo`` is a :data:`METHODS` name; ``settings``, if given, replace its settings.
+
     Raises:
         ConfigError: unknown algorithm.
     """
-    if algo not in ALGOS:
-        raise ConfigError(f"algo: unknown {algo!r}; known: {list(ALGOS)}")
+    if algo not in METHODS:
+        raise ConfigError(f"algo: unknown {algo!r}; known: {list(METHODS)}")
+    method = METHODS[algo]
     problem = setup.problem(conventional=conventional)
-    opt = make_optimizer(algo, problem, np.random.default_rng(seed), **(settings or DEFAULT_SETTINGS[algo]))
+    opt = make_optimizer(method.optimizer, problem, np.random.default_rng(seed), **(settings or method.settings))
     with make_executor(workers) as executor:
         state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers,
                              resume=resume, stop_when_passed=stop_when_passed)  # fmt: skip
     best = state.optimizer.best_score
     assert best is not None
     return {
-        "algo": algo + (" conventional" if conventional else " incremental"), "seed": seed,
+        "algo": algo + (" conventional" if conventional else " incremental"), "method": algo,
+        "conventional": conventional, "seed": seed,
         "d_m": setup.space.dim, "best_total": best.total, "max_score": setup.space.dim + 1,
         "best_achievement": best.achievement, "passed": f"{best.passed}/{best.n_stages}",
         "trials": state.optimizer.trials, "wall_s": state.wall_s,
@@ -145,7 +173,8 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     src.add_argument("--gist", metavar="GIST.json", help="an action gist (handio gist extract --json)")
     p.add_argument("--glove", default="cyberglove_22", help="glove layout for --demo (default %(default)s)")
     p.add_argument("--sigma", type=float, default=5.0, help="GMRF sigma for --demo, frames (default 5)")
-    p.add_argument("--algo", choices=ALGOS, default="pso", help="optimiser (default pso)")
+    p.add_argument("--algo", choices=ALGOS, default="pso",
+                   help="method: " + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items()) + " (default pso)")
     p.add_argument("--conventional", action="store_true",
                    help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*")
     p.add_argument("--workers", type=int, default=2, help="trial processes (default 2)")
@@ -164,29 +193,26 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
     """The learning part of the main job; returns a printable summary.
 
     Synthetic screw-cap demonstrations -> most popular action gist -> cylinder rotation
-    parameters -> incremental PSO on 2 local workers (the thesis's 20 x 200 trials; ``quick``:
-    5 x 40), then incremental CMA-ES (up to 4,000 trials, ending when every stage passes;
-    ``quick``: 200) -> ``out_dir/learn/<algo>/best_plan.yaml`` and
+    parameters -> incremental PSO on 2 local workers: the thesis's 20 x 200 trials (``quick``:
+    5 x 40), then the local PSO and incremental CMA-ES (each up to 4,000 trials, ending when
+    every stage passes; ``quick``: 200) -> ``out_dir/learn/<algo>/best_plan.yaml`` and
     ``out_dir/learn/learning_curves.png``.
     """
     out = Path(out_dir) / "learn"
     began = time.perf_counter()
     gist = most_popular_gist("screw_cap")
     setup = setup_task("cylinder_rotation", gist)
-    pso_settings = {"n_particles": 40, "n_iter": 5} if quick else DEFAULT_SETTINGS["pso"]
-    runs = (
-        ("pso", "PSO incremental (the thesis's)", pso_settings),
-        ("cma", "CMA-ES incremental (beyond the thesis)", DEFAULT_SETTINGS["cma"]),
-    )
+    quick_settings = {"pso": {"n_particles": 40, "n_iter": 5}} if quick else {}
     lines = [
         "Learning: cylinder rotation from the most popular screw-cap gist (MuJoCo)",
         f"  parameters d_m = {setup.space.dim} (Eq. 6.2), stages {setup.space.n_stages}, "
         f"searched {int(setup.space.searchable.sum())}",
     ]
     curves = {}
-    for algo, title, settings in runs:
-        summary = learn(setup, algo, out / algo, workers=2, budget=200 if quick else 4000, settings=settings,
-                        stop_when_passed=algo == "cma")  # fmt: skip
+    for algo in ("pso", "pso-local", "cma"):
+        title = f"{METHODS[algo].title}, incremental"
+        summary = learn(setup, algo, out / algo, workers=2, budget=200 if quick else 4000,
+                        settings=quick_settings.get(algo), stop_when_passed=algo != "pso")  # fmt: skip
         lines += [
             f"  {title}: best S_t {summary['best_total']:.2f} of {summary['max_score']}  "
             f"S_a {summary['best_achievement']:.2f}  stages passed {summary['passed']}",
@@ -195,7 +221,7 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
             + ("" if summary["first_pass_trials"] is None else "; every stage passed"),
             f"    replay: handio sim cylinder --play {out / algo / 'best_plan.yaml'}",
         ]
-        curves[title.split(" (")[0]] = read_log(out / algo)
+        curves[algo] = read_log(out / algo)
     try:
         chart = plot_learning_curves(curves, out / "learning_curves.png", "cylinder rotation (Fig. 6.10)")
         lines.append(f"  curves: {chart}")

@@ -29,6 +29,9 @@ def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
     assert "TH:" in result.stdout and "max level" in result.stdout
     assert (tmp_path / "out" / "screw_cap_trial.png").stat().st_size > 10_000
     assert "Most popular gist" in result.stdout
+    for algo in ("pso", "pso-local", "cma"):  # the three learners, each with a replayable plan
+        assert (tmp_path / "out" / "learn" / algo / "best_plan.yaml").exists()
+    assert (tmp_path / "out" / "learn" / "learning_curves.png").exists()
 
 
 def test_sim_plays_a_parameter_file_and_plots(tmp_path):

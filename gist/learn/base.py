@@ -82,6 +82,17 @@ class SearchProblem:
         angle = self.searchable & ~self.is_time
         return np.where(angle, np.clip(0.0, self.lower, self.upper), self.x0)
 
+    @property
+    def grown_start(self) -> np.ndarray:
+        """Where a local search starts: the demonstration's values for the first stage, the
+        null motion (:attr:`still`) for the later ones.
+
+        The stage before a later one ends in a grasp it has just proved; the demonstration's
+        changes for the later stages are a human's, many times what a robot's object may take
+        (see :mod:`gist.learn.cmaes`), while small changes keep the object and can grow.
+        """
+        return np.where(self.stage > 0, self.still, self.x0)
+
     def uniform(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` vectors drawn uniformly in the bounds; unsearchable dimensions keep ``x0``."""
         x = rng.uniform(self.lower, self.upper, size=(n, self.dim))

@@ -8,8 +8,12 @@ the covariance is diagonal (sep-CMA), which keeps the update linear in the dimen
 
 Incremental (2*, as Alg. 5 and 7): the strategy searches the dimensions the best solution
 activates, the others held at the best's values; when the best passes another stage, a fresh
-strategy starts at the best over the larger set. A strategy that meets ``cma``'s own stopping
-rules restarts at the best with the initial step size. Conventional: all searchable dimensions
+strategy starts at the best over the larger set. A passed stage that adds no dimension (the
+cylinder tasks' last, a single sample at the end) keeps the strategy and the steps it has
+adapted: a fresh one at ``sigma0`` would mostly break the stages just passed (on the thinner
+cylinder, seed 4 stayed at ``S_t`` 40 of 41 for 2,000 trials that way, and passes with the
+strategy kept). A strategy that meets ``cma``'s own stopping rules restarts at the best with
+the initial step size. Conventional: all searchable dimensions
 from the start. The search ends after ``max_iter`` generations.
 
 Where the search starts (``grow_from``; measured on the cylinder rotation with
@@ -80,8 +84,7 @@ class CMAES(Optimizer):
                        popsize=(popsize is None or popsize >= 2, "None or at least 2"),
                        grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"))  # fmt: skip
         if grow_from == "still":
-            later = problem.stage > 0
-            self.best_x[later] = problem.still[later]
+            self.best_x = problem.grown_start
         self._randn = _Randn(rng)
         self.restarts = 0
         self._dims = np.empty(0, dtype=int)
@@ -89,9 +92,13 @@ class CMAES(Optimizer):
         self._u: list[np.ndarray] = []
         self._start(self.best_x, None)
 
+    def _searched(self, score: Score | None) -> np.ndarray:
+        p = self.problem
+        return np.flatnonzero(p.active(score) & (p.upper - p.lower > 0))
+
     def _start(self, centre: np.ndarray, score: Score | None) -> None:
         p = self.problem
-        dims = np.flatnonzero(p.active(score) & (p.upper - p.lower > 0))
+        dims = self._searched(score)
         self._dims = dims
         self._passed = 0 if score is None else score.passed
         width = p.upper[dims] - p.lower[dims]
@@ -120,7 +127,10 @@ class CMAES(Optimizer):
         assert self._es is not None and self.best_score is not None
         self._es.tell(self._u, [-s.total for s in scores])
         self.iteration += 1
-        grown = self.problem.incremental and self.best_score.passed > self._passed
+        grown = False
+        if self.problem.incremental and self.best_score.passed > self._passed:
+            grown = self._searched(self.best_score).size > self._dims.size
+            self._passed = self.best_score.passed
         if grown or self._es.stop():
             self.restarts += 0 if grown else 1
             self._start(self.best_x, self.best_score)

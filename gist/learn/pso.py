@@ -14,11 +14,24 @@ Interpretations:
   names the idea but not the clustering.
 * Positions are clipped into the bounds after each move (the thesis does not say; a position
   outside would command joints beyond the limits, which the controller never sends anyway).
-* The swarm is updated synchronously: all particles move, then all are scored, so one
-  iteration is one batch of trials that a pool runs in parallel. Iteration 1 is the initial
-  swarm, so ``n_iter`` iterations cost ``n_iter * n_particles`` trials (4,000 for the thesis).
+* By default the swarm is updated synchronously: all particles move, then all are scored, so
+  one iteration is one batch of trials that a pool runs in parallel. Alg. 4 and 5 are
+  asynchronous (each particle's trial updates the cluster before the next particle moves);
+  ``batch`` moves and scores that many particles at a time, the cluster reorganised after each
+  batch (1 is the thesis's order; a few per worker keeps a pool busy). Iteration 1 is the
+  initial swarm, so ``n_iter`` iterations cost ``n_iter * n_particles`` trials (4,000 for the
+  thesis) either way.
 * ``demo_particles`` particles start at the demonstration's values instead of uniformly
   (§6.3.1: the glove values give "a better initialization for the learning process").
+
+Beyond the thesis (``start_spread``): positions start Gaussian around
+:attr:`~gist.learn.base.SearchProblem.grown_start` (the demonstration's values for the first
+stage, the null motion for the later ones), with standard deviation ``start_spread`` times
+each bound's width, and velocities uniform within the same fraction. With the thesis's
+coefficients a swarm contracts within a few iterations (``w + (phi_p + phi_c) / 2 = 0.8``),
+uniform positions or not; Clerc and Kennedy's constriction values (``w = 0.7298``,
+``phi_p = phi_c = 1.4962``) keep it searching. The ``pso-local`` method of ``handio learn``
+takes that start, batches of 8 and those coefficients (README, "Learning the cylinder rotation").
 """
 
 from __future__ import annotations
@@ -44,6 +57,9 @@ class PSO(Optimizer):
         phi_c: attraction to the cluster centre.
         cluster_size: personal bests averaged into the centre ``c``.
         demo_particles: particles that start at the demonstration's values.
+        start_spread: None: positions uniform in the bounds (the thesis); else the initial
+            swarm's spread around ``problem.grown_start``, a fraction of each bound's width.
+        batch: particles moved and scored between cluster updates (None: all, synchronous).
     """
 
     name = "pso"
@@ -60,29 +76,45 @@ class PSO(Optimizer):
         phi_c: float = 0.4,
         cluster_size: int = 10,
         demo_particles: int = 1,
+        start_spread: float | None = None,
+        batch: int | None = None,
     ) -> None:
         super().__init__(problem, rng)
         self.settings = {"n_particles": n_particles, "n_iter": n_iter, "w": w, "phi_p": phi_p,
-                         "phi_c": phi_c, "cluster_size": cluster_size, "demo_particles": demo_particles}  # fmt: skip
+                         "phi_c": phi_c, "cluster_size": cluster_size, "demo_particles": demo_particles,
+                         "start_spread": start_spread, "batch": batch}  # fmt: skip
         check_settings("PSO", self.settings, n_particles=(n_particles >= 1, "at least 1"),
                        n_iter=(n_iter >= 1, "at least 1"), cluster_size=(cluster_size >= 1, "at least 1"),
-                       demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"))  # fmt: skip
-        self.x = problem.uniform(rng, n_particles)
-        self.x[:demo_particles] = problem.x0
+                       demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
+                       start_spread=(start_spread is None or 0 < start_spread <= 1, "None or in (0, 1]"),
+                       batch=(batch is None or batch >= 1, "None or at least 1"))  # fmt: skip
         span = np.abs(problem.upper - problem.lower)
-        self.v = rng.uniform(-span, span, size=self.x.shape) * problem.searchable
+        if start_spread is None:
+            self.x = problem.uniform(rng, n_particles)
+            reach = span
+        else:
+            drawn = problem.grown_start + rng.normal(0.0, start_spread, (n_particles, problem.dim)) * span
+            self.x = np.where(problem.searchable, problem.clip(drawn), problem.x0)
+            reach = start_spread * span
+        self.x[:demo_particles] = problem.x0
+        self.v = rng.uniform(-reach, reach, size=self.x.shape) * problem.searchable
         self.p = self.x.copy()
         self.p_score: list[Score | None] = [None] * n_particles
         self.centre = problem.x0.copy()
+        self._moving = np.arange(n_particles)  # the particles of the batch in flight
+        self._next = 0  # the first particle of the next batch
 
     def _exhausted(self) -> bool:
         return self.iteration >= self.settings["n_iter"]
 
     def _ask(self) -> np.ndarray:
+        n = len(self.x)
         if self.iteration == 0:
+            self._moving = np.arange(n)
             return self.x.copy()
         s = self.settings
-        for i in range(len(self.x)):
+        self._moving = np.arange(self._next, min(self._next + (s["batch"] or n), n))
+        for i in self._moving:
             act = self.problem.active(self.p_score[i])
             r_p = self.rng.random(self.problem.dim)
             r_c = self.rng.random(self.problem.dim)
@@ -90,17 +122,20 @@ class PSO(Optimizer):
                  + s["phi_c"] * r_c * (self.centre - self.x[i]))  # fmt: skip
             self.v[i, act] = v[act]
             self.x[i, act] = np.clip(self.x[i, act] + v[act], self.problem.lower[act], self.problem.upper[act])
-        return self.x.copy()
+        return self.x[self._moving].copy()
 
     def _tell(self, xs: np.ndarray, scores: list[Score]) -> None:
-        for i, s in enumerate(scores):
+        for i, x, s in zip(self._moving, xs, scores):
             best = self.p_score[i]
             if best is None or s.total > best.total:
-                self.p[i], self.p_score[i] = xs[i], s
+                self.p[i], self.p_score[i] = x, s
         totals = np.array([-np.inf if s is None else s.total for s in self.p_score])
         top = np.argsort(-totals, kind="stable")[: self.settings["cluster_size"]]
         self.centre = self.p[top].mean(axis=0)
-        self.iteration += 1
+        self._next = int(self._moving[-1]) + 1
+        if self._next == len(self.x):
+            self._next = 0
+            self.iteration += 1
 
     def describe(self) -> dict[str, Any]:
         """Settings for logs."""

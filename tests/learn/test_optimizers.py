@@ -4,14 +4,23 @@ import numpy as np
 import pytest
 from staged import StagedObjective, make_problem
 
-from gist.learn import SearchProblem, make_optimizer
+from gist.learn import Score, SearchProblem, make_optimizer, staged_score
 
-SMALL = {"pso": {"n_particles": 12, "n_iter": 8}, "lsrs": {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2},
-         "cma": {"max_iter": 30}}  # fmt: skip
+# label -> (optimiser, small settings); "pso-local" is the asynchronous, locally started PSO
+SMALL = {"pso": ("pso", {"n_particles": 12, "n_iter": 8}),
+         "pso-local": ("pso", {"n_particles": 12, "n_iter": 8, "start_spread": 0.05, "batch": 5,
+                               "demo_particles": 0, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962}),
+         "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
+         "cma": ("cma", {"max_iter": 30})}  # fmt: skip
 
 
-def _run(algo, problem, f, seed, budget=2000, on_ask=None):
-    opt = make_optimizer(algo, problem, np.random.default_rng(seed), **SMALL[algo])
+def _make(label, problem, seed):
+    algo, settings = SMALL[label]
+    return make_optimizer(algo, problem, np.random.default_rng(seed), **settings)
+
+
+def _run(label, problem, f, seed, budget=2000, on_ask=None):
+    opt = _make(label, problem, seed)
     history = []
     while not opt.done and opt.trials < budget:
         xs = opt.ask()
@@ -23,7 +32,7 @@ def _run(algo, problem, f, seed, budget=2000, on_ask=None):
     return opt, history
 
 
-@pytest.mark.parametrize("algo", ["pso", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "lsrs", "cma"])
 def test_same_seed_same_run(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -33,7 +42,7 @@ def test_same_seed_same_run(algo):
     assert a.best_score.total >= f(problem.x0).total
 
 
-@pytest.mark.parametrize("algo", ["pso", "lsrs"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "lsrs"])
 def test_inactive_dimensions_never_change(algo):
     problem, target = make_problem()
     target[problem.stage == 1] = 5.0  # out of bounds: stage 2 can never pass
@@ -44,8 +53,8 @@ def test_inactive_dimensions_never_change(algo):
     def check(opt, xs):
         if "x" not in first:
             first["x"] = xs[:, frozen].copy()
-        if algo == "pso":  # particle i keeps its own initial values
-            assert np.array_equal(xs[:, frozen], first["x"])
+        if algo.startswith("pso"):  # particle i keeps its own initial values
+            assert np.array_equal(opt.x[:, frozen], first["x"])
         else:  # every candidate carries the frozen values of one first-loop candidate
             for row in xs[:, frozen]:
                 assert np.any(np.all(first["x"] == row, axis=1))
@@ -78,6 +87,61 @@ def test_cma_holds_the_later_stages_at_their_start_until_the_first_passes(grow_f
     assert opt.best_score.passed >= 1
 
 
+def test_local_pso_starts_around_the_demonstration_and_the_null_motion():
+    problem, _ = make_problem()
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=400, start_spread=1e-6,
+                         demo_particles=0)  # fmt: skip
+    start = problem.grown_start
+    later = problem.stage > 0
+    assert np.array_equal(start[~later], problem.x0[~later]) and np.array_equal(start[later], problem.still[later])
+    assert np.allclose(opt.x, problem.clip(start), atol=1e-5)
+    assert np.all(np.abs(opt.v) <= 1e-6 * (problem.upper - problem.lower))
+    assert np.all(opt.x[:, ~problem.searchable] == problem.x0[~problem.searchable])
+
+
+def test_asynchronous_pso_reorganises_the_cluster_after_each_batch():
+    problem, _ = make_problem(incremental=False)
+    n, batch = 6, 4
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=n, n_iter=3, batch=batch,
+                         cluster_size=1)  # fmt: skip
+
+    sizes = []
+    while not opt.done:
+        xs = opt.ask()
+        sizes.append(len(xs))
+        top = 1.0 + len(sizes)  # each batch's last row beats everything scored before it
+        opt.tell(xs, [Score(top if i == len(xs) - 1 else 0.1, 0.1, 0, 0, 3) for i in range(len(xs))])
+        assert np.array_equal(opt.centre, xs[-1])  # the cluster of one is this batch's best, at once
+    assert sizes == [n, batch, n - batch, batch, n - batch] and opt.trials == 3 * n and opt.iteration == 3
+
+
+def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
+    stage = np.array([0, 0, 0, 1, 1, 1, 2])  # the last stage: one dummy, nothing to search
+    searchable = np.array([True] * 6 + [False])
+    lower, upper = np.zeros(7), np.r_[np.ones(6), 0.0]
+    problem = SearchProblem(lower, upper, searchable, stage, np.zeros(7, dtype=bool), np.r_[np.full(6, 0.5), 0.0],
+                            max_score=8.0)  # fmt: skip
+    target = np.array([0.3, 0.6, 0.7, 0.2, 0.4, 0.8, 0.0])
+
+    def f(x):  # the last stage asks the second's dimensions for more precision
+        err = np.abs(x - target)
+        passed = [bool(np.all(err[:3] < 0.1)), bool(np.all(err[3:6] < 0.1)), bool(np.all(err[3:6] < 0.03))]
+        fractions = [float(np.mean(err[:3] < 0.1)), float(np.mean(err[3:6] < 0.1)), float(passed[2])]
+        n = next((k + 1 for k, ok in enumerate(passed) if not ok), 3)
+        return staged_score(passed[:n], fractions[:n], [3, 3, 1])
+
+    opt = make_optimizer("cma", problem, np.random.default_rng(0), max_iter=400, sigma0=0.2)
+    fresh = {}  # stages passed -> whether that first pass started a fresh strategy
+    while not opt.done:
+        before, es = (opt.best_score.passed if opt.best_score else 0), opt._es
+        xs = opt.ask()
+        opt.tell(xs, [f(x) for x in xs])
+        for k in range(before + 1, opt.best_score.passed + 1):
+            fresh[k] = opt._es is not es
+    assert fresh[1] and not fresh[2]  # passing the first stage brings dimensions 3-5, the second none
+    assert opt.best_score.all_passed
+
+
 def test_conventional_moves_every_searchable_dimension():
     problem, target = make_problem(incremental=False)
     target[problem.stage == 0] = 5.0
@@ -96,13 +160,13 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
     assert np.any((opt.upper - opt.lower) < (problem.upper - problem.lower))
 
 
-@pytest.mark.parametrize("algo", ["pso", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "lsrs", "cma"])
 def test_pickled_state_resumes_to_the_same_result(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
     whole, _ = _run(algo, problem, f, 5)
-    opt = make_optimizer(algo, problem, np.random.default_rng(5), **SMALL[algo])
-    for _ in range(3):
+    opt = _make(algo, problem, 5)
+    for _ in range(4):  # pso-local: mid-sweep (batches of 5 of 12 particles)
         xs = opt.ask()
         opt.tell(xs, [f(x) for x in xs])
     opt = pickle.loads(pickle.dumps(opt))
@@ -130,6 +194,8 @@ def test_ask_tell_contract():
         ("pso", {"n_iter": 0}, r"PSO\.n_iter: 0 must be at least 1"),
         ("pso", {"n_particles": 5, "demo_particles": 6}, r"PSO\.demo_particles: 6 must be 0\.\.n_particles"),
         ("lsrs", {"n_iter_ls": 6}, r"LSRS\.n_iter_ls: 6 must be 1\.\.5"),
+        ("pso", {"start_spread": 0.0}, r"PSO\.start_spread: 0\.0 must be None or in \(0, 1\]"),
+        ("pso", {"batch": 0}, r"PSO\.batch: 0 must be None or at least 1"),
         ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
         ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
         ("cma", {"grow_from": "zero"}, r"CMAES\.grow_from: 'zero' must be 'still' or 'demo'"),
