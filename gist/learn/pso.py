@@ -31,7 +31,7 @@ each bound's width, and velocities uniform within the same fraction. With the th
 coefficients a swarm contracts within a few iterations (``w + (phi_p + phi_c) / 2 = 0.8``),
 uniform positions or not; Clerc and Kennedy's constriction values (``w = 0.7298``,
 ``phi_p = phi_c = 1.4962``) keep it searching. The ``pso-local`` method of ``handio learn``
-takes that start, batches of 8 and those coefficients (README, "Learning the cylinder rotation").
+takes that start, batches of 2 and those coefficients (README, "Learning the cylinder rotation").
 """
 
 from __future__ import annotations
