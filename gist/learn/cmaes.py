@@ -11,8 +11,8 @@ activates, the others held at the best's values; when the best passes another st
 strategy starts at the best over the larger set. A passed stage that adds no dimension (the
 cylinder tasks' last, a single sample at the end) keeps the strategy and the steps it has
 adapted: a fresh one at ``sigma0`` would mostly break the stages just passed (on the thinner
-cylinder, seed 4 stayed at ``S_t`` 40 of 41 for 2,000 trials that way, and passes with the
-strategy kept). A strategy that meets ``cma``'s own stopping rules restarts at the best with
+cylinder, seed 4 stayed at ``S_t`` 40 of 41 that way until its 400 generations ended, and
+passes with the strategy kept). A strategy that meets ``cma``'s own stopping rules restarts at the best with
 the initial step size. Conventional: all searchable dimensions
 from the start. The search ends after ``max_iter`` generations.
 

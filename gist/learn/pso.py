@@ -18,7 +18,7 @@ Interpretations:
   one iteration is one batch of trials that a pool runs in parallel. Alg. 4 and 5 are
   asynchronous (each particle's trial updates the cluster before the next particle moves);
   ``batch`` moves and scores that many particles at a time, the cluster reorganised after each
-  batch (1 is the thesis's order; a few per worker keeps a pool busy). Iteration 1 is the
+  batch (1 is the thesis's order; one per worker keeps a pool busy). Iteration 1 is the
   initial swarm, so ``n_iter`` iterations cost ``n_iter * n_particles`` trials (4,000 for the
   thesis) either way.
 * ``demo_particles`` particles start at the demonstration's values instead of uniformly
