@@ -193,13 +193,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="run the main job on the embedded default (headless)",
         description="The main job on embedded data: a scripted grasp-and-turn on the screw-cap "
         "scene; action gists of synthetic screw-cap demonstrations, the most popular one, and a "
-        "periodic segmentation; then incremental PSO (the thesis's) and CMA-ES learn a cylinder "
-        "rotation from that gist in MuJoCo. Charts go to --out when matplotlib is installed.",
+        "periodic segmentation; then incremental PSO (the thesis's settings, then the local PSO) and "
+        "CMA-ES learn a cylinder rotation from that gist in MuJoCo. Charts go to --out when matplotlib is installed.",
     )
     p.add_argument("--out", default="handio_demo", help="folder for charts (default ./handio_demo)")
     p.add_argument("--quick", action="store_true",
-                   help="smaller learning budgets (PSO 5 x 40 trials instead of the thesis's 20 x 200, "
-                   "CMA-ES 200 instead of up to 4,000)")
+                   help="smaller learning budgets (the thesis's PSO 5 x 40 trials instead of 20 x 200, "
+                   "the local PSO and CMA-ES 200 instead of up to 4,000)")
     p.set_defaults(func=_cmd_demo)
 
     from backends.cyberglove.cli import add_parsers as add_glove_parsers

@@ -65,7 +65,6 @@ METHODS: dict[str, Method] = {
     ),  # fmt: skip
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
 }
-ALGOS = tuple(METHODS)
 
 
 GIST_PARAMS = GistParams.best(sigma=5.0)
@@ -174,7 +173,7 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     src.add_argument("--gist", metavar="GIST.json", help="an action gist (handio gist extract --json)")
     p.add_argument("--glove", default="cyberglove_22", help="glove layout for --demo (default %(default)s)")
     p.add_argument("--sigma", type=float, default=5.0, help="GMRF sigma for --demo, frames (default 5)")
-    p.add_argument("--algo", choices=ALGOS, default="pso",
+    p.add_argument("--algo", choices=list(METHODS), default="pso",
                    help="method: " + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items()) + " (default pso)")
     p.add_argument("--conventional", action="store_true",
                    help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*")

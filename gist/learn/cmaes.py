@@ -12,9 +12,9 @@ strategy starts at the best over the larger set. A passed stage that adds no dim
 cylinder tasks' last, a single sample at the end) keeps the strategy and the steps it has
 adapted: a fresh one at ``sigma0`` would mostly break the stages just passed (on the thinner
 cylinder, seed 4 stayed at ``S_t`` 40 of 41 that way until its 400 generations ended, and
-passes with the strategy kept). A strategy that meets ``cma``'s own stopping rules restarts at the best with
-the initial step size. Conventional: all searchable dimensions
-from the start. The search ends after ``max_iter`` generations.
+passes with the strategy kept). A strategy that meets ``cma``'s own stopping rules restarts at
+the best with the initial step size. Conventional: all searchable dimensions from the start.
+The search ends after ``max_iter`` generations.
 
 Where the search starts (``grow_from``; measured on the cylinder rotation with
 ``benchmarks/learning.py``, see the README): the first stage's joint changes start at the

@@ -109,8 +109,7 @@ class PSO(Optimizer):
 
     def _ask(self) -> np.ndarray:
         n = len(self.x)
-        if self.iteration == 0:
-            self._moving = np.arange(n)
+        if self.iteration == 0:  # the initial swarm, all of it (``_moving`` from __init__)
             return self.x.copy()
         s = self.settings
         self._moving = np.arange(self._next, min(self._next + (s["batch"] or n), n))

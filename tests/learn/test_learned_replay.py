@@ -1,6 +1,7 @@
 """The committed cylinder-rotation parameter files replay and are checked against Tab. 6.1.
 
-The learned file is incremental CMA-ES's result (seed 0, benchmarks/learning.py); the
+The learned file is incremental CMA-ES's result (seed 0, benchmarks/learning.py, before the
+rule that keeps a strategy across a stage without new dimensions; see the file's header); the
 hand-designed file, mapped into the learning's parameter space, shows the maximum is reachable
 inside the gist's bounds by a second, different solution.
 """

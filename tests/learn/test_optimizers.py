@@ -5,11 +5,11 @@ import pytest
 from staged import StagedObjective, make_problem
 
 from gist.learn import Score, SearchProblem, make_optimizer, staged_score
+from handio.cli_learn import METHODS
 
-# label -> (optimiser, small settings); "pso-local" is the asynchronous, locally started PSO
+# label -> (optimiser, small settings); "pso-local" is handio learn's method, on a smaller swarm
 SMALL = {"pso": ("pso", {"n_particles": 12, "n_iter": 8}),
-         "pso-local": ("pso", {"n_particles": 12, "n_iter": 8, "start_spread": 0.05, "batch": 5,
-                               "demo_particles": 0, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962}),
+         "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
          "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
          "cma": ("cma", {"max_iter": 30})}  # fmt: skip
 
