@@ -545,7 +545,9 @@ def iteration_curves(log: Sequence[dict[str, Any]]) -> Iterator[tuple[int, float
 
 
 def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path | str, title: str = "") -> Path:
-    """Fig. 6.10: overall score ``S_t`` and achievement ``S_a`` per iteration, per algorithm.
+    """Fig. 6.10: overall score ``S_t`` and achievement ``S_a`` per iteration, per algorithm,
+    and a third panel, best ``S_t`` against trials: an iteration is 200 trials for the thesis's
+    PSO and about 14 for CMA-ES, so only trials put the methods on one axis.
 
     Args:
         runs: label -> the run's log (:func:`read_log`).
@@ -558,7 +560,7 @@ def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path |
     from handio.plots import require_matplotlib
 
     plt = require_matplotlib()
-    fig, (ax_t, ax_a) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (ax_t, ax_a, ax_n) = plt.subplots(1, 3, figsize=(16, 4))
     for label, log in runs.items():
         rows = np.array(list(iteration_curves(log)))
         if rows.size == 0:
@@ -567,10 +569,13 @@ def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path |
         ax_t.plot(rows[:, 0], rows[:, 2], ls="--", color=line.get_color(), label=f"{label} mean")
         ax_a.plot(rows[:, 0], rows[:, 3], marker="o", ms=3, color=line.get_color(), label=f"{label} best")
         ax_a.plot(rows[:, 0], rows[:, 4], ls="--", color=line.get_color(), label=f"{label} mean")
+        trials = [e["trials"] for e in log]
+        ax_n.step(trials, [e["best_total"] for e in log], where="post", color=line.get_color(), label=label)
     ax_t.set(xlabel="iteration", ylabel="overall score S_t (Eq. 6.4)", title="(a) S_t")
     ax_a.set(xlabel="iteration", ylabel="achievement score S_a (Eq. 6.3)", title="(b) S_a", ylim=(0, 1.05))
-    ax_t.legend(fontsize=7)
-    ax_a.legend(fontsize=7)
+    ax_n.set(xlabel="trials", ylabel="best S_t so far", title="(c) best S_t by trials")
+    for ax in (ax_t, ax_a, ax_n):
+        ax.legend(fontsize=7)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
