@@ -255,6 +255,7 @@ class LearningTask:
     demo: str
     frames: int = 60
 
+
 TASKS: dict[str, LearningTask] = {
     "cylinder_rotation": LearningTask("cylinder_rotation", "cylinder", "cylinder_rotation.yaml",
                                       ("TH", "FF", "MF", "RF"), "screw_cap"),
