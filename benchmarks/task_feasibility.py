@@ -1,4 +1,4 @@
-"""How large is the set of parameters that pass a task? Probes around a trial known to pass.
+"""How large is the set of parameters that pass a task? Probes around a trial.
 
     python benchmarks/task_feasibility.py [--task cylinder_rotation]
         [--reference configs/trials/cylinder_rotation_designed.yaml] [--scales 0.01 0.03 0.1]
@@ -6,7 +6,8 @@
 
 Runs the learning's own trial evaluator (the S_t the optimisers see, Eq. 6.3-6.4) on
 
-* the reference parameter file, mapped into the task's parameter space;
+* the reference parameter file, mapped into the task's parameter space: a trial that passes
+  (the task's designed one by default), or a learner's near miss (is anything better close to it?);
 * Gaussian perturbations of it: sigma is a fraction (``--scales``) of each searchable
   dimension's gist-bound width, clipped into the bounds;
 * for each stage after the first, vectors whose dimensions of that stage are drawn uniformly
@@ -63,13 +64,17 @@ def summarise(results: list[tuple[float, bool, list[str]]]) -> dict[str, object]
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--task", default="cylinder_rotation", choices=sorted(TASKS))
-    p.add_argument("--reference", help="a parameter file that passes (default: the task's designed trial)")
+    p.add_argument("--reference", help="the parameter file to probe around (default: the task's designed trial)")
     p.add_argument("--scales", type=float, nargs="+", default=[0.01, 0.03, 0.1])
     p.add_argument("--trials", type=int, default=40, help="perturbations per scale")
-    p.add_argument("--random", type=int, default=200, help="uniform draws per later stage")
+    p.add_argument("--random", type=int, default=200, help="uniform draws per later stage (0: none)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args()
+    if args.trials < 1:
+        p.error(f"--trials: {args.trials} must be at least 1")
+    if args.random < 0:
+        p.error(f"--random: {args.random} must be 0 or more")
     reference = args.reference or config_path("trials", f"{args.task}_designed.yaml")
     setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
     space, evaluator = setup.space, setup.evaluator
@@ -82,7 +87,7 @@ def main() -> None:
         sets[f"perturbed {scale:g}"] = list(np.clip(x + noise, lower, upper))
     for stage in range(1, space.n_stages):
         dims = (space.stage == stage) & space.searchable
-        if dims.any():
+        if dims.any() and args.random:
             xs = np.repeat(x[None], args.random, axis=0)
             xs[:, dims] = rng.uniform(lower[dims], upper[dims], (args.random, int(dims.sum())))
             sets[f"stage {stage} uniform ({int(dims.sum())} dims)"] = list(xs)
