@@ -4,9 +4,10 @@
         [--workers 2] [--algos pso pso-local lsrs cma pso-conventional] [--out bench_runs]
         [--stop-when-passed]
 
-Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn, and
-per algorithm the mean best S_t against its maximum d_m + 1. Timings depend on the machine's
-load; the JSON records the worker count.
+Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn with
+where its best S_t stalled (handio.learning.stalls), and per algorithm the mean best S_t against
+its maximum d_m + 1 and the longest stall a passing run sat through. Timings depend on the
+machine's load; the JSON records the worker count.
 """
 
 from __future__ import annotations
@@ -19,19 +20,20 @@ from pathlib import Path
 import numpy as np
 
 from handio.cli_learn import METHODS, learn, most_popular_gist
-from handio.learning import TASKS, plot_learning_curves, read_log, setup_task
+from handio.learning import TASKS, plot_learning_curves, read_log, setup_task, stalls
 
 
 def main() -> None:
-    p = argparse.ArgumentParser()
-    p.add_argument("--task", default="cylinder_rotation", choices=sorted(TASKS))
-    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    p.add_argument("--budget", type=int, default=4000)
-    p.add_argument("--workers", type=int, default=2)
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--task", default="cylinder_rotation", choices=sorted(TASKS), help="the learning task")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="one run per seed and method")
+    p.add_argument("--budget", type=int, default=4000, help="trials per run (the thesis's 4,000)")
+    p.add_argument("--workers", type=int, default=2, help="processes that run trials")
     p.add_argument("--algos", nargs="+", default=["pso", "pso-local", "lsrs", "cma", "pso-conventional"],
                    help="methods of handio learn --algo; suffix -conventional: two-sided bounds, all dimensions active")
-    p.add_argument("--lsrs-particles", type=int, default=METHODS["lsrs"].settings["n_particles"])
-    p.add_argument("--out", default="bench_runs")
+    p.add_argument("--lsrs-particles", type=int, default=METHODS["lsrs"].settings["n_particles"],
+                   help="LSRS's particle count (default: the thesis's 200)")
+    p.add_argument("--out", default="bench_runs", help="run folders go to OUT/TASK/ALGO_seedN, the chart to OUT/TASK")
     p.add_argument(
         "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
     )
@@ -50,6 +52,7 @@ def main() -> None:
                               budget=args.budget, seed=seed, settings=settings,
                               stop_when_passed=args.stop_when_passed))  # fmt: skip
             curves[f"{algo} s{seed}"] = read_log(out)
+            runs[-1].update(stalls(curves[f"{algo} s{seed}"]))
     summary = {}
     for algo in args.algos:
         mine = [r for r in runs if (r["method"], r["conventional"])
@@ -61,6 +64,8 @@ def main() -> None:
             "max_score": setup.space.dim + 1, "runs_passing_all": f"{len(passed)}/{len(mine)}",
             "trials_to_pass_mean": float(np.mean(passed)) if passed else None,
             "trials_per_s_mean": float(np.mean([r["trials_per_s"] for r in mine])),
+            "longest_stall_of_passing_runs": max((r["longest_stall_trials"] for r in mine
+                                                  if r["first_pass_trials"] is not None), default=None),
         }  # fmt: skip
     try:
         plot_learning_curves(curves, Path(args.out) / args.task / "learning_curves.png", args.task)

@@ -56,12 +56,13 @@ METHODS: dict[str, Method] = {
     "lsrs": Method("lsrs", {"n_particles": 200, "n_iter": 20, "n_iter_ls": 5}, "LSRS (the thesis's)"),
     # The same 4,000 trials, searched locally: started around the demonstration and the null
     # motion, asynchronous as Alg. 5 (two particles at a time, one per worker of a 2-core
-    # machine; 8 passed fewer seeds), constriction coefficients (gist/learn/pso.py; README).
+    # machine; 8 passed fewer seeds), constriction coefficients, and particles that lag a stage
+    # behind and stopped rising rejoin the leaders (gist/learn/pso.py; README).
     "pso-local": Method(
         "pso",
         {"n_particles": 50, "n_iter": 80, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962, "cluster_size": 5,
-         "demo_particles": 0, "start_spread": 0.05, "batch": 2},
-        "PSO local (started at the demonstration, asynchronous)",
+         "demo_particles": 0, "start_spread": 0.05, "batch": 2, "rejoin": 0.05},
+        "PSO local (started at the demonstration, asynchronous, laggards rejoin)",
     ),  # fmt: skip
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
 }

@@ -545,6 +545,30 @@ def iteration_curves(log: Sequence[dict[str, Any]]) -> Iterator[tuple[int, float
         )
 
 
+def stalls(log: Sequence[dict[str, Any]]) -> dict[str, int]:
+    """Where a run's best ``S_t`` stopped rising, up to its first trial that passes every stage.
+
+    Whether restarting a stuck search can pay depends on these: a restart only helps if the
+    fresh search passes in the trials left after the stall is recognised, and recognising it
+    must wait longer than the stalls that runs which do pass sit through.
+
+    Returns:
+        ``last_gain_trials``: trials when the best last rose (the pass, for a run that passes);
+        ``longest_stall_trials``: the most trials between two rises before that;
+        ``stall_at_end_trials``: trials after the last rise (0 for a run that passes).
+    """
+    best, last_gain, longest, end = -math.inf, 0, 0, 0
+    for e in log:
+        end = e["trials"]
+        if e["best_total"] > best:
+            if best > -math.inf:
+                longest = max(longest, end - last_gain)
+            best, last_gain = e["best_total"], end
+        if e["best_passed"] == e["n_stages"]:
+            break
+    return {"last_gain_trials": last_gain, "longest_stall_trials": longest, "stall_at_end_trials": end - last_gain}
+
+
 def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path | str, title: str = "") -> Path:
     """Fig. 6.10: overall score ``S_t`` and achievement ``S_a`` per iteration, per algorithm,
     and a third panel, best ``S_t`` against trials: an iteration is 200 trials for the thesis's

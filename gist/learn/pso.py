@@ -30,8 +30,21 @@ stage, the null motion for the later ones), with standard deviation ``start_spre
 each bound's width, and velocities uniform within the same fraction. With the thesis's
 coefficients a swarm contracts within a few iterations (``w + (phi_p + phi_c) / 2 = 0.8``),
 uniform positions or not; Clerc and Kennedy's constriction values (``w = 0.7298``,
-``phi_p = phi_c = 1.4962``) keep it searching. The ``pso-local`` method of ``handio learn``
-takes that start, batches of 2 and those coefficients (README, "Learning the cylinder rotation").
+``phi_p = phi_c = 1.4962``) keep it searching.
+
+Also beyond the thesis (``rejoin``): at the end of each iteration of moves, a particle whose
+personal best passed fewer stages than the swarm's best, and did not rise during the iteration,
+restarts from the personal best of a particle of the leading stage (drawn at random): it takes
+that best and its score, a position around it (Gaussian, standard deviation ``rejoin`` times each
+bound's width, in the leader's active dimensions) and a velocity uniform within the same fraction.
+While a particle's best has not passed the stage the swarm's best has, it moves only the
+earlier stages' dimensions (2*), so the stage the swarm is climbing gets none of its trials. The
+rule is a narrow form of the selection step of Angeline's hybrid PSO (1998), which replaces the
+worse half of a swarm each iteration: here only particles both behind and stuck are replaced, so
+the ones still climbing keep their own search.
+
+The ``pso-local`` method of ``handio learn`` takes that start, batches of 2, those coefficients
+and ``rejoin`` 0.05 (README, "Learning the cylinder rotation", has what each changes there).
 """
 
 from __future__ import annotations
@@ -60,6 +73,9 @@ class PSO(Optimizer):
         start_spread: None: positions uniform in the bounds (the thesis); else the initial
             swarm's spread around ``problem.grown_start``, a fraction of each bound's width.
         batch: particles moved and scored between cluster updates (None: all, synchronous).
+        rejoin: None: off (the thesis); else the spread, a fraction of each bound's width, with
+            which a particle that lags a stage behind and stopped rising restarts around a
+            leading particle's best (module docstring).
     """
 
     name = "pso"
@@ -78,16 +94,18 @@ class PSO(Optimizer):
         demo_particles: int = 1,
         start_spread: float | None = None,
         batch: int | None = None,
+        rejoin: float | None = None,
     ) -> None:
         super().__init__(problem, rng)
         self.settings = {"n_particles": n_particles, "n_iter": n_iter, "w": w, "phi_p": phi_p,
                          "phi_c": phi_c, "cluster_size": cluster_size, "demo_particles": demo_particles,
-                         "start_spread": start_spread, "batch": batch}  # fmt: skip
+                         "start_spread": start_spread, "batch": batch, "rejoin": rejoin}  # fmt: skip
         check_settings("PSO", self.settings, n_particles=(n_particles >= 1, "at least 1"),
                        n_iter=(n_iter >= 1, "at least 1"), cluster_size=(cluster_size >= 1, "at least 1"),
                        demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
                        start_spread=(start_spread is None or 0 < start_spread <= 1, "None or in (0, 1]"),
-                       batch=(batch is None or batch >= 1, "None or at least 1"))  # fmt: skip
+                       batch=(batch is None or batch >= 1, "None or at least 1"),
+                       rejoin=(rejoin is None or 0 < rejoin <= 1, "None or in (0, 1]"))  # fmt: skip
         span = np.abs(problem.upper - problem.lower)
         if start_spread is None:
             self.x = problem.uniform(rng, n_particles)
@@ -101,6 +119,7 @@ class PSO(Optimizer):
         self.p = self.x.copy()
         self.p_score: list[Score | None] = [None] * n_particles
         self.centre = problem.x0.copy()
+        self._rose = np.zeros(n_particles, dtype=bool)  # personal best rose in this iteration
         self._moving = np.arange(n_particles)  # the particles of the batch in flight
         self._next = 0  # the first particle of the next batch
 
@@ -128,6 +147,7 @@ class PSO(Optimizer):
             best = self.p_score[i]
             if best is None or s.total > best.total:
                 self.p[i], self.p_score[i] = x, s
+                self._rose[i] = True
         totals = np.array([-np.inf if s is None else s.total for s in self.p_score])
         top = np.argsort(-totals, kind="stable")[: self.settings["cluster_size"]]
         self.centre = self.p[top].mean(axis=0)
@@ -135,6 +155,23 @@ class PSO(Optimizer):
         if self._next == len(self.x):
             self._next = 0
             self.iteration += 1
+            if self.settings["rejoin"] is not None and self.iteration > 1:  # not after the initial swarm
+                self._rejoin_laggards()
+            self._rose[:] = False
+
+    def _rejoin_laggards(self) -> None:
+        pr, spread = self.problem, self.settings["rejoin"]
+        width = np.abs(pr.upper - pr.lower)
+        lead = max(s.passed for s in self.p_score)
+        leaders = [j for j, s in enumerate(self.p_score) if s.passed == lead]
+        for i, s in enumerate(self.p_score):
+            if s.passed < lead and not self._rose[i]:
+                j = leaders[self.rng.integers(len(leaders))]
+                self.p[i], self.p_score[i] = self.p[j].copy(), self.p_score[j]
+                act = pr.active(self.p_score[j])
+                moved = self.p[j] + self.rng.normal(0.0, spread, pr.dim) * width
+                self.x[i] = np.where(act, pr.clip(moved), self.p[j])
+                self.v[i] = np.where(act, self.rng.uniform(-spread * width, spread * width), 0.0)
 
     def describe(self) -> dict[str, Any]:
         """Settings for logs."""

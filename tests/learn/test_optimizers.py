@@ -53,9 +53,10 @@ def test_inactive_dimensions_never_change(algo):
     def check(opt, xs):
         if "x" not in first:
             first["x"] = xs[:, frozen].copy()
-        if algo.startswith("pso"):  # particle i keeps its own initial values
+        if algo == "pso":  # particle i keeps its own initial values
             assert np.array_equal(opt.x[:, frozen], first["x"])
-        else:  # every candidate carries the frozen values of one first-loop candidate
+        else:  # every candidate carries the frozen values of one candidate of the first ask
+            # (LSRS's first loop; pso-local's laggards rejoin with a leader's)
             for row in xs[:, frozen]:
                 assert np.any(np.all(first["x"] == row, axis=1))
 
@@ -113,6 +114,32 @@ def test_asynchronous_pso_reorganises_the_cluster_after_each_batch():
         opt.tell(xs, [Score(top if i == len(xs) - 1 else 0.1, 0.1, 0, 0, 3) for i in range(len(xs))])
         assert np.array_equal(opt.centre, xs[-1])  # the cluster of one is this batch's best, at once
     assert sizes == [n, batch, n - batch, batch, n - batch] and opt.trials == 3 * n and opt.iteration == 3
+
+
+@pytest.mark.parametrize("rejoin", [None, 0.05])
+def test_pso_laggards_that_stopped_rising_rejoin_the_leading_stage(rejoin):
+    problem, _ = make_problem()
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=6, start_spread=0.05,
+                         demo_particles=0, rejoin=rejoin)  # fmt: skip
+    lead = Score(4.5, 0.5, 4, 1, 3)  # particle 0 passes the first stage
+    first = opt.ask()
+    opt.tell(first, [lead] + [Score(0.5, 0.5, 0, 0, 3)] * 5)
+    own_p = opt.p.copy()
+    xs = opt.ask()  # the first iteration of moves: 1 and 2 rise, 3-5 do not, none reaches stage 2
+    opt.tell(xs, [Score(4.25, 0.25, 4, 1, 3)] + [Score(0.75, 0.75, 0, 0, 3)] * 2 + [Score(0.25, 0.25, 0, 0, 3)] * 3)
+    assert opt.iteration == 2
+    assert np.array_equal(opt.p[:3], np.vstack([own_p[0], xs[1:3]]))  # still rising or leading: kept
+    if rejoin is None:
+        assert np.array_equal(opt.p[3:], own_p[3:]) and all(s.passed == 0 for s in opt.p_score[3:])
+        return
+    width = problem.upper - problem.lower
+    active = problem.active(lead)
+    for i in (3, 4, 5):
+        assert np.array_equal(opt.p[i], own_p[0]) and opt.p_score[i] is lead
+        assert np.all(np.abs(opt.x[i] - own_p[0]) <= 5 * rejoin * width)
+        assert np.array_equal(opt.x[i, ~active], own_p[0, ~active])  # the leader's later stages, unsearched
+        assert np.all(np.abs(opt.v[i]) <= rejoin * width) and np.all(opt.v[i, ~active] == 0)
+    assert np.any(opt.x[3:, active] != own_p[0, active])
 
 
 def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
@@ -196,6 +223,7 @@ def test_ask_tell_contract():
         ("lsrs", {"n_iter_ls": 6}, r"LSRS\.n_iter_ls: 6 must be 1\.\.5"),
         ("pso", {"start_spread": 0.0}, r"PSO\.start_spread: 0\.0 must be None or in \(0, 1\]"),
         ("pso", {"batch": 0}, r"PSO\.batch: 0 must be None or at least 1"),
+        ("pso", {"rejoin": 1.5}, r"PSO\.rejoin: 1\.5 must be None or in \(0, 1\]"),
         ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
         ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
         ("cma", {"grow_from": "zero"}, r"CMAES\.grow_from: 'zero' must be 'still' or 'demo'"),

@@ -8,7 +8,7 @@ import pytest
 from gist.learn import make_optimizer
 from handio.cli_learn import add_learn_parser, most_popular_gist
 from handio.controller import load_trial_plan
-from handio.learning import SerialExecutor, read_log, run_learning, setup_task
+from handio.learning import SerialExecutor, read_log, run_learning, setup_task, stalls
 
 
 @pytest.fixture(scope="module")
@@ -46,6 +46,20 @@ def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
     assert plan.scene == "cylinder" and len(plan.motions) == len(setup.space.motions)
     best = json.loads((tmp_path / "whole" / "best.json").read_text())
     assert best["d_m"] == setup.space.dim and len(best["best_x"]) == setup.space.dim
+
+
+def _entry(trials, best, passed=1):
+    return {"trials": trials, "best_total": best, "best_passed": passed, "n_stages": 3}
+
+
+def test_stalls_measure_the_trials_between_rises_up_to_the_first_pass():
+    rising = [_entry(50, 0.9, 0), _entry(100, 22.0), _entry(400, 22.0), _entry(900, 22.5), _entry(1000, 22.5)]
+    assert stalls(rising) == {"last_gain_trials": 900, "longest_stall_trials": 800, "stall_at_end_trials": 100}
+    # a run that passes ends its record there: the later entries of a run going on are not stalls
+    passing = [*rising[:4], _entry(2900, 41.0, 3), _entry(5000, 41.0, 3)]
+    assert stalls(passing) == {"last_gain_trials": 2900, "longest_stall_trials": 2000, "stall_at_end_trials": 0}
+    assert stalls([_entry(50, 0.9, 0)]) == {"last_gain_trials": 50, "longest_stall_trials": 0,
+                                            "stall_at_end_trials": 0}  # fmt: skip
 
 
 def test_dask_gives_the_same_scores(setup):
