@@ -57,15 +57,14 @@ def main() -> None:
     for algo in args.algos:
         mine = [r for r in runs if (r["method"], r["conventional"])
                 == (algo.removesuffix("-conventional"), algo.endswith("-conventional"))]  # fmt: skip
-        passed = [r["first_pass_trials"] for r in mine if r["first_pass_trials"] is not None]
+        passing = [r for r in mine if r["first_pass_trials"] is not None]
         summary[algo] = {
             "best_total_mean": float(np.mean([r["best_total"] for r in mine])),
             "best_total_max": float(np.max([r["best_total"] for r in mine])),
-            "max_score": setup.space.dim + 1, "runs_passing_all": f"{len(passed)}/{len(mine)}",
-            "trials_to_pass_mean": float(np.mean(passed)) if passed else None,
+            "max_score": setup.space.dim + 1, "runs_passing_all": f"{len(passing)}/{len(mine)}",
+            "trials_to_pass_mean": float(np.mean([r["first_pass_trials"] for r in passing])) if passing else None,
             "trials_per_s_mean": float(np.mean([r["trials_per_s"] for r in mine])),
-            "longest_stall_of_passing_runs": max((r["longest_stall_trials"] for r in mine
-                                                  if r["first_pass_trials"] is not None), default=None),
+            "longest_stall_of_passing_runs": max((r["longest_stall_trials"] for r in passing), default=None),
         }  # fmt: skip
     try:
         plot_learning_curves(curves, Path(args.out) / args.task / "learning_curves.png", args.task)
