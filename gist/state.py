@@ -250,6 +250,9 @@ class CriterionResult:
         satisfied: per sample of the stage, whether that sample meets it (``q_i`` of Eq. 6.3).
         value: the measured quantity the verdict rests on (see each criterion), or None.
         sensor: the sensor of the signal it read.
+        closeness: per sample, 1 where it meets the criterion, else how near it came, in
+            [0, 1) (a rotation's share of the pace, a force's share of its bound); 0 for a
+            criterion that reads only yes or no.
     """
 
     criterion: Criterion
@@ -257,6 +260,7 @@ class CriterionResult:
     satisfied: np.ndarray
     value: float | None
     sensor: str
+    closeness: np.ndarray
 
     @property
     def fraction(self) -> float:
@@ -294,15 +298,24 @@ class _Criterion(BaseModel):
                 f"{self.kind} criterion: signal {self.signal_name!r} is of kind {sig.kind!r}, "  # type: ignore[attr-defined]
                 f"expected one of {list(self.reads)}"
             )
-        passed, satisfied, value = self._evaluate(np.asarray(sig.values), lo, hi)
-        return CriterionResult(
-            self, bool(passed), np.asarray(satisfied, dtype=bool), value, sig.sensor
-        )  # type: ignore[arg-type]
+        values = np.asarray(sig.values)
+        passed, satisfied, value = self._evaluate(values, lo, hi)
+        satisfied = np.asarray(satisfied, dtype=bool)
+        near = self._near(values, lo, hi)
+        closeness = np.where(satisfied, 1.0, 0.0 if near is None else np.clip(near, 0.0, 1.0 - 1e-9))
+        return CriterionResult(self, bool(passed), satisfied, value, sig.sensor, closeness)  # type: ignore[arg-type]
 
     def _evaluate(
         self, values: np.ndarray, lo: int, hi: int
     ) -> tuple[bool, np.ndarray, float | None]:
         raise NotImplementedError
+
+    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray | None:
+        """Per sample, how near it comes to meeting the criterion (read where it does not).
+
+        None for a yes-or-no reading.
+        """
+        return None
 
     def describe(self) -> str:
         """A short label for charts and reports."""
@@ -409,16 +422,22 @@ class PositionWithin(_Criterion):
     reference: Literal["trial_start", "stage_start"] = "trial_start"
     norm: Literal["euclidean", "max"] = "euclidean"
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _distance(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray:
         v = np.asarray(values, dtype=float)
         v = v[:, None] if v.ndim == 1 else v
         ref = v[0] if self.reference == "trial_start" else v[_base(lo)]
         dev = v[lo:hi] - ref
-        dist = np.abs(dev).max(axis=1) if self.norm == "max" else np.linalg.norm(dev, axis=1)
+        return np.abs(dev).max(axis=1) if self.norm == "max" else np.linalg.norm(dev, axis=1)
+
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
+        dist = self._distance(values, lo, hi)
         ok = dist <= self.radius
         return bool(ok.all()), ok, float(dist.max()) if dist.size else 0.0
+
+    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray:
+        return self.radius / np.maximum(self._distance(values, lo, hi), 1e-12)
 
     def describe(self) -> str:
         """A short label for charts and reports."""
@@ -518,9 +537,8 @@ class Rotation(_Criterion):
     direction: Literal["clockwise", "anticlockwise", "either"]
     min_angle_deg: float = Field(default=0.0, ge=0)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _turn(self, values: np.ndarray, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """Per sample, the rotation so far in the wanted direction and the pace; the amount."""
         a = np.degrees(np.asarray(values, dtype=float))
         so_far = a[lo:hi] - a[_base(lo)]
         amount = float(so_far[-1]) if so_far.size else 0.0
@@ -528,10 +546,22 @@ class Rotation(_Criterion):
             sign = 1.0 if amount >= 0 else -1.0
         else:
             sign = 1.0 if self.direction == "anticlockwise" else -1.0
-        turned = sign * amount
         pace = self.min_angle_deg * np.arange(1, so_far.size + 1) / max(so_far.size, 1)
-        satisfied = (sign * so_far > 0) & (sign * so_far >= pace)
-        return turned > 0 and turned >= self.min_angle_deg, satisfied, amount
+        return sign * so_far, pace, amount
+
+    def _evaluate(
+        self, values: np.ndarray, lo: int, hi: int
+    ) -> tuple[bool, np.ndarray, float | None]:
+        turned, pace, amount = self._turn(values, lo, hi)
+        satisfied = (turned > 0) & (turned >= pace)
+        last = float(turned[-1]) if turned.size else 0.0
+        return last > 0 and last >= self.min_angle_deg, satisfied, amount
+
+    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray | None:
+        if self.min_angle_deg == 0:
+            return None
+        turned, pace, _ = self._turn(values, lo, hi)
+        return np.maximum(turned, 0.0) / pace
 
     def describe(self) -> str:
         """A short label for charts and reports."""
@@ -623,6 +653,11 @@ class ContactForce(_FingerCriterion):
         f = np.asarray(values[lo:hi], dtype=float)
         ok = (f >= self.lower) & (f <= self.upper)
         return bool(ok.all()), ok, float(f.max()) if f.size else None
+
+    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray:
+        f = np.asarray(values[lo:hi], dtype=float)
+        below = f / self.lower if self.lower > 0 else np.zeros_like(f)
+        return np.where(f < self.lower, below, self.upper / np.maximum(f, 1e-12))
 
     def describe(self) -> str:
         """A short label for charts and reports."""
@@ -882,6 +917,16 @@ class StageResult:
     start: int
     stop: int
     complete: bool = True
+
+    @property
+    def closeness(self) -> float:
+        """Mean over criteria and samples of :attr:`CriterionResult.closeness`, in [0, 1]: how
+        near the stage came to meeting every criterion everywhere (1.0 without criteria).
+
+        Not part of Eq. 6.3; an optimiser may read it to tell apart trials of the same ``S_t``.
+        """
+        near = [r.closeness for r in self.criteria if r.closeness.size]
+        return float(np.mean(np.concatenate(near))) if near else 1.0
 
 
 @dataclass(frozen=True)

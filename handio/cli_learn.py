@@ -49,6 +49,10 @@ class Method:
     title: str
 
 
+_LOCAL: dict[str, object] = {"n_particles": 50, "n_iter": 80, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962,
+                             "cluster_size": 5, "demo_particles": 0, "start_spread": 0.05, "batch": 2,
+                             "rejoin": 0.05}  # fmt: skip
+
 METHODS: dict[str, Method] = {
     # The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line
     # search alone far exceeds a 4,000-trial budget, as it would have in the thesis.
@@ -58,12 +62,14 @@ METHODS: dict[str, Method] = {
     # motion, asynchronous as Alg. 5 (two particles at a time, one per worker of a 2-core
     # machine; 8 passed fewer seeds), constriction coefficients, and particles that lag a stage
     # behind and stopped rising rejoin the leaders (gist/learn/pso.py; README).
-    "pso-local": Method(
-        "pso",
-        {"n_particles": 50, "n_iter": 80, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962, "cluster_size": 5,
-         "demo_particles": 0, "start_spread": 0.05, "batch": 2, "rejoin": 0.05},
-        "PSO local (started at the demonstration, asynchronous, laggards rejoin)",
-    ),  # fmt: skip
+    "pso-local": Method("pso", _LOCAL, "PSO local (started at the demonstration, asynchronous, laggards rejoin)"),
+    # The same, with trials of the same S_t ranked by how near their failed stage came (of two
+    # that miss only the checkpoint's 90 degrees, the one that turned the rod further): it passes
+    # more thinner-cylinder seeds (3 of 20 against 1) and fewer cylinder seeds (13 of 20 against 16;
+    # README).
+    "pso-close": Method(
+        "pso", {**_LOCAL, "tie_break": True}, "PSO local, ties of S_t broken by how near the failed stage came"
+    ),
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
 }
 

@@ -214,6 +214,7 @@ class TrialEvaluator:
         score = staged_score(
             [r.passed for r in check.stages], [r.fraction for r in check.stages],
             self.space.stage_dims().tolist(), frames=record.n_frames,
+            closeness=[r.closeness for r in check.stages],
         )  # fmt: skip
         return score, record
 
@@ -422,6 +423,27 @@ def _chunks(n: int, workers: int) -> int:
     return max(1, math.ceil(n / (4 * workers)))
 
 
+def _check_same_method(saved: Optimizer, asked: Optimizer, path: Path) -> None:
+    """Refuse to resume a checkpoint of another method, other settings, or older code.
+
+    Without this a resumed run would go on silently with the checkpoint's method, whatever was
+    asked; a checkpoint pickled before a setting existed would fail later, deep in the method.
+    """
+
+    def method(opt: Optimizer) -> dict[str, Any]:
+        return {"method": opt.name, "incremental": opt.problem.incremental, "dimensions": opt.problem.dim,
+                **opt.settings}  # fmt: skip
+
+    old, new = method(saved), method(asked)
+    differ = [k for k in [*new, *(k for k in old if k not in new)] if old.get(k, "(none)") != new.get(k, "(none)")]
+    if differ:
+        raise ConfigError(
+            f"{path}: the checkpoint is of another run: "
+            + "; ".join(f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked" for k in differ)
+            + "; give another --out, or leave out --resume to start this folder afresh"
+        )
+
+
 def run_learning(
     setup: LearningSetup,
     optimizer: Optimizer,
@@ -443,18 +465,24 @@ def run_learning(
         out_dir: the run's folder.
         budget: most trials; a batch that would exceed it is not started.
         workers: trial workers (for ``map``'s chunk size and the log).
-        resume: continue from ``out_dir/checkpoint.pkl`` if present.
+        resume: continue from ``out_dir/checkpoint.pkl`` if present; its method and settings
+            must be ``optimizer``'s.
         stop_when_passed: end as soon as a trial passes every stage (for timing "trials to pass").
         progress: where the progress lines go (None: silent).
 
     Returns:
         The final run state.
+
+    Raises:
+        ConfigError: resuming a checkpoint of another method or other settings (the message
+            names each that differs).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ckpt = out / "checkpoint.pkl"
     if resume and ckpt.exists():
         state: RunState = pickle.loads(ckpt.read_bytes())
+        _check_same_method(state.optimizer, optimizer, ckpt)
     else:
         state = RunState(optimizer)
         (out / "log.jsonl").write_text("", encoding="utf-8")

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from gist.learn.evaluation import Score, active_mask
+from gist.learn.evaluation import Score, active_mask, better
 
 
 @dataclass(frozen=True)
@@ -107,12 +107,17 @@ class Optimizer(ABC):
         problem: bounds, active dimensions, initial values.
         rng: the run's random generator (seeded by the caller).
 
-    Subclasses set ``name`` and write ``_ask`` (candidates to try next, shape (n, d)) and
-    ``_tell`` (their scores, in the same order). ``iteration`` is the algorithm's own loop
-    count (PSO: swarm updates; LSRS: line-search/re-start loops), used by learning curves.
+    Subclasses set ``name`` and ``settings`` (their keyword settings by name, for logs and for
+    checking that a resumed run is the one asked for) and write ``_ask`` (candidates to try
+    next, shape (n, d)) and ``_tell`` (their scores, in the same order). ``iteration`` is the
+    algorithm's own loop count (PSO: swarm updates; LSRS: line-search/re-start loops), used by
+    learning curves. A method that sets ``tie_break`` ranks trials of the same ``S_t`` by their
+    closeness (:func:`~gist.learn.evaluation.better`), the best solution kept here included.
     """
 
     name: str = ""
+    settings: dict[str, Any]
+    tie_break: bool = False
 
     def __init__(self, problem: SearchProblem, rng: np.random.Generator) -> None:
         self.problem = problem
@@ -160,7 +165,7 @@ class Optimizer(ABC):
         self._pending = None
         self.trials += len(xs)
         for x, s in zip(xs, scores):
-            if self.best_score is None or s.total > self.best_score.total:
+            if better(s, self.best_score, self.tie_break):
                 self.best_x, self.best_score = np.array(x, dtype=float), s
         self._tell(np.asarray(xs, dtype=float), list(scores))
 

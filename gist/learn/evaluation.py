@@ -29,6 +29,8 @@ class Score:
         passed: stages passed before the first failure.
         n_stages: stages of the task.
         frames: frames the trial streamed (fewer than planned when it stopped early).
+        closeness: how near the stage that gives ``S_a`` came to meeting its criteria at every
+            sample (:attr:`gist.state.StageResult.closeness`), in [0, 1]; not part of ``S_t``.
     """
 
     total: float
@@ -37,6 +39,7 @@ class Score:
     passed: int
     n_stages: int
     frames: int = 0
+    closeness: float = 0.0
 
     @property
     def all_passed(self) -> bool:
@@ -45,7 +48,11 @@ class Score:
 
 
 def staged_score(
-    passed: Sequence[bool], fractions: Sequence[float], stage_dims: Sequence[int], frames: int = 0
+    passed: Sequence[bool],
+    fractions: Sequence[float],
+    stage_dims: Sequence[int],
+    frames: int = 0,
+    closeness: Sequence[float] | None = None,
 ) -> Score:
     """``S_t``, ``S_a`` and ``S_b`` from the stage results of a trial (Eq. 6.3-6.4).
 
@@ -55,13 +62,16 @@ def staged_score(
         fractions: per checked stage, the share of its samples meeting its criteria.
         stage_dims: parameters per stage (dummies included), one per stage of the task.
         frames: frames the trial streamed, recorded in the score.
+        closeness: per checked stage, its closeness (None: the fractions).
 
     Raises:
         ValueError: lengths disagree or a fraction is outside [0, 1].
     """
-    if len(passed) != len(fractions) or len(passed) > len(stage_dims):
+    closeness = fractions if closeness is None else closeness
+    if len(passed) != len(fractions) or len(closeness) != len(fractions) or len(passed) > len(stage_dims):
         raise ValueError(
-            f"passed/fractions: {len(passed)} and {len(fractions)} results for {len(stage_dims)} stages"
+            f"passed/fractions/closeness: {len(passed)}, {len(fractions)} and {len(closeness)} results "
+            f"for {len(stage_dims)} stages"
         )
     for k, f in enumerate(fractions):
         if not 0.0 <= f <= 1.0:
@@ -70,13 +80,36 @@ def staged_score(
     while n_passed < len(passed) and passed[n_passed]:
         n_passed += 1
     if n_passed == len(stage_dims):
-        achievement = float(fractions[-1])
+        achievement, near = float(fractions[-1]), float(closeness[-1])
     elif n_passed < len(fractions):
-        achievement = float(fractions[n_passed])
+        achievement, near = float(fractions[n_passed]), float(closeness[n_passed])
     else:  # the trial ended before the failing stage was sampled
-        achievement = 0.0
+        achievement = near = 0.0
     basic = int(sum(stage_dims[:n_passed]))
-    return Score(basic + achievement, achievement, basic, n_passed, len(stage_dims), frames)
+    return Score(basic + achievement, achievement, basic, n_passed, len(stage_dims), frames, near)
+
+
+TIE_WEIGHT = 1e-7
+"""The closeness's weight in :func:`ranking_value`: below the smallest difference of two ``S_t``
+of a trial of up to 3,000 frames (``1 / N_frame**2``, where a stage without parameters follows
+the failed one; ``1 / N_frame`` otherwise)."""
+
+
+def ranking_value(s: Score, tie_break: bool = False) -> float:
+    """The number an optimiser ranks trials by: ``S_t``, plus with ``tie_break`` the closeness
+    times :data:`TIE_WEIGHT`, which orders trials of the same ``S_t`` and no others.
+
+    Eq. 6.3's samples are binary, so many trials share an ``S_t``: two that keep ahead of a
+    rotation's pace and turn the rod 87 and 80 of the 90 degrees due by the checkpoint both miss
+    only the last sample, and a search has no slope to follow across that plateau. The
+    closeness gives it one without changing ``S_t``.
+    """
+    return s.total + TIE_WEIGHT * s.closeness if tie_break else s.total
+
+
+def better(a: Score, b: Score | None, tie_break: bool = False) -> bool:
+    """``a`` ranks above ``b`` (None: not scored yet) by :func:`ranking_value`."""
+    return b is None or ranking_value(a, tie_break) > ranking_value(b, tie_break)
 
 
 def active_mask(stage: np.ndarray, searchable: np.ndarray, passed: int, incremental: bool) -> np.ndarray:

@@ -43,8 +43,14 @@ rule is a narrow form of the selection step of Angeline's hybrid PSO (1998), whi
 worse half of a swarm each iteration: here only particles both behind and stuck are replaced, so
 the ones still climbing keep their own search.
 
+Also beyond the thesis (``tie_break``): a trial replaces a personal best, and ranks in the
+cluster, when its ``S_t`` is higher or, at the same ``S_t``, when its failed stage came nearer to
+meeting its criteria (:attr:`~gist.learn.evaluation.Score.closeness`: a rotation's share of its
+pace, a force's share of its bound). ``S_t`` itself is unchanged.
+
 The ``pso-local`` method of ``handio learn`` takes that start, batches of 2, those coefficients
-and ``rejoin`` 0.05 (README, "Learning the cylinder rotation", has what each changes there).
+and ``rejoin`` 0.05; ``pso-close`` adds ``tie_break`` (README, "Learning the cylinder rotation",
+has what each changes there).
 """
 
 from __future__ import annotations
@@ -54,7 +60,7 @@ from typing import Any
 import numpy as np
 
 from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
-from gist.learn.evaluation import Score
+from gist.learn.evaluation import Score, better, ranking_value
 
 
 class PSO(Optimizer):
@@ -76,6 +82,8 @@ class PSO(Optimizer):
         rejoin: None: off (the thesis); else the spread, a fraction of each bound's width, with
             which a particle that lags a stage behind and stopped rising restarts around a
             leading particle's best (module docstring).
+        tie_break: personal bests and the cluster rank trials of the same ``S_t`` by their
+            closeness (:func:`gist.learn.evaluation.better`; module docstring).
     """
 
     name = "pso"
@@ -95,17 +103,21 @@ class PSO(Optimizer):
         start_spread: float | None = None,
         batch: int | None = None,
         rejoin: float | None = None,
+        tie_break: bool = False,
     ) -> None:
         super().__init__(problem, rng)
         self.settings = {"n_particles": n_particles, "n_iter": n_iter, "w": w, "phi_p": phi_p,
                          "phi_c": phi_c, "cluster_size": cluster_size, "demo_particles": demo_particles,
-                         "start_spread": start_spread, "batch": batch, "rejoin": rejoin}  # fmt: skip
+                         "start_spread": start_spread, "batch": batch, "rejoin": rejoin,
+                         "tie_break": tie_break}  # fmt: skip
         check_settings("PSO", self.settings, n_particles=(n_particles >= 1, "at least 1"),
                        n_iter=(n_iter >= 1, "at least 1"), cluster_size=(cluster_size >= 1, "at least 1"),
                        demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
                        start_spread=(start_spread is None or 0 < start_spread <= 1, "None or in (0, 1]"),
                        batch=(batch is None or batch >= 1, "None or at least 1"),
-                       rejoin=(rejoin is None or 0 < rejoin <= 1, "None or in (0, 1]"))  # fmt: skip
+                       rejoin=(rejoin is None or 0 < rejoin <= 1, "None or in (0, 1]"),
+                       tie_break=(isinstance(tie_break, bool), "True or False"))  # fmt: skip
+        self.tie_break = tie_break
         span = np.abs(problem.upper - problem.lower)
         if start_spread is None:
             self.x = problem.uniform(rng, n_particles)
@@ -144,12 +156,10 @@ class PSO(Optimizer):
 
     def _tell(self, xs: np.ndarray, scores: list[Score]) -> None:
         for i, x, s in zip(self._moving, xs, scores):
-            best = self.p_score[i]
-            if best is None or s.total > best.total:
+            if better(s, self.p_score[i], self.tie_break):
                 self.p[i], self.p_score[i] = x, s
                 self._rose[i] = True
-        totals = np.array([-np.inf if s is None else s.total for s in self.p_score])
-        top = np.argsort(-totals, kind="stable")[: self.settings["cluster_size"]]
+        top = self._ranked()[: self.settings["cluster_size"]]
         self.centre = self.p[top].mean(axis=0)
         self._next = int(self._moving[-1]) + 1
         if self._next == len(self.x):
@@ -158,6 +168,11 @@ class PSO(Optimizer):
             if self.settings["rejoin"] is not None and self.iteration > 1:  # not after the initial swarm
                 self._rejoin_laggards()
             self._rose[:] = False
+
+    def _ranked(self) -> np.ndarray:
+        """Particles from the best personal best down (:func:`ranking_value`; ties by index)."""
+        keys = np.array([-np.inf if s is None else ranking_value(s, self.tie_break) for s in self.p_score])
+        return np.argsort(-keys, kind="stable")
 
     def _rejoin_laggards(self) -> None:
         pr, spread = self.problem, self.settings["rejoin"]

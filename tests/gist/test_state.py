@@ -175,6 +175,38 @@ def test_continuous_criteria_measure_from_the_previous_stage_end():
     assert check_trial(gist, samples(r=(a, "rotation"))).passed
 
 
+def test_closeness_grades_the_samples_that_miss():
+    # 87 of the 90 degrees due, at an even pace: the last sample misses by 3 degrees
+    a = np.radians(np.linspace(0, 87, 100))
+    rot = Rotation(sensor="m", signal="r", direction="either", min_angle_deg=90)
+    contact = Contact(sensor="m", finger="TH")
+    th = np.r_[np.ones(90, bool), np.zeros(10, bool)]
+    stage = check_trial(one_stage(rot, contact), samples(r=(a, "rotation"), contact__TH=(th, "contact"))).stages[0]
+    r, c = stage.criteria
+    so_far, pace = np.degrees(a[1:] - a[0]), 90 * np.arange(2, 101) / 100
+    assert np.array_equal(r.closeness[r.satisfied], np.ones(r.satisfied.sum()))
+    assert r.closeness[~r.satisfied] == pytest.approx(np.r_[0.0, so_far / pace][~r.satisfied])
+    assert r.closeness[-1] == pytest.approx(87 / 90)
+    assert np.array_equal(c.closeness, th.astype(float))  # contact reads only yes or no
+    assert stage.closeness == pytest.approx((r.closeness.sum() + 90) / 200)
+    assert stage.fraction < stage.closeness < 1.0
+    # a turn in the wrong direction comes no nearer than not turning
+    ccw = Rotation(sensor="m", signal="r", direction="anticlockwise", min_angle_deg=90)
+    back = check_trial(one_stage(ccw), samples(r=(-a, "rotation"))).stages[0]
+    assert np.array_equal(back.criteria[0].closeness, np.zeros(100))
+
+
+def test_closeness_of_forces_and_positions_outside_their_bounds():
+    f = np.r_[np.full(50, 0.025), np.full(25, 2.0), np.full(25, 20.0)]
+    c = check_trial(one_stage(ContactForce(sensor="m", finger="FF", lower=0.05, upper=10.0)),
+                    samples(force__FF=(f, "force"))).stages[0].criteria[0]  # fmt: skip
+    assert c.closeness.tolist() == [0.5] * 50 + [1.0] * 25 + [0.5] * 25
+    pos = np.c_[np.r_[np.zeros(50), np.full(50, 0.1)], np.zeros((100, 2))]
+    p = check_trial(one_stage(PositionWithin(sensor="m", signal="p", radius=0.05)),
+                    samples(p=(pos, "position"))).stages[0].criteria[0]  # fmt: skip
+    assert p.closeness[:50].tolist() == [1.0] * 50 and p.closeness[50:] == pytest.approx(np.full(50, 0.5))
+
+
 # -- contact -----------------------------------------------------------------------------------
 
 

@@ -10,22 +10,25 @@ from gist.learn import Score, SearchProblem, staged_score
 class StagedObjective:
     """Stage k passes when every searchable dimension of its stage lies within ``tol`` of a
     hidden target; its fraction is the share of those dimensions within ``tol`` (Eq. 6.3 on
-    'samples' = dimensions). Later stages are not checked after a failure (early stop)."""
+    'samples' = dimensions), and its closeness the mean of ``tol / error`` (1 within ``tol``). Later
+    stages are not checked after a failure (early stop)."""
 
     def __init__(self, problem: SearchProblem, target: np.ndarray, tol: float) -> None:
         self.problem, self.target, self.tol = problem, target, tol
         self.stage_dims = np.bincount(problem.stage).tolist()
 
     def __call__(self, x: np.ndarray) -> Score:
-        passed, fractions = [], []
+        passed, fractions, closeness = [], [], []
         for k in range(len(self.stage_dims)):
             dims = np.flatnonzero((self.problem.stage == k) & self.problem.searchable)
-            ok = np.abs(x[dims] - self.target[dims]) <= self.tol
+            err = np.abs(x[dims] - self.target[dims])
+            ok = err <= self.tol
             passed.append(bool(ok.all()))
             fractions.append(float(ok.mean()) if ok.size else 1.0)
+            closeness.append(float(np.mean(np.minimum(1.0, self.tol / np.maximum(err, 1e-12)))) if ok.size else 1.0)
             if not ok.all():
                 break
-        return staged_score(passed, fractions, self.stage_dims)
+        return staged_score(passed, fractions, self.stage_dims, closeness=closeness)
 
 
 def make_problem(n_stages: int = 3, per_stage: int = 4, incremental: bool = True, seed: int = 0):

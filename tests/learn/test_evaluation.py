@@ -1,7 +1,10 @@
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
-from gist.learn import active_mask, single_checkpoint_score, staged_score
+from gist.learn import Score, active_mask, single_checkpoint_score, staged_score
+from gist.learn.evaluation import better
 from gist.state import Signal, StageChecker, StateActionGist, StateSamples, frame_progress
 
 
@@ -13,6 +16,30 @@ def test_staged_score_is_eq_6_3_6_4():
     assert staged_score([], [], [3, 3]).total == 0.0
     with pytest.raises(ValueError, match="fractions\\[0\\]"):
         staged_score([False], [1.5], [3])
+
+
+def test_closeness_comes_from_the_stage_that_gives_s_a_and_breaks_only_ties():
+    s = staged_score([True, False], [1.0, 0.25], [3, 3, 3], closeness=[1.0, 0.6])
+    assert s.closeness == 0.6 and s.total == 3.25
+    assert staged_score([True, False], [1.0, 0.25], [3, 3, 3]).closeness == 0.25  # none given: the fractions
+    assert staged_score([True] * 3, [1.0, 1.0, 0.9], [3, 3, 3], closeness=[1.0, 1.0, 0.95]).closeness == 0.95
+    with pytest.raises(ValueError, match="closeness"):
+        staged_score([True, False], [1.0, 0.25], [3, 3, 3], closeness=[1.0])
+    near, far, higher = (staged_score([True, False], [1.0, f], [3, 3, 3], closeness=[1.0, c])
+                         for f, c in ((0.25, 0.6), (0.25, 0.3), (0.5, 0.5)))  # fmt: skip
+    assert better(near, far, tie_break=True) and not better(far, near, tie_break=True)
+    assert not better(near, far) and not better(far, near)  # without tie_break: equal S_t, no change
+    assert better(higher, near, tie_break=True) and not better(near, higher, tie_break=True)
+    assert better(far, None) and not better(near, near, tie_break=True)
+
+
+@given(st.integers(2, 3000), st.floats(0, 1), st.floats(0, 1))
+def test_closeness_never_reorders_different_s_t(n, near_low, near_high):
+    # the closest two S_t of trials of up to 3,000 frames: S_a of 1/n and 1/(n - 1) (neighbours in
+    # the Farey sequence, stages of n and n - 1 samples), with any closeness
+    low = Score(1 / n, 1 / n, 0, 0, 3, closeness=near_low)
+    high = Score(1 / (n - 1), 1 / (n - 1), 0, 0, 3, closeness=near_high)
+    assert better(high, low, tie_break=True) and not better(low, high, tie_break=True)
 
 
 def _script():

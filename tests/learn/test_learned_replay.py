@@ -43,4 +43,9 @@ def test_designed_cylinder_rotation_encodes_into_the_gist_space_and_scores_the_m
     x = space.encode(plan.motions)
     assert np.all((x >= space.gist_lower) & (x <= space.gist_upper))
     score = setup.evaluator(x)
-    assert score.all_passed and score.total == space.dim + 1 == 41
+    assert score.all_passed and score.total == space.dim + 1 == 41 and score.closeness == 1.0
+    # 80 % of its second stage's joint changes: that stage fails at every sample, yet comes near
+    problem = setup.problem()
+    smaller = np.where((problem.stage == 1) & problem.searchable & ~problem.is_time, 0.8 * x, x)
+    short = setup.evaluator(smaller)
+    assert short.passed == 1 and short.achievement == 0.0 and 0.5 < short.closeness < 1.0

@@ -10,6 +10,7 @@ from handio.cli_learn import METHODS
 # label -> (optimiser, small settings); "pso-local" is handio learn's method, on a smaller swarm
 SMALL = {"pso": ("pso", {"n_particles": 12, "n_iter": 8}),
          "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
+         "pso-close": ("pso", {**METHODS["pso-close"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
          "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
          "cma": ("cma", {"max_iter": 30})}  # fmt: skip
 
@@ -32,7 +33,7 @@ def _run(label, problem, f, seed, budget=2000, on_ask=None):
     return opt, history
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma"])
 def test_same_seed_same_run(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -42,7 +43,7 @@ def test_same_seed_same_run(algo):
     assert a.best_score.total >= f(problem.x0).total
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "lsrs"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs"])
 def test_inactive_dimensions_never_change(algo):
     problem, target = make_problem()
     target[problem.stage == 1] = 5.0  # out of bounds: stage 2 can never pass
@@ -142,6 +143,23 @@ def test_pso_laggards_that_stopped_rising_rejoin_the_leading_stage(rejoin):
     assert np.any(opt.x[3:, active] != own_p[0, active])
 
 
+@pytest.mark.parametrize("tie_break", [False, True])
+def test_pso_tie_break_moves_bests_across_a_plateau_of_s_t(tie_break):
+    problem, _ = make_problem()
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=4, cluster_size=1,
+                         tie_break=tie_break)  # fmt: skip
+    plateau = lambda near: Score(0.5, 0.5, 0, 0, 3, closeness=near)  # noqa: E731
+    first = opt.ask()
+    opt.tell(first, [plateau(0.6), plateau(0.5), plateau(0.5), plateau(0.5)])
+    assert np.array_equal(opt.centre, first[0])  # the cluster of one: the highest closeness, or the first
+    xs = opt.ask()
+    opt.tell(xs, [plateau(0.55), plateau(0.7), plateau(0.5), Score(0.25, 0.25, 0, 0, 3, closeness=0.9)])
+    moved = [not np.array_equal(opt.p[i], first[i]) for i in range(4)]
+    assert moved == [False, tie_break, False, False]  # only a higher closeness at the same S_t, and only with it
+    assert np.array_equal(opt.centre, xs[1] if tie_break else first[0])
+    assert np.array_equal(opt.best_x, xs[1] if tie_break else first[0])
+
+
 def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     stage = np.array([0, 0, 0, 1, 1, 1, 2])  # the last stage: one dummy, nothing to search
     searchable = np.array([True] * 6 + [False])
@@ -187,7 +205,7 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
     assert np.any((opt.upper - opt.lower) < (problem.upper - problem.lower))
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma"])
 def test_pickled_state_resumes_to_the_same_result(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -224,6 +242,7 @@ def test_ask_tell_contract():
         ("pso", {"start_spread": 0.0}, r"PSO\.start_spread: 0\.0 must be None or in \(0, 1\]"),
         ("pso", {"batch": 0}, r"PSO\.batch: 0 must be None or at least 1"),
         ("pso", {"rejoin": 1.5}, r"PSO\.rejoin: 1\.5 must be None or in \(0, 1\]"),
+        ("pso", {"tie_break": "yes"}, r"PSO\.tie_break: 'yes' must be True or False"),
         ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
         ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
         ("cma", {"grow_from": "zero"}, r"CMAES\.grow_from: 'zero' must be 'still' or 'demo'"),

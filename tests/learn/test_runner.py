@@ -1,6 +1,7 @@
 """The trial runner on MuJoCo: a real trial, early stop, resume, Dask, the CLI and Gymnasium."""
 
 import json
+import pickle
 
 import numpy as np
 import pytest
@@ -8,6 +9,7 @@ import pytest
 from gist.learn import make_optimizer
 from handio.cli_learn import add_learn_parser, most_popular_gist
 from handio.controller import load_trial_plan
+from handio.errors import ConfigError
 from handio.learning import SerialExecutor, read_log, run_learning, setup_task, stalls
 
 
@@ -32,6 +34,23 @@ def test_a_real_trial_scores_and_stops_at_the_first_failed_stage(setup):
     # the rod stays on its stand, so the single-checkpoint score (object within 5 cm) cannot
     # tell letting go from holding: it counts the whole trial
     assert ev.held_score(drop) == 1.0
+
+
+def test_resume_refuses_a_checkpoint_of_other_settings_or_older_code(setup, tmp_path):
+    run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=4, progress=None)
+    other = make_optimizer("pso", setup.problem(), np.random.default_rng(0), n_particles=6, n_iter=3)
+    with pytest.raises(ConfigError, match=r"n_particles 4 there, 6 asked"):
+        run_learning(setup, other, SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
+    cma = make_optimizer("cma", setup.problem(), np.random.default_rng(0))
+    with pytest.raises(ConfigError, match=r"method 'pso' there, 'cma' asked"):
+        run_learning(setup, cma, SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
+    ckpt = tmp_path / "checkpoint.pkl"
+    state = pickle.loads(ckpt.read_bytes())
+    del state.optimizer.settings["rejoin"]  # as pickled before the setting existed
+    ckpt.write_bytes(pickle.dumps(state))
+    with pytest.raises(ConfigError, match=r"rejoin '\(none\)' there, None asked"):
+        run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
+    assert len(read_log(tmp_path)) == 1  # nothing written by the refused runs
 
 
 def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
