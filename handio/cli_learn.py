@@ -71,6 +71,8 @@ METHODS: dict[str, Method] = {
         "pso", {**_LOCAL, "tie_break": True}, "PSO local, ties of S_t broken by how near the failed stage came"
     ),
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
+    # The same tie-break for CMA-ES's ranking (README: the thinner cylinder).
+    "cma-close": Method("cma", {"tie_break": True}, "CMA-ES, ties of S_t broken by how near the failed stage came"),
 }
 
 

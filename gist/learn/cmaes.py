@@ -26,6 +26,10 @@ robot's object takes: large uninformed changes throw the object, small ones keep
 grow. ``"demo"`` starts every stage at the demonstration's values. The step size ``sigma0`` (a
 fraction of each bound's width, 0.05 by default) sets how far a fresh strategy looks around
 its start.
+
+``tie_break`` ranks the samples of a generation by
+:func:`~gist.learn.evaluation.ranking_value`: trials of the same ``S_t`` by how near their
+failed stage came, as PSO's ``tie_break`` does (``handio learn --algo cma-close``).
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ import cma
 import numpy as np
 
 from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
-from gist.learn.evaluation import Score
+from gist.learn.evaluation import Score, ranking_value
 
 
 class _Randn:
@@ -61,6 +65,7 @@ class CMAES(Optimizer):
         diagonal_above: use a diagonal covariance above this many active dimensions.
         grow_from: where the joint changes of the stages after the first start: ``"still"``
             (the null motion) or ``"demo"`` (the demonstration's values).
+        tie_break: rank trials of the same ``S_t`` by their closeness (module docstring).
     """
 
     name = "cma"
@@ -75,14 +80,17 @@ class CMAES(Optimizer):
         max_iter: int = 400,
         diagonal_above: int = 100,
         grow_from: Literal["still", "demo"] = "still",
+        tie_break: bool = False,
     ) -> None:
         super().__init__(problem, rng)
         self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter,
-                         "diagonal_above": diagonal_above, "grow_from": grow_from}  # fmt: skip
+                         "diagonal_above": diagonal_above, "grow_from": grow_from, "tie_break": tie_break}  # fmt: skip
         check_settings("CMAES", self.settings, sigma0=(0 < sigma0 <= 1, "in (0, 1]"),
                        max_iter=(max_iter >= 1, "at least 1"),
                        popsize=(popsize is None or popsize >= 2, "None or at least 2"),
-                       grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"))  # fmt: skip
+                       grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"),
+                       tie_break=(isinstance(tie_break, bool), "True or False"))  # fmt: skip
+        self.tie_break = tie_break
         if grow_from == "still":
             self.best_x = problem.grown_start
         self._randn = _Randn(rng)
@@ -125,7 +133,7 @@ class CMAES(Optimizer):
 
     def _tell(self, xs: np.ndarray, scores: list[Score]) -> None:
         assert self._es is not None and self.best_score is not None
-        self._es.tell(self._u, [-s.total for s in scores])
+        self._es.tell(self._u, [-ranking_value(s, self.tie_break) for s in scores])
         self.iteration += 1
         grown = False
         if self.problem.incremental and self.best_score.passed > self._passed:

@@ -12,7 +12,8 @@ SMALL = {"pso": ("pso", {"n_particles": 12, "n_iter": 8}),
          "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
          "pso-close": ("pso", {**METHODS["pso-close"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
          "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
-         "cma": ("cma", {"max_iter": 30})}  # fmt: skip
+         "cma": ("cma", {"max_iter": 30}),
+         "cma-close": ("cma", {"max_iter": 30, "tie_break": True})}  # fmt: skip
 
 
 def _make(label, problem, seed):
@@ -33,7 +34,7 @@ def _run(label, problem, f, seed, budget=2000, on_ask=None):
     return opt, history
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close"])
 def test_same_seed_same_run(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -160,6 +161,23 @@ def test_pso_tie_break_moves_bests_across_a_plateau_of_s_t(tie_break):
     assert np.array_equal(opt.best_x, xs[1] if tie_break else first[0])
 
 
+@pytest.mark.parametrize("tie_break", [False, True])
+def test_cma_tie_break_climbs_a_plateau_of_s_t(tie_break):
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 1e-4)  # a dimension within 1e-4 of its target: a sample met
+    opt = make_optimizer("cma", problem, np.random.default_rng(0), max_iter=40, tie_break=tie_break)
+    first = None
+    while not opt.done:
+        xs = opt.ask()
+        scores = [f(x) for x in xs]
+        first = first or scores[0]
+        opt.tell(xs, scores)
+    if tie_break:  # the closeness alone leads the strategy onto samples that meet the criteria
+        assert opt.best_score.total > first.total == 0.0
+    else:  # every trial scores S_t 0: the best stays the first trial
+        assert opt.best_score == first and opt.trials > 200
+
+
 def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     stage = np.array([0, 0, 0, 1, 1, 1, 2])  # the last stage: one dummy, nothing to search
     searchable = np.array([True] * 6 + [False])
@@ -205,7 +223,7 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
     assert np.any((opt.upper - opt.lower) < (problem.upper - problem.lower))
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close"])
 def test_pickled_state_resumes_to_the_same_result(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -246,6 +264,7 @@ def test_ask_tell_contract():
         ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
         ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
         ("cma", {"grow_from": "zero"}, r"CMAES\.grow_from: 'zero' must be 'still' or 'demo'"),
+        ("cma", {"tie_break": 1}, r"CMAES\.tie_break: 1 must be True or False"),
     ],
 )
 def test_bad_settings_name_the_setting_and_its_value(algo, settings, message):
