@@ -435,7 +435,7 @@ def _check_same_method(saved: Optimizer, asked: Optimizer, path: Path) -> None:
                 **opt.settings}  # fmt: skip
 
     old, new = method(saved), method(asked)
-    differ = [k for k in [*new, *(k for k in old if k not in new)] if old.get(k, "(none)") != new.get(k, "(none)")]
+    differ = [k for k in dict.fromkeys([*new, *old]) if old.get(k, "(none)") != new.get(k, "(none)")]
     if differ:
         raise ConfigError(
             f"{path}: the checkpoint is of another run: "
