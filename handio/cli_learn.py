@@ -65,13 +65,14 @@ METHODS: dict[str, Method] = {
     "pso-local": Method("pso", _LOCAL, "PSO local (started at the demonstration, asynchronous, laggards rejoin)"),
     # The same, with trials of the same S_t ranked by how near their failed stage came (of two
     # that miss only the checkpoint's 90 degrees, the one that turned the rod further): it passes
-    # more thinner-cylinder seeds (3 of 20 against 1) and fewer cylinder seeds (13 of 20 against 16;
+    # more thinner-cylinder seeds (3 of 20 against 1) and fewer cylinder seeds (14 of 20 against 16;
     # README).
     "pso-close": Method(
         "pso", {**_LOCAL, "tie_break": True}, "PSO local, ties of S_t broken by how near the failed stage came"
     ),
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
-    # The same tie-break for CMA-ES's ranking (README: the thinner cylinder).
+    # The same tie-break for CMA-ES's ranking: 10 of 10 cylinder seeds against 9, 3 of 10
+    # thinner-cylinder seeds against 1 (README).
     "cma-close": Method("cma", {"tie_break": True}, "CMA-ES, ties of S_t broken by how near the failed stage came"),
 }
 
