@@ -669,7 +669,11 @@ class ContactChange(_FingerCriterion):
 
     Passes when the stage begins in the other state, ends in the target one, and the contact
     never goes back on its way there. Sample ``i`` meets it while no reversal has happened up
-    to ``i`` and the stage did not begin in the target state.
+    to ``i`` and the stage did not begin in the target state; the stage's last sample must also
+    be in the target state. Interpretation, as :class:`Rotation`'s pace: the change is due by
+    the end of the stage, so the last sample meets it exactly when the change has happened, and
+    a finger that never changes does not have every sample met (``S_a = 1`` for a failed stage
+    would rank it with the stages that pass).
 
     Attributes:
         finger: the fingertip.
@@ -696,7 +700,8 @@ class ContactChange(_FingerCriterion):
         reversal = np.concatenate(([False], c[:-1] & ~c[1:]))
         ok = ~np.logical_or.accumulate(reversal) & (not c[0])
         ok = ok[lo - b :]
-        return bool(ok.all() and c[-1]), ok, None
+        ok[-1:] &= c[-1:]
+        return bool(ok.all()), ok, None
 
     def describe(self) -> str:
         """A short label for charts and reports."""

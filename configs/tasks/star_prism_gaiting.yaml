@@ -11,7 +11,7 @@ description: >-
 stages:
   - checkpoint: cycle 1, the thumb completes meta motion 7 (grip and turn)
     anchor: {finger: TH, label: 7, occurrence: 0, edge: end}
-    end: 0.16
+    end: 0.1637
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       # the trial starts from the grasp ("four fingers pinch the grooves", Fig. 3.7), so the
@@ -20,14 +20,14 @@ stages:
       - {kind: contact, sensor: mujoco, finger: MF, touching: true}
   - checkpoint: cycle 1, the thumb completes meta motion 6
     anchor: {finger: TH, label: 6, occurrence: 0, edge: end}
-    end: 0.27
+    end: 0.2655
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact, sensor: mujoco, finger: TH, touching: true}
       - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: clockwise}
   - checkpoint: cycle 1, the thumb completes meta motion 4 (fingers let go)
     anchor: {finger: TH, label: 4, occurrence: 0, edge: end}
-    end: 0.41
+    end: 0.4071
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact, sensor: mujoco, finger: TH, touching: true}
@@ -35,7 +35,7 @@ stages:
       - {kind: contact_change, sensor: mujoco, finger: RF, to: leave}
   - checkpoint: cycle 1, the ring finger completes meta motion 1 (reaching the next indent)
     anchor: {finger: RF, label: 1, occurrence: 0, edge: end}
-    end: 0.49
+    end: 0.4912
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact_change, sensor: mujoco, finger: TH, to: leave}
@@ -43,21 +43,21 @@ stages:
       - {kind: contact_change, sensor: mujoco, finger: RF, to: touch}
   - checkpoint: cycle 2, the thumb completes meta motion 7
     anchor: {finger: TH, label: 7, occurrence: 1, edge: end}
-    end: 0.60
+    end: 0.6018
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact_change, sensor: mujoco, finger: TH, to: touch}
       - {kind: contact, sensor: mujoco, finger: MF, touching: true}
   - checkpoint: cycle 2, the thumb completes meta motion 6
     anchor: {finger: TH, label: 6, occurrence: 1, edge: end}
-    end: 0.70
+    end: 0.6991
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact, sensor: mujoco, finger: TH, touching: true}
       - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: clockwise}
   - checkpoint: cycle 2, the thumb completes meta motion 4
     anchor: {finger: TH, label: 4, occurrence: 1, edge: end}
-    end: 0.79
+    end: 0.792
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
       - {kind: contact, sensor: mujoco, finger: TH, touching: true}

@@ -2,7 +2,8 @@
 # flexion rolls the rod towards the thumb, which gives way; the first finger flexes a little.
 # Every change stays inside the one-sided bounds of the screw-cap gist's meta motions. It shows
 # that the task is physically feasible in this scene: it passes all three stages (98 deg with
-# TH, FF, MF, RF in contact), which no optimiser found within 4,000 trials (see README).
+# TH, FF, MF, RF in contact). benchmarks/task_feasibility.py measures how narrow the passing set
+# around it is (README, "Benchmarks").
 scene: cylinder
 frames: 60
 rate_hz: 20.0

@@ -17,15 +17,15 @@ the best with the initial step size. Conventional: all searchable dimensions fro
 The search ends after ``max_iter`` generations.
 
 Where the search starts (``grow_from``; measured on the cylinder rotation with
-``benchmarks/learning.py``, see the README): the first stage's joint changes start at the
-demonstration's values, as the thesis initialises (§6.3.1). The later stages' joint changes
-start, by default, at the null motion (``"still"``: no change, the demonstration's start
-times), because the stage before has just proved the grasp it ends in, while the
-demonstration's changes for them are a human's twist of a screw cap, many times what the
-robot's object takes: large uninformed changes throw the object, small ones keep it and can
+``benchmarks/learning.py``, see ``benchmarks/LEARNING.md``): the first stage's joint changes
+start at the demonstration's values, as the thesis initialises (§6.3.1). The later stages'
+joint changes start, by default, at the null motion (``"still"``: no change, the
+demonstration's start times), because the stage before has just proved the grasp it ends in,
+while the demonstration's changes for them are a human's twist of a screw cap, many times what
+the robot's object takes: large uninformed changes throw the object, small ones keep it and can
 grow. ``"demo"`` starts every stage at the demonstration's values. The step size ``sigma0`` (a
-fraction of each bound's width, 0.05 by default) sets how far a fresh strategy looks around
-its start.
+fraction of each bound's width, 0.05 by default) sets how far a fresh strategy looks around its
+start.
 
 ``tie_break`` ranks the samples of a generation by
 :func:`~gist.learn.evaluation.ranking_value`: trials of the same ``S_t`` by how near their

@@ -49,8 +49,8 @@ meeting its criteria (:attr:`~gist.learn.evaluation.Score.closeness`: a rotation
 pace, a force's share of its bound). ``S_t`` itself is unchanged.
 
 The ``pso-local`` method of ``handio learn`` takes that start, batches of 2, those coefficients
-and ``rejoin`` 0.05; ``pso-close`` adds ``tie_break`` (README, "Learning the cylinder rotation",
-has what each changes there).
+and ``rejoin`` 0.05; ``pso-close`` adds ``tie_break`` (``benchmarks/LEARNING.md`` has what each
+changed on the cylinder tasks).
 """
 
 from __future__ import annotations

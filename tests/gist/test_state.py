@@ -244,6 +244,18 @@ def test_contact_change_touch_and_leave():
     assert not r.passed and r.achievement == pytest.approx(0.6)
 
 
+@pytest.mark.parametrize("to", ["touch", "leave"])
+def test_contact_change_due_by_the_end_misses_only_the_last_sample_when_it_never_comes(to):
+    before = np.full(100, to == "leave")  # the finger stays as it began
+    change = one_stage(ContactChange(sensor="t", finger="RF", to=to))
+    r = check_trial(change, samples(contact__RF=(before, "contact")))
+    assert not r.passed and r.achievement == pytest.approx(0.99)
+    late = before.copy()
+    late[-1] = not late[-1]  # the change comes at the checking moment itself
+    r = check_trial(change, samples(contact__RF=(late, "contact")))
+    assert r.passed and r.achievement == 1.0
+
+
 def test_a_criterion_refuses_a_signal_of_the_wrong_kind():
     with pytest.raises(ValueError, match="kind 'contact'"):
         check_trial(
