@@ -1,11 +1,15 @@
-"""Recorded MuJoCo trials checked against the cylinder task (Tab. 6.1), as `handio gist check` does."""
+"""Recorded MuJoCo trials checked against the cylinder task (Tab. 6.1), as `handio gist check` does;
+the task files' stored checking moments against the ones the learner resolves."""
 
+import numpy as np
 import pytest
 
 from backends.mujoco import MujocoHand
-from gist.state import check_trial
+from gist.state import check_trial, stage_bounds
+from handio.cli_learn import most_popular_gist
 from handio.config import config_path
 from handio.controller import MotionCommand, TrialPlan, load_trial_plan, stream_trial
+from handio.learning import TASKS, trial_script
 from handio.trial_io import load_task, load_trial, save_trial, trial_samples
 
 TASK = load_task("cylinder_rotation")
@@ -42,3 +46,15 @@ def test_a_dropped_rod_fails_the_first_stage_with_its_fraction(tmp_path):
     # The saved file checks the same.
     again = check_trial(TASK, trial_samples(saved.record, saved.n_frames))
     assert again.first_failed_stage == 0 and again.achievement == pytest.approx(check.achievement)
+
+
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_the_task_files_ends_split_a_trial_as_the_learner_does(name):
+    # `handio gist check --task` and `handio refine --task` read the file's stored ends; the
+    # learner resolves the anchors on the chosen gist. A replay is only checked as it was
+    # learned if both put every sample of the trial in the same stage.
+    task = TASKS[name]
+    stored = load_task(task.script)
+    learned = trial_script(stored, most_popular_gist(task.demo))[0]
+    progress = np.arange(1, task.frames + 1) / task.frames
+    assert stage_bounds(stored.ends, progress) == stage_bounds(learned.ends, progress)

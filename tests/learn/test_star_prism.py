@@ -1,12 +1,10 @@
-"""Star prism gaiting (thesis §6.4.2): the parameter count and the stages on the synthetic gist;
-every task file's stored stage ends against the ones the learner resolves."""
+"""Star prism gaiting (thesis §6.4.2): the parameter count and the stages on the synthetic gist."""
 
 from collections import Counter
 
 import numpy as np
-import pytest
 
-from gist.state import StateActionGist, stage_bounds
+from gist.state import StateActionGist
 from handio.cli_learn import most_popular_gist
 from handio.learning import TASKS, load_task, setup_task, trial_script
 
@@ -41,15 +39,3 @@ def test_star_prism_parameters_and_stages_resolve_on_the_synthetic_gist():
     # to be "going to touch"
     first = {(c.kind, getattr(c, "finger", None)) for c in script.stages[0].criteria}
     assert ("contact_change", "TH") not in first and ("contact", "TH") in first
-
-
-@pytest.mark.parametrize("name", sorted(TASKS))
-def test_the_task_files_ends_split_a_trial_as_the_learner_does(name):
-    # `handio gist check --task` reads the file's stored ends; the learner resolves the anchors
-    # on the chosen gist. A replay is only checked as it was learned if both put every sample of
-    # the trial in the same stage.
-    task = TASKS[name]
-    stored = load_task(task.script)
-    learned = trial_script(stored, most_popular_gist(task.demo))[0]
-    progress = np.arange(1, task.frames + 1) / task.frames
-    assert stage_bounds(stored.ends, progress) == stage_bounds(learned.ends, progress)
