@@ -1,10 +1,11 @@
-"""Simulation throughput: the default scene against the gymnasium-robotics Shadow hand.
+"""Simulation throughput: the default scene against the gymnasium-robotics Shadow hand, and what
+the fingertip gap reading costs (the star prism, five object geoms, with and without it).
 
-Both run the same controller load: a 5 s trial streamed at 20 Hz through ``stream_trial``
+All run the same controller load: a 5 s trial streamed at 20 Hz through ``stream_trial``
 (command, read and observe every frame) with the same 2 ms timestep, so steps/s and
-simulated-seconds/s compare like for like. The two models alternate, one trial each per round,
+simulated-seconds/s compare like for like. The models alternate, one trial each per round,
 and each figure is the median over the rounds, so load from other processes on a shared machine
-hits both alike. Steps/s is counted on wall time (``perf_counter``); ``cpu_steps_per_s`` on this
+hits all alike. Steps/s is counted on wall time (``perf_counter``); ``cpu_steps_per_s`` on this
 process's CPU time, which other processes disturb less. Prints one JSON object.
 
     python benchmarks/sim_throughput.py [--rounds 7]
@@ -44,6 +45,13 @@ def one_trial(hand: MujocoHand) -> tuple[int, float, float]:
     return round(hand.clock.now() / hand.clock.timestep), wall, cpu
 
 
+class _NoGaps(MujocoHand):
+    """The backend without its fingertip gap reading: the baseline of that reading's cost."""
+
+    def _tip_gaps(self) -> dict[str, float]:
+        return {}
+
+
 def summary(runs: list[tuple[int, float, float]], timestep: float) -> dict[str, float]:
     """Median figures over the rounds of one model."""
     steps_per_s = statistics.median(s / w for s, w, _ in runs)
@@ -64,6 +72,8 @@ def main() -> None:
         "gymnasium_robotics_manipulate_block": lambda: MujocoHand(
             name_map="gymnasium_robotics_shadow"
         ),
+        "star_prism": lambda: MujocoHand("star_prism"),
+        "star_prism_without_gaps": lambda: _NoGaps("star_prism"),
     }
     hands = {name: make() for name, make in makers.items()}
     try:
@@ -79,6 +89,8 @@ def main() -> None:
         ours, gym = result["default_scene"], result["gymnasium_robotics_manipulate_block"]
         result["steps_per_s_ratio"] = ours["steps_per_s"] / gym["steps_per_s"]  # type: ignore[index]
         result["cpu_steps_per_s_ratio"] = ours["cpu_steps_per_s"] / gym["cpu_steps_per_s"]  # type: ignore[index]
+        gaps, plain = result["star_prism"], result["star_prism_without_gaps"]
+        result["gap_reading_cpu_cost"] = 1.0 - gaps["cpu_steps_per_s"] / plain["cpu_steps_per_s"]  # type: ignore[index]
     finally:
         for hand in hands.values():
             hand.close()

@@ -251,7 +251,8 @@ class CriterionResult:
         value: the measured quantity the verdict rests on (see each criterion), or None.
         sensor: the sensor of the signal it read.
         closeness: per sample, 1 where it meets the criterion, else how near it came, in
-            [0, 1) (a rotation's share of the pace, a force's share of its bound); 0 for a
+            [0, 1) (a rotation's share of the pace, a force's share of its bound, a fingertip's
+            nearness to the object from the samples' ``gap.<finger>`` signal); 0 for a
             criterion that reads only yes or no.
     """
 
@@ -301,7 +302,7 @@ class _Criterion(BaseModel):
         values = np.asarray(sig.values)
         passed, satisfied, value = self._evaluate(values, lo, hi)
         satisfied = np.asarray(satisfied, dtype=bool)
-        near = self._near(values, lo, hi)
+        near = self._near(values, lo, hi, samples)
         closeness = np.where(satisfied, 1.0, 0.0 if near is None else np.clip(near, 0.0, 1.0 - 1e-9))
         return CriterionResult(self, bool(passed), satisfied, value, sig.sensor, closeness)  # type: ignore[arg-type]
 
@@ -310,10 +311,10 @@ class _Criterion(BaseModel):
     ) -> tuple[bool, np.ndarray, float | None]:
         raise NotImplementedError
 
-    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray | None:
+    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
         """Per sample, how near it comes to meeting the criterion (read where it does not).
 
-        None for a yes-or-no reading.
+        None for a yes-or-no reading. ``samples`` holds the other signals a reading may need.
         """
         return None
 
@@ -436,7 +437,7 @@ class PositionWithin(_Criterion):
         ok = dist <= self.radius
         return bool(ok.all()), ok, float(dist.max()) if dist.size else 0.0
 
-    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray:
+    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray:
         return self.radius / np.maximum(self._distance(values, lo, hi), 1e-12)
 
     def describe(self) -> str:
@@ -557,7 +558,7 @@ class Rotation(_Criterion):
         last = float(turned[-1]) if turned.size else 0.0
         return last > 0 and last >= self.min_angle_deg, satisfied, amount
 
-    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray | None:
+    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
         if self.min_angle_deg == 0:
             return None
         turned, pace, _ = self._turn(values, lo, hi)
@@ -567,6 +568,11 @@ class Rotation(_Criterion):
         """A short label for charts and reports."""
         amount = f" >={self.min_angle_deg:g} deg" if self.min_angle_deg else ""
         return f"{self.signal} {self.direction}{amount}"
+
+
+GAP_SCALE = 0.01
+"""A fingertip this far from the object (m) counts half-way to touching in the closeness of the
+contact criteria: a lost contact then has a slope back towards the object."""
 
 
 class _FingerCriterion(_Criterion):
@@ -580,6 +586,16 @@ class _FingerCriterion(_Criterion):
     def signal_name(self) -> str:
         """Name of the signal the criterion reads."""
         return self.signal or f"{self.default_prefix}.{self.finger}"
+
+    def _reach(self, samples: StateSamples, lo: int, hi: int) -> np.ndarray | None:
+        """Per sample, how near the fingertip is to touching: ``GAP_SCALE / (GAP_SCALE + gap)``
+        from the ``gap.<finger>`` signal (1 at a gap of 0); None where the samples have none.
+        """
+        name = f"gap.{self.finger}"
+        if name not in samples.signals:
+            return None
+        gap = np.maximum(np.asarray(samples.signals[name].values[lo:hi], dtype=float), 0.0)
+        return GAP_SCALE / (GAP_SCALE + gap)
 
 
 def _touching(values: np.ndarray, min_value: float) -> np.ndarray:
@@ -613,6 +629,9 @@ class Contact(_FingerCriterion):
     ) -> tuple[bool, np.ndarray, float | None]:
         ok = _touching(values[lo:hi], self.min_value) == self.touching
         return bool(ok.all()), ok, float(ok.mean()) if ok.size else 1.0
+
+    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
+        return self._reach(samples, lo, hi) if self.touching else None
 
     def describe(self) -> str:
         """A short label for charts and reports."""
@@ -654,9 +673,12 @@ class ContactForce(_FingerCriterion):
         ok = (f >= self.lower) & (f <= self.upper)
         return bool(ok.all()), ok, float(f.max()) if f.size else None
 
-    def _near(self, values: np.ndarray, lo: int, hi: int) -> np.ndarray:
+    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray:
         f = np.asarray(values[lo:hi], dtype=float)
         below = f / self.lower if self.lower > 0 else np.zeros_like(f)
+        reach = self._reach(samples, lo, hi)
+        if reach is not None:  # no contact below a light one, nearer the nearer the fingertip
+            below = np.where(f > 0, 0.5 + 0.5 * below, 0.5 * reach)
         return np.where(f < self.lower, below, self.upper / np.maximum(f, 1e-12))
 
     def describe(self) -> str:
@@ -702,6 +724,15 @@ class ContactChange(_FingerCriterion):
         ok = ok[lo - b :]
         ok[-1:] &= c[-1:]
         return bool(ok.all()), ok, None
+
+    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
+        if self.to == "touch":
+            return self._reach(samples, lo, hi)
+        force = samples.signals.get(f"force.{self.finger}")
+        if force is None:
+            return None
+        # a lighter touch is nearer to letting go (1 N counts half-way)
+        return 1.0 / (1.0 + np.maximum(np.asarray(force.values[lo:hi], dtype=float), 0.0))
 
     def describe(self) -> str:
         """A short label for charts and reports."""

@@ -21,6 +21,7 @@ object.rotation        rotation  the object's joint angle (a screw cap), else it
 object.tilt            angle     angle of the object's axis from its first direction, rad
 force.<F>              force     ``WorldSample.contact_forces``, N
 contact.<F>            contact   force above 0
+gap.<F>                distance  ``WorldSample.fingertip_gaps``, m (where the observer has them)
 level.<F>              level     the hand's own tactile levels (``HandState.tactile``), 0..5
 =====================  ========  ===========================================================
 """
@@ -132,6 +133,7 @@ def save_trial(
     states = list(record.states) + ([record.start_state] if record.start_state is not None else [])
     tactile_fingers = sorted({f for s in states for f in s.tactile})
     world_fingers = sorted({f for w in record.world for f in w.contact_forces})
+    gap_fingers = sorted({f for w in record.world for f in w.fingertip_gaps})
     arrays: dict[str, np.ndarray] = {
         "times": record.times,
         "planned": record.planned,
@@ -171,6 +173,9 @@ def save_trial(
         "world.angle": np.array(
             [np.nan if w.object_angle is None else w.object_angle for w in record.world]
         ),
+        "world.gap": np.array(
+            [[w.fingertip_gaps.get(f, np.nan) for f in gap_fingers] for w in record.world]
+        ).reshape(len(record.world), len(gap_fingers)),
     }
     header = {
         "format": TRIAL_FORMAT,
@@ -179,6 +184,7 @@ def save_trial(
         "stopped_early": record.stopped_early,
         "tactile_fingers": tactile_fingers,
         "world_fingers": world_fingers,
+        "gap_fingers": gap_fingers,
         "watchdog": [s.watchdog.value for s in states],
         "flags": [list(s.flags) for s in states],
         "lost_cycles": [s.lost_cycles for s in states],
@@ -198,6 +204,7 @@ def load_trial(path: str | Path) -> SavedTrial:
     path = Path(path)
     data, h = _open_npz(path, TRIAL_FORMAT)
     tf, wf = h["tactile_fingers"], h["world_fingers"]
+    gf = h.get("gap_fingers", [])  # trials saved before the gaps were measured have none
     states = []
     for i, t in enumerate(data["state.time"]):
         tactile = {
@@ -233,6 +240,11 @@ def load_trial(path: str | Path) -> SavedTrial:
             object_angle=None
             if np.isnan(data["world.angle"][i])
             else float(data["world.angle"][i]),
+            fingertip_gaps={
+                f: float(data["world.gap"][i, k])
+                for k, f in enumerate(gf)
+                if not np.isnan(data["world.gap"][i, k])
+            },
         )
         for i, t in enumerate(data["world.time"])
     ]
@@ -292,6 +304,9 @@ def frame_samples(
             force = np.array([w.contact_forces.get(f, 0.0) for w in world], dtype=float)
             signals[f"force.{f}"] = Signal(force, sensor, "force")
             signals[f"contact.{f}"] = Signal(force > 0.0, sensor, "contact")
+        for f in sorted({f for w in world for f in w.fingertip_gaps}):
+            gap = np.array([w.fingertip_gaps.get(f, np.inf) for w in world], dtype=float)
+            signals[f"gap.{f}"] = Signal(gap, sensor, "distance")
     for f in sorted({f for s in states for f in s.tactile}):
         levels = np.array([s.tactile[f].level if f in s.tactile else 0 for s in states], dtype=int)
         signals[f"level.{f}"] = Signal(levels, "tactile", "level")

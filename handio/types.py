@@ -83,6 +83,9 @@ class WorldSample:
         object_quaternion: object orientation (w, x, y, z).
         contact_forces: per fingertip normal contact force on the object, N.
         object_angle: for a jointed object (a screw cap), its joint angle in rad; else None.
+        fingertip_gaps: per fingertip its distance to the object's surface, m (0 or below while
+            touching; capped at the observer's range); empty where no observer measures it (a
+            camera-less real hand).
     """
 
     time: float
@@ -90,6 +93,7 @@ class WorldSample:
     object_quaternion: np.ndarray
     contact_forces: Mapping[str, float] = field(default_factory=dict)
     object_angle: float | None = None
+    fingertip_gaps: Mapping[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -51,6 +51,7 @@ def _record(n=20, drop_at=None):
                 object_position=np.array([0.0, 0.0, z]),
                 object_quaternion=np.array([np.cos(half), 0, 0, np.sin(half)]),
                 contact_forces={f: force for f in ("TH", "FF", "MF", "RF")},
+                fingertip_gaps={"TH": -0.0002 if force else 0.001 * j, "LF": 0.05},
             )
         )
     start = HandState(time=0.0, positions=np.zeros(3), velocities=np.zeros(3), efforts=np.zeros(3))
@@ -73,6 +74,7 @@ def test_trial_round_trip(tmp_path):
     assert np.array_equal(r.times, rec.times) and r.start_state.time == 0.0 and len(r.states) == 20
     assert r.states[3].tactile["TH"] == rec.states[3].tactile["TH"]
     assert r.world[5].contact_forces == rec.world[5].contact_forces
+    assert r.world[5].fingertip_gaps == rec.world[5].fingertip_gaps
     assert np.array_equal(r.world[5].object_quaternion, rec.world[5].object_quaternion)
     assert not list(tmp_path.glob(".*tmp"))  # written under a temporary name, then renamed
 
@@ -85,6 +87,17 @@ def test_bad_trial_files_name_the_problem(tmp_path):
         load_trial(tmp_path / "x.npz")
 
 
+def test_trial_saved_before_fingertip_gaps_loads_without_them(tmp_path):
+    path = save_trial(tmp_path / "t.npz", _record())
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files if k not in ("__header__", "world.gap")}
+        header = json.loads(str(data["__header__"]))
+    del header["gap_fingers"]
+    np.savez_compressed(path, __header__=np.array(json.dumps(header)), **arrays)
+    r = load_trial(path).record
+    assert r.world[5].fingertip_gaps == {} and r.world[5].contact_forces["TH"] == 2.0
+
+
 def test_trial_samples_give_the_checker_its_signals():
     s = trial_samples(_record(), n_frames=20)
     assert set(s.signals) >= {
@@ -94,7 +107,9 @@ def test_trial_samples_give_the_checker_its_signals():
         "contact.TH",
         "force.FF",
         "level.TH",
+        "gap.TH",
     }
+    assert s.signal("gap.LF").kind == "distance" and s.signal("gap.LF").values.tolist() == [0.05] * 20
     assert np.degrees(s.signal("object.rotation").values[-1]) == pytest.approx(6.0 * 19)
     assert s.signal("contact.MF").kind == "contact" and s.signal("level.TH").sensor == "tactile"
     assert s.progress[0] == pytest.approx(1 / 20) and s.progress[-1] == 1.0

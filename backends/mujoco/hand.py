@@ -10,7 +10,8 @@ name map (``configs/hands/maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) S
 Fingertip contact is read from the solver: the normal forces (``mj_contactForce``) of every
 contact between a fingertip geom and a geom outside the hand are summed per finger and mapped to
 the thesis's levels 0..5 with :func:`handio.tactile.contact_level`. This costs nothing per step
-(only per read), unlike touch sensors.
+(only per read), unlike touch sensors. :meth:`MujocoHand.observe` also measures each fingertip's
+gap to the object (``mj_geomDistance``), which a real hand would get from a camera or a tracker.
 """
 
 from __future__ import annotations
@@ -52,6 +53,8 @@ DEFAULT_SCENE = "screw_cap"
 GRASP_KEY = "grasp"
 OBJECT_BODY = "object"
 OBJECT_JOINT = "object_joint"
+GAP_RANGE = 0.05
+"""Fingertip gaps are measured up to this distance, m (MuJoCo's ``distmax``)."""
 
 
 class JointMap(BaseModel):
@@ -381,6 +384,13 @@ class MujocoHand(HandInterface, WorldObserver):
             if object_body and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, object_body) >= 0
             else None
         )
+        # geoms of the object's body and the bodies below it, for the fingertip gaps
+        below = np.zeros(m.nbody, dtype=bool)
+        if self._object_body is not None:
+            below[self._object_body] = True
+            for b in range(self._object_body + 1, m.nbody):  # a parent's id precedes its child's
+                below[b] = below[m.body_parentid[b]]
+        self._object_geom_ids = np.flatnonzero(below[m.geom_bodyid] & ~self._hand_geom)
         self._object_hinge: int | None = None
         if object_joint and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, object_joint) >= 0:
             j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, object_joint)
@@ -495,8 +505,23 @@ class MujocoHand(HandInterface, WorldObserver):
         )
         return dict(self._forces)
 
+    def _tip_gaps(self) -> dict[str, float]:
+        """Per finger, the smallest distance from its tip geoms to the object's geoms, m, capped
+        at :data:`GAP_RANGE` (MuJoCo's signed distance: below 0 where they overlap).
+        """
+        if not self._object_geom_ids.size:
+            return {}
+        m, d = self._model, self._data
+        gaps = dict.fromkeys(self._fingers, GAP_RANGE)
+        for g in np.flatnonzero(self._tip_index >= 0):
+            f = self._fingers[self._tip_index[g]]
+            for o in self._object_geom_ids:
+                gaps[f] = min(gaps[f], mujoco.mj_geomDistance(m, d, int(g), int(o), GAP_RANGE, None))
+        return gaps
+
     def observe(self) -> WorldSample:
-        """The object's pose (m, world frame; quaternion w, x, y, z) and fingertip forces (N).
+        """The object's pose (m, world frame; quaternion w, x, y, z), fingertip forces (N) and
+        fingertip gaps to the object (m, up to :data:`GAP_RANGE`).
 
         Raises:
             HandOperationError: the hand is closed.
@@ -515,4 +540,5 @@ class MujocoHand(HandInterface, WorldObserver):
             object_quaternion=quaternion,
             contact_forces=self._tip_forces(),
             object_angle=angle,
+            fingertip_gaps=self._tip_gaps(),
         )

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from backends.mujoco import SCENES, MujocoHand
+from backends.mujoco.hand import GAP_RANGE
 from handio.errors import ConfigError
 from handio.registry import open_hand
 from handio.spec import load_hand_spec
@@ -87,6 +88,24 @@ def test_contact_on_touching_fingers_only() -> None:
         tactile = hand.read().tactile
         assert tactile["LF"].level == 0 and tactile["LF"].pressure == 0.0
         assert tactile["TH"].level > 0 and tactile["FF"].level > 0
+
+
+def test_fingertip_gaps_grow_as_a_finger_opens() -> None:
+    with MujocoHand("screw_cap") as hand:
+        sample = hand.observe()
+        # touching tips overlap the cap a little (MuJoCo's soft contacts): a signed gap <= 0
+        assert all(sample.fingertip_gaps[f] <= 0.0 for f in FINGERS if sample.contact_forces[f] > 0), sample
+        targets = hand.read().targets.copy()
+        lf = [hand.spec.actuator_index(n) for n in ("rh_LFJ3", "rh_LFJ0", "rh_LFJ5")]
+        targets[lf] = 0.0
+        _hold(hand, targets, 0.1)  # the slew limit: the tip leaves the cap after about 0.1 s
+        gaps = []
+        for _ in range(3):
+            _hold(hand, targets, 0.05)
+            gaps.append(hand.observe().fingertip_gaps["LF"])
+        assert 0.0 < gaps[0] < gaps[1] < gaps[2] < GAP_RANGE, gaps
+    with MujocoHand("cylinder") as hand:  # the open little finger, beyond the measured range
+        assert hand.observe().fingertip_gaps["LF"] == GAP_RANGE
 
 
 def test_deterministic_for_a_seed() -> None:

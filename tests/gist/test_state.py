@@ -207,6 +207,46 @@ def test_closeness_of_forces_and_positions_outside_their_bounds():
     assert p.closeness[:50].tolist() == [1.0] * 50 and p.closeness[50:] == pytest.approx(np.full(50, 0.5))
 
 
+def test_closeness_of_a_lost_contact_follows_the_fingertip_gap():
+    # FF loses the object for the last 40 samples, drifting from 0.01 mm to 3 cm away;
+    # GAP_SCALE (1 cm) counts half-way
+    gap = np.r_[np.full(60, -0.0002), np.linspace(1e-5, 0.03, 40)]
+    on = gap <= 0
+    force = np.where(on, 1.0, 0.0)
+    both = dict(contact__FF=(on, "contact"), force__FF=(force, "force"), gap__FF=(gap, "distance"))
+    c = check_trial(one_stage(Contact(sensor="m", finger="FF")), samples(**both)).stages[0].criteria[0]
+    assert c.closeness[:60].tolist() == [1.0] * 60
+    assert 0.999 < c.closeness[60] < 1.0  # all but touching, yet not met
+    assert c.closeness[-1] == pytest.approx(0.01 / 0.04)
+    assert np.all(np.diff(c.closeness[60:]) < 0)  # the farther, the less near
+    # without a gap reading a lost contact has no distance: 0, as before
+    no_gap = dict(contact__FF=(on, "contact"))
+    c0 = check_trial(one_stage(Contact(sensor="m", finger="FF")), samples(**no_gap)).stages[0].criteria[0]
+    assert c0.closeness.tolist() == on.astype(float).tolist()
+    # "not touching" has no gap to read: a touch it does not want counts 0
+    off = check_trial(one_stage(Contact(sensor="m", finger="FF", touching=False)), samples(**both)).stages[0]
+    assert off.criteria[0].closeness.tolist() == (~on).astype(float).tolist()
+    # a force window: a light touch (below the lower bound) ranks above no touch, a near
+    # fingertip above a far one
+    light = np.r_[np.full(50, 0.025), np.zeros(50)]
+    g = np.r_[np.zeros(50), np.full(25, 0.01), np.full(25, 0.03)]
+    w = check_trial(one_stage(ContactForce(sensor="m", finger="FF", lower=0.05, upper=10.0)),
+                    samples(force__FF=(light, "force"), gap__FF=(g, "distance"))).stages[0].criteria[0]  # fmt: skip
+    assert w.closeness.tolist() == pytest.approx([0.75] * 50 + [0.25] * 25 + [0.125] * 25)
+
+
+@pytest.mark.parametrize(("to", "reading", "near"), [("touch", "gap", 0.5), ("leave", "force", 0.5)])
+def test_closeness_of_a_contact_change_that_never_comes(to, reading, near):
+    # the change is due by the last sample; how near it came there: a 1 cm gap to touch, a 1 N
+    # force to let go (both count half-way)
+    on = np.full(100, to == "leave")
+    values = np.full(100, 0.01 if reading == "gap" else 1.0)
+    kind = "distance" if reading == "gap" else "force"
+    s = samples(contact__RF=(on, "contact"), **{f"{reading}__RF": (values, kind)})
+    c = check_trial(one_stage(ContactChange(sensor="m", finger="RF", to=to)), s).stages[0].criteria[0]
+    assert c.closeness[:-1].tolist() == [1.0] * 99 and c.closeness[-1] == pytest.approx(near)
+
+
 # -- contact -----------------------------------------------------------------------------------
 
 
