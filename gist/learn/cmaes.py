@@ -11,10 +11,12 @@ activates, the others held at the best's values; when the best passes another st
 strategy starts at the best over the larger set. A passed stage that adds no dimension (the
 cylinder tasks' last, a single sample at the end) keeps the strategy and the steps it has
 adapted: a fresh one at ``sigma0`` would mostly break the stages just passed (on the thinner
-cylinder, seed 4 stayed at ``S_t`` 40 of 41 that way until its 400 generations ended, and
-passes with the strategy kept). A strategy that meets ``cma``'s own stopping rules restarts at
-the best with the initial step size. Conventional: all searchable dimensions from the start.
-The search ends after ``max_iter`` generations.
+cylinder, seed 4 stayed at ``S_t`` 40 of 41 that way until the 400-generation limit it then had
+ended, and passes with the strategy kept). A strategy that meets ``cma``'s own stopping rules
+restarts at the best with the initial step size. Conventional: all searchable dimensions from the
+start. The search ends after ``max_iter`` generations where one is given; otherwise the learning
+run's trial budget ends it (a fixed limit ended a 12,000-trial star-prism run at 7,034 trials
+while it was still rising).
 
 Where the search starts (``grow_from``; measured on the cylinder rotation with
 ``benchmarks/learning.py``, see ``benchmarks/LEARNING.md``): the first stage's joint changes
@@ -61,7 +63,8 @@ class CMAES(Optimizer):
         rng: the run's random generator.
         popsize: samples per generation (default: ``cma``'s ``4 + 3 ln n``, at least 8).
         sigma0: initial step size as a fraction of each bound's width.
-        max_iter: generations before the search ends.
+        max_iter: generations before the search ends (None: no limit, the run's trial budget
+            ends it).
         diagonal_above: use a diagonal covariance above this many active dimensions.
         grow_from: where the joint changes of the stages after the first start: ``"still"``
             (the null motion) or ``"demo"`` (the demonstration's values).
@@ -77,7 +80,7 @@ class CMAES(Optimizer):
         *,
         popsize: int | None = None,
         sigma0: float = 0.05,
-        max_iter: int = 400,
+        max_iter: int | None = None,
         diagonal_above: int = 100,
         grow_from: Literal["still", "demo"] = "still",
         tie_break: bool = False,
@@ -86,7 +89,7 @@ class CMAES(Optimizer):
         self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter,
                          "diagonal_above": diagonal_above, "grow_from": grow_from, "tie_break": tie_break}  # fmt: skip
         check_settings("CMAES", self.settings, sigma0=(0 < sigma0 <= 1, "in (0, 1]"),
-                       max_iter=(max_iter >= 1, "at least 1"),
+                       max_iter=(max_iter is None or max_iter >= 1, "None or at least 1"),
                        popsize=(popsize is None or popsize >= 2, "None or at least 2"),
                        grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"),
                        tie_break=(isinstance(tie_break, bool), "True or False"))  # fmt: skip
@@ -120,7 +123,8 @@ class CMAES(Optimizer):
         self._es = cma.CMAEvolutionStrategy(u0, self.settings["sigma0"], opts)
 
     def _exhausted(self) -> bool:
-        return self.iteration >= self.settings["max_iter"]
+        limit = self.settings["max_iter"]
+        return limit is not None and self.iteration >= limit
 
     def _ask(self) -> np.ndarray:
         assert self._es is not None

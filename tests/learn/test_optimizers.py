@@ -205,6 +205,18 @@ def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     assert opt.best_score.all_passed
 
 
+@pytest.mark.parametrize("max_iter", [None, 450])
+def test_cma_searches_until_the_budget_unless_given_a_generation_limit(max_iter):
+    problem, _ = make_problem()
+    limit = {} if max_iter is None else {"max_iter": max_iter}  # the default: no limit
+    opt = make_optimizer("cma", problem, np.random.default_rng(0), **limit)
+    flat = staged_score([False], [0.5], [int(n) for n in np.bincount(problem.stage)])
+    while not opt.done and opt.iteration < 500:
+        xs = opt.ask()
+        opt.tell(xs, [flat] * len(xs))
+    assert opt.iteration == (500 if max_iter is None else 450) and opt.done == (max_iter is not None)
+
+
 def test_conventional_moves_every_searchable_dimension():
     problem, target = make_problem(incremental=False)
     target[problem.stage == 0] = 5.0
@@ -262,6 +274,7 @@ def test_ask_tell_contract():
         ("pso", {"rejoin": 1.5}, r"PSO\.rejoin: 1\.5 must be None or in \(0, 1\]"),
         ("pso", {"tie_break": "yes"}, r"PSO\.tie_break: 'yes' must be True or False"),
         ("cma", {"popsize": 1}, r"CMAES\.popsize: 1 must be None or at least 2"),
+        ("cma", {"max_iter": 0}, r"CMAES\.max_iter: 0 must be None or at least 1"),
         ("cma", {"sigma0": 0.0}, r"CMAES\.sigma0: 0\.0 must be in \(0, 1\]"),
         ("cma", {"grow_from": "zero"}, r"CMAES\.grow_from: 'zero' must be 'still' or 'demo'"),
         ("cma", {"tie_break": 1}, r"CMAES\.tie_break: 1 must be True or False"),
