@@ -220,8 +220,10 @@ class MujocoPlant:
         return np.clip(1000.0 * effort, -32768, 32767)
 
     def tip_forces(self) -> dict[str, float]:
-        """Fingertip normal forces from MuJoCo's contacts, N."""
-        return dict(self.hand.observe().contact_forces)
+        """Fingertip normal forces from MuJoCo's contacts, N (read with the state after the
+        last step: the status cycle needs no object pose or fingertip gaps).
+        """
+        return {f: r.force for f, r in self._state.tactile.items() if r.force is not None}
 
     def close(self) -> None:
         """Release the simulation."""

@@ -192,3 +192,15 @@ def test_the_object_is_placed_place_after_seconds_after_the_first_command_image(
     assert ff_pdc(1.6) - rest > 150 and not np.array_equal(fw.plant.positions(), before)
     with pytest.raises(ConfigError, match="place_after=-1"):
         HandFirmware(SPEC, place_after=-1)
+
+
+def test_mujoco_plant_reports_the_fingertip_forces_of_its_grasp():
+    from backends.shadow_can.firmware import MujocoPlant
+
+    plant = MujocoPlant("cylinder")
+    try:
+        forces = plant.tip_forces()
+        assert forces == pytest.approx(dict(plant.hand.observe().contact_forces))
+        assert all(forces[f] > 0 for f in ("TH", "FF", "MF", "RF")) and forces["LF"] == 0.0, forces
+    finally:
+        plant.close()
