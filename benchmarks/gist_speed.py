@@ -1,8 +1,8 @@
 """Speed of extraction (1 h of 22-sensor data at 100 Hz) and segmentation (10 min at 15 fps).
 
 Run on one core: ``taskset -c 0 python benchmarks/gist_speed.py``. BLAS is limited to one
-thread here (unless the environment says otherwise), since the MRF convolution is a matrix product. Timings are medians of repeats;
-on a shared machine, compare only figures from the same run.
+thread here (unless the environment says otherwise), since the MRF convolution is a matrix
+product. Timings are medians of repeats; on a shared machine, compare only figures from the same run.
 """
 
 import os

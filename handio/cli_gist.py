@@ -93,7 +93,8 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     boundaries = seg.boundaries
     print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")
     if args.tactile:
-        fused = fuse_with_tactile(seg.candidates, tactile_segmentations(_contact_from_csv(args.tactile, len(rec.times))))
+        contact = _contact_from_csv(args.tactile, len(rec.times))
+        fused = fuse_with_tactile(seg.candidates, tactile_segmentations(contact))
         boundaries = fused.boundaries
         print(f"fused with tactile {fused.tactile}")
     print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))

@@ -63,7 +63,9 @@ class BabblingEnv(gym.Env):
     def _obs(self) -> np.ndarray:
         return np.array([self._best, self._best_passed], dtype=np.float32)
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         """Start an episode (the simulator resets before every trial anyway)."""
         super().reset(seed=seed)
         self._best, self._best_passed, self._steps = 0.0, 0, 0

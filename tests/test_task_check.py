@@ -58,3 +58,27 @@ def test_the_task_files_ends_split_a_trial_as_the_learner_does(name):
     learned = trial_script(stored, most_popular_gist(task.demo))[0]
     progress = np.arange(1, task.frames + 1) / task.frames
     assert stage_bounds(stored.ends, progress) == stage_bounds(learned.ends, progress)
+
+
+def _contact_states(stage) -> tuple[dict[str, bool], dict[str, bool]]:
+    """Per finger, the contact a stage's criteria need at its first sample and leave at its last."""
+    first, last = {}, {}
+    for c in stage.criteria:
+        if c.kind in ("contact", "contact_force"):
+            first[c.finger] = last[c.finger] = getattr(c, "touching", True)
+        elif c.kind == "contact_change":
+            # measured from the sample before the stage, which must not yet be in the target state
+            first[c.finger], last[c.finger] = c.to == "leave", c.to == "touch"
+    return first, last
+
+
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_each_stage_starts_in_the_contact_the_stage_before_leaves(name):
+    # A finger that let go at the last sample of one stage cannot be asked to touch at the first
+    # sample of the next (one frame later), nor the other way round: such a task is passed only
+    # by a fingertip that chatters on the object.
+    stages = load_task(TASKS[name].script).stages
+    for k in range(1, len(stages)):
+        before, now = _contact_states(stages[k - 1])[1], _contact_states(stages[k])[0]
+        for finger in before.keys() & now.keys():
+            assert before[finger] == now[finger], (name, k, finger)

@@ -37,7 +37,7 @@ def rotation(electrodes: int = 19) -> tuple[int, ...]:
 
 
 def pair(tactile_type: int, electrodes: int = 19) -> tuple[str, str | None]:
-    """Names of the two values a request type returns, e.g. ``(\"TDC\", \"E1\")``.
+    """Names of the two values a request type returns, e.g. ``("TDC", "E1")``.
 
     Raises:
         ProtocolError: the type is not one the palm answers for this sensor.

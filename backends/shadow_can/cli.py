@@ -1,16 +1,17 @@
-"""``handio virtual-hand`` and ``handio vcan-server``: the CAN test bench as its own processes.
+r"""``handio virtual-hand`` and ``handio vcan-server``: the CAN test bench as its own processes.
 
 ``handio.cli`` wires these in with :func:`add_parsers`::
 
     handio vcan-server --port 29536
-    handio virtual-hand --interface socketcand --host 127.0.0.1 --port 29536 --channel can0 \\
+    handio virtual-hand --interface socketcand --host 127.0.0.1 --port 29536 --channel can0 \
         --bus classic --drop 0.05
 
 Both print one ``ready ...`` line on stdout once serving (tests wait for it), and stop cleanly on
 SIGTERM or SIGINT. With ``--plant mujoco`` the object is placed in the hand ``--place-after``
 seconds (default 2.0) after the host's first command image, so that the host's BioTac tare
-(about 1.06 s at the classic bus's 250 Hz) sees free fingertips; the ``ready`` line says when. ``--report FILE`` makes the virtual hand write its counters and watchdog
-times (JSON, hand-clock seconds) when it stops.
+(about 1.06 s at the classic bus's 250 Hz) sees free fingertips; the ``ready`` line says when.
+``--report FILE`` makes the virtual hand write its counters and watchdog times (JSON, hand-clock
+seconds) when it stops.
 """
 
 from __future__ import annotations

@@ -404,7 +404,8 @@ class ShadowCanHand(HandInterface):
                     if int(answer["SlowMotor"]) == motor and int(answer["SlowId"]) == slow_id:
                         if int(answer["SlowStatus"]) != 0:
                             raise ProtocolError(
-                                f"slow data motor={motor} id={slow_id}: hand answered status {int(answer['SlowStatus'])}"
+                                f"slow data motor={motor} id={slow_id}: "
+                                f"hand answered status {int(answer['SlowStatus'])}"
                             )
                         return int(answer["SlowValue"])
                 remaining = deadline - time.perf_counter()

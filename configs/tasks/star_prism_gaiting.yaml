@@ -67,4 +67,6 @@ stages:
     end: 1.0
     criteria:
       - {kind: position_within, sensor: mujoco, signal: object.position, radius: 0.05, reference: trial_start}
-      - {kind: contact, sensor: mujoco, finger: MF, touching: true}
+      # the middle finger has just let go (the stage before), and reaches the next indent as in
+      # cycle 1's fourth stage: "keeps touching" would ask it to touch again within one frame
+      - {kind: contact_change, sensor: mujoco, finger: MF, to: touch}

@@ -62,7 +62,8 @@ def test_first_order_plant_reaches_targets_within_limits(firmware):
     assert np.all(q >= SPEC.lower - 1e-12) and np.all(q <= SPEC.upper + 1e-12)
     slot_actuator = [SPEC.actuator_index(n) for n in PROTOCOL.motor_map]
     expected = np.empty(20)
-    expected[slot_actuator] = np.where(np.arange(20) % 2, SPEC.actuator_upper[slot_actuator], SPEC.actuator_lower[slot_actuator])
+    upper, lower = SPEC.actuator_upper[slot_actuator], SPEC.actuator_lower[slot_actuator]
+    expected[slot_actuator] = np.where(np.arange(20) % 2, upper, lower)
     np.testing.assert_allclose(SPEC.actuator_positions(q), expected, atol=1e-6)
     assert firmware.stats.demands_outside_limits == 400 * 20
     assert status["CycleStatus" if "CycleStatus" in status else "StatusFD"]["HaltedMask"] == 0

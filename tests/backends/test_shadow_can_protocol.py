@@ -179,7 +179,8 @@ def test_calibration_inverts_exactly_on_counts(raw):
 
 
 def test_calibration_is_piecewise_linear_and_extrapolates():
-    cal = JointCalibration({"A": [(1000, 0.0), (2000, 90.0), (3000, 100.0)], "B": [(3000, 0.0), (1000, 90.0)]}, ["A", "B"])
+    points = {"A": [(1000, 0.0), (2000, 90.0), (3000, 100.0)], "B": [(3000, 0.0), (1000, 90.0)]}
+    cal = JointCalibration(points, ["A", "B"])
     np.testing.assert_allclose(np.degrees(cal.to_rad(np.array([1500, 2000]))), [45.0, 45.0])
     np.testing.assert_allclose(np.degrees(cal.to_rad(np.array([2500, 3000]))), [95.0, 0.0])
     # Outside the table: along the end segment, not clamped.
