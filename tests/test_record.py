@@ -121,7 +121,10 @@ def test_kill_9_leaves_a_readable_file(tmp_path):
             ],
             stderr=subprocess.PIPE,
         )
-        time.sleep(3.0)
+        # 2.5 s of records streamed (the recorder's start-up takes longer on a loaded machine)
+        deadline = time.monotonic() + 30.0
+        while emu.sent_count < 250 and time.monotonic() < deadline:
+            time.sleep(0.05)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(5)
         last_sent = emu.sent_count - 1  # the emulator logs every record it wrote

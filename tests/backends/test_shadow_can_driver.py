@@ -157,15 +157,19 @@ class HeldPlant(FirstOrderPlant):
 
 
 def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
-    # 5 fresh PDC samples: 6 rotations of 11 cycles = 0.13 s at 500 Hz; the object comes at 0.4 s.
-    hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5, plant=HeldPlant(load_hand_spec()), place_after=0.4)
+    # 5 fresh PDC samples: 6 rotations of 11 cycles = 0.13 s at 500 Hz; the object comes at 1.5 s,
+    # a margin that holds on a loaded machine.
+    hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5, plant=HeldPlant(load_hand_spec()), place_after=1.5)
     assert "FF:taring" in hand.read().flags
     hand.wait_tared(1.0)
     state = hand.read()
     assert hand.tared and not any(f.endswith(":taring") for f in state.flags)
     assert {r.level for r in state.tactile.values()} == {0}
     assert not virtual.firmware.placed(time.perf_counter())
-    time.sleep(0.4)
+    deadline = time.monotonic() + 5.0
+    while not virtual.firmware.placed(time.perf_counter()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)  # status rotations with the object held
     levels = {f: r.level for f, r in hand.read().tactile.items()}
     assert levels["FF"] >= 3 and levels["TH"] >= 3 and levels["MF"] == 0
     hand.tare()  # re-taring now, with the object held, puts it in the baseline

@@ -1,9 +1,10 @@
-"""The committed cylinder-rotation parameter files replay and are checked against Tab. 6.1.
+"""The committed learned and designed parameter files replay and are checked against their tasks.
 
-The learned file is incremental CMA-ES's result (seed 0, benchmarks/learning.py, before the
-rule that keeps a strategy across a stage without new dimensions; see the file's header); the
+The learned cylinder file is incremental CMA-ES's result (seed 0, benchmarks/learning.py, before
+the rule that keeps a strategy across a stage without new dimensions; see the file's header); the
 hand-designed file, mapped into the learning's parameter space, shows the maximum is reachable
-inside the gist's bounds by a second, different solution.
+inside the gist's bounds by a second, different solution. The learned star prism file is
+``cma-close``'s seed 0 (its header has the command).
 """
 
 import numpy as np
@@ -34,6 +35,19 @@ def test_learned_cylinder_rotation_replays_and_turns_the_rod_as_tab_6_1_says():
             if c.criterion.kind in ("contact", "position_within"):
                 assert c.fraction == 1.0, (stage.index, c.criterion.describe())
     assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(41.0)
+
+
+def test_learned_star_prism_gait_replays_and_passes_every_stage():
+    plan = load_trial_plan(config_path("trials", "star_prism_gaiting_learned.yaml"))
+    setup = setup_task("star_prism_gaiting", most_popular_gist("star_prism"))
+    with open_hand("mujoco://star_prism?seed=0") as hand:
+        record = stream_trial(hand, plan, observer=hand)
+    samples = frame_samples(record.states, record.world, plan.frames)
+    check = check_trial(setup.evaluator.script, samples, stop_at_failure=False)
+    assert [stage.passed for stage in check.stages] == [True] * 8
+    assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(200.0)
+    angle = np.degrees(np.asarray(samples.signals["object.rotation"].values, dtype=float))
+    assert angle[-1] - angle[0] == pytest.approx(-38.6, abs=0.5)  # the file header's figure
 
 
 def test_designed_cylinder_rotation_encodes_into_the_gist_space_and_scores_the_maximum():
