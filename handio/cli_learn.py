@@ -49,14 +49,16 @@ class Method:
     title: str
 
 
-_LOCAL: dict[str, object] = {"n_particles": 50, "n_iter": 80, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962,
+_LOCAL: dict[str, object] = {"n_particles": 50, "n_iter": None, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962,
                              "cluster_size": 5, "demo_particles": 0, "start_spread": 0.05, "batch": 2,
                              "rejoin": 0.05}  # fmt: skip
 
 METHODS: dict[str, Method] = {
     # The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line
-    # search alone far exceeds a 4,000-trial budget, as it would have in the thesis.
-    "pso": Method("pso", {"n_particles": 200, "n_iter": 20}, "PSO (the thesis's settings)"),
+    # search alone far exceeds a 4,000-trial budget, as it would have in the thesis. The PSO
+    # methods search until the trial budget is spent: the thesis's 4,000 trials are 20 iterations
+    # of 200 particles (80 of 50 for the local PSO), and a larger --budget runs more.
+    "pso": Method("pso", {"n_particles": 200, "n_iter": None}, "PSO (the thesis's settings)"),
     "lsrs": Method("lsrs", {"n_particles": 200, "n_iter": 20, "n_iter_ls": 5}, "LSRS (the thesis's)"),
     # The same 4,000 trials, searched locally: started around the demonstration and the null
     # motion, asynchronous as Alg. 5 (two particles at a time, one per worker of a 2-core
@@ -65,14 +67,14 @@ METHODS: dict[str, Method] = {
     "pso-local": Method("pso", _LOCAL, "PSO local (started at the demonstration, asynchronous, laggards rejoin)"),
     # The same, with trials of the same S_t ranked by how near their failed stage came (of two
     # that miss only the checkpoint's 90 degrees, the one that turned the rod further): it passes
-    # more thinner-cylinder seeds (3 of 20 against 1) and fewer cylinder seeds (14 of 20 against 16;
+    # more thinner-cylinder seeds (5 of 20 against 1) and fewer cylinder seeds (10 of 20 against 16;
     # README).
     "pso-close": Method(
         "pso", {**_LOCAL, "tie_break": True}, "PSO local, ties of S_t broken by how near the failed stage came"
     ),
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
-    # The same tie-break for CMA-ES's ranking: 10 of 10 cylinder seeds against 9, 3 of 10
-    # thinner-cylinder seeds against 1 (README).
+    # The same tie-break for CMA-ES's ranking: 10 of 10 cylinder seeds against 9, 6 of 10
+    # thinner-cylinder seeds against 1, and the star prism's eight stages (README).
     "cma-close": Method("cma", {"tie_break": True}, "CMA-ES, ties of S_t broken by how near the failed stage came"),
 }
 
@@ -188,7 +190,8 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument("--conventional", action="store_true",
                    help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*")
     p.add_argument("--workers", type=int, default=2, help="trial processes (default 2)")
-    p.add_argument("--budget", type=int, default=4000, help="most trials (default 4000, the thesis's)")
+    p.add_argument("--budget", type=int, default=4000,
+                   help="most trials (default 4000, the thesis's); PSO and CMA-ES search until it is spent")
     p.add_argument("--frames", type=int, help="frames per trial (default: the task's)")
     p.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                    help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)")

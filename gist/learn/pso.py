@@ -20,7 +20,8 @@ Interpretations:
   ``batch`` moves and scores that many particles at a time, the cluster reorganised after each
   batch (1 is the thesis's order; one per worker keeps a pool busy). Iteration 1 is the
   initial swarm, so ``n_iter`` iterations cost ``n_iter * n_particles`` trials (4,000 for the
-  thesis) either way.
+  thesis) either way. ``handio learn``'s methods give no ``n_iter``: its trial budget ends the
+  search (the 4,000 default is the thesis's 20 iterations of 200).
 * ``demo_particles`` particles start at the demonstration's values instead of uniformly
   (§6.3.1: the glove values give "a better initialization for the learning process").
 
@@ -70,7 +71,8 @@ class PSO(Optimizer):
         problem: bounds and active dimensions.
         rng: the run's random generator.
         n_particles: ``N_particle``.
-        n_iter: ``N_iter`` (the initial swarm counts as the first).
+        n_iter: ``N_iter`` (the initial swarm counts as the first); None: no limit, the learning
+            run's trial budget ends the search.
         w: inertia ``omega``.
         phi_p: attraction to the particle's best.
         phi_c: attraction to the cluster centre.
@@ -94,7 +96,7 @@ class PSO(Optimizer):
         rng: np.random.Generator,
         *,
         n_particles: int = 200,
-        n_iter: int = 20,
+        n_iter: int | None = 20,
         w: float = 0.4,
         phi_p: float = 0.4,
         phi_c: float = 0.4,
@@ -111,7 +113,8 @@ class PSO(Optimizer):
                          "start_spread": start_spread, "batch": batch, "rejoin": rejoin,
                          "tie_break": tie_break}  # fmt: skip
         check_settings("PSO", self.settings, n_particles=(n_particles >= 1, "at least 1"),
-                       n_iter=(n_iter >= 1, "at least 1"), cluster_size=(cluster_size >= 1, "at least 1"),
+                       n_iter=(n_iter is None or n_iter >= 1, "None or at least 1"),
+                       cluster_size=(cluster_size >= 1, "at least 1"),
                        demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
                        start_spread=(start_spread is None or 0 < start_spread <= 1, "None or in (0, 1]"),
                        batch=(batch is None or batch >= 1, "None or at least 1"),
@@ -136,7 +139,8 @@ class PSO(Optimizer):
         self._next = 0  # the first particle of the next batch
 
     def _exhausted(self) -> bool:
-        return self.iteration >= self.settings["n_iter"]
+        limit = self.settings["n_iter"]
+        return limit is not None and self.iteration >= limit
 
     def _ask(self) -> np.ndarray:
         n = len(self.x)

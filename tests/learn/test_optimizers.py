@@ -217,6 +217,21 @@ def test_cma_searches_until_the_budget_unless_given_a_generation_limit(max_iter)
     assert opt.iteration == (500 if max_iter is None else 450) and opt.done == (max_iter is not None)
 
 
+@pytest.mark.parametrize("n_iter", [None, 90])
+def test_local_pso_searches_until_the_budget_unless_given_an_iteration_limit(n_iter):
+    # the presets give none: 80 iterations of 50 are the 4,000-trial default budget, not a wall
+    problem, _ = make_problem()
+    settings = {**METHODS["pso-local"].settings, "n_particles": 4, "batch": None}
+    if n_iter is not None:
+        settings["n_iter"] = n_iter
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), **settings)
+    flat = staged_score([False], [0.5], [int(n) for n in np.bincount(problem.stage)])
+    while not opt.done and opt.iteration < 100:
+        xs = opt.ask()
+        opt.tell(xs, [flat] * len(xs))
+    assert opt.iteration == (100 if n_iter is None else 90) and opt.done == (n_iter is not None)
+
+
 def test_conventional_moves_every_searchable_dimension():
     problem, target = make_problem(incremental=False)
     target[problem.stage == 0] = 5.0
@@ -266,7 +281,7 @@ def test_ask_tell_contract():
 @pytest.mark.parametrize(
     ("algo", "settings", "message"),
     [
-        ("pso", {"n_iter": 0}, r"PSO\.n_iter: 0 must be at least 1"),
+        ("pso", {"n_iter": 0}, r"PSO\.n_iter: 0 must be None or at least 1"),
         ("pso", {"n_particles": 5, "demo_particles": 6}, r"PSO\.demo_particles: 6 must be 0\.\.n_particles"),
         ("lsrs", {"n_iter_ls": 6}, r"LSRS\.n_iter_ls: 6 must be 1\.\.5"),
         ("pso", {"start_spread": 0.0}, r"PSO\.start_spread: 0\.0 must be None or in \(0, 1\]"),
