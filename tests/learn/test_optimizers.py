@@ -205,31 +205,24 @@ def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     assert opt.best_score.all_passed
 
 
-@pytest.mark.parametrize("max_iter", [None, 450])
-def test_cma_searches_until_the_budget_unless_given_a_generation_limit(max_iter):
+@pytest.mark.parametrize(
+    ("algo", "settings", "limit_key"),
+    [
+        ("cma", {}, "max_iter"),
+        # the presets give no limit: 80 iterations of 50 are the 4,000-trial default budget, not a wall
+        ("pso", {**METHODS["pso-local"].settings, "n_particles": 4, "batch": None}, "n_iter"),
+    ],
+)
+@pytest.mark.parametrize("limit", [None, 450])
+def test_search_runs_until_the_budget_unless_given_an_iteration_limit(algo, settings, limit_key, limit):
     problem, _ = make_problem()
-    limit = {} if max_iter is None else {"max_iter": max_iter}  # the default: no limit
-    opt = make_optimizer("cma", problem, np.random.default_rng(0), **limit)
+    given = settings if limit is None else {**settings, limit_key: limit}
+    opt = make_optimizer(algo, problem, np.random.default_rng(0), **given)
     flat = staged_score([False], [0.5], [int(n) for n in np.bincount(problem.stage)])
     while not opt.done and opt.iteration < 500:
         xs = opt.ask()
         opt.tell(xs, [flat] * len(xs))
-    assert opt.iteration == (500 if max_iter is None else 450) and opt.done == (max_iter is not None)
-
-
-@pytest.mark.parametrize("n_iter", [None, 90])
-def test_local_pso_searches_until_the_budget_unless_given_an_iteration_limit(n_iter):
-    # the presets give none: 80 iterations of 50 are the 4,000-trial default budget, not a wall
-    problem, _ = make_problem()
-    settings = {**METHODS["pso-local"].settings, "n_particles": 4, "batch": None}
-    if n_iter is not None:
-        settings["n_iter"] = n_iter
-    opt = make_optimizer("pso", problem, np.random.default_rng(0), **settings)
-    flat = staged_score([False], [0.5], [int(n) for n in np.bincount(problem.stage)])
-    while not opt.done and opt.iteration < 100:
-        xs = opt.ask()
-        opt.tell(xs, [flat] * len(xs))
-    assert opt.iteration == (100 if n_iter is None else 90) and opt.done == (n_iter is not None)
+    assert opt.iteration == (500 if limit is None else 450) and opt.done == (limit is not None)
 
 
 def test_conventional_moves_every_searchable_dimension():
