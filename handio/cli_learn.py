@@ -136,7 +136,7 @@ def learn(
     opt = make_optimizer(method.optimizer, problem, np.random.default_rng(seed), **(settings or method.settings))
     with make_executor(workers) as executor:
         state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers,
-                             resume=resume, stop_when_passed=stop_when_passed)  # fmt: skip
+                             resume=resume, stop_when_passed=stop_when_passed, method=algo)  # fmt: skip
     best = state.optimizer.best_score
     assert best is not None
     return {

@@ -454,6 +454,7 @@ def run_learning(
     workers: int = 1,
     resume: bool = False,
     stop_when_passed: bool = False,
+    method: str | None = None,
     progress: TextIO | None = sys.stderr,
 ) -> RunState:
     """Learn: ask the optimiser, run the trials on the executor, tell the scores, log, checkpoint.
@@ -468,6 +469,8 @@ def run_learning(
         resume: continue from ``out_dir/checkpoint.pkl`` if present; its method and settings
             must be ``optimizer``'s.
         stop_when_passed: end as soon as a trial passes every stage (for timing "trials to pass").
+        method: the method's name for the best plan's header (``handio learn --algo``, e.g.
+            ``cma-close``; default: the optimiser's, ``cma``).
         progress: where the progress lines go (None: silent).
 
     Returns:
@@ -524,16 +527,18 @@ def run_learning(
             _atomic_write(ckpt, pickle.dumps(state))
             if progress is not None:
                 print(progress_line(entry), file=progress, flush=True)
-    write_result(setup, state, out)
+    write_result(setup, state, out, method)
     return state
 
 
-def write_result(setup: LearningSetup, state: RunState, out: Path) -> None:
-    """Write ``best_plan.yaml`` (for ``handio sim --play``) and ``best.json``."""
+def write_result(setup: LearningSetup, state: RunState, out: Path, method: str | None = None) -> None:
+    """Write ``best_plan.yaml`` (for ``handio sim --play``; its header names ``method``, by
+    default the optimiser) and ``best.json``.
+    """
     opt = state.optimizer
     ev = setup.evaluator
     plan = plan_from_params(setup.space, opt.best_x, ev.settings, ev.scene, ev.script)
-    header = (f"# Learned by handio learn {setup.task.name} ({opt.name}): S_t "
+    header = (f"# Learned by handio learn {setup.task.name} ({method or opt.name}): S_t "
               f"{opt.best_score.total if opt.best_score else float('nan'):.3f} of {setup.space.dim + 1}\n")  # fmt: skip
     (out / "best_plan.yaml").write_text(header + yaml.safe_dump(plan.model_dump(mode="json"), sort_keys=False),
                                         encoding="utf-8")  # fmt: skip

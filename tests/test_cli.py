@@ -30,7 +30,8 @@ def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
     assert (tmp_path / "out" / "screw_cap_trial.png").stat().st_size > 10_000
     assert "Most popular gist" in result.stdout
     for algo in ("pso", "pso-local", "cma"):  # the three learners, each with a replayable plan
-        assert (tmp_path / "out" / "learn" / algo / "best_plan.yaml").exists()
+        header = (tmp_path / "out" / "learn" / algo / "best_plan.yaml").read_text().splitlines()[0]
+        assert header.startswith(f"# Learned by handio learn cylinder_rotation ({algo}): S_t "), header
     assert (tmp_path / "out" / "learn" / "learning_curves.png").exists()
 
 
