@@ -87,11 +87,13 @@ frames, which gives the popular screw-cap gist the structure of Fig. 6.8 (thumb 
 6-5, middle 5-2, ring 5-idle-1 up to the last check of Tab. 6.1: ``d_m = 40``)."""
 
 
-def most_popular_gist(scenario: str, seed: int = 0) -> ActionGist:
-    """The most popular action gist (Eq. 5.3) of a synthetic demonstration set (under 1 s)."""
+def most_popular_gist(scenario: str) -> ActionGist:
+    """The most popular action gist (Eq. 5.3) of a scenario's synthetic demonstration set (its
+    default seed, the one the task files' stage ends were resolved on; under 1 s).
+    """
     layout = load_glove_layout("cyberglove_22")
     params = GIST_PARAMS
-    demos = generate(scenario, seed=seed)
+    demos = generate(scenario)
     gists = [extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits) for d in demos]
     ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
     return gists[ranking[0].index]
@@ -106,7 +108,7 @@ def _action_gist(args: argparse.Namespace) -> ActionGist:
         params = dataclasses.replace(GIST_PARAMS, sigma=args.sigma)
         gists = [extract_action_gist(r.raw, r.times, layout.channel_map(), params, layout.raw_bits) for r in recs]
         return gists[rank_gists([g.sequence(include_idle=False) for g in gists])[0].index]
-    return most_popular_gist(TASKS[args.task].demo, args.seed)
+    return most_popular_gist(TASKS[args.task].demo)
 
 
 def learn(
@@ -152,7 +154,7 @@ def learn(
 
 def _cmd_learn(args: argparse.Namespace) -> int:
     gist = _action_gist(args)
-    setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive, seed=args.seed)
+    setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive)
     out = Path(args.out)
     print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
           f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}")  # fmt: skip
@@ -195,7 +197,9 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument("--frames", type=int, help="frames per trial (default: the task's)")
     p.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                    help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="the search's random seed (default 0); the synthetic demonstrations keep theirs, so a "
+                   "seed's run is benchmarks/learning.py's run of that seed")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pkl")
     p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder (log, checkpoint, best plan)")
     p.set_defaults(func=_cmd_learn)

@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 from gist.learn import make_optimizer
-from handio.cli_learn import add_learn_parser, most_popular_gist
+from handio.cli import main
+from handio.cli_learn import add_learn_parser, learn, most_popular_gist
 from handio.controller import load_trial_plan
 from handio.errors import ConfigError
-from handio.learning import SerialExecutor, read_log, run_learning, setup_task, stalls
+from handio.learning import TASKS, SerialExecutor, read_log, run_learning, setup_task, stalls
 
 
 @pytest.fixture(scope="module")
@@ -98,6 +99,19 @@ def test_learn_parser():
     add_learn_parser(parser.add_subparsers())
     args = parser.parse_args(["learn", "cylinder_rotation", "--algo", "cma", "--out", "run", "--budget", "10"])
     assert (args.algo, args.budget, args.conventional, args.workers) == ("cma", 10, False, 2)
+
+
+def test_learn_seed_seeds_the_search_and_not_the_demonstrations(tmp_path, capsys):
+    # ``--seed 1`` once also drew other synthetic demonstrations: on the thinner cylinder a
+    # 54-parameter gist, not the 40 of the task that benchmarks/learning.py's seed 1 learns.
+    task = "thin_cylinder_rotation"
+    cli = ["learn", task, "--algo", "cma", "--seed", "1", "--budget", "1", "--workers", "1", "--frames", "10"]
+    assert main([*cli, "--out", str(tmp_path / "cli")]) == 0
+    assert "d_m = 40 parameters" in capsys.readouterr().out
+    bench = setup_task(task, most_popular_gist(TASKS[task].demo), frames=10)
+    learn(bench, "cma", tmp_path / "bench", workers=1, budget=1, seed=1)
+    ran = [json.loads((tmp_path / run / "best.json").read_text()) for run in ("cli", "bench")]
+    assert ran[0]["x0"] == ran[1]["x0"] and ran[0]["best_x"] == ran[1]["best_x"]
 
 
 def test_gymnasium_environment(setup):
