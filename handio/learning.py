@@ -394,9 +394,12 @@ def make_executor(workers: int | None = None) -> Executor:
 
 @dataclass
 class RunState:
-    """What a checkpoint holds: the optimiser and the log so far."""
+    """What a checkpoint holds: the optimiser, the trials it searches (task and trial settings)
+    and the log so far.
+    """
 
     optimizer: Optimizer
+    trial: dict[str, Any] = field(default_factory=dict)
     log: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
     first_pass_trials: int | None = None
@@ -423,23 +426,35 @@ def _chunks(n: int, workers: int) -> int:
     return max(1, math.ceil(n / (4 * workers)))
 
 
-def _check_same_method(saved: Optimizer, asked: Optimizer, path: Path) -> None:
-    """Refuse to resume a checkpoint of another method, other settings, or older code.
+def _trial_identity(setup: LearningSetup) -> dict[str, Any]:
+    """What makes a run's trials the same trials: the task and how a vector becomes a trial."""
+    return {"task": setup.task.name, **asdict(setup.evaluator.settings)}
+
+
+def _check_same_run(saved: RunState, asked: Optimizer, trial: dict[str, Any], path: Path) -> None:
+    """Refuse to resume a checkpoint of another method, other settings, other trials (task,
+    frames, adaptive grasping), another parameter space (gist), or older code.
 
     Without this a resumed run would go on silently with the checkpoint's method, whatever was
-    asked; a checkpoint pickled before a setting existed would fail later, deep in the method.
+    asked, or score its trials differently from the ones before; a checkpoint pickled before a
+    setting existed would fail later, deep in the method.
     """
 
-    def method(opt: Optimizer) -> dict[str, Any]:
+    def identity(opt: Optimizer, trial: dict[str, Any]) -> dict[str, Any]:
         return {"method": opt.name, "incremental": opt.problem.incremental, "dimensions": opt.problem.dim,
-                **opt.settings}  # fmt: skip
+                **opt.settings, **trial}  # fmt: skip
 
-    old, new = method(saved), method(asked)
-    differ = [k for k in dict.fromkeys([*new, *old]) if old.get(k, "(none)") != new.get(k, "(none)")]
+    old, new = identity(saved.optimizer, getattr(saved, "trial", {})), identity(asked, trial)
+    differ = [f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked"
+              for k in dict.fromkeys([*new, *old]) if old.get(k, "(none)") != new.get(k, "(none)")]  # fmt: skip
+    if not differ:
+        p, q = saved.optimizer.problem, asked.problem
+        differ = [f"the parameters' {what} differ (another gist?)"
+                  for a, what in (("lower", "lower bounds"), ("upper", "upper bounds"), ("x0", "start values"))
+                  if not np.array_equal(getattr(p, a), getattr(q, a))]  # fmt: skip
     if differ:
         raise ConfigError(
-            f"{path}: the checkpoint is of another run: "
-            + "; ".join(f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked" for k in differ)
+            f"{path}: the checkpoint is of another run: " + "; ".join(differ)
             + "; give another --out, or leave out --resume to start this folder afresh"
         )
 
@@ -467,7 +482,7 @@ def run_learning(
         budget: most trials; a batch that would exceed it is not started.
         workers: trial workers (for ``map``'s chunk size and the log).
         resume: continue from ``out_dir/checkpoint.pkl`` if present; its method and settings
-            must be ``optimizer``'s.
+            must be ``optimizer``'s, its trials ``setup``'s.
         stop_when_passed: end as soon as a trial passes every stage (for timing "trials to pass").
         method: the method's name for the best plan's header (``handio learn --algo``, e.g.
             ``cma-close``; default: the optimiser's, ``cma``).
@@ -477,17 +492,17 @@ def run_learning(
         The final run state.
 
     Raises:
-        ConfigError: resuming a checkpoint of another method or other settings (the message
-            names each that differs).
+        ConfigError: resuming a checkpoint of another method, other settings or other trials
+            (the message names each that differs).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ckpt = out / "checkpoint.pkl"
     if resume and ckpt.exists():
         state: RunState = pickle.loads(ckpt.read_bytes())
-        _check_same_method(state.optimizer, optimizer, ckpt)
+        _check_same_run(state, optimizer, _trial_identity(setup), ckpt)
     else:
-        state = RunState(optimizer)
+        state = RunState(optimizer, _trial_identity(setup))
         (out / "log.jsonl").write_text("", encoding="utf-8")
     opt = state.optimizer
     problem = opt.problem

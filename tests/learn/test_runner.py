@@ -1,5 +1,6 @@
 """The trial runner on MuJoCo: a real trial, early stop, resume, Dask, the CLI and Gymnasium."""
 
+import dataclasses
 import json
 import pickle
 
@@ -37,7 +38,7 @@ def test_a_real_trial_scores_and_stops_at_the_first_failed_stage(setup):
     assert ev.held_score(drop) == 1.0
 
 
-def test_resume_refuses_a_checkpoint_of_other_settings_or_older_code(setup, tmp_path):
+def test_resume_refuses_a_checkpoint_of_other_settings_other_trials_or_older_code(setup, tmp_path):
     run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=4, progress=None)
     other = make_optimizer("pso", setup.problem(), np.random.default_rng(0), n_particles=6, n_iter=3)
     with pytest.raises(ConfigError, match=r"n_particles 4 there, 6 asked"):
@@ -45,11 +46,22 @@ def test_resume_refuses_a_checkpoint_of_other_settings_or_older_code(setup, tmp_
     cma = make_optimizer("cma", setup.problem(), np.random.default_rng(0))
     with pytest.raises(ConfigError, match=r"method 'pso' there, 'cma' asked"):
         run_learning(setup, cma, SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
+    longer = setup_task("cylinder_rotation", most_popular_gist("screw_cap"), frames=30)
+    with pytest.raises(ConfigError, match=r"frames 20 there, 30 asked"):
+        run_learning(longer, _opt(longer), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
+    wider = dataclasses.replace(setup.problem(), upper=setup.problem().upper + 0.1)  # as from another gist
+    other_gist = make_optimizer("pso", wider, np.random.default_rng(0), n_particles=4, n_iter=3)
+    with pytest.raises(ConfigError, match=r"another run: the parameters' upper bounds differ"):
+        run_learning(setup, other_gist, SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
     ckpt = tmp_path / "checkpoint.pkl"
     state = pickle.loads(ckpt.read_bytes())
     del state.optimizer.settings["rejoin"]  # as pickled before the setting existed
     ckpt.write_bytes(pickle.dumps(state))
     with pytest.raises(ConfigError, match=r"rejoin '\(none\)' there, None asked"):
+        run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
+    del state.trial  # as pickled before checkpoints held their trials
+    ckpt.write_bytes(pickle.dumps(state))
+    with pytest.raises(ConfigError, match=r"task '\(none\)' there, 'cylinder_rotation' asked"):
         run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
     assert len(read_log(tmp_path)) == 1  # nothing written by the refused runs
 
