@@ -444,7 +444,12 @@ def _check_same_run(saved: RunState, asked: Optimizer, trial: dict[str, Any], pa
         return {"method": opt.name, "incremental": opt.problem.incremental, "dimensions": opt.problem.dim,
                 **opt.settings, **trial}  # fmt: skip
 
-    old, new = identity(saved.optimizer, getattr(saved, "trial", {})), identity(asked, trial)
+    if not hasattr(saved, "trial"):
+        raise ConfigError(
+            f"{path}: the checkpoint was written before checkpoints held their trials' settings (task, "
+            "frames, adaptive grasping); leave out --resume to start this folder afresh"
+        )
+    old, new = identity(saved.optimizer, saved.trial), identity(asked, trial)
     differ = [f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked"
               for k in dict.fromkeys([*new, *old]) if old.get(k, "(none)") != new.get(k, "(none)")]  # fmt: skip
     if not differ:

@@ -61,7 +61,7 @@ def test_resume_refuses_a_checkpoint_of_other_settings_other_trials_or_older_cod
         run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
     del state.trial  # as pickled before checkpoints held their trials
     ckpt.write_bytes(pickle.dumps(state))
-    with pytest.raises(ConfigError, match=r"task '\(none\)' there, 'cylinder_rotation' asked"):
+    with pytest.raises(ConfigError, match=r"written before checkpoints held their trials' settings"):
         run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
     assert len(read_log(tmp_path)) == 1  # nothing written by the refused runs
 
