@@ -399,7 +399,7 @@ class RunState:
     """
 
     optimizer: Optimizer
-    trial: dict[str, Any] = field(default_factory=dict)
+    trial: dict[str, Any]
     log: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
     first_pass_trials: int | None = None
@@ -440,9 +440,9 @@ def _check_same_run(saved: RunState, asked: Optimizer, trial: dict[str, Any], pa
     setting existed would fail later, deep in the method.
     """
 
-    def identity(opt: Optimizer, trial: dict[str, Any]) -> dict[str, Any]:
+    def identity(opt: Optimizer, trials: dict[str, Any]) -> dict[str, Any]:
         return {"method": opt.name, "incremental": opt.problem.incremental, "dimensions": opt.problem.dim,
-                **opt.settings, **trial}  # fmt: skip
+                **opt.settings, **trials}  # fmt: skip
 
     if not hasattr(saved, "trial"):
         raise ConfigError(
