@@ -43,7 +43,9 @@ class MotionCommand(BaseModel):
         delta: change of each named actuator over the motion, rad (unnamed: 0). Names with or
             without the hand prefix (``rh_FFJ3`` or ``FFJ3``).
         contact: the fingertip contact wanted during the motion, for adaptive grasping
-            (True: touching, False: free, None: don't care).
+            (True: touching, False: free, None: don't care). Before a finger's first motion
+            starts, adaptive grasping leaves the finger alone (wanting the first motion's
+            contact from the trial's start passed fewer cylinder seeds; benchmarks/LEARNING.md).
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
