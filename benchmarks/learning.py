@@ -2,7 +2,7 @@
 
     python benchmarks/learning.py [--task cylinder_rotation] [--seeds 0 1 2] [--budget 4000]
         [--workers 2] [--algos pso pso-local lsrs cma pso-conventional] [--out bench_runs]
-        [--stop-when-passed]
+        [--stop-when-passed] [--start PLAN.yaml]
 
 Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn with
 where its best S_t stalled (handio.learning.stalls), and per algorithm the mean best S_t against
@@ -37,6 +37,8 @@ def main() -> None:
     p.add_argument(
         "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
     )
+    p.add_argument("--start", metavar="PLAN.yaml",
+                   help="start every run from this plan, learned with the same gist (handio learn --start)")
     args = p.parse_args()
     setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
     runs, curves = [], {}
@@ -50,7 +52,7 @@ def main() -> None:
             out = Path(args.out) / args.task / f"{algo}_seed{seed}"
             runs.append(learn(setup, name, out, conventional=conventional, workers=args.workers,
                               budget=args.budget, seed=seed, settings=settings,
-                              stop_when_passed=args.stop_when_passed))  # fmt: skip
+                              stop_when_passed=args.stop_when_passed, start=args.start))  # fmt: skip
             curves[f"{algo} s{seed}"] = read_log(out)
             runs[-1].update(stalls(curves[f"{algo} s{seed}"]))
     summary = {}
@@ -71,6 +73,7 @@ def main() -> None:
     except Exception as exc:  # noqa: BLE001 - the chart is optional, the JSON is the result
         summary["chart_error"] = str(exc)
     print(json.dumps({"task": args.task, "d_m": setup.space.dim, "workers": args.workers, "budget": args.budget,
+                      "start": args.start,
                       "wall_s": time.perf_counter() - began, "summary": summary, "runs": runs}, indent=1))  # fmt: skip
 
 

@@ -20,6 +20,7 @@ from gist.action import ActionGist, GistParams, extract_action_gist
 from gist.learn import make_optimizer
 from gist.popularity import rank_gists
 from gist.synth import generate
+from handio.controller import load_trial_plan
 from handio.errors import BackendNotAvailableError, ConfigError
 from handio.gloves import load_glove_layout
 from handio.learning import (
@@ -123,27 +124,34 @@ def learn(
     resume: bool = False,
     stop_when_passed: bool = False,
     settings: dict[str, object] | None = None,
+    start: Path | str | None = None,
 ) -> dict[str, object]:
     """One learning run on a local process pool; returns a summary (JSON-ready).
 
-    ``algo`` is a :data:`METHODS` name; ``settings``, if given, replace its settings.
+    ``algo`` is a :data:`METHODS` name; ``settings``, if given, replace its settings; ``start``
+    is a plan file learned with the same gist to start from (:meth:`LearningSetup.problem`).
 
     Raises:
-        ConfigError: unknown algorithm.
+        ConfigError: unknown algorithm, or a start plan that does not fit the gist.
     """
     if algo not in METHODS:
         raise ConfigError(f"algo: unknown {algo!r}; known: {list(METHODS)}")
     method = METHODS[algo]
-    problem = setup.problem(conventional=conventional)
+    plan = None if start is None else load_trial_plan(start)
+    try:
+        problem = setup.problem(conventional=conventional, start=plan)
+    except ConfigError as exc:  # raised only for a start plan that does not fit
+        raise ConfigError(f"{start}: {exc}") from exc
     opt = make_optimizer(method.optimizer, problem, np.random.default_rng(seed), **(settings or method.settings))
+    label = algo if start is None else f"{algo}, started from {start}"
     with make_executor(workers) as executor:
         state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers,
-                             resume=resume, stop_when_passed=stop_when_passed, method=algo)  # fmt: skip
+                             resume=resume, stop_when_passed=stop_when_passed, method=label)  # fmt: skip
     best = state.optimizer.best_score
     assert best is not None
     return {
         "algo": algo + (" conventional" if conventional else " incremental"), "method": algo,
-        "conventional": conventional, "seed": seed,
+        "conventional": conventional, "seed": seed, "start": None if start is None else str(start),
         "d_m": setup.space.dim, "best_total": best.total, "max_score": setup.space.dim + 1,
         "best_achievement": best.achievement, "passed": f"{best.passed}/{best.n_stages}",
         "trials": state.optimizer.trials, "wall_s": state.wall_s,
@@ -159,7 +167,7 @@ def _cmd_learn(args: argparse.Namespace) -> int:
     print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
           f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}")  # fmt: skip
     summary = learn(setup, args.algo, out, conventional=args.conventional, workers=args.workers,
-                    budget=args.budget, seed=args.seed, resume=args.resume)  # fmt: skip
+                    budget=args.budget, seed=args.seed, resume=args.resume, start=args.start)  # fmt: skip
     print(f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "
           f"{summary['best_achievement']:.2f}, stages {summary['passed']}) after {summary['trials']} trials, "
           f"{summary['wall_s']:.1f} s")  # fmt: skip
@@ -194,6 +202,10 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument("--workers", type=int, default=2, help="trial processes (default 2)")
     p.add_argument("--budget", type=int, default=4000,
                    help="most trials (default 4000, the thesis's); PSO and CMA-ES search until it is spent")
+    p.add_argument("--start", metavar="PLAN.yaml",
+                   help="start from a plan learned with the same gist for another object (e.g. the cylinder's "
+                   "for the thinner cylinder) instead of the demonstration: the local PSO and CMA-ES search around "
+                   "it in every stage; pso and lsrs start one particle there, as they do at the demonstration")
     p.add_argument("--frames", type=int, help="frames per trial (default: the task's)")
     p.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                    help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)")

@@ -310,14 +310,34 @@ class LearningSetup:
     space: ParameterSpace
     evaluator: TrialEvaluator
 
-    def problem(self, conventional: bool = False) -> SearchProblem:
+    def problem(self, conventional: bool = False, start: TrialPlan | None = None) -> SearchProblem:
         """The optimiser's view: gist bounds and incremental (1*, 2*), or the conventional
         algorithms' two-sided bounds with every dimension active.
+
+        ``start``: a plan learned with the same gist, for another object or scene (the
+        cylinder's for the thinner cylinder); the search starts from its parameters in every
+        stage instead of the demonstration's (``handio learn --start``).
+
+        Raises:
+            ConfigError: ``start`` has other motions than the gist's, or a parameter outside
+                the bounds.
         """
         s = self.space
         lo, up = s.bounds("conventional" if conventional else "gist")
-        return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, np.clip(s.x0, lo, up),
-                             incremental=not conventional, max_score=s.dim + 1.0)  # fmt: skip
+        if start is None:
+            return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, np.clip(s.x0, lo, up),
+                                 incremental=not conventional, max_score=s.dim + 1.0)  # fmt: skip
+        try:
+            x0 = s.encode(start.motions)
+        except ValueError as exc:
+            raise ConfigError(f"start plan: {exc} (a plan of another gist?)") from exc
+        outside = np.flatnonzero((x0 < lo) | (x0 > up))
+        if len(outside):
+            d = int(outside[0])
+            raise ConfigError(f"start plan: {s.names[d]} = {x0[d]:.4g} is outside its bounds "
+                              f"[{lo[d]:.4g}, {up[d]:.4g}] ({len(outside)} parameters outside)")  # fmt: skip
+        return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, x0, incremental=not conventional,
+                             max_score=s.dim + 1.0, learned_start=True)  # fmt: skip
 
 
 def setup_task(

@@ -33,9 +33,11 @@ class SearchProblem:
         searchable: per dimension, False for dummies and fixed joints (never changed).
         stage: per dimension, the stage that first proves it (0-based).
         is_time: per dimension, True for a normalised start time (steps differ from angles').
-        x0: the demonstration's initial values.
+        x0: the initial values: the demonstration's, or a learned plan's (``learned_start``).
         incremental: 2* on: only the dimensions of the passed stages plus the current one move.
         max_score: the best possible ``S_t`` (``d_m + 1``); reaching it ends the search.
+        learned_start: ``x0`` is a learned plan's (``handio learn --start``), a robot's motions
+            in every stage, so a local search starts there in every stage (:attr:`grown_start`).
     """
 
     lower: np.ndarray
@@ -46,6 +48,7 @@ class SearchProblem:
     x0: np.ndarray
     incremental: bool = True
     max_score: float = float("inf")
+    learned_start: bool = False
 
     def __post_init__(self) -> None:
         n = len(self.lower)
@@ -85,12 +88,16 @@ class SearchProblem:
     @property
     def grown_start(self) -> np.ndarray:
         """Where a local search starts: the demonstration's values for the first stage, the
-        null motion (:attr:`still`) for the later ones.
+        null motion (:attr:`still`) for the later ones; a learned plan's (``learned_start``)
+        for every stage.
 
         The stage before a later one ends in a grasp it has just proved; the demonstration's
         changes for the later stages are a human's, many times what a robot's object may take
-        (see :mod:`gist.learn.cmaes`), while small changes keep the object and can grow.
+        (see :mod:`gist.learn.cmaes`), while small changes keep the object and can grow. A
+        plan learned for another object of the same gist already holds a robot's changes.
         """
+        if self.learned_start:
+            return self.x0
         return np.where(self.stage > 0, self.still, self.x0)
 
     def uniform(self, rng: np.random.Generator, n: int) -> np.ndarray:

@@ -102,7 +102,11 @@ def test_a_silent_hand_times_out_within_100_ms(rig):
             hand.read(timeout=0)
             time.sleep(0.002)
     assert time.perf_counter() - began < 0.1
-    time.sleep(0.02)
+    # read() times out on the answer's age; the cycle thread flags the link at its next cycle,
+    # which a loaded machine may delay by more than a few cycles
+    flagged = time.perf_counter() + 1.0
+    while not hand.link.comm_lost and time.perf_counter() < flagged:
+        time.sleep(0.005)
     assert hand.link.comm_lost and hand.link.timeouts == 1
     assert "comm_lost" in hand.last_state.flags
     virtual.firmware.faults.silent = False

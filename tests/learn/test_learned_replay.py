@@ -3,8 +3,9 @@
 The learned cylinder file is incremental CMA-ES's result (seed 0, benchmarks/learning.py, before
 the rule that keeps a strategy across a stage without new dimensions; see the file's header); the
 hand-designed file, mapped into the learning's parameter space, shows the maximum is reachable
-inside the gist's bounds by a second, different solution. The learned star prism file is
-``cma-close``'s seed 0 (its header has the command).
+inside the gist's bounds by a second, different solution. The learned thinner cylinder file
+is ``pso-close``'s seed 2, started from the learned cylinder file; the learned star prism file is
+``cma-close``'s seed 0 (their headers have the commands).
 """
 
 import numpy as np
@@ -35,6 +36,22 @@ def test_learned_cylinder_rotation_replays_and_turns_the_rod_as_tab_6_1_says():
             if c.criterion.kind in ("contact", "position_within"):
                 assert c.fraction == 1.0, (stage.index, c.criterion.describe())
     assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(41.0)
+
+
+def test_learned_thinner_cylinder_rotation_replays_within_the_force_window():
+    plan = load_trial_plan(config_path("trials", "thin_cylinder_rotation_learned.yaml"))
+    setup = setup_task("thin_cylinder_rotation", most_popular_gist("screw_cap"))
+    with open_hand("mujoco://thin_cylinder?seed=0") as hand:
+        record = stream_trial(hand, plan, observer=hand)
+    samples = frame_samples(record.states, record.world, plan.frames)
+    check = check_trial(setup.evaluator.script, samples, stop_at_failure=False)
+    assert [stage.passed for stage in check.stages] == [True] * 3
+    assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(41.0)
+    turn = next(c for c in check.stages[1].criteria if c.criterion.kind == "rotation")
+    assert turn.value == pytest.approx(92.2, abs=0.1)  # the file header's figure
+    for finger in ("TH", "FF", "MF", "RF"):  # at every frame, not only at the samples
+        force = np.asarray(samples.signals[f"force.{finger}"].values, dtype=float)
+        assert np.all((force >= 0.05) & (force <= 10.0)), finger
 
 
 def test_learned_star_prism_gait_replays_and_passes_every_stage():

@@ -1,3 +1,4 @@
+import dataclasses
 import pickle
 
 import numpy as np
@@ -100,6 +101,18 @@ def test_local_pso_starts_around_the_demonstration_and_the_null_motion():
     assert np.allclose(opt.x, problem.clip(start), atol=1e-5)
     assert np.all(np.abs(opt.v) <= 1e-6 * (problem.upper - problem.lower))
     assert np.all(opt.x[:, ~problem.searchable] == problem.x0[~problem.searchable])
+
+
+@pytest.mark.parametrize("algo", ["pso", "cma"])
+def test_a_learned_start_starts_every_stage_at_the_plan_not_at_the_null_motion(algo):
+    demo, _ = make_problem()
+    problem = dataclasses.replace(demo, learned_start=True)  # x0 as a plan learned for another object
+    later = problem.stage > 0
+    assert np.array_equal(problem.grown_start, problem.x0)
+    assert not np.array_equal(demo.grown_start[later], problem.x0[later])
+    settings = {"n_particles": 50, "start_spread": 1e-6, "demo_particles": 0} if algo == "pso" else {}
+    xs = make_optimizer(algo, problem, np.random.default_rng(0), **settings).ask()
+    assert np.allclose(xs[:, later], problem.x0[later], atol=1e-5)  # CMA-ES: exactly, not yet searched
 
 
 def test_asynchronous_pso_reorganises_the_cluster_after_each_batch():

@@ -10,6 +10,7 @@ import pytest
 from gist.learn import make_optimizer
 from handio.cli import main
 from handio.cli_learn import add_learn_parser, learn, most_popular_gist
+from handio.config import config_path
 from handio.controller import load_trial_plan
 from handio.errors import ConfigError
 from handio.learning import TASKS, SerialExecutor, read_log, run_learning, setup_task, stalls
@@ -78,6 +79,28 @@ def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
     assert plan.scene == "cylinder" and len(plan.motions) == len(setup.space.motions)
     best = json.loads((tmp_path / "whole" / "best.json").read_text())
     assert best["d_m"] == setup.space.dim and len(best["best_x"]) == setup.space.dim
+
+
+def test_a_start_plan_of_the_same_gist_starts_the_search_and_others_are_refused(tmp_path):
+    thin = setup_task("thin_cylinder_rotation", most_popular_gist("screw_cap"), frames=10)
+    learned = config_path("trials", "cylinder_rotation_learned.yaml")  # learned on the thicker rod
+    plan = load_trial_plan(learned)
+    problem = thin.problem(start=plan)
+    assert problem.learned_start and np.array_equal(problem.x0, thin.space.encode(plan.motions))
+    assert not np.array_equal(problem.x0, thin.problem().x0)
+    with pytest.raises(ConfigError, match=r"43 commands for a space of 9 motions \(a plan of another gist\?\)"):
+        thin.problem(start=load_trial_plan(config_path("trials", "star_prism_gaiting_learned.yaml")))
+    first = plan.motions[0]
+    joint = next(iter(first.delta))
+    sign = -1 if first.delta[joint] > 0 else 1  # against the meta motion's one-sided bound
+    flipped = plan.model_copy(update={"motions": (
+        first.model_copy(update={"delta": {**first.delta, joint: sign * 0.5}}), *plan.motions[1:])})
+    with pytest.raises(ConfigError, match=rf"start plan: 0:{first.finger}\w*\.{joint} = {sign * 0.5:g} is outside"):
+        thin.problem(start=flipped)
+    learn(thin, "cma", tmp_path, workers=1, budget=2, start=learned)
+    assert f"started from {learned}" in (tmp_path / "best_plan.yaml").read_text().splitlines()[0]
+    with pytest.raises(ConfigError, match=r"another run: the parameters' start values differ"):
+        learn(thin, "cma", tmp_path, workers=1, budget=4, resume=True)  # from the demonstration
 
 
 def _entry(trials, best, passed=1):
