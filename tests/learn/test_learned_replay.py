@@ -20,14 +20,19 @@ from handio.registry import open_hand
 from handio.trial_io import frame_samples
 
 
-def test_learned_cylinder_rotation_replays_and_turns_the_rod_as_tab_6_1_says():
-    plan = load_trial_plan(config_path("trials", "cylinder_rotation_learned.yaml"))
-    setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
-    script = setup.evaluator.script
-    with open_hand("mujoco://cylinder?seed=0") as hand:
+def _replay(task, demo, plan_file):
+    """A committed plan streamed on its scene, sampled per frame and checked against its task
+    at every stage (not stopping at a failed one); returns the setup, samples and check."""
+    plan = load_trial_plan(config_path("trials", plan_file))
+    setup = setup_task(task, most_popular_gist(demo))
+    with open_hand(f"mujoco://{plan.scene}?seed=0") as hand:
         record = stream_trial(hand, plan, observer=hand)
     samples = frame_samples(record.states, record.world, plan.frames)
-    check = check_trial(script, samples, stop_at_failure=False)
+    return setup, samples, check_trial(setup.evaluator.script, samples, stop_at_failure=False)
+
+
+def test_learned_cylinder_rotation_replays_and_turns_the_rod_as_tab_6_1_says():
+    setup, _, check = _replay("cylinder_rotation", "screw_cap", "cylinder_rotation_learned.yaml")
     assert check.first_failed_stage is None and all(stage.passed for stage in check.stages)
     turn = next(c for c in check.stages[1].criteria if c.criterion.kind == "rotation")
     assert abs(turn.value) >= 90.0
@@ -39,12 +44,7 @@ def test_learned_cylinder_rotation_replays_and_turns_the_rod_as_tab_6_1_says():
 
 
 def test_learned_thinner_cylinder_rotation_replays_within_the_force_window():
-    plan = load_trial_plan(config_path("trials", "thin_cylinder_rotation_learned.yaml"))
-    setup = setup_task("thin_cylinder_rotation", most_popular_gist("screw_cap"))
-    with open_hand("mujoco://thin_cylinder?seed=0") as hand:
-        record = stream_trial(hand, plan, observer=hand)
-    samples = frame_samples(record.states, record.world, plan.frames)
-    check = check_trial(setup.evaluator.script, samples, stop_at_failure=False)
+    setup, samples, check = _replay("thin_cylinder_rotation", "screw_cap", "thin_cylinder_rotation_learned.yaml")
     assert [stage.passed for stage in check.stages] == [True] * 3
     assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(41.0)
     turn = next(c for c in check.stages[1].criteria if c.criterion.kind == "rotation")
@@ -55,12 +55,7 @@ def test_learned_thinner_cylinder_rotation_replays_within_the_force_window():
 
 
 def test_learned_star_prism_gait_replays_and_passes_every_stage():
-    plan = load_trial_plan(config_path("trials", "star_prism_gaiting_learned.yaml"))
-    setup = setup_task("star_prism_gaiting", most_popular_gist("star_prism"))
-    with open_hand("mujoco://star_prism?seed=0") as hand:
-        record = stream_trial(hand, plan, observer=hand)
-    samples = frame_samples(record.states, record.world, plan.frames)
-    check = check_trial(setup.evaluator.script, samples, stop_at_failure=False)
+    setup, samples, check = _replay("star_prism_gaiting", "star_prism", "star_prism_gaiting_learned.yaml")
     assert [stage.passed for stage in check.stages] == [True] * 8
     assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(200.0)
     angle = np.degrees(np.asarray(samples.signals["object.rotation"].values, dtype=float))
