@@ -324,20 +324,19 @@ class LearningSetup:
         """
         s = self.space
         lo, up = s.bounds("conventional" if conventional else "gist")
-        if start is None:
-            return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, np.clip(s.x0, lo, up),
-                                 incremental=not conventional, max_score=s.dim + 1.0)  # fmt: skip
-        try:
-            x0 = s.encode(start.motions)
-        except ValueError as exc:
-            raise ConfigError(f"start plan: {exc} (a plan of another gist?)") from exc
-        outside = np.flatnonzero((x0 < lo) | (x0 > up))
-        if len(outside):
-            d = int(outside[0])
-            raise ConfigError(f"start plan: {s.names[d]} = {x0[d]:.4g} is outside its bounds "
-                              f"[{lo[d]:.4g}, {up[d]:.4g}] ({len(outside)} parameters outside)")  # fmt: skip
+        x0 = np.clip(s.x0, lo, up)
+        if start is not None:
+            try:
+                x0 = s.encode(start.motions)
+            except ValueError as exc:
+                raise ConfigError(f"start plan: {exc} (a plan of another gist?)") from exc
+            outside = np.flatnonzero((x0 < lo) | (x0 > up))
+            if len(outside):
+                d = int(outside[0])
+                raise ConfigError(f"start plan: {s.names[d]} = {x0[d]:.4g} is outside its bounds "
+                                  f"[{lo[d]:.4g}, {up[d]:.4g}] ({len(outside)} parameters outside)")  # fmt: skip
         return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, x0, incremental=not conventional,
-                             max_score=s.dim + 1.0, learned_start=True)  # fmt: skip
+                             max_score=s.dim + 1.0, learned_start=start is not None)  # fmt: skip
 
 
 def setup_task(
