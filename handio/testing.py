@@ -5,6 +5,9 @@ run it in their own CI::
 
     from handio.testing import check_hand
     check_hand(lambda: MyHand(...))
+
+:func:`eventually` waits for what a driver's threads do, for tests that must hold on a loaded
+machine.
 """
 
 from __future__ import annotations
@@ -21,6 +24,18 @@ from handio.registry import BackendURL
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.types import HandState, TactileReading
+
+
+def eventually(condition: Callable[[], bool], timeout: float = 2.0) -> bool:
+    """Poll ``condition`` every 5 ms until it holds or ``timeout`` s pass; its last value.
+
+    A driver's cycle and receive threads run at 500 Hz to 1 kHz; on a loaded machine a cycle may
+    come tens of milliseconds late, so a test waits for what a cycle does, not a fixed time.
+    """
+    deadline = time.perf_counter() + timeout
+    while not condition() and time.perf_counter() < deadline:
+        time.sleep(0.005)
+    return condition()
 
 
 def check_hand(open_hand: Callable[[], HandInterface], *, read_timeout: float = 1.0) -> None:

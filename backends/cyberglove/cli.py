@@ -46,7 +46,7 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--split-writes", action="store_true", help="write records in random pieces")
     p.add_argument(
         "--fault", action="append", default=[], metavar="NAME@RECORD",
-        help="inject a fault when RECORD records have been sent (repeatable)",
+        help="inject a fault into record RECORD, counted from 0 (repeatable)",
     )  # fmt: skip
     p.add_argument("--state", action="append", default=[], choices=sorted(STATES))
     p.add_argument("--duration", type=float, help="stop after this many seconds")
@@ -92,16 +92,15 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
             f"CyberGlove emulator ({args.sensors} sensors, source {emulator.source.name}) on "
             f"{emulator.port}; Ctrl-C stops\n"
         )
+        for at, name in schedule:
+            if name in FAULTS:
+                emulator.inject(name, at=at)
+        unplugs = [(at, name) for at, name in schedule if name not in FAULTS]
         try:
             while end is None or time.monotonic() < end:
-                while schedule and emulator.sent_count >= schedule[0][0]:
-                    _, name = schedule.pop(0)
-                    if name == "vanish":
-                        emulator.vanish()
-                    elif name == "replug":
-                        emulator.vanish(replug_after=1.0)
-                    else:
-                        emulator.inject(name)
+                while unplugs and emulator.next_record >= unplugs[0][0]:
+                    _, name = unplugs.pop(0)
+                    emulator.vanish(replug_after=1.0 if name == "replug" else None)
                 time.sleep(0.005)
         except KeyboardInterrupt:
             pass

@@ -234,6 +234,7 @@ class GloveEmulator:
         self._stream: str | None = None  # "S", "1S" or None
         self._initial_stream = ("1S" if glove3 else "S") if stream_at_open else None
         self._one_shot: deque[str] = deque()
+        self._scheduled: dict[int, str] = {}  # frame index -> fault (inject(at=...))
         self._states: set[str] = set()
         self._lock = threading.Lock()
         self._frame = 0
@@ -286,16 +287,31 @@ class GloveEmulator:
         return self._stream
 
     # -- faults ------------------------------------------------------------------------------
-    def inject(self, fault: str, count: int = 1) -> None:
-        """Apply a one-shot fault (:data:`FAULTS`) to each of the next ``count`` records.
+    @property
+    def next_record(self) -> int:
+        """The frame index of the next record the glove writes (``sent`` logs the index)."""
+        return self._frame
+
+    def inject(self, fault: str, count: int = 1, *, at: int | None = None) -> None:
+        """Apply a one-shot fault (:data:`FAULTS`) to each of the next ``count`` records, or to
+        the ``count`` records from frame index ``at`` on.
+
+        ``at`` places a fault on a record whatever the reader's lag: records written before the
+        reader caught up would otherwise take the "next" fault.
 
         Raises:
-            ValueError: an unknown fault name (the message lists the known ones).
+            ValueError: an unknown fault name (the message lists the known ones), or an ``at``
+                that is already written.
         """
         if fault not in FAULTS:
             raise ValueError(f"fault: unknown {fault!r}; known: {sorted(FAULTS)}")
         with self._lock:
-            self._one_shot.extend([fault] * count)
+            if at is None:
+                self._one_shot.extend([fault] * count)
+                return
+            if at < self._frame:
+                raise ValueError(f"at: record {at} is already written (next is {self._frame})")
+            self._scheduled.update({i: fault for i in range(at, at + count)})
 
     def set_state(self, state: str, on: bool = True) -> None:
         """Switch a persistent fault state (:data:`STATES`) on or off.
@@ -578,11 +594,13 @@ class GloveEmulator:
 
     # -- records -----------------------------------------------------------------------------
     def _emit(self, kind: str) -> None:
-        """Build and write one record (``"S"``, ``"G"``, ``"1S"`` or ``"1G"``)."""
+        """Build and write one record (``"S"``, ``"G"``, ``"1S"`` or ``"1G"``), under the lock."""
         s = self._settings
-        fault = self._one_shot.popleft() if self._one_shot else None
         index = self._frame
         self._frame += 1
+        fault = self._scheduled.pop(index, None)
+        if fault is None and self._one_shot:
+            fault = self._one_shot.popleft()
         if kind in ("1S", "1G"):
             values = self.source.counts(index, 12)
             if fault == "over_range":

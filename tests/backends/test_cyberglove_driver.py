@@ -21,6 +21,7 @@ from handio.errors import (
     ProtocolError,
 )
 from handio.registry import open_glove
+from handio.testing import eventually
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 
@@ -37,6 +38,11 @@ def sent_values(emu: GloveEmulator) -> list[tuple[int, ...]]:
 
 def raw(sample) -> tuple[int, ...]:
     return tuple(int(v) for v in sample.raw)
+
+
+# Reads within which an injected fault must show: the records the glove wrote before the fault
+# (more on a loaded machine, where the reader lags) come first.
+READ_BOUND = 200
 
 
 def test_ii_stream_reads_the_values_sent(emulator):
@@ -108,10 +114,10 @@ def test_url_option_errors():
 def test_garbage_and_misaligned_records_resync_and_count(emulator):
     with CyberGlove(emulator.port, rate=100, timestamp=True, status=True) as glove:
         glove.read(1.0)
-        for fault in ("garbage", "insert_byte", "drop_byte", "garbage_burst", "truncate"):
-            emulator.inject(fault)
-            glove.read(1.0)  # a good record in between keeps the faults apart
-            glove.read(1.0)
+        first = emulator.next_record + 3  # past the records written while this line runs
+        for i, fault in enumerate(("garbage", "insert_byte", "drop_byte", "garbage_burst", "truncate")):
+            emulator.inject(fault, at=first + 3 * i)  # good records in between keep the faults apart
+        assert eventually(lambda: glove.read(1.0) is not None and glove.stats.resyncs >= 5, timeout=5.0)
         samples = [glove.read(1.0) for _ in range(5)]
         stats = glove.stats
     sent = set(sent_values(emulator))
@@ -119,6 +125,13 @@ def test_garbage_and_misaligned_records_resync_and_count(emulator):
     assert stats.garbage_bytes == 208 and stats.resyncs == 5
     assert stats.dropped == 3  # inserted, dropped, truncated
     assert stats.missed == 3  # the glove's clock agrees
+
+
+def test_a_fault_at_a_record_already_written_is_refused(emulator):
+    with CyberGlove(emulator.port, rate=100) as glove:
+        glove.read(1.0)
+        with pytest.raises(ValueError, match=r"at: record 0 is already written \(next is \d+\)"):
+            emulator.inject("garbage", at=0)
 
 
 def test_split_writes_lose_nothing():
@@ -133,7 +146,7 @@ def test_truncated_record_at_stream_end_times_out_and_counts(emulator):
         glove.read(1.0)
         emulator.inject("truncate_end")
         with pytest.raises(DeviceTimeout, match="no record within 0.3 s"):
-            for _ in range(10):
+            for _ in range(READ_BOUND):
                 glove.read(0.3)
         assert glove.stats.dropped == 1
 
@@ -143,11 +156,11 @@ def test_error_g_raises_protocol_error_and_glove_goes_on(emulator):
         glove.read(1.0)
         emulator.inject("error_g")
         with pytest.raises(ProtocolError, match="glove not plugged into the interface unit"):
-            for _ in range(10):
+            for _ in range(READ_BOUND):
                 glove.read(1.0)
         emulator.inject("error_s")
         with pytest.raises(ProtocolError, match="sampling period too short"):
-            for _ in range(10):
+            for _ in range(READ_BOUND):
                 glove.read(1.0)
         glove.read(1.0)
         assert glove.stats.errors == 2
@@ -158,7 +171,14 @@ def test_iii_faults(emulator):
         glove.read(1.0)
         for fault in ("noise", "over_range", "zero", "truncate", "insert_byte"):
             emulator.inject(fault)
-        samples = [glove.read(1.0) for _ in range(10)]
+        samples = []
+
+        def all_four_dropped() -> bool:
+            samples.append(glove.read(1.0))
+            return glove.stats.dropped >= 4
+
+        assert eventually(all_four_dropped, timeout=5.0)
+        samples += [glove.read(1.0) for _ in range(5)]
         stats = glove.stats
     assert all(raw(s) in set(sent_values(emulator)) for s in samples)
     assert stats.dropped == 4 and stats.missed == 4

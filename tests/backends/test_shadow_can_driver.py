@@ -17,7 +17,7 @@ from handio.errors import ConfigError, DeviceTimeout, HandInitializationError, H
 from handio.registry import open_hand
 from handio.safety import SafetyConfig
 from handio.spec import load_hand_spec
-from handio.testing import check_hand
+from handio.testing import check_hand, eventually
 from handio.types import WatchdogState
 
 _channels = itertools.count()
@@ -55,12 +55,13 @@ def test_conformance(rig, bus):
 def test_targets_reach_the_hand_and_the_state_follows(rig):
     hand, virtual, _ = rig("fd", rate_hz=500)
     goal = (hand.spec.actuator_lower + hand.spec.actuator_upper) / 2
-    deadline = time.perf_counter() + 1.5
-    while time.perf_counter() < deadline:
+
+    def near_goal() -> bool:
         hand.command(goal)
-        time.sleep(0.02)
+        return np.allclose(hand.spec.actuator_positions(hand.read().positions), goal, atol=0.01)
+
+    assert eventually(near_goal, timeout=5.0)
     state = hand.read()
-    np.testing.assert_allclose(hand.spec.actuator_positions(state.positions), goal, atol=0.01)
     assert state.watchdog is WatchdogState.ACTIVE and not any("halted" in f for f in state.flags)
     assert hand.slow_data(PALM, SlowId.DEMANDS_OUTSIDE_LIMITS) == 0
     assert set(state.tactile) == set(hand.spec.finger_names)
@@ -102,12 +103,8 @@ def test_a_silent_hand_times_out_within_100_ms(rig):
             hand.read(timeout=0)
             time.sleep(0.002)
     assert time.perf_counter() - began < 0.1
-    # read() times out on the answer's age; the cycle thread flags the link at its next cycle,
-    # which a loaded machine may delay by more than a few cycles
-    flagged = time.perf_counter() + 1.0
-    while not hand.link.comm_lost and time.perf_counter() < flagged:
-        time.sleep(0.005)
-    assert hand.link.comm_lost and hand.link.timeouts == 1
+    # read() times out on the answer's age; the cycle thread flags the link at its next cycle
+    assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == 1
     assert "comm_lost" in hand.last_state.flags
     virtual.firmware.faults.silent = False
     hand.read(timeout=1.0)
@@ -121,7 +118,7 @@ def test_garbage_on_the_bus_is_counted_not_fatal(rig):
         for ident, data in ((0x7AB, b"\x01"), (0x130, b"\x00\x01"), (0x100, bytes(3))):
             noise.send(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
         noise.send(can.Message(arbitration_id=0x1ABCDE, data=bytes(8), is_extended_id=True))
-        time.sleep(0.1)
+        eventually(lambda: hand.link.protocol_errors >= 4)
         assert hand.link.protocol_errors == 4
         assert hand.read().errors == 4
     finally:
@@ -131,14 +128,12 @@ def test_garbage_on_the_bus_is_counted_not_fatal(rig):
 def test_limp_watchdog_lets_the_hand_halt_its_motors(rig):
     hand, virtual, _ = rig("fd", safety=SafetyConfig(watchdog_timeout=0.1, watchdog_action="limp"))
     hand.command(np.zeros(20))
-    time.sleep(0.3)  # no more commands: host watchdog (0.1 s), then the motors' 20 ms
-    state = hand.read()
-    assert state.watchdog is WatchdogState.LIMP
-    assert sum(f.endswith(":halted") for f in state.flags) == 20
+    # no more commands: the host watchdog (0.1 s), then the motors' own 20 ms
+    assert eventually(lambda: hand.read().watchdog is WatchdogState.LIMP)
+    assert eventually(lambda: sum(f.endswith(":halted") for f in hand.read().flags) == 20)
     np.testing.assert_allclose(virtual.firmware.halted_at - virtual.firmware.last_demand, 0.020)
     hand.command(np.zeros(20))
-    time.sleep(0.05)
-    assert not any(f.endswith(":halted") for f in hand.read().flags)
+    assert eventually(lambda: not any(f.endswith(":halted") for f in hand.read().flags))
 
 
 def test_biotac_tactile_over_the_hands_frames(rig):
@@ -161,11 +156,11 @@ class HeldPlant(FirstOrderPlant):
 
 
 def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
-    # 5 fresh PDC samples: 6 rotations of 11 cycles = 0.13 s at 500 Hz; the object comes at 1.5 s,
+    # 5 fresh PDC samples: 6 rotations of 11 cycles = 0.13 s at 500 Hz; the object comes at 3 s,
     # a margin that holds on a loaded machine.
-    hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5, plant=HeldPlant(load_hand_spec()), place_after=1.5)
+    hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5, plant=HeldPlant(load_hand_spec()), place_after=3.0)
     assert "FF:taring" in hand.read().flags
-    hand.wait_tared(1.0)
+    hand.wait_tared(2.5)
     state = hand.read()
     assert hand.tared and not any(f.endswith(":taring") for f in state.flags)
     assert {r.level for r in state.tactile.values()} == {0}
@@ -173,12 +168,15 @@ def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
     deadline = time.monotonic() + 5.0
     while not virtual.firmware.placed(time.perf_counter()) and time.monotonic() < deadline:
         time.sleep(0.05)
-    time.sleep(0.3)  # status rotations with the object held
-    levels = {f: r.level for f, r in hand.read().tactile.items()}
-    assert levels["FF"] >= 3 and levels["TH"] >= 3 and levels["MF"] == 0
+
+    def pressed() -> bool:  # the status rotations have carried the held object's PDC
+        tactile = hand.read().tactile
+        return tactile["FF"].level >= 3 and tactile["TH"].level >= 3
+
+    assert eventually(pressed) and hand.read().tactile["MF"].level == 0
     hand.tare()  # re-taring now, with the object held, puts it in the baseline
     assert not hand.tared
-    hand.wait_tared(1.0)
+    hand.wait_tared(2.5)
     assert {r.level for r in hand.read().tactile.values()} == {0}
 
 

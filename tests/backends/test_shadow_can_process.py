@@ -31,6 +31,7 @@ import pytest
 from backends.shadow_can import ShadowCanHand
 from handio.errors import DeviceTimeout
 from handio.safety import SafetyConfig
+from handio.testing import eventually
 from handio.types import WatchdogState
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
@@ -187,8 +188,8 @@ def test_killed_hand_times_out_within_100_ms(bench):
             host.read(timeout=0)
             time.sleep(0.002)
     assert time.perf_counter() - killed < 0.100
-    time.sleep(0.03)
-    assert host.link.comm_lost and host.link.timeouts == before + 1
+    # read() times out on the answer's age; the cycle thread flags the link at its next cycle
+    assert eventually(lambda: host.link.comm_lost) and host.link.timeouts == before + 1
     assert "comm_lost" in host.last_state.flags
 
 
@@ -198,10 +199,9 @@ def test_watchdog_halts_motors_20_ms_after_commands_stop(bench):
     for _ in range(20):
         host.command(mid)
         time.sleep(0.02)
-    time.sleep(0.4)  # commands stopped: host watchdog after 0.1 s, then the motors' 20 ms
-    state = host.read()
-    assert state.watchdog is WatchdogState.LIMP
-    assert sum(f.endswith(":halted") for f in state.flags) == 20
+    # commands stopped: the host watchdog after 0.1 s, then the motors' own 20 ms
+    assert eventually(lambda: host.read().watchdog is WatchdogState.LIMP)
+    assert eventually(lambda: sum(f.endswith(":halted") for f in host.read().flags) == 20)
     host.close()
     assert hand_process.stop() == 0
     data = json.loads(report.read_text())
