@@ -96,6 +96,8 @@ def test_dropped_frames_are_lost_cycles_and_targets_stay_in_limits(rig):
 def test_a_silent_hand_times_out_within_100_ms(rig):
     hand, virtual, _ = rig("fd")
     hand.command(np.zeros(20))
+    hand.read()
+    before = hand.link.timeouts  # a loaded machine may already have had a short outage
     virtual.firmware.faults.silent = True
     began = time.perf_counter()
     with pytest.raises(DeviceTimeout, match="no answer from the hand"):
@@ -104,7 +106,7 @@ def test_a_silent_hand_times_out_within_100_ms(rig):
             time.sleep(0.002)
     assert time.perf_counter() - began < 0.1
     # read() times out on the answer's age; the cycle thread flags the link at its next cycle
-    assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == 1
+    assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == before + 1
     assert "comm_lost" in hand.last_state.flags
     virtual.firmware.faults.silent = False
     hand.read(timeout=1.0)
