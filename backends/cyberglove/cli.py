@@ -84,6 +84,13 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
     )
     for state in args.state:
         emulator.set_state(state)
+    for at, name in schedule:  # before the glove starts: a stream at open writes at once
+        if name in FAULTS:
+            try:
+                emulator.inject(name, at=at)
+            except ValueError as exc:
+                raise SystemExit(f"--fault {name}@{at}: {exc}") from None
+    unplugs = [(at, name) for at, name in schedule if name not in FAULTS]
     end = None if args.duration is None else time.monotonic() + args.duration
     with emulator:
         sys.stdout.write(f"{emulator.port}\n")
@@ -92,10 +99,6 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
             f"CyberGlove emulator ({args.sensors} sensors, source {emulator.source.name}) on "
             f"{emulator.port}; Ctrl-C stops\n"
         )
-        for at, name in schedule:
-            if name in FAULTS:
-                emulator.inject(name, at=at)
-        unplugs = [(at, name) for at, name in schedule if name not in FAULTS]
         try:
             while end is None or time.monotonic() < end:
                 while unplugs and emulator.next_record >= unplugs[0][0]:

@@ -301,7 +301,7 @@ class GloveEmulator:
 
         Raises:
             ValueError: an unknown fault name (the message lists the known ones), or an ``at``
-                that is already written.
+                record already written or already given a fault.
         """
         if fault not in FAULTS:
             raise ValueError(f"fault: unknown {fault!r}; known: {sorted(FAULTS)}")
@@ -311,6 +311,9 @@ class GloveEmulator:
                 return
             if at < self._frame:
                 raise ValueError(f"at: record {at} is already written (next is {self._frame})")
+            taken = sorted(set(range(at, at + count)) & set(self._scheduled))
+            if taken:
+                raise ValueError(f"at: record {taken[0]} already takes fault {self._scheduled[taken[0]]!r}")
             self._scheduled.update({i: fault for i in range(at, at + count)})
 
     def set_state(self, state: str, on: bool = True) -> None:

@@ -117,7 +117,12 @@ def test_garbage_and_misaligned_records_resync_and_count(emulator):
         first = emulator.next_record + 3  # past the records written while this line runs
         for i, fault in enumerate(("garbage", "insert_byte", "drop_byte", "garbage_burst", "truncate")):
             emulator.inject(fault, at=first + 3 * i)  # good records in between keep the faults apart
-        assert eventually(lambda: glove.read(1.0) is not None and glove.stats.resyncs >= 5, timeout=5.0)
+
+        def all_five_resynced() -> bool:
+            glove.read(1.0)
+            return glove.stats.resyncs >= 5
+
+        assert eventually(all_five_resynced, timeout=5.0)
         samples = [glove.read(1.0) for _ in range(5)]
         stats = glove.stats
     sent = set(sent_values(emulator))
@@ -127,11 +132,14 @@ def test_garbage_and_misaligned_records_resync_and_count(emulator):
     assert stats.missed == 3  # the glove's clock agrees
 
 
-def test_a_fault_at_a_record_already_written_is_refused(emulator):
+def test_a_fault_at_a_record_written_or_taken_is_refused(emulator):
     with CyberGlove(emulator.port, rate=100) as glove:
         glove.read(1.0)
         with pytest.raises(ValueError, match=r"at: record 0 is already written \(next is \d+\)"):
             emulator.inject("garbage", at=0)
+        emulator.inject("noise", at=1000)
+        with pytest.raises(ValueError, match=r"at: record 1000 already takes fault 'noise'"):
+            emulator.inject("garbage", count=2, at=999)
 
 
 def test_split_writes_lose_nothing():
@@ -291,6 +299,13 @@ def test_emulator_cli_serves_a_glove(tmp_path):
     finally:
         proc.terminate()
         proc.wait(5)
+
+
+def test_emulator_cli_refuses_two_faults_on_one_record():
+    done = subprocess.run([HANDIO, "glove-emulator", "--duration", "1", "--fault", "noise@5", "--fault", "garbage@5"],
+                          capture_output=True, text=True, timeout=30)  # fmt: skip
+    assert done.returncode != 0
+    assert "--fault noise@5: at: record 5 already takes fault 'garbage'" in done.stderr
 
 
 OAI_CLIENT = textwrap.dedent(
