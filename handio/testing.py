@@ -33,9 +33,11 @@ def eventually(condition: Callable[[], bool], timeout: float = 2.0) -> bool:
     come tens of milliseconds late, so a test waits for what a cycle does, not a fixed time.
     """
     deadline = time.perf_counter() + timeout
-    while not condition() and time.perf_counter() < deadline:
+    while not condition():
+        if time.perf_counter() >= deadline:
+            return False
         time.sleep(0.005)
-    return condition()
+    return True
 
 
 def check_hand(open_hand: Callable[[], HandInterface], *, read_timeout: float = 1.0) -> None:

@@ -22,6 +22,7 @@ bringing a new one back under the same ``link`` path, as udev does for a replugg
 from __future__ import annotations
 
 import errno
+import itertools
 import os
 import random
 import select
@@ -233,8 +234,7 @@ class GloveEmulator:
         self._settings = _Settings()
         self._stream: str | None = None  # "S", "1S" or None
         self._initial_stream = ("1S" if glove3 else "S") if stream_at_open else None
-        self._one_shot: deque[str] = deque()
-        self._scheduled: dict[int, str] = {}  # frame index -> fault (inject(at=...))
+        self._faults: dict[int, str] = {}  # frame index -> one-shot fault (inject)
         self._states: set[str] = set()
         self._lock = threading.Lock()
         self._frame = 0
@@ -293,8 +293,8 @@ class GloveEmulator:
         return self._frame
 
     def inject(self, fault: str, count: int = 1, *, at: int | None = None) -> None:
-        """Apply a one-shot fault (:data:`FAULTS`) to each of the next ``count`` records, or to
-        the ``count`` records from frame index ``at`` on.
+        """Apply a one-shot fault (:data:`FAULTS`) to each of the next ``count`` records that
+        have none yet, or to the ``count`` records from frame index ``at`` on.
 
         ``at`` places a fault on a record whatever the reader's lag: records written before the
         reader caught up would otherwise take the "next" fault.
@@ -307,14 +307,16 @@ class GloveEmulator:
             raise ValueError(f"fault: unknown {fault!r}; known: {sorted(FAULTS)}")
         with self._lock:
             if at is None:
-                self._one_shot.extend([fault] * count)
-                return
-            if at < self._frame:
-                raise ValueError(f"at: record {at} is already written (next is {self._frame})")
-            taken = sorted(set(range(at, at + count)) & set(self._scheduled))
-            if taken:
-                raise ValueError(f"at: record {taken[0]} already takes fault {self._scheduled[taken[0]]!r}")
-            self._scheduled.update({i: fault for i in range(at, at + count)})
+                free = (i for i in itertools.count(self._frame) if i not in self._faults)
+                records = list(itertools.islice(free, count))
+            else:
+                if at < self._frame:
+                    raise ValueError(f"at: record {at} is already written (next is {self._frame})")
+                records = list(range(at, at + count))
+                taken = [i for i in records if i in self._faults]
+                if taken:
+                    raise ValueError(f"at: record {taken[0]} already takes fault {self._faults[taken[0]]!r}")
+            self._faults.update(dict.fromkeys(records, fault))
 
     def set_state(self, state: str, on: bool = True) -> None:
         """Switch a persistent fault state (:data:`STATES`) on or off.
@@ -601,9 +603,7 @@ class GloveEmulator:
         s = self._settings
         index = self._frame
         self._frame += 1
-        fault = self._scheduled.pop(index, None)
-        if fault is None and self._one_shot:
-            fault = self._one_shot.popleft()
+        fault = self._faults.pop(index, None)
         if kind in ("1S", "1G"):
             values = self.source.counts(index, 12)
             if fault == "over_range":

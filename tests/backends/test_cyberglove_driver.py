@@ -114,7 +114,7 @@ def test_url_option_errors():
 def test_garbage_and_misaligned_records_resync_and_count(emulator):
     with CyberGlove(emulator.port, rate=100, timestamp=True, status=True) as glove:
         glove.read(1.0)
-        first = emulator.next_record + 3  # past the records written while this line runs
+        first = emulator.next_record + 10  # past the records written meanwhile (0.1 s at 100 Hz)
         for i, fault in enumerate(("garbage", "insert_byte", "drop_byte", "garbage_burst", "truncate")):
             emulator.inject(fault, at=first + 3 * i)  # good records in between keep the faults apart
 
