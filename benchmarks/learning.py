@@ -7,7 +7,8 @@
 Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn with
 where its best S_t stalled (handio.learning.stalls), and per algorithm the mean best S_t against
 its maximum d_m + 1 and the longest stall a passing run sat through. Timings depend on the
-machine's load; the JSON records the worker count.
+machine's load; the JSON records the worker count. A run's trials depend on the versions of
+MuJoCo, cma and NumPy as well as on the code and the seed; the JSON records them.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from handio.cli_learn import METHODS, learn, most_popular_gist
-from handio.learning import TASKS, plot_learning_curves, read_log, setup_task, stalls
+from handio.learning import TASKS, plot_learning_curves, read_log, setup_task, software_versions, stalls
 
 
 def main() -> None:
@@ -73,7 +74,7 @@ def main() -> None:
     except Exception as exc:  # noqa: BLE001 - the chart is optional, the JSON is the result
         summary["chart_error"] = str(exc)
     print(json.dumps({"task": args.task, "d_m": setup.space.dim, "workers": args.workers, "budget": args.budget,
-                      "start": args.start,
+                      "start": args.start, "versions": software_versions(),
                       "wall_s": time.perf_counter() - began, "summary": summary, "runs": runs}, indent=1))  # fmt: skip
 
 

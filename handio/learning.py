@@ -27,11 +27,13 @@ import json
 import math
 import os
 import pickle
+import platform
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any, Protocol, TextIO, runtime_checkable
 
@@ -570,6 +572,26 @@ def run_learning(
     return state
 
 
+LEARNING_PACKAGES = ("numpy", "mujoco", "cma")
+"""The packages whose versions a learning run's trials depend on: the same seed and code give
+another run under another MuJoCo (contact dynamics), ``cma`` (its sampling and adaptation) or
+NumPy (its random streams)."""
+
+
+def software_versions() -> dict[str, str]:
+    """Python's and :data:`LEARNING_PACKAGES`' versions (``"absent"`` for one not installed),
+    written into ``best.json`` and ``benchmarks/learning.py``'s JSON so a figure can be rerun
+    under the software that gave it.
+    """
+    found = {"python": platform.python_version()}
+    for name in LEARNING_PACKAGES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = "absent"
+    return found
+
+
 def write_result(setup: LearningSetup, state: RunState, out: Path, method: str | None = None) -> None:
     """Write ``best_plan.yaml`` (for ``handio sim --play``; its header names ``method``, by
     default the optimiser) and ``best.json``.
@@ -587,6 +609,7 @@ def write_result(setup: LearningSetup, state: RunState, out: Path, method: str |
         "best_score": None if opt.best_score is None else asdict(opt.best_score),
         "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
         "names": list(setup.space.names), "best_x": opt.best_x.tolist(), "x0": setup.space.x0.tolist(),
+        "versions": software_versions(),
     }  # fmt: skip
     (out / "best.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
 

@@ -5,8 +5,9 @@
 # second checkpoint, stays within 5 cm, and all four fingertips touch it at every frame. The
 # later stages' joint changes grew from the null motion (gist/learn/cmaes.py, grow_from). It was
 # learned before CMA-ES kept its strategy across a passed stage that adds no dimension; with that
-# rule seed 0 passes after 2,676 trials with a plan that turns 91.6 degrees by the checkpoint. This
-# file keeps the earlier plan for its wider margin over the 90 degrees.
+# rule seed 0 passed after 2,676 trials with a plan that turns 91.6 degrees by the checkpoint, and
+# after 1,340 under the MuJoCo, cma and NumPy of 2026-12-18 (benchmarks/LEARNING.md). This file
+# keeps the earlier plan for its wider margin over the 90 degrees.
 # Replay: handio sim cylinder --play configs/trials/cylinder_rotation_learned.yaml
 scene: cylinder
 frames: 60

@@ -3,7 +3,10 @@
 import dataclasses
 import json
 import pickle
+import platform
 
+import cma
+import mujoco
 import numpy as np
 import pytest
 
@@ -79,6 +82,9 @@ def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
     assert plan.scene == "cylinder" and len(plan.motions) == len(setup.space.motions)
     best = json.loads((tmp_path / "whole" / "best.json").read_text())
     assert best["d_m"] == setup.space.dim and len(best["best_x"]) == setup.space.dim
+    # the software the trials depend on: a rerun under other versions is another run
+    assert best["versions"] == {"python": platform.python_version(), "numpy": np.__version__,
+                                "mujoco": mujoco.__version__, "cma": cma.__version__}  # fmt: skip
 
 
 def test_a_start_plan_of_the_same_gist_starts_the_search_and_others_are_refused(tmp_path):
