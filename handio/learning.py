@@ -30,6 +30,7 @@ import pickle
 import platform
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -413,10 +414,30 @@ def make_executor(workers: int | None = None) -> Executor:
 # The learning loop
 
 
+LEARNING_PACKAGES = ("numpy", "mujoco", "cma")
+"""The packages whose versions a learning run's trials depend on: the same seed and code give
+another run under another MuJoCo (contact dynamics), ``cma`` (its sampling and adaptation) or
+NumPy (its random streams)."""
+
+
+def software_versions() -> dict[str, str]:
+    """Python's and :data:`LEARNING_PACKAGES`' versions (``"absent"`` for one not installed),
+    written into ``best.json`` and ``benchmarks/learning.py``'s JSON so a figure can be rerun
+    under the software that gave it.
+    """
+    found = {"python": platform.python_version()}
+    for name in LEARNING_PACKAGES:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = "absent"
+    return found
+
+
 @dataclass
 class RunState:
-    """What a checkpoint holds: the optimiser, the trials it searches (task and trial settings)
-    and the log so far.
+    """What a checkpoint holds: the optimiser, the trials it searches (task and trial settings),
+    the log so far, and the software versions the run started under (:func:`software_versions`).
     """
 
     optimizer: Optimizer
@@ -425,6 +446,7 @@ class RunState:
     wall_s: float = 0.0
     first_pass_trials: int | None = None
     first_pass_wall_s: float | None = None
+    versions: dict[str, str] = field(default_factory=software_versions)
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
@@ -485,6 +507,20 @@ def _check_same_run(saved: RunState, asked: Optimizer, trial: dict[str, Any], pa
         )
 
 
+def _warn_other_software(saved: RunState, path: Path) -> None:
+    """Warn when a run resumes under other versions than it started under: it goes on, but its
+    further trials are not the ones the run would have had (checkpoints from before the versions
+    were kept say nothing).
+    """
+    then, now = getattr(saved, "versions", None), software_versions()
+    if then is None:
+        return
+    differ = [f"{k} {then.get(k, '(none)')} there, {now[k]} here" for k in now if then.get(k) != now[k]]
+    if differ:
+        warnings.warn(f"{path}: the run started under other software ({'; '.join(differ)}); it goes on, "
+                      "but not as it would have under the first", RuntimeWarning, stacklevel=3)  # fmt: skip
+
+
 def run_learning(
     setup: LearningSetup,
     optimizer: Optimizer,
@@ -508,7 +544,8 @@ def run_learning(
         budget: most trials; a batch that would exceed it is not started.
         workers: trial workers (for ``map``'s chunk size and the log).
         resume: continue from ``out_dir/checkpoint.pkl`` if present; its method and settings
-            must be ``optimizer``'s, its trials ``setup``'s.
+            must be ``optimizer``'s, its trials ``setup``'s. A run started under other software
+            versions goes on with a ``RuntimeWarning`` that names them.
         stop_when_passed: end as soon as a trial passes every stage (for timing "trials to pass").
         method: the method's name for the best plan's header (``handio learn --algo``, e.g.
             ``cma-close``; default: the optimiser's, ``cma``).
@@ -527,6 +564,7 @@ def run_learning(
     if resume and ckpt.exists():
         state: RunState = pickle.loads(ckpt.read_bytes())
         _check_same_run(state, optimizer, _trial_identity(setup), ckpt)
+        _warn_other_software(state, ckpt)
     else:
         state = RunState(optimizer, _trial_identity(setup))
         (out / "log.jsonl").write_text("", encoding="utf-8")
@@ -570,26 +608,6 @@ def run_learning(
                 print(progress_line(entry), file=progress, flush=True)
     write_result(setup, state, out, method)
     return state
-
-
-LEARNING_PACKAGES = ("numpy", "mujoco", "cma")
-"""The packages whose versions a learning run's trials depend on: the same seed and code give
-another run under another MuJoCo (contact dynamics), ``cma`` (its sampling and adaptation) or
-NumPy (its random streams)."""
-
-
-def software_versions() -> dict[str, str]:
-    """Python's and :data:`LEARNING_PACKAGES`' versions (``"absent"`` for one not installed),
-    written into ``best.json`` and ``benchmarks/learning.py``'s JSON so a figure can be rerun
-    under the software that gave it.
-    """
-    found = {"python": platform.python_version()}
-    for name in LEARNING_PACKAGES:
-        try:
-            found[name] = version(name)
-        except PackageNotFoundError:
-            found[name] = "absent"
-    return found
 
 
 def write_result(setup: LearningSetup, state: RunState, out: Path, method: str | None = None) -> None:

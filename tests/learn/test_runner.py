@@ -4,6 +4,7 @@ import dataclasses
 import json
 import pickle
 import platform
+import warnings
 
 import cma
 import mujoco
@@ -68,6 +69,33 @@ def test_resume_refuses_a_checkpoint_of_other_settings_other_trials_or_older_cod
     with pytest.raises(ConfigError, match=r"written before checkpoints held their trials' settings"):
         run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
     assert len(read_log(tmp_path)) == 1  # nothing written by the refused runs
+
+
+def _software_warnings(run):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        state = run()
+    return state, [str(w.message) for w in caught if "other software" in str(w.message)]
+
+
+def test_resuming_under_other_software_warns_and_goes_on(setup, tmp_path):
+    def resume(budget):
+        return lambda: run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=budget, resume=True,
+                                    progress=None)  # fmt: skip
+
+    run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=4, progress=None)
+    assert _software_warnings(resume(8))[1] == []  # the same software: nothing to say
+    ckpt = tmp_path / "checkpoint.pkl"
+    state = pickle.loads(ckpt.read_bytes())
+    state.versions["mujoco"] = "3.1.0"  # as started under an older MuJoCo
+    ckpt.write_bytes(pickle.dumps(state))
+    resumed, said = _software_warnings(resume(12))
+    assert said == [f"{ckpt}: the run started under other software (mujoco 3.1.0 there, {mujoco.__version__} "
+                    "here); it goes on, but not as it would have under the first"]  # fmt: skip
+    assert resumed.optimizer.trials == 12
+    del state.versions  # as pickled before checkpoints kept the versions: nothing is known
+    ckpt.write_bytes(pickle.dumps(state))
+    assert _software_warnings(resume(12))[1] == []
 
 
 def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
