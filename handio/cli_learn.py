@@ -75,7 +75,7 @@ METHODS: dict[str, Method] = {
     ),
     "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
     # The same tie-break for CMA-ES's ranking: 10 of 10 cylinder seeds against 8, 6 of 10
-    # thinner-cylinder seeds against 1, and the star prism's eight stages (README).
+    # thinner-cylinder seeds against 2, and the star prism's eight stages (README).
     "cma-close": Method("cma", {"tie_break": True}, "CMA-ES, ties of S_t broken by how near the failed stage came"),
 }
 
