@@ -8,6 +8,7 @@ override one file without copying the rest.
 
 from __future__ import annotations
 
+import json
 import os
 from importlib import resources
 from pathlib import Path
@@ -51,14 +52,61 @@ def config_path(*parts: str) -> Path:
     raise ConfigError(f"config {'/'.join(parts)!r} not found; searched {searched}")
 
 
-def load_yaml(path: Path | str) -> Any:
-    """Read a YAML file, turning syntax errors into a :class:`ConfigError` naming the file."""
+def read_bytes(path: Path | str, what: str = "file") -> bytes:
+    """Read a whole input file; every OS error becomes one :class:`ConfigError` line.
+
+    This is the one place where handio's loaders meet the file system: a missing file, a
+    folder, a file without read permission all name the path and the cause.
+
+    Args:
+        path: the file.
+        what: what the file should be, for the message (``"YAML file"``, ``"recording"``).
+    """
     path = Path(path)
     try:
-        with path.open(encoding="utf-8") as f:
-            return yaml.safe_load(f)
+        return path.read_bytes()
     except FileNotFoundError:
-        raise ConfigError(f"config file {str(path)!r} does not exist") from None
+        raise ConfigError(f"{what} {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{what} {str(path)!r} is a folder, not a file") from None
+    except OSError as exc:
+        raise ConfigError(f"{what} {str(path)!r} cannot be read: {exc.strerror or exc}") from None
+
+
+def read_text(path: Path | str, what: str = "file") -> str:
+    """Read a UTF-8 text file (a byte-order mark, as spreadsheets write it, is accepted).
+
+    Raises:
+        ConfigError: the file cannot be read, or is not UTF-8 (the message gives the byte offset).
+    """
+    data = read_bytes(path, what)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start}: {data[exc.start : exc.start + 1]!r})") from None
+
+
+def load_json(path: Path | str, what: str = "JSON file") -> Any:
+    """Read a JSON file into plain data; syntax errors name the file, line and column.
+
+    ``NaN`` and ``Infinity`` (not JSON, though Python writes them) are refused.
+    """
+    text = read_text(path, what)
+
+    def refuse_constant(name: str) -> Any:
+        raise ConfigError(f"{path}: {name} is not a JSON number")
+
+    try:
+        return json.loads(text, parse_constant=refuse_constant)
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"{path}: not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
+
+
+def load_yaml(path: Path | str) -> Any:
+    """Read a YAML file, turning syntax errors into a :class:`ConfigError` naming the file."""
+    text = read_text(path, "config file")
+    try:
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
 
