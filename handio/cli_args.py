@@ -12,15 +12,20 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Callable
+
+# Python's int() and float() also take "1_0", " 5 " and non-ASCII digits; a command line should
+# not: what the user typed is what the message quotes.
+_INT = re.compile(r"[+-]?[0-9]+")
+_FLOAT = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?|[+-]?(inf|infinity|nan)", re.IGNORECASE)
 
 
 def _number(text: str, kind: type) -> float:
-    try:
-        value = kind(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a{'n integer' if kind is int else ' number'}: {text!r}") from None
-    return value
+    pattern = _INT if kind is int else _FLOAT
+    if not pattern.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"not a{'n integer' if kind is int else ' number'}: {text!r}")
+    return kind(text)  # type: ignore[no-any-return]
 
 
 def bounded_int(low: int | None = None, high: int | None = None) -> Callable[[str], int]:
