@@ -17,12 +17,12 @@ gap to the object (``mj_geomDistance``), which a real hand would get from a came
 from __future__ import annotations
 
 import math
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from backends.mujoco.model_files import resolve_model_file
 from handio.clock import SimClock
 from handio.config import config_path, load_model
 from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
@@ -81,8 +81,8 @@ class NameMap(BaseModel):
     """A third-party hand model described in our names (``configs/hands/maps/*.yaml``).
 
     Attributes:
-        model: the MJCF file, either a path or ``package:relative/path`` found with
-            :mod:`importlib.resources` (e.g. ``gymnasium_robotics:envs/assets/hand/robot.xml``).
+        model: the MJCF file, either a path or ``package:relative/path`` inside a package's
+            folder, found without importing it (e.g. ``gymnasium_robotics:envs/assets/hand/robot.xml``).
         joints: our joint name (with prefix) -> their joint.
         actuators: our actuator name (with prefix) -> their actuator.
         tips: finger (``TH``, ``FF`` ...) -> their fingertip geom names.
@@ -122,29 +122,30 @@ def scene_path(scene: str) -> Path:
 def load_name_map(name_or_path: str | Path) -> NameMap:
     """Load a name map from ``configs/hands/maps/NAME.yaml`` or a path.
 
+    The map is data: its ``model`` is resolved without importing anything and must stay inside
+    the allowed folders (:mod:`backends.mujoco.model_files`); the map comes back with ``model``
+    replaced by that absolute file path.
+
     Raises:
-        ConfigError: missing file or a bad field.
+        ConfigError: missing file, a bad field, or a model path that is refused.
+        BackendNotAvailableError: the model's package is not installed.
     """
     text = str(name_or_path)
     if text.endswith((".yaml", ".yml")):
-        return load_model(NameMap, config_path(text))
-    return load_model(NameMap, config_path("hands", "maps", f"{text}.yaml"))
+        path = config_path(text)
+    else:
+        path = config_path("hands", "maps", f"{text}.yaml")
+    name_map: NameMap = load_model(NameMap, path)
+    model = resolve_model_file(name_map.model, data_file=path)
+    return name_map.model_copy(update={"model": str(model)})
 
 
 def _resolve_model_file(model: str) -> Path:
-    if ":" in model and not Path(model).exists():
-        package, _, relative = model.partition(":")
-        try:
-            path = Path(str(resources.files(package) / relative))
-        except ModuleNotFoundError as exc:
-            raise BackendNotAvailableError(
-                f"model {model!r}: package {package!r} is not installed"
-            ) from exc
-    else:
-        path = Path(model)
-    if not path.exists():
-        raise ConfigError(f"model file {str(path)!r} (from {model!r}) does not exist")
-    return path
+    """A model named by the program (a :class:`NameMap` built in code), importing nothing.
+
+    See :func:`backends.mujoco.model_files.resolve_model_file`.
+    """
+    return resolve_model_file(model)
 
 
 def _object_geoms(body: mujoco.MjsBody) -> list[mujoco.MjsGeom]:
