@@ -43,6 +43,7 @@ import ipaddress
 import logging
 import re
 import socket
+import struct
 import threading
 import time
 from dataclasses import dataclass
@@ -284,6 +285,11 @@ class SocketcandServer:
         peer = client.writer.get_extra_info("peername")
         where = f"{peer[0]}:{peer[1]}" if isinstance(peer, tuple) else "?"
         _log.warning("vcan server: dropped client %s (channel %s): %s", where, client.channel, reason)
+        sock = client.writer.get_extra_info("socket")
+        if sock is not None:
+            # Linger 0: the close is a reset, so the client learns at once that data was lost
+            # (a plain close would look like an orderly end after its last frame).
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
         client.writer.transport.abort()
 
     def _send(self, client: _Client, data: bytes) -> bool:

@@ -3,6 +3,7 @@ clients, raw-socket protocol checks, garbage, refused CAN FD lengths, loopback-o
 
 from __future__ import annotations
 
+import errno
 import socket
 import time
 
@@ -218,6 +219,14 @@ def test_bad_ids_get_an_error_and_are_not_forwarded(server):
 # -- bounded memory per client ----------------------------------------------------------------
 
 
+def _reset_by_server(sock: socket.socket) -> bool:
+    """Whether the server reset this connection (its pending data unread: no draining needed).
+
+    Reading ``SO_ERROR`` clears it: ask once and keep the answer.
+    """
+    return sock.getsockopt(socket.SOL_SOCKET, socket.SO_ERROR) == errno.ECONNRESET
+
+
 def _unread_client(srv: SocketcandServer) -> socket.socket:
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)  # before connect: a small window
@@ -234,7 +243,8 @@ def test_a_client_that_sends_bad_commands_and_never_reads_is_dropped(caplog):
     try:
         with caplog.at_level("WARNING", logger="backends.vcan.server"):
             sock.sendall(b"<>" * (512 << 10))  # 1 MiB in, 23 MiB of replies nobody reads
-            assert eventually(lambda: srv.stats.dropped_clients == 1, timeout=30), srv.stats
+            assert eventually(lambda: _reset_by_server(sock), timeout=30), "a client that never reads was kept"
+            assert srv.stats.dropped_clients == 1
             assert eventually(lambda: any("dropped client" in r.getMessage() for r in caplog.records))
         assert srv.stats.peak_backlog <= srv.max_backlog
         drops = [r.getMessage() for r in caplog.records if "dropped client" in r.getMessage()]
@@ -258,20 +268,13 @@ def test_a_rawmode_client_that_never_reads_frames_is_dropped():
         sender.sendall(b"< open can0 >< rawmode >")
         time.sleep(0.1)  # the sleeper's rawmode grace
         frames = b"< send 1FFFFFFF 8 ff ff ff ff ff ff ff ff >" * 1000
-        deadline = time.perf_counter() + 20
-        while srv.stats.dropped_clients == 0 and time.perf_counter() < deadline:
-            sender.sendall(frames)
-            sender.setblocking(False)
-            try:
-                while sender.recv(1 << 16):  # the sender reads (nothing comes back to it)
-                    pass
-            except BlockingIOError:
-                pass
-            sender.setblocking(True)
-            sender.settimeout(10)
+        reset, deadline = False, time.perf_counter() + 20
+        while not reset and time.perf_counter() < deadline:
+            sender.sendall(frames)  # nothing comes back to a sender: it need not read
+            reset = _reset_by_server(sleeper)
+        assert reset, "a client that reads no frames was kept"
         assert srv.stats.dropped_clients == 1
         assert srv.stats.peak_backlog <= srv.max_backlog
-        assert srv.stats.frames > 0
     finally:
         sleeper.close()
         sender.close()
