@@ -7,8 +7,8 @@ names is a path, never a reason to import a module. Two forms are understood:
     A file inside an installed top-level package's folder (e.g.
     ``gymnasium_robotics:envs/assets/hand/manipulate_block.xml``). The folder is found with
     :func:`importlib.util.find_spec` on the top-level name, which locates the package without
-    executing its ``__init__``; the path must stay inside that folder once ``..`` and symlinks
-    are resolved.
+    executing its ``__init__``; once ``..`` and symlinks are resolved the path must stay inside
+    that folder, handio's ``configs/`` or the user's ``HANDIO_CONFIG_DIR``.
 ``relative/path.xml`` or ``/absolute/path.xml``
     Given in a data file: relative to that file's folder, and it must stay inside that folder,
     handio's ``configs/`` or the user's ``HANDIO_CONFIG_DIR``. Given by the program itself (no
@@ -44,8 +44,7 @@ def package_folders(package: str, model: str, where: str = "") -> list[Path]:
     """
     if not _TOP_LEVEL_NAME.match(package):
         raise ConfigError(
-            f"{where}model {model!r}: {package!r} is not a top-level package name "
-            "(letters, digits and _; no dots)"
+            f"{where}model {model!r}: {package!r} is not a top-level package name (letters, digits and _; no dots)"
         )
     try:
         # For a top-level name find_spec only asks the path finders where the package lives;
@@ -64,9 +63,9 @@ def _inside(path: Path, roots: list[Path]) -> bool:
     return any(path.is_relative_to(root.resolve()) for root in roots)
 
 
-def allowed_data_roots(data_file: Path) -> list[Path]:
-    """Folders a path written in ``data_file`` may point into."""
-    roots = [data_file.resolve().parent, builtin_config_dir()]
+def config_roots() -> list[Path]:
+    """The folders of handio's ``configs/`` and the user's ``HANDIO_CONFIG_DIR`` (if set)."""
+    roots = [builtin_config_dir()]
     if user_dir := os.environ.get(CONFIG_DIR_ENV):
         roots.append(Path(user_dir))
     return roots
@@ -95,12 +94,11 @@ def resolve_model_file(model: str, data_file: Path | None = None) -> Path:
         roots = package_folders(package, model, where)
         candidates = [(root / relative).resolve() for root in roots]
         path = next((c for c in candidates if c.exists()), candidates[0])
-        if not _inside(path, roots):
+        if not _inside(path, roots + config_roots()):
             raise ConfigError(f"{where}model {model!r}: the path leaves package {package!r}'s folder {str(roots[0])!r}")
     elif data_file is not None:
         path = (data_file.resolve().parent / model).resolve()
-        roots = allowed_data_roots(data_file)
-        if not _inside(path, roots):
+        if not _inside(path, [data_file.resolve().parent, *config_roots()]):
             raise ConfigError(
                 f"{where}model {model!r} resolves to {str(path)!r}, outside the name map's folder, "
                 f"handio's configs and ${CONFIG_DIR_ENV}"
