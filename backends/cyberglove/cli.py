@@ -17,6 +17,7 @@ import sys
 import time
 
 from backends.cyberglove.emulator import FAULTS, STATES, FrameSource, GloveEmulator
+from handio.cli_args import non_negative_int, positive_float
 
 _EXTRA_FAULTS = {"vanish": "close the pty for good", "replug": "close the pty, back after 1 s"}
 
@@ -42,15 +43,18 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--stream-at-open", action="store_true", help="stream before anyone opens")
     p.add_argument("--glove3", action="store_true", help="with --stream-at-open: 16-bit 1S stream")
-    p.add_argument("--link", help="keep a symlink to the pty here (survives replug)")
+    p.add_argument(
+        "--link",
+        help="keep a symlink to the pty here (survives replug); the path must be absent or a symlink",
+    )
     p.add_argument("--split-writes", action="store_true", help="write records in random pieces")
     p.add_argument(
         "--fault", action="append", default=[], metavar="NAME@RECORD",
         help="inject a fault into record RECORD, counted from 0 (repeatable)",
     )  # fmt: skip
     p.add_argument("--state", action="append", default=[], choices=sorted(STATES))
-    p.add_argument("--duration", type=float, help="stop after this many seconds")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--duration", type=positive_float(), help="stop after this many seconds")
+    p.add_argument("--seed", type=non_negative_int(), default=0)
     p.set_defaults(func=cmd_glove_emulator)
 
 
@@ -61,10 +65,9 @@ def _parse_faults(items: list[str]) -> list[tuple[int, str]]:
         name, _, at = item.partition("@")
         if name not in known:
             raise SystemExit(f"--fault {item!r}: unknown fault {name!r}; known: {sorted(known)}")
-        try:
-            out.append((int(at or 0), name))
-        except ValueError:
-            raise SystemExit(f"--fault {item!r}: RECORD {at!r} is not an integer") from None
+        if at and not (at.isascii() and at.isdigit()):  # int() would take "-5", "+5", "1_0"
+            raise SystemExit(f"--fault {item!r}: RECORD {at!r} is not a record number (0, 1, 2 ...)")
+        out.append((int(at or 0), name))
     return sorted(out)
 
 

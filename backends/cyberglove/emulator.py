@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import errno
 import itertools
+import logging
 import os
 import random
 import select
@@ -43,9 +44,13 @@ from backends.cyberglove.protocol import (
     encode_classic,
     encode_glove3,
 )
+from backends.cyberglove.pty_link import PtyLink
+from handio.errors import ConfigError
 
 SENSOR_ORDER_18 = (0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 14, 15, 16, 18, 19, 20, 21)
 """Indices into the 22-order of the sensors an 18-sensor glove sends (§A6: no DIPs)."""
+
+_log = logging.getLogger(__name__)
 
 _GARBAGE_BYTES = [b for b in range(1, 256) if b not in b"SG"]
 
@@ -191,13 +196,17 @@ class GloveEmulator:
         glove3: stream 16-bit records when ``stream_at_open``; the command set is the same
             either way (a CyberGlove III also speaks the classic protocol).
         link: a path kept as a symlink to the current pty slave (survives :meth:`vanish`
-            with ``replug_after``); None uses the slave's own name.
+            with ``replug_after``); None uses the slave's own name. It must be absent or a
+            symlink, and is removed at the end only while it is still the link made here.
         split_writes: write each record in 1-3 random pieces, to exercise partial reads.
         restart_delay: seconds before Ctrl-R answers (the manual: about 1.75 s).
         fps: CyberGlove III base frame rate (30 unless JamSync sets another).
         max_rate: fastest stream rate, Hz, used when the sample period is 0 ("fastest").
         seed: seeds garbage bytes and write splitting.
         log_size: how many sent records :attr:`sent` keeps.
+
+    Raises:
+        ConfigError: ``link`` exists and is not a symlink.
     """
 
     def __init__(
@@ -220,6 +229,8 @@ class GloveEmulator:
         self.sensors = sensors
         self.source = source or FrameSource.ramp()
         self.link = Path(link) if link is not None else None
+        # Refused here, before any pty: a path that is a file or folder is not ours to replace.
+        self._link = PtyLink(self.link) if self.link is not None else None
         self.split_writes = split_writes
         self.restart_delay = restart_delay
         self.fps = fps
@@ -267,8 +278,8 @@ class GloveEmulator:
             self._thread.join(timeout=2.0)
             self._thread = None
         self._close_pty()
-        if self.link is not None and self.link.is_symlink():
-            self.link.unlink()
+        if self._link is not None:
+            self._link.remove()
 
     def __enter__(self) -> GloveEmulator:
         return self.start()
@@ -345,8 +356,8 @@ class GloveEmulator:
             raise ValueError("replug_after needs a link path: a new pty gets a new name")
         with self._lock:
             self._close_pty()
-            if self.link is not None and self.link.is_symlink():
-                self.link.unlink()
+            if self._link is not None:
+                self._link.remove()
             self._replug_at = None if replug_after is None else time.perf_counter() + replug_after
 
     # -- pty ---------------------------------------------------------------------------------
@@ -358,12 +369,12 @@ class GloveEmulator:
         os.set_blocking(master, False)
         self._master, self._slave = master, slave
         self._slave_name = os.ttyname(slave)
-        if self.link is not None:
-            tmp = self.link.with_name(self.link.name + ".tmp")
-            if tmp.is_symlink() or tmp.exists():
-                tmp.unlink()
-            tmp.symlink_to(self._slave_name)
-            os.replace(tmp, self.link)
+        if self._link is not None:
+            try:
+                self._link.place(self._slave_name)
+            except ConfigError:
+                self._close_pty()
+                raise
 
     def _close_pty(self) -> None:
         for fd in (self._master, self._slave):
@@ -412,7 +423,10 @@ class GloveEmulator:
             if self._replug_at is not None and now >= self._replug_at:
                 self._replug_at = None
                 self._settings = _Settings()
-                self._open_pty()
+                try:
+                    self._open_pty()
+                except ConfigError as exc:  # the link path became a file meanwhile: stay unplugged
+                    _log.warning("glove emulator: no replug: %s", exc)
 
     def _period(self) -> float:
         s = self._settings

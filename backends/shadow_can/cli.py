@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import signal
 import sys
 import threading
@@ -30,7 +31,9 @@ import numpy as np
 from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, MujocoPlant, Plant, VirtualHand
 from backends.shadow_can.protocol import CLASSIC_ONLY, load_protocol
 from backends.vcan.server import SocketcandServer
+from handio.cli_args import fraction, non_negative_float, non_negative_int, port, positive_float
 from handio.errors import ConfigError
+from handio.files import atomic_write, check_output
 from handio.spec import load_hand_spec
 
 DEFAULT_PLACE_AFTER_S = 2.0
@@ -44,40 +47,45 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     vh.add_argument("--interface", default="socketcand", help="python-can interface (default socketcand)")
     vh.add_argument("--channel", default="can0", help="python-can channel (default can0)")
     vh.add_argument("--host", default="127.0.0.1", help="socketcand server address")
-    vh.add_argument("--port", type=int, default=29536, help="socketcand server port")
+    vh.add_argument("--port", type=port(), default=29536, help="socketcand server port")
     vh.add_argument("--bus", default=None, help="bus configuration: classic or fd (default: per interface)")
     vh.add_argument("--hand", default="shadow_e_right", help="hand spec name")
     vh.add_argument("--plant", choices=("first-order", "mujoco"), default="first-order")
     vh.add_argument("--scene", default="cylinder", help="MuJoCo scene for --plant mujoco")
-    vh.add_argument("--tau", type=float, default=0.05, help="first-order time constant, s")
-    vh.add_argument("--place-after", type=float, default=None, metavar="SECONDS",
+    vh.add_argument("--tau", type=positive_float(), default=0.05, help="first-order time constant, s")
+    vh.add_argument("--place-after", type=non_negative_float(), default=None, metavar="SECONDS",
                     help="--plant mujoco: place the object in the hand this many seconds after the "
                     f"host's first command image, the fingertips free until then for the host's "
                     f"BioTac tare (default {DEFAULT_PLACE_AFTER_S}; 0: at once)")
-    vh.add_argument("--drop", type=float, default=0.0, help="fraction of frames lost each way")
-    vh.add_argument("--delay", type=float, default=0.0, help="s before each status image goes out")
+    vh.add_argument("--drop", type=fraction(), default=0.0, help="fraction of frames lost each way")
+    vh.add_argument("--delay", type=non_negative_float(), default=0.0, help="s before each status image goes out")
     vh.add_argument("--flag", action="append", default=[], metavar="MOTOR:BITS",
                     help="raise FLAGS bits on a motor slot, e.g. 3:0x2000 (H-bridge fault)")
-    vh.add_argument("--seed", type=int, default=0)
+    vh.add_argument("--seed", type=non_negative_int(), default=0)
     vh.add_argument("--report", type=Path, default=None, help="write counters as JSON on exit")
     vh.set_defaults(func=cmd_virtual_hand)
 
     vs = subparsers.add_parser("vcan-server", help="loopback CAN bus over the socketcand protocol")
     vs.add_argument("--host", default="127.0.0.1", help="loopback address to bind (default 127.0.0.1)")
-    vs.add_argument("--port", type=int, default=29536, help="TCP port (0: pick a free one)")
+    vs.add_argument("--port", type=port(), default=29536, help="TCP port (0: pick a free one)")
     vs.set_defaults(func=cmd_vcan_server)
+
+
+_FLAG_BITS = re.compile(r"0[xX][0-9A-Fa-f]+|[1-9][0-9]*|0")
 
 
 def _parse_flags(items: list[str]) -> dict[int, int]:
     flags: dict[int, int] = {}
     for item in items:
         motor, _, bits = item.partition(":")
-        try:
-            m, b = int(motor), int(bits, 0)
-        except ValueError:
-            raise ConfigError(f"--flag {item!r}: expected MOTOR:BITS, e.g. 3:0x2000") from None
+        # int() would take "-1", "+3" and "1_0": the slot is decimal digits, the bits 0x hex or decimal.
+        if not (motor.isascii() and motor.isdigit()) or not _FLAG_BITS.fullmatch(bits):
+            raise ConfigError(f"--flag {item!r}: expected MOTOR:BITS, e.g. 3:0x2000")
+        m, b = int(motor), int(bits, 0)
         if not 0 <= m < 20:
             raise ConfigError(f"--flag {item!r}: motor slot must be 0..19")
+        if b > 0xFFFF:
+            raise ConfigError(f"--flag {item!r}: FLAGS is a 16-bit word (at most 0xFFFF)")
         flags[m] = flags.get(m, 0) | b
     return flags
 
@@ -91,6 +99,8 @@ def _until_signal() -> threading.Event:
 
 def cmd_virtual_hand(args: argparse.Namespace) -> int:
     """Run the virtual hand until SIGTERM/SIGINT."""
+    if args.report is not None:  # checked now, not after the run
+        check_output(args.report, "--report")
     spec = load_hand_spec(args.hand)
     bus_name = args.bus or ("classic" if args.interface in CLASSIC_ONLY else None)
     config = load_protocol().bus(bus_name)
@@ -130,7 +140,7 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
             "placed_at": fw.placed_at,
             "send_errors": hand.send_errors,
         }
-        args.report.write_text(json.dumps(report))
+        atomic_write(args.report, json.dumps(report))
     if hand.exception is not None:
         print(f"virtual-hand: stopped on {hand.exception!r}", file=sys.stderr)
         return 1

@@ -41,6 +41,7 @@ from __future__ import annotations
 import asyncio
 import ipaddress
 import logging
+import os
 import re
 import socket
 import struct
@@ -217,7 +218,9 @@ class SocketcandServer:
                 asyncio.start_server(self._handle, self.host, self.port)
             )
         except (OSError, OverflowError, ValueError) as exc:
-            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            # asyncio words a bind failure "error while attempting to bind on address ...":
+            # the errno's own text says it in fewer words.
+            reason = os.strerror(exc.errno) if isinstance(exc, OSError) and exc.errno else str(exc)
             self._error = HandInitializationError(
                 f"vcan server: cannot listen on {self.host}:{self.port}: {reason}"
             )
