@@ -95,7 +95,9 @@ def resolve_model_file(model: str, data_file: Path | None = None) -> Path:
         candidates = [(root / relative).resolve() for root in roots]
         path = next((c for c in candidates if c.exists()), candidates[0])
         if not _inside(path, roots + config_roots()):
-            raise ConfigError(f"{where}model {model!r}: the path leaves package {package!r}'s folder {str(roots[0])!r}")
+            raise ConfigError(
+                f"{where}model {model!r}: the path leaves the folder of package {package!r} ({str(roots[0])!r})"
+            )
     elif data_file is not None:
         path = (data_file.resolve().parent / model).resolve()
         if not _inside(path, [data_file.resolve().parent, *config_roots()]):

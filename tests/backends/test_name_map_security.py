@@ -89,14 +89,14 @@ def test_a_package_path_that_leaves_the_package_is_refused(tmp_path, escape):
         MujocoHand(name_map=path)
     message = str(info.value)
     assert "\n" not in message and len(message) < 300
-    assert message.startswith(f"{path}: model 'handio:{escape}'") and "leaves package 'handio'" in message
+    assert message.startswith(f"{path}: model 'handio:{escape}'") and "leaves the folder of package 'handio'" in message
 
 
 def test_an_existing_file_outside_the_package_is_still_refused(tmp_path):
     outside = tmp_path / "outside.xml"
     outside.write_text("<mujoco/>\n")
     relative = os.path.relpath(outside, HANDIO_DIR)
-    with pytest.raises(ConfigError, match="leaves package 'handio'"):
+    with pytest.raises(ConfigError, match="leaves the folder of package 'handio'"):
         MujocoHand(name_map=_map(tmp_path / "maps", f"handio:{relative}"))
 
 
@@ -109,7 +109,7 @@ def test_a_symlink_out_of_the_package_is_refused(tmp_path, monkeypatch):
     (package / "hand.xml").symlink_to(outside)
     monkeypatch.syspath_prepend(str(tmp_path / "site"))
     importlib.invalidate_caches()
-    with pytest.raises(ConfigError, match="leaves package 'linky_pkg'"):
+    with pytest.raises(ConfigError, match="leaves the folder of package 'linky_pkg'"):
         resolve_model_file("linky_pkg:hand.xml")
 
 
