@@ -11,7 +11,8 @@ The protocol (socketcand's ASCII framing, what python-can's client sends and exp
 client sends                       server answers
 =================================  ===========================================================
 (connect)                          ``< hi >``
-``< open CHANNEL >``               ``< ok >`` (a channel exists once someone opens it)
+``< open CHANNEL >``               ``< ok >`` (a channel exists once someone opens it; a name is
+                                   1 to 16 characters, socketcand's limit)
 ``< rawmode >``                    ``< ok >``; from now on the client gets every frame another
                                    client sends on its channel as
                                    ``< frame ID SECONDS.USECS HEXDATA >``
@@ -179,6 +180,7 @@ class SocketcandServer:
         self.max_backlog = max_backlog
         self.stats = ServerStats()
         self._channels: dict[str, list[_Client]] = {}
+        self._tasks: dict[asyncio.Task[None], _Client] = {}  # every connection's handler
         self._loop: asyncio.AbstractEventLoop | None = None
         self._server: asyncio.base_events.Server | None = None
         self._thread: threading.Thread | None = None
@@ -246,10 +248,14 @@ class SocketcandServer:
             self._thread.join(timeout)
 
     async def _close_all(self) -> None:
-        for clients in self._channels.values():
-            for client in clients:
-                client.writer.close()
+        # Closing a connection ends its handler's read; the handlers are waited for here, not
+        # left to the loop's close (which prints "Task was destroyed but it is pending!"), and
+        # not cancelled (Python 3.11's start_server callback then raises CancelledError).
+        for client in self._tasks.values():
+            client.writer.close()
         self._channels.clear()
+        if self._tasks:
+            await asyncio.wait(list(self._tasks), timeout=1.0)
 
     # -- connections -----------------------------------------------------------------------
     async def _handle(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
@@ -259,6 +265,9 @@ class SocketcandServer:
             sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         self.stats.clients += 1
         client = _Client(writer)
+        task = asyncio.current_task()
+        if task is not None:
+            self._tasks[task] = client
         self._send(client, b"< hi >")
         buffer = ""
         try:
@@ -273,6 +282,8 @@ class SocketcandServer:
         finally:
             self._leave(client)
             writer.close()
+            if task is not None:
+                self._tasks.pop(task, None)
 
     def _leave(self, client: _Client) -> None:
         if client.channel is not None and client in self._channels.get(client.channel, ()):
