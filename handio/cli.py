@@ -13,26 +13,87 @@
     handio glove-emulator                a CyberGlove on a pseudo-terminal
     handio virtual-hand                  the Shadow hand's firmware, emulated on a CAN bus
     handio vcan-server                   a loopback CAN server speaking socketcand
+
+Exit codes (README, "Errors and exit codes"): 0 ok; 1 the job ran and failed; 2 bad input
+(a file, option or URL that handio refuses, one line on stderr); 3 hardware or link fault;
+70 a bug in handio (the traceback is printed; please report it); 130 interrupted.
+``handio --debug COMMAND ...`` (or ``HANDIO_DEBUG=1``) prints the traceback of any error.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
+import traceback
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
+from handio.cli_args import non_negative_int
 from handio.config import builtin_config_dir, config_path
 from handio.controller import TrialRecord, load_trial_plan, stream_trial
-from handio.errors import HandIOError
+from handio.errors import (
+    BackendNotAvailableError,
+    ConfigError,
+    DeviceTimeout,
+    HandInitializationError,
+    HandIOError,
+    HandOperationError,
+)
+from handio.files import check_output
 from handio.interface import WorldObserver
 from handio.registry import available_backends, backend_class, open_hand
 from handio.spec import HandSpec, load_hand_spec
 
 DEFAULT_SCENE = "screw_cap"
 DEMO_TRIAL = "screw_cap_turn.yaml"
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FAULT, EXIT_BUG, EXIT_INTERRUPTED = 0, 1, 2, 3, 70, 130
+"""The exit codes (module docstring); 70 is sysexits' EX_SOFTWARE, so that a script can tell
+a bug in handio from a job that ran and failed (1)."""
+
+MAX_MESSAGE = 300
+"""Longest error line, characters: a message quoting a huge value (a YAML alias bomb, a long
+array) is cut, so that the one line stays readable in a terminal and a log."""
+
+
+def one_line(text: str, limit: int = MAX_MESSAGE) -> str:
+    """``text`` on one line of at most ``limit`` characters (runs of whitespace collapsed).
+
+    Args:
+        text: a message, possibly over several lines.
+        limit: the most characters kept, "..." included.
+    """
+    # Cut before collapsing: a message of hundreds of megabytes must not be split whole.
+    flat = " ".join(text[: 4 * limit].split())
+    return flat if len(flat) <= limit and len(text) <= 4 * limit else flat[: limit - 3].rstrip() + "..."
+
+
+def exit_code(exc: BaseException) -> int:
+    """The exit code for an error reaching :func:`main` (module docstring)."""
+    if isinstance(exc, (ConfigError, BackendNotAvailableError)):
+        return EXIT_BAD_INPUT
+    if isinstance(exc, (HandInitializationError, HandOperationError, DeviceTimeout)):
+        return EXIT_FAULT
+    if isinstance(exc, HandIOError):
+        return EXIT_BAD_INPUT
+    return EXIT_BUG
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``handio sim: error: argument --seed: ... (see --help)``.
+
+    argparse prints the usage (several lines for a long command) above its error; the usage is
+    what ``--help`` is for, and a bad option should read as every other bad input does. The
+    subparsers inherit the class (``add_subparsers`` uses the parser's own type).
+    """
+
+    def error(self, message: str) -> NoReturn:
+        """Print one line naming the option and the value, and exit 2."""
+        self.exit(EXIT_BAD_INPUT, one_line(f"{self.prog}: error: {message} (see '{self.prog} --help')") + "\n")
 
 
 def rotation_deg(record: TrialRecord) -> float:
@@ -72,7 +133,9 @@ def _play(
     plan = load_trial_plan(plan_path)
     if adaptive is not None:
         plan = plan.model_copy(update={"adaptive": adaptive})
-    with open_hand(f"mujoco://{scene}?seed={seed}") as hand:
+    # The scene goes in as a keyword, not inside the URL: 'cylinder?friction=0' is then a
+    # scene name the backend refuses, not options slipped in by the back door.
+    with open_hand("mujoco://", scene=scene, seed=seed) as hand:
         record = stream_trial(hand, plan, observer=hand)  # the MuJoCo hand observes its world
     if save:
         from handio.trial_io import save_trial
@@ -97,7 +160,16 @@ def _cmd_hands(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_sim_outputs(args: argparse.Namespace) -> None:
+    """Refuse --save/--plot paths before the trial runs (input, folder, missing folder)."""
+    if args.save:
+        check_output(args.save, "--save", inputs=[args.play])
+    if args.plot:
+        check_output(args.plot, "--plot", inputs=[args.play] + ([args.save] if args.save else []))
+
+
 def _cmd_sim(args: argparse.Namespace) -> int:
+    _check_sim_outputs(args)
     record, spec = _play(args.scene, Path(args.play), args.seed, args.adaptive, args.save)
     print(summarize(record, spec))
     if args.save:
@@ -123,7 +195,7 @@ def _cmd_play(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    out = Path(args.out)
+    out = check_output(args.out, "--out", folder=True)
     began = time.perf_counter()
     print(f"== hand: scripted grasp-and-turn on the {DEFAULT_SCENE} scene (MuJoCo) ==")
     record, spec = _play(DEFAULT_SCENE, config_path("trials", DEMO_TRIAL), seed=0, adaptive=None)
@@ -148,11 +220,13 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``handio`` command."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="handio",
         description="In-hand manipulation learning from human demonstration, on simulated "
         "and real Shadow hands (one typed hand interface; MuJoCo, CAN, CyberGlove backends).",
     )
+    parser.add_argument("--debug", action="store_true",
+                        help="print the traceback of an error (also: environment HANDIO_DEBUG=1)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("hands", help="list hand specs and backends found")
@@ -167,7 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("scene", help="scene name: screw_cap, cylinder, thin_cylinder, star_prism, tea_caddy")
     p.add_argument("--play", required=True, metavar="FILE", help="parameter file (YAML/JSON)")
-    p.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
+    p.add_argument("--seed", type=non_negative_int(), default=0, help="simulation seed (default 0)")
     p.add_argument("--plot", metavar="PNG", help="write a chart of the trial (needs handio[viz])")
     p.add_argument("--save", metavar="TRIAL", help="write the trial record (.npz) for 'handio gist check'")
     group = p.add_mutually_exclusive_group()
@@ -222,15 +296,30 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``handio`` console script."""
+    """Entry point of the ``handio`` console script; returns the exit code.
+
+    handio's own errors print one line, ``handio: error: ...`` (at most :data:`MAX_MESSAGE`
+    characters), and exit 2 for bad input or 3 for a hardware or link fault; any other
+    exception is a bug in handio and prints its traceback with a request to report it (70).
+    ``--debug`` prints the traceback of handio's errors too.
+    """
     args = build_parser().parse_args(argv)
+    debug = args.debug or os.environ.get("HANDIO_DEBUG", "") not in ("", "0")
     try:
         return int(args.func(args) or 0)
-    except HandIOError as exc:
-        print(f"handio: error: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
-        return 130
+        print("handio: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except HandIOError as exc:
+        if debug:
+            traceback.print_exc()
+        print(one_line(f"handio: error: {exc}"), file=sys.stderr)
+        return exit_code(exc)
+    except Exception as exc:  # a bug: every bad input should have been a HandIOError
+        traceback.print_exc()
+        print(one_line(f"handio: internal error ({type(exc).__name__}): this is a bug in handio; please "
+                       "report it with the command line and the traceback above"), file=sys.stderr)  # fmt: skip
+        return EXIT_BUG
 
 
 if __name__ == "__main__":
