@@ -122,14 +122,19 @@ def _foreign_mcap() -> bytes:
 
 
 def _make_trials(root: Path) -> None:
+    from gist.sync import Stream
     from handio.controller import load_trial_plan, stream_trial
     from handio.testing import FakeHand
-    from handio.trial_io import save_trial
+    from handio.trial_io import StateRecording, save_state_recording, save_trial
 
     plan = load_trial_plan(root / "plan.yaml")
     with FakeHand() as hand:
         record = stream_trial(hand, plan)
     save_trial(root / "trial.npz", record, plan.frames)
+    # A demonstration's state sensors (a tracked object position), for 'handio gist state'.
+    times = np.linspace(0.0, 5.85, 118)
+    position = Stream(times, np.column_stack([times * 0.01, times * 0.0, times * 0.0]), "polhemus", "position")
+    save_state_recording(root / "state.npz", StateRecording({"object.position": position}))
     whole = (root / "trial.npz").read_bytes()
     (root / "trial_empty.npz").write_bytes(b"")
     (root / "trial_truncated.npz").write_bytes(whole[: len(whole) // 2])
