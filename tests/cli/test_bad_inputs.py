@@ -92,6 +92,8 @@ BAD = [
     row("loaders", "state-action-latin1", "gist", "state", "{F}/state.npz", "--action", "{F}/latin1.json", "--out", "{T}/s.yaml", must=(r"latin1\.json", UTF8)),
     row("loaders", "play-spec-folder", "play", "{F}/plan.yaml", "--hand", "shadow-can://?hand={F}/plan_folder.yaml", must=(r"plan_folder\.yaml", FOLDER)),
     row("loaders", "play-spec-latin1", "play", "{F}/plan.yaml", "--hand", "shadow-can://?hand={F}/latin1.yaml", must=(r"latin1\.yaml", UTF8)),
+    row("loaders", "play-name-map-folder", "play", "{F}/plan.yaml", "--hand", "mujoco://cylinder?map={F}/plan_folder.yaml", must=(r"plan_folder\.yaml", FOLDER)),
+    row("loaders", "play-name-map-latin1", "play", "{F}/plan.yaml", "--hand", "mujoco://cylinder?map={F}/latin1.yaml", must=(r"latin1\.yaml", UTF8)),
     row("loaders", "emulator-source-folder", "glove-emulator", "--source", "{F}/rec_folder.csv", "--duration", "1", must=(r"rec_folder\.csv", FOLDER), sub=True),
     row("learn", "demo-folder", *LEARN, "--demo", "{F}/rec_folder.csv", "--out", "{T}/run", must=(r"rec_folder\.csv", FOLDER)),
     row("learn", "demo-latin1", *LEARN, "--demo", "{F}/latin1.csv", "--out", "{T}/run", must=(r"latin1\.csv", UTF8)),
