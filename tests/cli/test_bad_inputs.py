@@ -35,6 +35,8 @@ from handio.cli import main
 
 HANDIO = Path(sys.executable).parent / "handio"
 SUB_TIMEOUT_S = 30
+"""Seconds a subprocess row may run (``SLOW_TIMEOUT_S`` for a slow row: a learning run)."""
+SLOW_TIMEOUT_S = 180
 MAX_LINE = 300
 LEARN = ("learn", "cylinder_rotation", "--budget", "2", "--workers", "1")
 """A learning run that ends within seconds if a bad value is wrongly accepted."""
@@ -227,7 +229,7 @@ GOOD = [
     row("loaders", "good-extract-mcap", "gist", "extract", "{F}/rec.mcap", code=0),
     row("loaders", "good-export", "export", "{F}/rec.mcap", "--out", "{T}/o.csv", code=0, creates=("o.csv",)),
     row("loaders", "good-synth", "gist", "synth", "screw_cap", "--out", "{T}/synth", code=0),
-    row("learn", "good-learn", *LEARN, "--out", "{T}/run", code=0, creates=("run/best_plan.yaml",), slow=True),
+    row("learn", "good-learn", *LEARN, "--out", "{T}/run", code=0, creates=("run/best_plan.yaml",), slow=True, sub=True),
 ]
 # fmt: on
 
@@ -254,11 +256,12 @@ def run_row(r: Row, files: Path, tmp: Path, capsys: pytest.CaptureFixture[str]) 
     """Run a row's command line; returns (exit code, stderr)."""
     argv = _expand(r.argv, files, tmp)
     if r.sub:
+        limit = SLOW_TIMEOUT_S if r.slow else SUB_TIMEOUT_S
         try:
             done = subprocess.run([str(HANDIO), *argv], cwd=tmp, capture_output=True, text=True,
-                                  timeout=SUB_TIMEOUT_S, stdin=subprocess.DEVNULL)  # fmt: skip
+                                  timeout=limit, stdin=subprocess.DEVNULL)  # fmt: skip
         except subprocess.TimeoutExpired:
-            pytest.fail(f"[{r.area}] still running after {SUB_TIMEOUT_S} s: the bad value was accepted")
+            pytest.fail(f"[{r.area}] still running after {limit} s: the bad value was accepted")
         return done.returncode, done.stderr
     try:
         code = main(argv)
