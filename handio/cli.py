@@ -16,7 +16,8 @@
 
 Exit codes (README, "Errors and exit codes"): 0 ok; 1 the job ran and failed; 2 bad input
 (a file, option or URL that handio refuses, one line on stderr); 3 hardware or link fault;
-70 a bug in handio (the traceback is printed; please report it); 130 interrupted.
+70 a bug in handio (the traceback is printed; please report it); 130 interrupted; 141 stdout's
+reader went away (``handio hands | head -1``).
 ``handio --debug COMMAND ...`` (or ``HANDIO_DEBUG=1``) prints the traceback of any error.
 """
 
@@ -54,6 +55,8 @@ DEMO_TRIAL = "screw_cap_turn.yaml"
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FAULT, EXIT_BUG, EXIT_INTERRUPTED = 0, 1, 2, 3, 70, 130
 """The exit codes (module docstring); 70 is sysexits' EX_SOFTWARE, so that a script can tell
 a bug in handio from a job that ran and failed (1)."""
+EXIT_BROKEN_PIPE = 141
+"""stdout's reader closed early: what a shell reports for a writer killed by SIGPIPE (128 + 13)."""
 
 MAX_MESSAGE = 300
 """Longest error line, characters: a message quoting a huge value (a YAML alias bomb, a long
@@ -306,10 +309,17 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     debug = args.debug or os.environ.get("HANDIO_DEBUG", "") not in ("", "0")
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's last flush
+        return code
     except KeyboardInterrupt:
         print("handio: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader of stdout went away (`handio hands | head -1`): not an error of the job.
+        # Point stdout at /dev/null so that the interpreter's last flush does not fail again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except HandIOError as exc:
         if debug:
             traceback.print_exc()

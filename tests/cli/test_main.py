@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -117,3 +118,19 @@ def test_the_console_script_exits_2_on_a_bad_plan_without_a_traceback(tmp_path: 
                           cwd=tmp_path, capture_output=True, text=True, timeout=120)  # fmt: skip
     assert done.returncode == 2
     assert done.stderr == "handio: error: --plot 'no/such/t.png': the folder 'no/such' does not exist\n"
+
+
+@pytest.mark.parametrize("unbuffered", ["1", ""])
+def test_a_closed_pipe_on_stdout_is_not_reported_as_a_bug(tmp_path: Path, unbuffered: str) -> None:
+    """``handio hands | head -1``: the reader leaves early; no traceback, exit 141 as for SIGPIPE.
+
+    Buffered (a pipe's default), the write fails only at the last flush; unbuffered, at once.
+    """
+    env = {**os.environ, "PYTHONUNBUFFERED": unbuffered}
+    proc = subprocess.Popen([str(HANDIO), "hands"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)  # fmt: skip
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # before handio writes its first line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141
+    assert "Traceback" not in err and "Exception ignored" not in err and "internal error" not in err
