@@ -23,15 +23,33 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from handio.config import load_model
 from handio.errors import ConfigError
 from handio.interface import HandInterface, WorldObserver
-from handio.spec import FingerName, HandSpec
+from handio.spec import JOINT_LIMIT_BOUND, FingerName, HandSpec
 from handio.types import HandState, WorldSample
+
+
+# Every numeric field is finite (no NaN, no infinities) and bounded: a trial file's typo is
+# refused at load, naming the file, field and value, instead of reaching the hand.
+_CHECKED = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+MAX_DELTA = 4 * JOINT_LIMIT_BOUND
+"""|delta| bound of one motion, rad: wider than any actuator's range (a coupled J0 spans two
+joints, each within +-JOINT_LIMIT_BOUND)."""
+MIN_RATE_HZ = 0.01
+"""Lowest frame rate, Hz (one frame per 100 s)."""
+MAX_RATE_HZ = 10_000.0
+"""Highest frame rate, Hz (ten times a 1 kHz control loop)."""
+MAX_FRAMES = 1_000_000
+"""Most frames in one trial."""
+MAX_DURATION = 3600.0
+"""Longest trial, s (frames / rate_hz); the thesis's trials last a few seconds."""
 
 
 class MotionCommand(BaseModel):
@@ -48,11 +66,11 @@ class MotionCommand(BaseModel):
             contact from the trial's start passed fewer cylinder seeds; benchmarks/LEARNING.md).
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _CHECKED
 
     finger: FingerName
     start: float = Field(ge=0.0, lt=1.0)
-    delta: dict[str, float] = Field(default_factory=dict)
+    delta: dict[str, Annotated[float, Field(ge=-MAX_DELTA, le=MAX_DELTA)]] = Field(default_factory=dict)
     contact: bool | None = None
 
 
@@ -66,23 +84,34 @@ class AdaptiveGrasping(BaseModel):
     thesis): a finger that must *extend* to reach the object is driven the wrong way.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _CHECKED
 
-    step: float = Field(default=0.01, gt=0, description="rad per frame")
+    step: float = Field(default=0.01, gt=0, le=1.0, description="rad per frame")
     high_level: int = Field(default=4, ge=1, le=5)
-    max_correction: float = Field(default=0.5, gt=0, description="rad, per actuator")
+    max_correction: float = Field(default=0.5, gt=0, le=MAX_DELTA, description="rad, per actuator")
 
 
 class TrialPlan(BaseModel):
     """A parameter file: what ``handio sim SCENE --play FILE`` streams."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _CHECKED
 
     scene: str | None = None
-    frames: int = Field(default=100, gt=0, description="N_frame")
-    rate_hz: float = Field(default=20.0, gt=0, description="frames per second")
+    frames: int = Field(default=100, gt=0, le=MAX_FRAMES, description="N_frame")
+    rate_hz: float = Field(default=20.0, ge=MIN_RATE_HZ, le=MAX_RATE_HZ, description="frames per second")
     adaptive: bool = False
     motions: tuple[MotionCommand, ...] = Field(min_length=1)
+
+    @field_validator("rate_hz")
+    @classmethod
+    def _duration_bounded(cls, rate_hz: float, info: ValidationInfo) -> float:
+        # A field validator (not a model one) so that the message names rate_hz and its value.
+        frames = info.data.get("frames")
+        if frames is not None and frames / rate_hz > MAX_DURATION:
+            raise ValueError(
+                f"{frames} frames at {rate_hz} Hz last {frames / rate_hz:.0f} s, more than {MAX_DURATION:.0f} s"
+            )
+        return rate_hz
 
     @property
     def duration(self) -> float:

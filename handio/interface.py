@@ -23,16 +23,18 @@ from __future__ import annotations
 import math
 import threading
 import warnings
+import weakref
 from abc import ABC, abstractmethod
 from collections.abc import Iterator, Mapping
 from dataclasses import replace
 from types import TracebackType
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from handio.clock import Clock, WallClock
-from handio.errors import HandOperationError
-from handio.safety import SafetyConfig, SafetyFilter
+from handio.errors import ConfigError, HandOperationError
+from handio.safety import SafetyConfig, SafetyFilter, real_value
 from handio.spec import HandSpec
 from handio.types import GloveSample, HandState, TactileReading, WatchdogState, WorldSample
 
@@ -116,9 +118,17 @@ class HandInterface(_Closable, ABC):
         if watchdog_thread is None:
             watchdog_thread = isinstance(clock, WallClock)
         if watchdog_thread:
+            # The thread holds the hand only through a weak reference, and the hand's
+            # finalizer stops it: a hand dropped without close() is collected (its __del__
+            # warns and closes it) instead of being kept alive by its own watchdog.
+            period = min(self.safety.config.watchdog_timeout / 10, 1.0)
             self._watchdog_thread = threading.Thread(
-                target=self._watchdog_loop, name=f"{type(self).__name__}-watchdog", daemon=True
+                target=_watchdog_loop,
+                args=(weakref.ref(self), self._stop_watchdog, period),
+                name=f"{type(self).__name__}-watchdog",
+                daemon=True,
             )
+            weakref.finalize(self, self._stop_watchdog.set)
 
     def _mark_open(self) -> None:
         super()._mark_open()
@@ -146,7 +156,7 @@ class HandInterface(_Closable, ABC):
                 state, targets=None if last is None else last.copy(), watchdog=self._watchdog
             )
 
-    def command(self, targets: Mapping[str, float] | np.ndarray) -> np.ndarray:
+    def command(self, targets: Mapping[str, float] | ArrayLike) -> np.ndarray:
         """Send actuator targets through the safety filter; return what was sent.
 
         Targets are slew-limited against the last target sent, over the time elapsed since:
@@ -160,8 +170,10 @@ class HandInterface(_Closable, ABC):
                 mapping keep their last target.
 
         Raises:
-            SafetyViolation: a NaN/inf target, or a target beyond a limit in reject mode.
-            ConfigError: an unknown actuator name.
+            SafetyViolation: a target that is not a finite real number (NaN, inf, a string, a
+                complex number), the wrong number of values, or a target beyond a limit in
+                reject mode.
+            ConfigError: an unknown actuator name, or a mapping key that is not a string.
             HandOperationError: the hand is closed or the device failed.
         """
         self._check_open("command")
@@ -236,12 +248,10 @@ class HandInterface(_Closable, ABC):
             due += 1
         return due
 
-    def _watchdog_loop(self) -> None:
-        period = self.safety.config.watchdog_timeout / 10
-        while not self._stop_watchdog.wait(period):
-            with self._lock:
-                if not self.closed:
-                    self._poll_watchdog()
+    def _watchdog_tick(self) -> None:
+        with self._lock:
+            if not self.closed:
+                self._poll_watchdog()
 
     def close(self) -> None:
         """Stop the watchdog thread and release the device. Safe to repeat."""
@@ -249,14 +259,35 @@ class HandInterface(_Closable, ABC):
         super().close()
 
     # -- helpers ---------------------------------------------------------------------------
-    def _as_array(self, targets: Mapping[str, float] | np.ndarray) -> np.ndarray:
-        if isinstance(targets, Mapping):
-            assert self.safety.last_targets is not None
-            full = self.safety.last_targets.copy()
-            for name, value in targets.items():
-                full[self.spec.actuator_index(name)] = value
-            return full
-        return np.asarray(targets, dtype=float)
+    def _as_array(self, targets: Mapping[str, float] | ArrayLike) -> ArrayLike:
+        """A mapping filled up from the last targets; an array as given (the filter checks it)."""
+        if not isinstance(targets, Mapping):
+            return targets
+        assert self.safety.last_targets is not None
+        full = self.safety.last_targets.copy()
+        for name, value in targets.items():
+            if not isinstance(name, str):
+                raise ConfigError(
+                    f"targets: key {name!r} is not an actuator name; use names such as "
+                    f"{self.spec.actuator_names[0]!r} or an array in actuator order"
+                )
+            i = self.spec.actuator_index(name)
+            full[i] = real_value(self.spec.actuator_names[i], value)
+        return full
+
+
+def _watchdog_loop(ref: weakref.ref[HandInterface], stop: threading.Event, period: float) -> None:
+    """Poll a hand's watchdog every ``period`` s until stopped or the hand is gone.
+
+    A module function, not a bound method: a bound method as the thread's target would keep
+    the hand alive for as long as the thread runs, which is forever if nobody closes it.
+    """
+    while not stop.wait(period):
+        hand = ref()
+        if hand is None:
+            return
+        hand._watchdog_tick()
+        del hand  # hold no reference while waiting
 
 
 class GloveInterface(_Closable, ABC):

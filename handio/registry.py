@@ -10,16 +10,30 @@ scheme in the ``handio.backends`` entry-point group (the built-ins in handio's o
 Classes are imported only when their scheme is opened, so a missing optional dependency only
 matters to the user of that backend. :func:`register_backend` adds one at run time (tests,
 notebooks).
+
+A backend declares its query options once, as a :class:`URLOptions` model (types, bounds,
+defaults), and reads them with ``url.options(MyOptions)``: an unknown option is refused with the
+closest known name, a value of the wrong type or outside its bounds with the option and value::
+
+    class MyOptions(URLOptions):
+        rate: float = Field(100.0, gt=0, le=10_000, description="Hz")
+
+    @classmethod
+    def from_url(cls, url, **overrides):
+        return cls(**url.options(MyOptions).model_dump(), **overrides)
 """
 
 from __future__ import annotations
 
 import difflib
 import importlib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from typing import Any, TypeVar
 from urllib.parse import parse_qsl, urlsplit
+
+from pydantic import BaseModel, ConfigDict, ValidationError
 
 from handio.errors import BackendNotAvailableError, ConfigError
 from handio.interface import GloveInterface, HandInterface, TactileInterface
@@ -29,6 +43,55 @@ ENTRY_POINT_GROUP = "handio.backends"
 _runtime: dict[str, str] = {}
 
 T = TypeVar("T")
+
+
+class URLOptions(BaseModel):
+    """Base class of a backend's URL options: one field per option, with its type and bounds.
+
+    Unknown options are refused (``extra="forbid"``) and so are NaN and infinities, so a typo
+    or a bad value never silently runs the default. Values arrive as strings and are
+    converted by pydantic (``"0.6"`` -> 0.6, ``"yes"`` -> True).
+    """
+
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+
+O = TypeVar("O", bound=URLOptions)
+
+
+def check_options(model: type[O], values: Mapping[str, object], where: str) -> O:
+    """Validate backend options (from a URL or a constructor's arguments) against ``model``.
+
+    Backends call this from ``__init__`` too, so that a value given in Python meets the same
+    bounds as one given in a URL.
+
+    Args:
+        model: the options model.
+        values: option name -> value (strings from a URL, or Python values).
+        where: what to name in a message: the URL as given, or the class.
+
+    Raises:
+        ConfigError: one line naming ``where``, the option and its value.
+    """
+    known = sorted(model.model_fields)
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        hints = []
+        for key in unknown:
+            close = difflib.get_close_matches(key, known, n=1)
+            if close:
+                hints.append(repr(close[0]) if len(unknown) == 1 else f"{close[0]!r} for {key!r}")
+        hint = f"; did you mean {', '.join(hints)}?" if hints else ""
+        raise ConfigError(f"{where}: unknown option(s) {unknown}{hint} (known: {', '.join(known) or 'none'})")
+    try:
+        return model.model_validate(dict(values))
+    except ValidationError as exc:
+        problems = []
+        for err in exc.errors():
+            key = str(err["loc"][0]) if err["loc"] else ""
+            shown = f"{key}={values[key]!r}" if key in values else key or "options"
+            problems.append(f"option {shown}: {err['msg']}")
+        raise ConfigError(f"{where}: {'; '.join(problems)}") from None
 
 
 @dataclass(frozen=True)
@@ -54,43 +117,35 @@ class BackendURL:
         """``netloc`` and ``path`` joined: the thing the URL points at."""
         return self.netloc + self.path
 
-    def option(self, key: str, default: T, kind: type[T] = str) -> T:  # type: ignore[assignment]
-        """A query option converted to ``kind``.
+    def options(self, model: type[O]) -> O:
+        """The query options, checked and converted by the backend's options model.
+
+        Args:
+            model: the backend's :class:`URLOptions` subclass (field names are option names).
 
         Raises:
-            ConfigError: the value does not convert; the message names the option.
+            ConfigError: an unknown option (with the closest known name), or a value of the
+                wrong type or outside its bounds; the message names the URL, option and value.
         """
-        if key not in self.query:
-            return default
-        raw = self.query[key]
-        try:
-            if kind is bool:
-                if raw.lower() not in ("1", "0", "true", "false", "yes", "no"):
-                    raise ValueError(raw)
-                return raw.lower() in ("1", "true", "yes")  # type: ignore[return-value]
-            return kind(raw)  # type: ignore[call-arg]
-        except ValueError:
-            raise ConfigError(
-                f"{self.text}: option {key}={raw!r} is not a valid {kind.__name__}"
-            ) from None
+        return check_options(model, self.query, self.text)
 
 
 def parse_url(url: str) -> BackendURL:
     """Split a backend URL into its parts.
 
     Raises:
-        ConfigError: there is no ``scheme://``.
+        ConfigError: there is no ``scheme://``, or an option is given twice.
     """
     if "://" not in url:
         raise ConfigError(f"backend URL {url!r} has no scheme; expected e.g. 'mujoco://screw_cap'")
     parts = urlsplit(url)
-    return BackendURL(
-        scheme=parts.scheme,
-        netloc=parts.netloc,
-        path=parts.path,
-        query=dict(parse_qsl(parts.query, keep_blank_values=True)),
-        text=url,
-    )
+    pairs = parse_qsl(parts.query, keep_blank_values=True)
+    query = dict(pairs)
+    if len(query) < len(pairs):
+        # dict() would keep the last silently; two values for one option are a mistake.
+        twice = sorted({k for k, _ in pairs if [p for p, _ in pairs].count(k) > 1})
+        raise ConfigError(f"{url}: option(s) {twice} given more than once")
+    return BackendURL(scheme=parts.scheme, netloc=parts.netloc, path=parts.path, query=query, text=url)
 
 
 def register_backend(scheme: str, target: str) -> None:

@@ -8,6 +8,7 @@ entry per joint in ``spec.joint_names`` order, target arrays one per actuator in
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
 from pathlib import Path
 from typing import Literal
@@ -20,7 +21,16 @@ from handio.errors import ConfigError
 
 FingerName = Literal["TH", "FF", "MF", "RF", "LF", "WR"]
 
-_FROZEN = ConfigDict(frozen=True, extra="forbid")
+# NaN and infinities are refused in every spec field: an infinite velocity or limit loads as a
+# number but turns the safety filter's arithmetic into NaN (inf * 0, inf - inf).
+_FROZEN = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+JOINT_LIMIT_BOUND = 2 * math.pi
+"""|limit| of any joint, rad: one full turn; a hand joint beyond it is a typo (or degrees)."""
+MAX_JOINT_VELOCITY = 100.0
+"""Upper bound of a joint's ``max_velocity``, rad/s (Shadow's are 2 rad/s)."""
+MAX_EFFORT = 1000.0
+"""Upper bound of a joint's nominal effort (URDF units; Shadow's are 2 to 30)."""
 
 
 class JointSpec(BaseModel):
@@ -30,10 +40,12 @@ class JointSpec(BaseModel):
 
     name: str
     finger: FingerName
-    lower: float = Field(description="lower limit, rad")
-    upper: float = Field(description="upper limit, rad")
-    effort: float = Field(gt=0, description="nominal effort (URDF units)")
-    max_velocity: float = Field(gt=0, description="rad/s; the safety filter's default slew limit")
+    lower: float = Field(ge=-JOINT_LIMIT_BOUND, le=JOINT_LIMIT_BOUND, description="lower limit, rad")
+    upper: float = Field(ge=-JOINT_LIMIT_BOUND, le=JOINT_LIMIT_BOUND, description="upper limit, rad")
+    effort: float = Field(gt=0, le=MAX_EFFORT, description="nominal effort (URDF units)")
+    max_velocity: float = Field(
+        gt=0, le=MAX_JOINT_VELOCITY, description="rad/s; the safety filter's default slew limit"
+    )
 
     @model_validator(mode="after")
     def _limits_ordered(self) -> JointSpec:
@@ -72,7 +84,7 @@ class HandSpec(BaseModel):
     giving Shadow's joint IDs such as ``rh_FFJ3``.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _FROZEN
 
     name: str
     side: Literal["right", "left"]

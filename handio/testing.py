@@ -16,11 +16,12 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from pydantic import Field
 
 from handio.clock import Clock, SimClock, WallClock
 from handio.errors import DeviceTimeout, HandOperationError, SafetyViolation
 from handio.interface import HandInterface
-from handio.registry import BackendURL
+from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.types import HandState, TactileReading
@@ -97,6 +98,18 @@ def check_hand(open_hand: Callable[[], HandInterface], *, read_timeout: float = 
     assert second.closed, "the context manager did not close the hand"
 
 
+class FakeHandOptions(URLOptions):
+    """``fake://`` URL options (and the constructor's bounds)."""
+
+    tau: float = Field(
+        default=0.05,
+        ge=1e-6,
+        le=3600.0,
+        description="time constant of the joint response, s; 0 would divide by zero, a "
+        "negative one overshoots past the targets and the joint limits",
+    )
+
+
 class FakeHand(HandInterface):
     """A kinematic hand: joints follow their targets with first-order dynamics.
 
@@ -125,12 +138,14 @@ class FakeHand(HandInterface):
         start: np.ndarray | None = None,
         stalled: bool = False,
     ) -> None:
+        options = check_options(FakeHandOptions, {"tau": tau}, "FakeHand")
         spec = spec or load_hand_spec()
-        super().__init__(spec, clock or WallClock(), safety)
-        self.tau = tau
-        self.stalled = stalled
         lo, hi = spec.lower, spec.upper
-        self._q = np.clip(np.zeros(spec.n_joints), lo, hi) if start is None else np.asarray(start, float)
+        q = np.clip(np.zeros(spec.n_joints), lo, hi) if start is None else np.asarray(start, float)
+        super().__init__(spec, clock or WallClock(), safety)
+        self.tau = options.tau
+        self.stalled = stalled
+        self._q = q
         self._goal = self._q.copy()
         self._t = self.clock.now()
         self.limp = False
@@ -155,8 +170,8 @@ class FakeHand(HandInterface):
 
     @classmethod
     def from_url(cls, url: BackendURL, **overrides: object) -> FakeHand:
-        """``fake://?tau=0.05``: a kinematic hand on the wall clock."""
-        return cls(tau=url.option("tau", 0.05, float), **overrides)  # type: ignore[arg-type]
+        """``fake://?tau=0.05``: a kinematic hand on the wall clock (options: :class:`FakeHandOptions`)."""
+        return cls(**{**url.options(FakeHandOptions).model_dump(), **overrides})  # type: ignore[arg-type]
 
     def _advance(self) -> np.ndarray:
         now = self.clock.now()

@@ -83,7 +83,11 @@ def test_frame_callback_stops_the_trial_early():
 
 
 def test_nan_in_a_plan_never_reaches_the_hand():
-    plan = TrialPlan(frames=5, motions=(MotionCommand(finger="FF", start=0.0, delta={"FFJ3": float("nan")}),))
+    # The model refuses a NaN delta; one that bypasses validation is still stopped by the filter.
+    with pytest.raises(ValueError, match="finite number"):
+        MotionCommand(finger="FF", start=0.0, delta={"FFJ3": float("nan")})
+    motion = MotionCommand.model_construct(finger="FF", start=0.0, delta={"FFJ3": float("nan")}, contact=None)
+    plan = TrialPlan(frames=5, motions=(motion,))
     with sim_clock_fake() as hand, pytest.raises(SafetyViolation, match="rh_FFJ3: nan"):
         stream_trial(hand, plan)
 
@@ -116,3 +120,59 @@ def test_adaptive_grasping_follows_the_three_rules(level, wanted, direction):
     assert np.all(change[ff][~closing] == 0)  # abduction is never "closed"
     others = np.setdiff1d(np.arange(SPEC.n_actuators), ff)
     assert np.all(change[others] == 0)
+
+
+TRIAL_YAML = """\
+frames: 100
+rate_hz: 20
+motions:
+  - {finger: FF, start: 0.0, delta: {FFJ3: 0.5}}
+"""
+
+
+@pytest.mark.parametrize(
+    "old, new, field, shown",
+    [
+        ("rate_hz: 20", "rate_hz: .inf", "rate_hz", "inf"),
+        ("rate_hz: 20", "rate_hz: .nan", "rate_hz", "nan"),
+        ("rate_hz: 20", "rate_hz: 1.0e-300", "rate_hz", "1e-300"),
+        ("rate_hz: 20", "rate_hz: 0", "rate_hz", "0"),
+        ("rate_hz: 20", "rate_hz: 20000.0", "rate_hz", "20000.0"),
+        ("frames: 100", "frames: 100000000", "frames", "100000000"),
+        ("rate_hz: 20", "rate_hz: 0.02", "rate_hz", "0.02"),  # 100 frames = 5000 s: too long
+        ("FFJ3: 0.5", "FFJ3: .inf", "motions.0.delta.FFJ3", "inf"),
+        ("FFJ3: 0.5", "FFJ3: 1000.0", "motions.0.delta.FFJ3", "1000.0"),
+        ("start: 0.0", "start: .nan", "motions.0.start", "nan"),
+    ],
+)
+def test_a_trial_file_with_a_bad_number_is_refused_naming_file_field_and_value(tmp_path, old, new, field, shown):
+    # rate_hz .inf used to stream "100 frames over 0.00 s" with no physics; 1e-300 crashed
+    # inside MuJoCo or time.sleep.
+    from handio.controller import load_trial_plan
+
+    path = tmp_path / "trial.yaml"
+    path.write_text(TRIAL_YAML.replace(old, new))
+    with pytest.raises(ConfigError) as info:
+        load_trial_plan(path)
+    message = str(info.value)
+    assert "\n" not in message and len(message) < 300, message
+    assert message.startswith(f"{path}: {field}:") and shown in message, message
+
+
+def test_adaptive_grasping_settings_are_finite_and_bounded():
+    from pydantic import ValidationError
+
+    from handio.controller import AdaptiveGrasping
+
+    for bad in ({"step": float("inf")}, {"step": 5.0}, {"max_correction": float("nan")}, {"surprise": 1}):
+        with pytest.raises(ValidationError):
+            AdaptiveGrasping(**bad)
+
+
+def test_a_sound_trial_file_still_loads(tmp_path):
+    from handio.controller import load_trial_plan
+
+    path = tmp_path / "trial.yaml"
+    path.write_text(TRIAL_YAML)
+    plan = load_trial_plan(path)
+    assert plan.duration == pytest.approx(5.0)

@@ -13,6 +13,8 @@ import time
 from collections import deque
 from dataclasses import dataclass, replace
 
+from pydantic import Field
+
 from backends.cyberglove.protocol import (
     ERROR_TEXT,
     STOP,
@@ -32,7 +34,7 @@ from handio.errors import (
     ProtocolError,
 )
 from handio.interface import GloveInterface
-from handio.registry import BackendURL
+from handio.registry import BackendURL, URLOptions, check_options
 from handio.types import GloveSample
 
 _READ_SLICE = 0.02
@@ -94,6 +96,25 @@ class GloveStats:
 _III_RATES = {round(30 * fm / div, 3): (fm, div) for fm in range(1, 5) for div in range(1, 10)}
 
 
+class CyberGloveOptions(URLOptions):
+    """``cyberglove://PORT?...`` options with their bounds (the constructor's numbers meet them too)."""
+
+    port: str | None = Field(default=None, min_length=1, description="serial port (default: the URL's target)")
+    mode: str = Field(default="ii", description="ii or iii (any case)")
+    sensors: int | None = Field(default=None, ge=0, le=22, description="18 or 22; 0 or absent: ask the glove")
+    poll: bool = False
+    timestamp: bool = False
+    status: bool = False
+    rate: float | None = Field(default=None, ge=1.0, le=1000.0, description="records per second")
+    fps: int = Field(default=30, ge=1, le=120, description="III time-code frame rate")
+    baud: int = Field(default=115200, ge=300, le=4_000_000, description="bit/s")
+    layout: str | None = Field(default=None, min_length=1)
+    reconnect: int = Field(default=3, ge=0, le=1000, description="attempts")
+    reconnect_interval: float = Field(default=0.5, ge=0.0, le=60.0, description="s")
+    init_timeout: float = Field(default=1.0, ge=1e-3, le=60.0, description="s")
+    configure: bool = True
+
+
 class CyberGlove(GloveInterface):
     """A CyberGlove II (classic 8-bit protocol) or III (16-bit ``1S`` stream) on a serial port.
 
@@ -146,6 +167,12 @@ class CyberGlove(GloveInterface):
         import serial  # optional dependency, checked at construction (STYLE §3 item 5)
 
         self._serial_module = serial
+        check_options(
+            CyberGloveOptions,
+            {"rate": rate, "fps": fps, "baud": baudrate, "reconnect": reconnect,
+             "reconnect_interval": reconnect_interval, "init_timeout": init_timeout},
+            "cyberglove",
+        )  # fmt: skip
         if mode not in ("ii", "iii"):
             raise ConfigError(f"cyberglove: mode={mode!r}; expected 'ii' or 'iii'")
         if sensors not in (None, 18, 22):
@@ -210,35 +237,28 @@ class CyberGlove(GloveInterface):
         arguments (``baud`` = ``baudrate``); keyword ``overrides`` win.
 
         Raises:
-            ConfigError: no port, or a bad option value.
+            ConfigError: no port, an unknown option ("did you mean"), or a value of the wrong
+                type or out of its bounds (:class:`CyberGloveOptions`).
             HandInitializationError: as the constructor.
         """
-        known = {
-            "port", "mode", "sensors", "poll", "timestamp", "status", "rate", "fps", "baud",
-            "layout", "reconnect", "reconnect_interval", "init_timeout", "configure",
-        }  # fmt: skip
-        unknown = sorted(set(url.query) - known)
-        if unknown:
-            raise ConfigError(f"{url.text}: unknown option(s) {unknown}; known: {sorted(known)}")
-        port = url.option("port", url.target)
+        parsed = url.options(CyberGloveOptions)
+        port = parsed.port or url.target
         if not port:
             raise ConfigError(f"{url.text}: no serial port; e.g. 'cyberglove:///dev/ttyUSB0'")
-        sensors = url.option("sensors", 0, int)
-        rate = url.option("rate", 0.0, float)
         kwargs: dict[str, object] = {
-            "mode": url.option("mode", "ii").lower(),
-            "sensors": sensors or None,
-            "poll": url.option("poll", False, bool),
-            "timestamp": url.option("timestamp", False, bool),
-            "status": url.option("status", False, bool),
-            "rate": rate or None,
-            "fps": url.option("fps", 30, int),
-            "baudrate": url.option("baud", 115200, int),
-            "layout": url.option("layout", "") or None,
-            "reconnect": url.option("reconnect", 3, int),
-            "reconnect_interval": url.option("reconnect_interval", 0.5, float),
-            "init_timeout": url.option("init_timeout", 1.0, float),
-            "configure": url.option("configure", True, bool),
+            "mode": parsed.mode.lower(),
+            "sensors": parsed.sensors or None,
+            "poll": parsed.poll,
+            "timestamp": parsed.timestamp,
+            "status": parsed.status,
+            "rate": parsed.rate,
+            "fps": parsed.fps,
+            "baudrate": parsed.baud,
+            "layout": parsed.layout,
+            "reconnect": parsed.reconnect,
+            "reconnect_interval": parsed.reconnect_interval,
+            "init_timeout": parsed.init_timeout,
+            "configure": parsed.configure,
         }
         kwargs.update(overrides)
         return cls(port, **kwargs)  # type: ignore[arg-type]

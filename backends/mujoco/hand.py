@@ -27,7 +27,7 @@ from handio.clock import SimClock
 from handio.config import config_path, load_model
 from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
 from handio.interface import HandInterface, WorldObserver
-from handio.registry import BackendURL
+from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.tactile import contact_level
@@ -55,6 +55,20 @@ OBJECT_BODY = "object"
 OBJECT_JOINT = "object_joint"
 GAP_RANGE = 0.05
 """Fingertip gaps are measured up to this distance, m (MuJoCo's ``distmax``)."""
+
+
+class MujocoOptions(URLOptions):
+    """``mujoco://SCENE?...`` options, and the bounds the constructor's arguments meet too."""
+
+    seed: int = Field(default=0, ge=0, le=2**32 - 1, description="seed of the reset perturbation")
+    joint_noise: float = Field(
+        default=0.0, ge=0.0, le=0.5, description="half-width of the reset perturbation, rad"
+    )
+    friction: float | None = Field(
+        default=None, gt=0.0, le=10.0, description="sliding friction coefficient of the object (None: the scene's)"
+    )
+    object_scale: float = Field(default=1.0, ge=0.1, le=10.0, description="size factor of the object")
+    map: str | None = Field(default=None, min_length=1, description="name map of a third-party model")
 
 
 class JointMap(BaseModel):
@@ -262,6 +276,11 @@ class MujocoHand(HandInterface, WorldObserver):
         friction: float | None = None,
         object_scale: float = 1.0,
     ) -> None:
+        check_options(
+            MujocoOptions,
+            {"seed": seed, "joint_noise": joint_noise, "friction": friction, "object_scale": object_scale},
+            type(self).__name__,
+        )
         spec = spec or load_hand_spec("shadow_e_right")
         if name_map is not None and not isinstance(name_map, NameMap):
             name_map = load_name_map(name_map)
@@ -302,18 +321,19 @@ class MujocoHand(HandInterface, WorldObserver):
     def from_url(cls, url: BackendURL, **overrides: object) -> MujocoHand:
         """``mujoco://screw_cap?seed=3&joint_noise=0.01&friction=0.6&object_scale=1.1``.
 
-        ``map=gymnasium_robotics_shadow`` loads a third-party model through a name map.
+        ``map=gymnasium_robotics_shadow`` loads a third-party model through a name map. Options
+        and their bounds: :class:`MujocoOptions`; an unknown one is refused ("did you mean").
         """
+        parsed = url.options(MujocoOptions)
         options: dict[str, object] = {
             "scene": url.target.strip("/") or DEFAULT_SCENE,
-            "seed": url.option("seed", 0, int),
-            "joint_noise": url.option("joint_noise", 0.0, float),
-            "object_scale": url.option("object_scale", 1.0, float),
+            "seed": parsed.seed,
+            "joint_noise": parsed.joint_noise,
+            "object_scale": parsed.object_scale,
+            "friction": parsed.friction,
         }
-        if "friction" in url.query:
-            options["friction"] = url.option("friction", 0.0, float)
-        if "map" in url.query:
-            options["name_map"] = url.query["map"]
+        if parsed.map is not None:
+            options["name_map"] = parsed.map
         options.update(overrides)
         return cls(**options)  # type: ignore[arg-type]
 

@@ -41,6 +41,7 @@ from dataclasses import dataclass, replace
 
 import can
 import numpy as np
+from pydantic import Field
 
 from backends.biotac.palm import TYPE_PDC, VALID_OTHER0, PalmTipAssembler, PalmWords, rotation
 from backends.biotac.spi import BiotacValues
@@ -63,15 +64,31 @@ from handio.errors import (
     ProtocolError,
 )
 from handio.interface import HandInterface
-from handio.registry import BackendURL
+from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.types import HandState, TactileReading
 
-_BUS_OPTIONS: dict[str, type] = {
-    "host": str, "port": int, "tcp_tune": bool, "bitrate": int, "data_bitrate": int,
-    "receive_own_messages": bool,
-}
+class ShadowCanOptions(URLOptions):
+    """``shadow-can://?...`` options with their bounds (the constructor's rate and timeout meet them too)."""
+
+    interface: str = Field(default="virtual", min_length=1, description="python-can interface")
+    channel: str = Field(default="hand0", min_length=1, description="python-can channel")
+    bus: str | None = Field(default=None, description="bus configuration: classic or fd")
+    rate: float | None = Field(default=None, ge=1.0, le=10_000.0, description="host cycle rate, Hz")
+    hand: str = Field(default="shadow_e_right", min_length=1, description="hand spec name")
+    calibration: str | None = Field(default=None, min_length=1, description="calibration table name")
+    answer_timeout: float = Field(default=0.05, ge=1e-4, le=10.0, description="s")
+    # Passed to can.Bus (interface-specific):
+    host: str | None = Field(default=None, min_length=1)
+    port: int | None = Field(default=None, ge=1, le=65535)
+    tcp_tune: bool | None = None
+    bitrate: int | None = Field(default=None, gt=0, le=10_000_000, description="bit/s")
+    data_bitrate: int | None = Field(default=None, gt=0, le=10_000_000, description="bit/s")
+    receive_own_messages: bool | None = None
+
+
+_BUS_OPTIONS = ("host", "port", "tcp_tune", "bitrate", "data_bitrate", "receive_own_messages")
 """URL options passed through to ``can.Bus`` (interface-specific)."""
 
 _log = logging.getLogger(__name__)
@@ -187,11 +204,12 @@ class ShadowCanHand(HandInterface):
                 f"bus={bus_config!r} uses CAN FD frames, which interface={interface!r} cannot carry; "
                 "use bus=classic"
             )
-        self.rate_hz = float(rate_hz or self.bus_config.rate_hz)
-        if not self.rate_hz > 0:
-            raise ConfigError(f"rate={rate_hz!r}: the cycle rate must be positive (Hz)")
-        if not answer_timeout > 0:
-            raise ConfigError(f"answer_timeout={answer_timeout!r} must be positive (s)")
+        # The same bounds as the URL's: an infinite rate is a busy loop, a tiny one never cycles.
+        checked = check_options(
+            ShadowCanOptions, {"rate": rate_hz or self.bus_config.rate_hz, "answer_timeout": answer_timeout},
+            "ShadowCanHand",
+        )  # fmt: skip
+        self.rate_hz = float(checked.rate or self.bus_config.rate_hz)
         self.answer_timeout = answer_timeout
         self.velocity_tau = velocity_tau
         self.codec = ShadowCanCodec(self.bus_config)
@@ -275,24 +293,22 @@ class ShadowCanHand(HandInterface):
         ``bitrate``, ``data_bitrate``, ``receive_own_messages``.
 
         Raises:
-            ConfigError: an unknown option or a value that does not convert.
+            ConfigError: an unknown option ("did you mean"), or a value of the wrong type or out
+                of its bounds (:class:`ShadowCanOptions`).
         """
-        known = {"interface", "channel", "bus", "rate", "hand", "calibration", "answer_timeout"} | set(_BUS_OPTIONS)
-        unknown = sorted(set(url.query) - known)
-        if unknown:
-            raise ConfigError(f"{url.text}: unknown option(s) {unknown}; known: {sorted(known)}")
-        spec = load_hand_spec(url.option("hand", "shadow_e_right"))
+        parsed = url.options(ShadowCanOptions)
+        spec = load_hand_spec(parsed.hand)
         protocol = load_protocol()
         options: dict[str, object] = {
-            "interface": url.option("interface", "virtual"),
-            "channel": url.option("channel", "hand0"),
-            "bus_config": url.query.get("bus"),
-            "rate_hz": url.option("rate", 0.0, float) or None,
+            "interface": parsed.interface,
+            "channel": parsed.channel,
+            "bus_config": parsed.bus,
+            "rate_hz": parsed.rate,
             "spec": spec,
-            "calibration": JointCalibration.load(url.option("calibration", spec.name), protocol.sensor_channels),
+            "calibration": JointCalibration.load(parsed.calibration or spec.name, protocol.sensor_channels),
             "protocol": protocol,
-            "answer_timeout": url.option("answer_timeout", 0.05, float),
-            "bus_options": {k: url.option(k, None, kind) for k, kind in _BUS_OPTIONS.items() if k in url.query},
+            "answer_timeout": parsed.answer_timeout,
+            "bus_options": {k: getattr(parsed, k) for k in _BUS_OPTIONS if k in parsed.model_fields_set},
         }
         options.update(overrides)
         return cls(**options)  # type: ignore[arg-type]
