@@ -100,7 +100,9 @@ class TrialPlan(BaseModel):
     frames: int = Field(default=100, gt=0, le=MAX_FRAMES, description="N_frame")
     rate_hz: float = Field(default=20.0, ge=MIN_RATE_HZ, le=MAX_RATE_HZ, description="frames per second")
     adaptive: bool = False
-    motions: tuple[MotionCommand, ...] = Field(min_length=1)
+    # Non-empty is checked by a validator, not min_length: pydantic adds a min_length error
+    # quoting every motion whenever one of them fails, which buries the field that is wrong.
+    motions: tuple[MotionCommand, ...]
 
     @field_validator("rate_hz")
     @classmethod
@@ -112,6 +114,13 @@ class TrialPlan(BaseModel):
                 f"{frames} frames at {rate_hz} Hz last {frames / rate_hz:.0f} s, more than {MAX_DURATION:.0f} s"
             )
         return rate_hz
+
+    @field_validator("motions")
+    @classmethod
+    def _some_motion(cls, motions: tuple[MotionCommand, ...]) -> tuple[MotionCommand, ...]:
+        if not motions:
+            raise ValueError("a trial needs at least one motion")
+        return motions
 
     @property
     def duration(self) -> float:

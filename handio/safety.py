@@ -210,7 +210,12 @@ def real_value(name: str, value: object, what: str = "target") -> float:
             bool, None, NaN or an infinity; the message names the actuator and the value.
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        kind = "complex" if isinstance(value, numbers.Complex) else type(value).__name__
+        if isinstance(value, (bool, np.bool_)):
+            kind = "bool"
+        elif isinstance(value, numbers.Complex):
+            kind = "complex"  # never cast: float() of it would drop the imaginary part
+        else:
+            kind = type(value).__name__
         raise SafetyViolation(f"{what} {name}: {_shown(value)} is a {kind}, not a real number (rad)")
     number = float(value)
     if not math.isfinite(number):

@@ -89,12 +89,16 @@ class HandSpec(BaseModel):
     name: str
     side: Literal["right", "left"]
     prefix: str
-    joints: tuple[JointSpec, ...] = Field(min_length=1)
-    actuators: tuple[ActuatorSpec, ...] = Field(min_length=1)
+    # Non-empty is checked in _consistent, not with min_length: pydantic adds a min_length error
+    # quoting the whole list whenever one joint fails, which buries the field that is wrong.
+    joints: tuple[JointSpec, ...]
+    actuators: tuple[ActuatorSpec, ...]
     fingers: tuple[FingerSpec, ...]
 
     @model_validator(mode="after")
     def _consistent(self) -> HandSpec:
+        if not self.joints or not self.actuators:
+            raise ValueError("a hand needs at least one joint and one actuator")
         names = [j.name for j in self.joints]
         dupes = {n for n in names if names.count(n) > 1}
         if dupes:

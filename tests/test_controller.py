@@ -155,7 +155,7 @@ def test_a_trial_file_with_a_bad_number_is_refused_naming_file_field_and_value(t
     with pytest.raises(ConfigError) as info:
         load_trial_plan(path)
     message = str(info.value)
-    assert "\n" not in message and len(message) < 300, message
+    assert "\n" not in message and len(message) < 300 and "(got [" not in message, message
     assert message.startswith(f"{path}: {field}:") and shown in message, message
 
 

@@ -3,7 +3,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from handio.errors import SafetyViolation
+from handio.errors import ConfigError, SafetyViolation
 from handio.safety import SafetyConfig, SafetyFilter
 from handio.spec import load_hand_spec
 from handio.types import TactileReading
@@ -112,3 +112,98 @@ def test_watchdog_arms_only_after_a_command():
     safety.filter(np.zeros(N), now=10.0)
     assert not safety.watchdog_expired(10.1)
     assert safety.watchdog_expired(10.11)
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("max_velocity", float("inf")),
+        ("max_velocity", float("nan")),
+        ("max_velocity", 0.0),
+        ("max_velocity", 1e300),
+        ("force_ceiling", float("inf")),
+        ("force_ceiling", float("nan")),
+        ("force_ceiling", -1.0),
+        ("watchdog_timeout", float("inf")),
+        ("watchdog_timeout", float("nan")),
+        ("watchdog_timeout", 1e-300),
+        ("watchdog_timeout", 0.0),
+    ],
+)
+def test_safety_config_refuses_non_finite_and_absurd_numbers(field, value):
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match=field):
+        SafetyConfig(**{field: value})
+
+
+def test_two_commands_at_the_same_time_do_not_move_and_are_never_nan():
+    # SafetyConfig(max_velocity=inf) with two commands at one clock time sent NaN (inf * 0).
+    safety = SafetyFilter(SPEC, SafetyConfig(max_velocity=1e4))
+    start = (SPEC.actuator_lower + SPEC.actuator_upper) / 2
+    safety.seed(start, now=1.0)
+    sent = safety.filter(SPEC.actuator_upper, now=1.0)
+    np.testing.assert_array_equal(sent, start)
+    sent = safety.filter(SPEC.actuator_upper, now=0.5)  # a clock that went back: no move either
+    np.testing.assert_array_equal(sent, start)
+
+
+def test_a_nan_position_or_time_is_never_the_base_of_a_command():
+    safety = SafetyFilter(SPEC)
+    positions = np.zeros(N)
+    positions[3] = np.nan
+    with pytest.raises(SafetyViolation, match=f"position {SPEC.actuator_names[3]}: nan"):
+        safety.seed(positions, now=0.0)
+    with pytest.raises(SafetyViolation, match="clock time nan"):
+        safety.seed(np.zeros(N), now=float("nan"))
+    safety.seed(np.zeros(N), now=0.0)
+    with pytest.raises(SafetyViolation, match="clock time inf"):
+        safety.filter(np.zeros(N), now=float("inf"))
+
+
+def test_a_nan_force_counts_as_dangerous():
+    assert SafetyFilter(SPEC).dangerous(touch(force=float("nan"), level=0))
+
+
+def command_hand():
+    from handio.testing import FakeHand
+
+    return FakeHand.simulated()
+
+
+@pytest.mark.parametrize(
+    "targets, error, text",
+    [
+        ("abc", SafetyViolation, "'abc'"),
+        (["abc"] * N, SafetyViolation, "rh_WRJ2: 'abc' is a str"),
+        ([0.1 + 0.5j] * N, SafetyViolation, r"rh_WRJ2: \(0.1\+0.5j\) is a complex"),
+        (np.full(N, 0.1 + 0j), SafetyViolation, r"rh_WRJ2: \(0.1\+0j\) is a complex"),
+        ([True] * N, SafetyViolation, "rh_WRJ2: True is a bool"),
+        ([None] * N, SafetyViolation, "rh_WRJ2: None is a NoneType"),
+        ([[0.0, 1.0], [0.0]], SafetyViolation, "not a flat sequence"),
+        (np.zeros(N + 1), SafetyViolation, "expected 20 values"),
+        (0.5, SafetyViolation, r"expected 20 values in actuator order, got 0.5"),
+        ({1: 0.5}, ConfigError, "key 1 is not an actuator name"),
+        ({"rh_FFJ3": "abc"}, SafetyViolation, "rh_FFJ3: 'abc' is a str"),
+        ({"rh_FFJ3": 0.2 + 1j}, SafetyViolation, r"rh_FFJ3: \(0.2\+1j\) is a complex"),
+        ({"rh_FFJ3": float("nan")}, SafetyViolation, "rh_FFJ3: nan is not a finite number"),
+        ({"FFJ9": 0.1}, ConfigError, "'FFJ9' is not on hand"),
+    ],
+)
+def test_command_refuses_what_is_not_a_real_target_naming_the_value(targets, error, text):
+    # command("abc") raised a bare ValueError, {1: 0.5} an AttributeError, and a complex
+    # target was cast with its imaginary part dropped.
+    with command_hand() as hand:
+        hand.command(np.zeros(N))
+        before = hand.read().targets
+        with pytest.raises(error, match=text):
+            hand.command(targets)
+        np.testing.assert_array_equal(hand.read().targets, before)
+
+
+def test_command_still_takes_lists_ints_and_numpy_scalars():
+    with command_hand() as hand:
+        hand.command([0] * N)
+        hand.clock.sleep_until(hand.clock.now() + 0.1)
+        hand.command({"FFJ3": np.float32(0.01), "rh_THJ4": 0})
+        assert hand.read().targets[SPEC.actuator_index("FFJ3")] > 0

@@ -91,3 +91,42 @@ def test_bad_spec_file_names_the_field_and_value(tmp_path):
 def test_missing_spec_is_a_config_error():
     with pytest.raises(ConfigError, match="not found"):
         load_hand_spec("no_such_hand")
+
+
+ONE_JOINT = (
+    "name: x\nside: right\nprefix: rh_\n"
+    "joints:\n  - {name: J, finger: FF, lower: 0.0, upper: 1.5, effort: 2, max_velocity: 2.0}\n"
+    "actuators:\n  - {name: J, joints: [J], closing: 1}\nfingers: [{name: FF, tip: ffdistal}]\n"
+)
+
+
+@pytest.mark.parametrize(
+    "old, new, field, shown",
+    [
+        ("max_velocity: 2.0", "max_velocity: .inf", "joints.0.max_velocity", "inf"),
+        ("max_velocity: 2.0", "max_velocity: .nan", "joints.0.max_velocity", "nan"),
+        ("max_velocity: 2.0", "max_velocity: 0", "joints.0.max_velocity", "0"),
+        ("max_velocity: 2.0", "max_velocity: 1000000.0", "joints.0.max_velocity", "1000000.0"),
+        ("lower: 0.0, upper: 1.5", "lower: -.inf, upper: .inf", "joints.0.lower", "-inf"),
+        ("upper: 1.5", "upper: .inf", "joints.0.upper", "inf"),
+        ("upper: 1.5", "upper: 90.0", "joints.0.upper", "90.0"),  # degrees by mistake
+        ("effort: 2", "effort: .nan", "joints.0.effort", "nan"),
+        ("effort: 2", "effort: -1", "joints.0.effort", "-1"),
+    ],
+)
+def test_a_spec_with_a_non_finite_or_absurd_number_is_refused_at_load(tmp_path, old, new, field, shown):
+    # max_velocity .inf (or infinite limits) used to load, and the filter then sent NaN to
+    # every actuator.
+    path = tmp_path / "hand.yaml"
+    path.write_text(ONE_JOINT.replace(old, new))
+    with pytest.raises(ConfigError) as info:
+        load_hand_spec(path)
+    message = str(info.value)
+    assert "\n" not in message and len(message) < 300 and "(got [" not in message, message
+    assert message.startswith(f"{path}: {field}:") and f"(got {shown})" in message, message
+
+
+def test_the_one_joint_spec_used_above_loads(tmp_path):
+    path = tmp_path / "hand.yaml"
+    path.write_text(ONE_JOINT)
+    assert load_hand_spec(path).actuator_max_velocity.tolist() == [2.0]

@@ -87,3 +87,21 @@ def test_calls_after_close_name_the_call():
     hand.close()
     with pytest.raises(HandOperationError, match=r"FakeHand.read\(\) called after close"):
         hand.read()
+
+
+@pytest.mark.filterwarnings("ignore:FakeHand was not closed:ResourceWarning")
+def test_a_hand_never_closed_is_not_kept_alive_by_its_watchdog_thread():
+    import gc
+    import weakref
+
+    from handio.testing import eventually
+
+    hand = FakeHand(safety=SafetyConfig(watchdog_timeout=TIMEOUT))
+    thread = hand._watchdog_thread
+    assert thread is not None and thread.is_alive()
+    gone = weakref.ref(hand)
+    del hand
+    gc.collect()
+    assert eventually(lambda: gc.collect() >= 0 and gone() is None and not thread.is_alive()), (
+        "the watchdog thread kept the hand alive"
+    )

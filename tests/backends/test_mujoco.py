@@ -247,3 +247,24 @@ def test_demo_trial_turns_the_cap_under_control() -> None:
     assert forces.max() < 10.0, f"peak fingertip forces {forces.max(axis=0)} N"
     touching = (forces > 0.05).mean(axis=0)
     assert np.all(touching >= 0.85), dict(zip(FINGERS, touching.round(2), strict=True))
+
+
+def test_a_misspelt_url_option_is_refused_not_ignored() -> None:
+    # mujoco://cylinder?frcition=0.6 used to run the default scene with its own friction.
+    with pytest.raises(ConfigError, match=r"unknown option\(s\) \['frcition'\]; did you mean 'friction'\?"):
+        open_hand("mujoco://cylinder?frcition=0.6")
+
+
+@pytest.mark.parametrize(
+    "kwargs, option",
+    [
+        ({"friction": float("inf")}, "friction"),
+        ({"object_scale": float("nan")}, "object_scale"),
+        ({"object_scale": 1e9}, "object_scale"),
+        ({"seed": -1}, "seed"),
+        ({"joint_noise": float("inf")}, "joint_noise"),
+    ],
+)
+def test_constructor_options_meet_the_url_bounds(kwargs: dict, option: str) -> None:
+    with pytest.raises(ConfigError, match=rf"^MujocoHand: option {option}="):
+        MujocoHand("cylinder", **kwargs)
