@@ -139,13 +139,20 @@ def test_safety_config_refuses_non_finite_and_absurd_numbers(field, value):
 
 def test_two_commands_at_the_same_time_do_not_move_and_are_never_nan():
     # SafetyConfig(max_velocity=inf) with two commands at one clock time sent NaN (inf * 0).
-    safety = SafetyFilter(SPEC, SafetyConfig(max_velocity=1e4))
-    start = (SPEC.actuator_lower + SPEC.actuator_upper) / 2
-    safety.seed(start, now=1.0)
-    sent = safety.filter(SPEC.actuator_upper, now=1.0)
-    np.testing.assert_array_equal(sent, start)
-    sent = safety.filter(SPEC.actuator_upper, now=0.5)  # a clock that went back: no move either
-    np.testing.assert_array_equal(sent, start)
+    from pydantic import ValidationError
+
+    for vmax in (float("inf"), 1e300, 1e4):
+        try:
+            config = SafetyConfig(max_velocity=vmax)
+        except ValidationError:
+            continue  # refused at the door: fine
+        safety = SafetyFilter(SPEC, config)
+        start = (SPEC.actuator_lower + SPEC.actuator_upper) / 2
+        safety.seed(start, now=1.0)
+        sent = safety.filter(SPEC.actuator_upper, now=1.0)
+        np.testing.assert_array_equal(sent, start, err_msg=f"max_velocity={vmax}")
+        sent = safety.filter(SPEC.actuator_upper, now=0.5)  # a clock that went back: no move either
+        np.testing.assert_array_equal(sent, start, err_msg=f"max_velocity={vmax}")
 
 
 def test_a_nan_position_or_time_is_never_the_base_of_a_command():
