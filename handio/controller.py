@@ -34,7 +34,6 @@ from handio.interface import HandInterface, WorldObserver
 from handio.spec import JOINT_LIMIT_BOUND, FingerName, HandSpec
 from handio.types import HandState, WorldSample
 
-
 # Every numeric field is finite (no NaN, no infinities) and bounded: a trial file's typo is
 # refused at load, naming the file, field and value, instead of reaching the hand.
 _CHECKED = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)

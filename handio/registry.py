@@ -56,10 +56,10 @@ class URLOptions(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
-O = TypeVar("O", bound=URLOptions)
+OptionsT = TypeVar("OptionsT", bound=URLOptions)
 
 
-def check_options(model: type[O], values: Mapping[str, object], where: str) -> O:
+def check_options(model: type[OptionsT], values: Mapping[str, object], where: str) -> OptionsT:
     """Validate backend options (from a URL or a constructor's arguments) against ``model``.
 
     Backends call this from ``__init__`` too, so that a value given in Python meets the same
@@ -117,7 +117,7 @@ class BackendURL:
         """``netloc`` and ``path`` joined: the thing the URL points at."""
         return self.netloc + self.path
 
-    def options(self, model: type[O]) -> O:
+    def options(self, model: type[OptionsT]) -> OptionsT:
         """The query options, checked and converted by the backend's options model.
 
         Args:

@@ -69,6 +69,7 @@ from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.types import HandState, TactileReading
 
+
 class ShadowCanOptions(URLOptions):
     """``shadow-can://?...`` options with their bounds (the constructor's rate and timeout meet them too)."""
 
