@@ -103,7 +103,7 @@ class FakeHandOptions(URLOptions):
 
     tau: float = Field(
         default=0.05,
-        ge=1e-6,
+        ge=1e-3,
         le=3600.0,
         description="time constant of the joint response, s; 0 would divide by zero, a "
         "negative one overshoots past the targets and the joint limits",
