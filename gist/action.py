@@ -173,6 +173,28 @@ class MetaMotion:
         return self.end - self.start + 1
 
 
+def _meta_motion(finger: str, k: int, m: Mapping[str, Any], n_frames: int) -> MetaMotion:
+    """One motion of a gist file, checked (:meth:`ActionGist.from_dict`)."""
+    where = f"ActionGist.motions.{finger}[{k}]"
+    delta = tuple(float(x) for x in m["delta"])
+    if len(delta) != 4 or not all(np.isfinite(delta)):
+        raise ValueError(f"{where}.delta: {list(m['delta'])!r} must be 4 finite numbers (v1..v4)")
+    for name in ("label", "start", "end"):
+        if isinstance(m[name], bool) or not isinstance(m[name], int):
+            raise ValueError(f"{where}.{name}: {m[name]!r} is not an integer")
+    if not 1 <= m["label"] <= IDLE:
+        raise ValueError(f"{where}.label: {m['label']!r} must be 1..{IDLE}")
+    if not 0 <= m["start"] <= m["end"] < n_frames:
+        raise ValueError(f"{where}: frames {m['start']!r}..{m['end']!r} are not within 0..{n_frames - 1}")
+    times = (float(m["start_time"]), float(m["end_time"]))
+    if not all(np.isfinite(times)) or times[1] < times[0]:
+        raise ValueError(f"{where}: times {times[0]!r}..{times[1]!r} s must be finite and in order")
+    motion = MetaMotion(**{**m, "delta": delta})
+    if motion.finger != finger:
+        raise ValueError(f"{where}.finger: {motion.finger!r}, listed under {finger!r}")
+    return motion
+
+
 @dataclass(frozen=True)
 class ActionGist:
     """The meta motion sequences of the five fingers of one demonstration.
@@ -213,19 +235,30 @@ class ActionGist:
     def from_dict(cls, data: Mapping[str, Any]) -> ActionGist:
         """Inverse of :meth:`to_dict`.
 
+        Checked: ``n_frames`` at least 1; fingers of :data:`FINGERS`; per finger, motions in
+        time order inside ``[0, n_frames)``, not overlapping, with labels 1..9, finite times
+        and four finite channel changes.
+
         Raises:
             ValueError: a field is missing or has a bad value (named in the message).
         """
         try:
-            motions = {
-                f: tuple(
-                    MetaMotion(**{**m, "delta": tuple(float(x) for x in m["delta"])})
-                    for m in ms
-                )
-                for f, ms in data["motions"].items()
-            }
-            return cls(motions, int(data["n_frames"]), GistParams(**data.get("params", {})))
-        except (KeyError, TypeError) as exc:
+            n_frames = data["n_frames"]
+            if isinstance(n_frames, bool) or not isinstance(n_frames, int) or n_frames < 1:
+                raise ValueError(f"ActionGist.n_frames: {n_frames!r} must be an integer of at least 1")
+            if not isinstance(data["motions"], Mapping):
+                raise ValueError("ActionGist.motions: not an object of fingers")
+            motions = {}
+            for f, ms in data["motions"].items():
+                if f not in FINGERS:
+                    raise ValueError(f"ActionGist.motions: unknown finger {f!r}; known: {list(FINGERS)}")
+                motions[f] = tuple(_meta_motion(f, k, m, n_frames) for k, m in enumerate(ms))
+                for k in range(1, len(ms)):
+                    if motions[f][k].start <= motions[f][k - 1].end:
+                        raise ValueError(f"ActionGist.motions.{f}[{k}]: starts at frame {motions[f][k].start}, "
+                                         f"before the motion before it ends ({motions[f][k - 1].end})")  # fmt: skip
+            return cls(motions, n_frames, GistParams(**data.get("params", {})))
+        except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"ActionGist.from_dict: bad or missing field: {exc}") from exc
 
     def to_json(self, indent: int | None = None) -> str:

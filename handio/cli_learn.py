@@ -20,9 +20,12 @@ from gist.action import ActionGist, GistParams, extract_action_gist
 from gist.learn import make_optimizer
 from gist.popularity import rank_gists
 from gist.synth import generate
+from handio.cli_args import positive_float, positive_int
+from handio.config import load_json
 from handio.controller import load_trial_plan
 from handio.errors import BackendNotAvailableError, ConfigError
 from handio.gloves import load_glove_layout
+from handio.learn_checkpoint import check_run_folder
 from handio.learning import (
     TASKS,
     LearningSetup,
@@ -100,9 +103,24 @@ def most_popular_gist(scenario: str) -> ActionGist:
     return gists[ranking[0].index]
 
 
+def load_action_gist(path: Path | str) -> ActionGist:
+    """An action gist file (``handio gist extract --json``).
+
+    Raises:
+        ConfigError: missing, unreadable, not JSON, or not a valid gist (one line naming it).
+    """
+    data = load_json(path, "--gist")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: not an action gist (a JSON object with n_frames and motions)")
+    try:
+        return ActionGist.from_dict(data)
+    except ValueError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
 def _action_gist(args: argparse.Namespace) -> ActionGist:
     if args.gist:
-        return ActionGist.from_json(Path(args.gist).read_text(encoding="utf-8"))
+        return load_action_gist(args.gist)
     if args.demo:
         layout = load_glove_layout(args.glove)
         recs = [load_glove_recording(p, layout) for p in args.demo]
@@ -122,6 +140,7 @@ def learn(
     budget: int = 4000,
     seed: int = 0,
     resume: bool = False,
+    force: bool = False,
     stop_when_passed: bool = False,
     settings: dict[str, object] | None = None,
     start: Path | str | None = None,
@@ -129,10 +148,12 @@ def learn(
     """One learning run on a local process pool; returns a summary (JSON-ready).
 
     ``algo`` is a :data:`METHODS` name; ``settings``, if given, replace its settings; ``start``
-    is a plan file learned with the same gist to start from (:meth:`LearningSetup.problem`).
+    is a plan file learned with the same gist to start from (:meth:`LearningSetup.problem`);
+    ``resume`` and ``force`` are :func:`~handio.learning.run_learning`'s.
 
     Raises:
-        ConfigError: unknown algorithm, or a start plan that does not fit the gist.
+        ConfigError: unknown algorithm, a start plan that does not fit the gist, or a run folder
+            that may not be started or resumed (:func:`~handio.learn_checkpoint.check_run_folder`).
     """
     if algo not in METHODS:
         raise ConfigError(f"algo: unknown {algo!r}; known: {list(METHODS)}")
@@ -144,11 +165,13 @@ def learn(
         raise ConfigError(f"{start}: {exc}") from exc
     opt = make_optimizer(method.optimizer, problem, np.random.default_rng(seed), **(settings or method.settings))
     label = algo if start is None else f"{algo}, started from {start}"
+    check_run_folder(out_dir, resume=resume, force=force)  # before any worker starts
     with make_executor(workers) as executor:
-        state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers,
-                             resume=resume, stop_when_passed=stop_when_passed, method=label)  # fmt: skip
+        state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers, resume=resume,
+                             force=force, stop_when_passed=stop_when_passed, method=label)  # fmt: skip
     best = state.optimizer.best_score
-    assert best is not None
+    if best is None:
+        raise ConfigError(f"{algo}: the search ended before its first trial")
     return {
         "algo": algo + (" conventional" if conventional else " incremental"), "method": algo,
         "conventional": conventional, "seed": seed, "start": None if start is None else str(start),
@@ -161,13 +184,16 @@ def learn(
 
 
 def _cmd_learn(args: argparse.Namespace) -> int:
+    # The folder first: a refused run is refused at once, before a simulator opens.
+    check_run_folder(args.out, resume=args.resume, force=args.force)
     gist = _action_gist(args)
     setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive)
     out = Path(args.out)
     print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
           f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}")  # fmt: skip
     summary = learn(setup, args.algo, out, conventional=args.conventional, workers=args.workers,
-                    budget=args.budget, seed=args.seed, resume=args.resume, start=args.start)  # fmt: skip
+                    budget=args.budget, seed=args.seed, resume=args.resume, force=args.force,
+                    start=args.start)  # fmt: skip
     print(f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "
           f"{summary['best_achievement']:.2f}, stages {summary['passed']}) after {summary['trials']} trials, "
           f"{summary['wall_s']:.1f} s")  # fmt: skip
@@ -194,25 +220,29 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     src.add_argument("--demo", nargs="+", metavar="REC", help="glove recordings (CSV) of the task")
     src.add_argument("--gist", metavar="GIST.json", help="an action gist (handio gist extract --json)")
     p.add_argument("--glove", default="cyberglove_22", help="glove layout for --demo (default %(default)s)")
-    p.add_argument("--sigma", type=float, default=5.0, help="GMRF sigma for --demo, frames (default 5)")
+    p.add_argument("--sigma", type=positive_float(), default=5.0, help="GMRF sigma for --demo, frames (default 5)")
     p.add_argument("--algo", choices=list(METHODS), default="pso",
                    help="method: " + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items()) + " (default pso)")
     p.add_argument("--conventional", action="store_true",
                    help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*")
-    p.add_argument("--workers", type=int, default=2, help="trial processes (default 2)")
-    p.add_argument("--budget", type=int, default=4000,
+    p.add_argument("--workers", type=positive_int(), default=2, help="trial processes (default 2)")
+    p.add_argument("--budget", type=positive_int(), default=4000,
                    help="most trials (default 4000, the thesis's); PSO and CMA-ES search until it is spent")
     p.add_argument("--start", metavar="PLAN.yaml",
                    help="start from a plan learned with the same gist for another object (e.g. the cylinder's "
                    "for the thinner cylinder) instead of the demonstration: the local PSO and CMA-ES search around "
                    "it in every stage; pso and lsrs start one particle there, as they do at the demonstration")
-    p.add_argument("--frames", type=int, help="frames per trial (default: the task's)")
+    p.add_argument("--frames", type=positive_int(), help="frames per trial (default: the task's)")
     p.add_argument("--no-adaptive", dest="adaptive", action="store_false",
                    help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)")
     p.add_argument("--seed", type=int, default=0,
                    help="the search's random seed (default 0); the synthetic demonstrations keep theirs, so a "
                    "seed's run is benchmarks/learning.py's run of that seed")
-    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pkl")
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="continue the run in RUN_DIR from its checkpoint.json (to the result it would have had)")
+    again.add_argument("--force", action="store_true",
+                       help="start over in a RUN_DIR that holds a run (its log, checkpoint and results are removed)")
     p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder (log, checkpoint, best plan)")
     p.set_defaults(func=_cmd_learn)
     return p

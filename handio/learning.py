@@ -16,25 +16,24 @@ by default, or a Dask cluster's executor for labs that outgrow one machine::
 
 Every worker opens its own hand once (a process-level cache), so a trial costs only a reset.
 A run writes to its folder: ``log.jsonl`` (one JSON object per batch of trials),
-``checkpoint.pkl`` (the optimiser and the log so far; a run resumes from it to the same result),
+``checkpoint.json`` (the optimiser's state as plain data, at most every few seconds and after the
+last batch; a run resumes from it to the same result, :mod:`handio.learn_checkpoint`),
 ``best_plan.yaml`` (the learned parameters, playable with ``handio sim SCENE --play``) and
 ``best.json`` (the vector, its score and the parameter names).
 """
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
-import pickle
-import platform
 import sys
+import threading
 import time
-import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
-from importlib.metadata import PackageNotFoundError, version
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Protocol, TextIO, runtime_checkable
 
@@ -54,7 +53,22 @@ from gist.state import StageChecker, StateActionGist
 from handio.config import config_path, load_yaml
 from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_trial
 from handio.errors import ConfigError
+from handio.files import atomic_write, check_output
 from handio.interface import HandInterface, WorldObserver
+from handio.learn_checkpoint import (
+    CHECKPOINT,
+    LEARNING_PACKAGES,  # noqa: F401 - re-exported: handio.learning's public names
+    LOG,
+    RunState,
+    agreeing_log,
+    check_run_folder,
+    check_same_run,
+    load_checkpoint,
+    remove_run_files,
+    save_checkpoint,
+    software_versions,
+    warn_other_software,
+)
 from handio.registry import open_hand
 from handio.spec import HandSpec
 from handio.trial_io import frame_samples, load_task
@@ -402,57 +416,53 @@ class SerialExecutor(Executor):
         return future
 
 
+PARENT_POLL_S = 0.2
+"""How often a pool worker looks whether the learner that started it is still there, s."""
+
+
+def _die_with_parent(parent: int) -> None:
+    """Pool worker initializer: end this worker when the learner that started it ends.
+
+    A killed learner (SIGKILL, or SIGTERM's default action) never shuts its pool down, and its
+    workers wait on their task queue for ever, each holding a simulator (about 140 MB). A
+    daemon thread polls instead: when the worker's parent changes (the learner died and the
+    worker was handed to init or a subreaper) or the learner's process is gone, the worker
+    exits. One mechanism for every way the learner can die, on any POSIX system.
+    """
+    first = os.getppid()
+
+    def alive() -> bool:
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:  # a process of another user took the number: ours is gone
+            return False
+        return True
+
+    def watch() -> None:
+        while os.getppid() == first and alive():
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="handio-parent-watch", daemon=True).start()
+
+
 def make_executor(workers: int | None = None) -> Executor:
-    """A process pool on the local cores (``workers`` None: all of them; 1: in this process)."""
+    """A process pool on the local cores (``workers`` None: all of them; 1: in this process).
+
+    The pool's workers end with this process, however it ends (:func:`_die_with_parent`).
+    """
     n = workers or os.cpu_count() or 1
     if n < 1:
         raise ValueError(f"workers: {workers!r} must be at least 1")
-    return SerialExecutor() if n == 1 else ProcessPoolExecutor(max_workers=n)
+    if n == 1:
+        return SerialExecutor()
+    return ProcessPoolExecutor(max_workers=n, initializer=_die_with_parent, initargs=(os.getpid(),))
 
 
 # ---------------------------------------------------------------------------------------------
 # The learning loop
-
-
-LEARNING_PACKAGES = ("numpy", "mujoco", "cma")
-"""The packages whose versions a learning run's trials depend on: the same seed and code give
-another run under another MuJoCo (contact dynamics), ``cma`` (its sampling and adaptation) or
-NumPy (its random streams)."""
-
-
-def software_versions() -> dict[str, str]:
-    """Python's and :data:`LEARNING_PACKAGES`' versions (``"absent"`` for one not installed),
-    written into ``best.json`` and ``benchmarks/learning.py``'s JSON so a figure can be rerun
-    under the software that gave it.
-    """
-    found = {"python": platform.python_version()}
-    for name in LEARNING_PACKAGES:
-        try:
-            found[name] = version(name)
-        except PackageNotFoundError:
-            found[name] = "absent"
-    return found
-
-
-@dataclass
-class RunState:
-    """What a checkpoint holds: the optimiser, the trials it searches (task and trial settings),
-    the log so far, and the software versions the run started under (:func:`software_versions`).
-    """
-
-    optimizer: Optimizer
-    trial: dict[str, Any]
-    log: list[dict[str, Any]] = field(default_factory=list)
-    wall_s: float = 0.0
-    first_pass_trials: int | None = None
-    first_pass_wall_s: float | None = None
-    versions: dict[str, str] = field(default_factory=software_versions)
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def progress_line(entry: dict[str, Any]) -> str:
@@ -474,51 +484,32 @@ def _trial_identity(setup: LearningSetup) -> dict[str, Any]:
     return {"task": setup.task.name, **asdict(setup.evaluator.settings)}
 
 
-def _check_same_run(saved: RunState, asked: Optimizer, trial: dict[str, Any], path: Path) -> None:
-    """Refuse to resume a checkpoint of another method, other settings, other trials (task,
-    frames, adaptive grasping), another parameter space (gist), or older code.
+CHECKPOINT_S = 5.0
+"""The least time between two checkpoints, s: a 20-dimension batch of fast trials takes well
+under a second, and rewriting the whole state after each would cost more than the trials. A
+killed run loses at most this much; its resumed run is the same (module docstring)."""
 
-    Without this a resumed run would go on silently with the checkpoint's method, whatever was
-    asked, or score its trials differently from the ones before; a checkpoint pickled before a
-    setting existed would fail later, deep in the method.
+
+def _resume(setup: LearningSetup, optimizer: Optimizer, out: Path) -> tuple[RunState, bytes]:
+    """The state in ``out/checkpoint.json``, restored into ``optimizer``, and the log's lines
+    that agree with it; nothing is written.
+
+    Raises:
+        ConfigError: a bad checkpoint, one of another run, or a log cut short.
     """
-
-    def identity(opt: Optimizer, trials: dict[str, Any]) -> dict[str, Any]:
-        return {"method": opt.name, "incremental": opt.problem.incremental, "dimensions": opt.problem.dim,
-                **opt.settings, **trials}  # fmt: skip
-
-    if not hasattr(saved, "trial"):
-        raise ConfigError(
-            f"{path}: the checkpoint was written before checkpoints held their trials' settings (task, "
-            "frames, adaptive grasping); leave out --resume to start this folder afresh"
-        )
-    old, new = identity(saved.optimizer, saved.trial), identity(asked, trial)
-    differ = [f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked"
-              for k in dict.fromkeys([*new, *old]) if old.get(k, "(none)") != new.get(k, "(none)")]  # fmt: skip
-    if not differ:
-        p, q = saved.optimizer.problem, asked.problem
-        differ = [f"the parameters' {what} differ (another gist?)"
-                  for a, what in (("lower", "lower bounds"), ("upper", "upper bounds"), ("x0", "start values"))
-                  if not np.array_equal(getattr(p, a), getattr(q, a))]  # fmt: skip
-    if differ:
-        raise ConfigError(
-            f"{path}: the checkpoint is of another run: " + "; ".join(differ)
-            + "; give another --out, or leave out --resume to start this folder afresh"
-        )
-
-
-def _warn_other_software(saved: RunState, path: Path) -> None:
-    """Warn when a run resumes under other versions than it started under: it goes on, but its
-    further trials are not the ones the run would have had (checkpoints from before the versions
-    were kept say nothing).
-    """
-    then, now = getattr(saved, "versions", None), software_versions()
-    if then is None:
-        return
-    differ = [f"{k} {then.get(k, '(none)')} there, {now[k]} here" for k in now if then.get(k) != now[k]]
-    if differ:
-        warnings.warn(f"{path}: the run started under other software ({'; '.join(differ)}); it goes on, "
-                      "but not as it would have under the first", RuntimeWarning, stacklevel=3)  # fmt: skip
+    path = out / CHECKPOINT
+    saved = load_checkpoint(path)
+    trial = _trial_identity(setup)
+    check_same_run(saved, optimizer, trial, path)
+    warn_other_software(saved, path)
+    kept, entries = agreeing_log(out, saved.batches)
+    try:
+        optimizer.load_state(saved.optimizer)
+    except ValueError as exc:
+        raise ConfigError(f"{path}: not a learning checkpoint: {exc}") from None
+    state = RunState(optimizer, trial, entries, saved.wall_s, saved.first_pass_trials, saved.first_pass_wall_s,
+                     dict(saved.versions))  # fmt: skip
+    return state, kept
 
 
 def run_learning(
@@ -530,47 +521,63 @@ def run_learning(
     budget: int = 4000,
     workers: int = 1,
     resume: bool = False,
+    force: bool = False,
     stop_when_passed: bool = False,
     method: str | None = None,
     progress: TextIO | None = sys.stderr,
+    checkpoint_s: float = CHECKPOINT_S,
 ) -> RunState:
     """Learn: ask the optimiser, run the trials on the executor, tell the scores, log, checkpoint.
 
+    Every check is made before anything in ``out_dir`` is written
+    (:func:`~handio.learn_checkpoint.check_run_folder`): a folder that holds a run is started
+    over only with ``force``, and ``resume`` needs its checkpoint.
+
     Args:
         setup: task, parameter space and trial runner.
-        optimizer: a fresh optimiser (ignored when resuming from a checkpoint).
+        optimizer: a fresh optimiser; resuming restores the checkpoint's state into it.
         executor: where trials run (process pool, Dask ``client.get_executor()``, serial).
         out_dir: the run's folder.
-        budget: most trials; a batch that would exceed it is not started.
+        budget: most trials (at least 1); a batch that would exceed it is not started.
         workers: trial workers (for ``map``'s chunk size and the log).
-        resume: continue from ``out_dir/checkpoint.pkl`` if present; its method and settings
-            must be ``optimizer``'s, its trials ``setup``'s. A run started under other software
-            versions goes on with a ``RuntimeWarning`` that names them.
+        resume: continue from ``out_dir/checkpoint.json``; its method and settings must be
+            ``optimizer``'s, its trials ``setup``'s. A run started under other software versions
+            goes on with a ``RuntimeWarning`` that names them.
+        force: start over in a folder that holds a run (its files are removed first).
         stop_when_passed: end as soon as a trial passes every stage (for timing "trials to pass").
         method: the method's name for the best plan's header (``handio learn --algo``, e.g.
             ``cma-close``; default: the optimiser's, ``cma``).
         progress: where the progress lines go (None: silent).
+        checkpoint_s: the least time between checkpoints, s (0: after every batch); the last
+            batch is always checkpointed.
 
     Returns:
         The final run state.
 
     Raises:
-        ConfigError: resuming a checkpoint of another method, other settings or other trials
-            (the message names each that differs).
+        ConfigError: ``budget`` below 1; a folder that holds a run, neither resumed nor forced;
+            resuming without a checkpoint, from a bad one, or from one of another method, other
+            settings or other trials (the message names each that differs).
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    ckpt = out / "checkpoint.pkl"
-    if resume and ckpt.exists():
-        state: RunState = pickle.loads(ckpt.read_bytes())
-        _check_same_run(state, optimizer, _trial_identity(setup), ckpt)
-        _warn_other_software(state, ckpt)
+    if budget < 1:
+        raise ConfigError(f"budget: {budget!r} must be at least 1 trial")
+    check_run_folder(out, resume=resume, force=force)
+    if resume:
+        state, kept = _resume(setup, optimizer, out)
+        check_output(out, "--out", folder=True)
+        if not (out / LOG).exists() or (out / LOG).stat().st_size != len(kept):  # logged after the checkpoint
+            atomic_write(out / LOG, kept)
     else:
+        check_output(out, "--out", folder=True)
+        if force:
+            remove_run_files(out)
         state = RunState(optimizer, _trial_identity(setup))
-        (out / "log.jsonl").write_text("", encoding="utf-8")
+        atomic_write(out / LOG, b"")
     opt = state.optimizer
     problem = opt.problem
-    with (out / "log.jsonl").open("a", encoding="utf-8") as log:
+    saved_batches, saved_at = len(state.log), time.monotonic()
+    with (out / LOG).open("a", encoding="utf-8") as log:
         while not opt.done and opt.trials < budget:
             if stop_when_passed and state.first_pass_trials is not None:
                 break
@@ -601,35 +608,42 @@ def run_learning(
                 "active_dims": int(problem.active(best).sum()), "workers": workers,
             }  # fmt: skip
             state.log.append(entry)
+            # The log first, then the checkpoint: a kill between them leaves the log ahead, which
+            # a resume cuts back to the checkpoint (agreeing_log).
             log.write(json.dumps(entry) + "\n")
             log.flush()
-            _atomic_write(ckpt, pickle.dumps(state))
+            if time.monotonic() - saved_at >= checkpoint_s:
+                save_checkpoint(out, state)
+                saved_batches, saved_at = len(state.log), time.monotonic()
             if progress is not None:
                 print(progress_line(entry), file=progress, flush=True)
+    if len(state.log) != saved_batches or not (out / CHECKPOINT).exists():
+        save_checkpoint(out, state)
     write_result(setup, state, out, method)
     return state
 
 
 def write_result(setup: LearningSetup, state: RunState, out: Path, method: str | None = None) -> None:
     """Write ``best_plan.yaml`` (for ``handio sim --play``; its header names ``method``, by
-    default the optimiser) and ``best.json``.
+    default the optimiser) and ``best.json``, each atomically; nothing before a trial has run.
     """
     opt = state.optimizer
+    if opt.best_score is None:
+        return
     ev = setup.evaluator
     plan = plan_from_params(setup.space, opt.best_x, ev.settings, ev.scene, ev.script)
     header = (f"# Learned by handio learn {setup.task.name} ({method or opt.name}): S_t "
-              f"{opt.best_score.total if opt.best_score else float('nan'):.3f} of {setup.space.dim + 1}\n")  # fmt: skip
-    (out / "best_plan.yaml").write_text(header + yaml.safe_dump(plan.model_dump(mode="json"), sort_keys=False),
-                                        encoding="utf-8")  # fmt: skip
+              f"{opt.best_score.total:.3f} of {setup.space.dim + 1}\n")  # fmt: skip
+    atomic_write(out / "best_plan.yaml", header + yaml.safe_dump(plan.model_dump(mode="json"), sort_keys=False))
     result = {
         "task": setup.task.name, "algo": opt.describe(), "trials": opt.trials, "wall_s": state.wall_s,
         "d_m": setup.space.dim, "max_score": setup.space.dim + 1,
-        "best_score": None if opt.best_score is None else asdict(opt.best_score),
+        "best_score": asdict(opt.best_score),
         "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
         "names": list(setup.space.names), "best_x": opt.best_x.tolist(), "x0": setup.space.x0.tolist(),
         "versions": software_versions(),
     }  # fmt: skip
-    (out / "best.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
+    atomic_write(out / "best.json", json.dumps(result, indent=1))
 
 
 def read_log(out_dir: Path | str) -> list[dict[str, Any]]:
@@ -719,6 +733,8 @@ def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path |
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    png = io.BytesIO()
+    fig.savefig(png, format="png", dpi=110)
     plt.close(fig)
+    atomic_write(path, png.getvalue())
     return path

@@ -7,7 +7,9 @@ its :meth:`SearchProblem.active` dimensions for a score (2*), and the scores the
 back after running the trials (3*). A method subclasses :class:`Optimizer` and writes
 :meth:`Optimizer._ask` and :meth:`Optimizer._tell`; the base keeps the best solution, the
 trial count and the random generator (one seeded ``numpy.random.Generator``, so a run is
-reproducible and its pickled state resumes exactly).
+reproducible). :meth:`Optimizer.state_dict` gives a method's whole state as plain data (lists,
+numbers, strings: JSON-ready, never a pickle) and :meth:`Optimizer.load_state` puts it back, the
+generator's state included, so a resumed search asks exactly what the uninterrupted one would.
 
 Scores are maximised (``S_t``); see guide §4.6 for why the thesis's "f(x) < f(p)" reads so.
 """
@@ -16,7 +18,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -196,6 +198,128 @@ class Optimizer(ABC):
     def describe(self) -> dict[str, Any]:
         """Settings for logs (JSON-ready)."""
         return {"name": self.name, "incremental": self.problem.incremental}
+
+    # -- state as plain data -----------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        """The search's whole state as plain data (JSON-ready), between a tell and the next ask.
+
+        The problem and the settings are not in it: :meth:`load_state` restores into an
+        optimiser built with them.
+
+        Raises:
+            RuntimeError: called between :meth:`ask` and :meth:`tell`.
+        """
+        if self._pending is not None:
+            raise RuntimeError(f"{self.name}: state_dict() between ask() and tell()")
+        return {
+            "method": self.name, "iteration": int(self.iteration), "trials": int(self.trials),
+            "best_x": floats(self.best_x), "best_score": score_data(self.best_score),
+            "cancelled": bool(self._cancelled), "rng": self.rng.bit_generator.state, **self._state(),
+        }  # fmt: skip
+
+    def load_state(self, data: Mapping[str, Any]) -> None:
+        """Continue from a :meth:`state_dict` of an optimiser of this method, problem and settings.
+
+        Raises:
+            ValueError: the data is not such a state (the message names the field).
+        """
+        try:
+            if data["method"] != self.name:
+                raise ValueError(f"method: {data['method']!r}, this optimiser is {self.name!r}")
+            saved = data["rng"]
+            kind = type(self.rng.bit_generator).__name__
+            if not isinstance(saved, dict) or saved.get("bit_generator") != kind:
+                raise ValueError(f"rng: not a {kind} state")
+            self.rng.bit_generator.state = saved
+            self.iteration = count(data, "iteration")
+            self.trials = count(data, "trials")
+            self.best_x = array(data, "best_x", (self.problem.dim,))
+            self.best_score = score_from(data["best_score"], "best_score")
+            self._cancelled = bool(data["cancelled"])
+            self._pending = None
+            self._load_state(data)
+        except ValueError as exc:
+            raise ValueError(f"{self.name} state: {exc}") from None
+        except (KeyError, TypeError, IndexError, AttributeError) as exc:
+            raise ValueError(f"{self.name} state: bad or missing field: {exc!r}") from None
+
+    @abstractmethod
+    def _state(self) -> dict[str, Any]:
+        """The method's own state (plain data)."""
+
+    @abstractmethod
+    def _load_state(self, data: Mapping[str, Any]) -> None:
+        """Restore what :meth:`_state` gave (raise ValueError, KeyError or TypeError if bad)."""
+
+
+# Plain-data helpers for the methods' states: floats go through Python's float, whose repr
+# (what JSON writes) reads back to the same bits, so a restored state is exact.
+
+
+def floats(x: np.ndarray) -> list[Any]:
+    """An array as nested lists of Python floats."""
+    return np.asarray(x, dtype=float).tolist()
+
+
+def array(data: Mapping[str, Any], key: str, shape: tuple[int | None, ...], dtype: type = float) -> np.ndarray:
+    """``data[key]`` as an array of ``shape`` (None: any length there), finite.
+
+    Raises:
+        ValueError: another shape, or a value that is not a finite number.
+    """
+    try:
+        a = np.array(data[key], dtype=dtype)
+    except (TypeError, ValueError):
+        raise ValueError(f"{key}: not an array of numbers") from None
+    if a.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, a.shape)):
+        want = "x".join("n" if n is None else str(n) for n in shape)
+        raise ValueError(f"{key}: shape {'x'.join(map(str, a.shape)) or 'scalar'}, expected {want}")
+    if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+        raise ValueError(f"{key}: a value that is not finite")
+    return a
+
+
+def count(data: Mapping[str, Any], key: str) -> int:
+    """``data[key]`` as a non-negative integer."""
+    value = data[key]
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ValueError(f"{key}: {value!r} is not a count")
+    return value
+
+
+def score_data(score: Score | None) -> dict[str, Any] | None:
+    """A score as plain data (None stays None)."""
+    if score is None:
+        return None
+    d = asdict(score)
+    return {k: (int(v) if isinstance(v, (int, np.integer)) else float(v)) for k, v in d.items()}
+
+
+def score_from(data: Any, what: str) -> Score | None:
+    """Inverse of :func:`score_data`.
+
+    Raises:
+        ValueError: not a score's fields, or a value that is not a finite number.
+    """
+    if data is None:
+        return None
+    if not isinstance(data, dict):
+        raise ValueError(f"{what}: not a score")
+    try:
+        score = Score(**data)
+    except TypeError:
+        raise ValueError(f"{what}: not a score's fields ({sorted(data)})") from None
+    for name, value in asdict(score).items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+            raise ValueError(f"{what}.{name}: {value!r} is not a finite number")
+    return score
+
+
+def scores_from(data: Any, what: str) -> list[Score | None]:
+    """A list of :func:`score_data` values back as scores."""
+    if not isinstance(data, list):
+        raise ValueError(f"{what}: not a list")
+    return [score_from(s, f"{what}[{i}]") for i, s in enumerate(data)]
 
 
 def check_settings(owner: str, settings: Mapping[str, Any], **rules: tuple[bool, str]) -> None:

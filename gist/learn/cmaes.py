@@ -2,9 +2,13 @@
 
 The ``cma`` package samples and adapts a Gaussian over the active dimensions, normalised to
 [0, 1] by their bounds (``cma``'s bound transform keeps samples inside). Its normal samples come
-from the run's ``numpy.random.Generator``, so a run is reproducible and resumes exactly from a
-pickled state. Above ``diagonal_above`` active dimensions (default 100, the star prism's 137)
-the covariance is diagonal (sep-CMA), which keeps the update linear in the dimension.
+from the run's ``numpy.random.Generator``, so a run is reproducible. Its state as plain data
+(:meth:`CMAES.state_dict`) is where the current strategy started (its centre, its dimensions and
+the generator's state then) and the fitness values told to it since: :meth:`CMAES.load_state`
+builds the strategy afresh and replays those generations, whose asks the generator makes the
+same, so the strategy resumes exactly without ``cma``'s internals ever being saved (or pickled).
+Above ``diagonal_above`` active dimensions (default 100, the star prism's 137) the covariance
+is diagonal (sep-CMA), which keeps the update linear in the dimension.
 
 Incremental (2*, as Alg. 5 and 7): the strategy searches the dimensions the best solution
 activates, the others held at the best's values; when the best passes another stage, a fresh
@@ -41,12 +45,12 @@ from typing import Any, Literal
 import cma
 import numpy as np
 
-from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
+from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, array, check_settings, count, floats
 from gist.learn.evaluation import Score, ranking_value
 
 
 class _Randn:
-    """``randn(lam, n)`` for ``cma`` from a numpy Generator (picklable, unlike a lambda)."""
+    """``randn(lam, n)`` for ``cma`` from a numpy Generator."""
 
     def __init__(self, rng: np.random.Generator) -> None:
         self.rng = rng
@@ -101,6 +105,9 @@ class CMAES(Optimizer):
         self._dims = np.empty(0, dtype=int)
         self._es: cma.CMAEvolutionStrategy | None = None
         self._u: list[np.ndarray] = []
+        self._u0 = np.empty(0)
+        self._start_rng: dict[str, Any] = {}
+        self._told: list[list[float]] = []  # the fitness values of each generation since the start
         self._start(self.best_x, None)
 
     def _searched(self, score: Score | None) -> np.ndarray:
@@ -113,14 +120,19 @@ class CMAES(Optimizer):
         self._dims = dims
         self._passed = 0 if score is None else score.passed
         width = p.upper[dims] - p.lower[dims]
-        u0 = np.clip((centre[dims] - p.lower[dims]) / width, 0.0, 1.0)
+        self._u0 = np.clip((centre[dims] - p.lower[dims]) / width, 0.0, 1.0)
+        self._start_rng = self.rng.bit_generator.state
+        self._told = []
+        self._es = self._strategy(self._u0, dims)
+
+    def _strategy(self, u0: np.ndarray, dims: np.ndarray) -> cma.CMAEvolutionStrategy:
         opts: dict[str, Any] = {
             "bounds": [0.0, 1.0], "randn": self._randn, "seed": np.nan, "verbose": -9,
             "verb_disp": 0, "verb_log": 0, "CMA_diagonal": dims.size > self.settings["diagonal_above"],
         }  # fmt: skip
         popsize = self.settings["popsize"] or max(8, int(4 + 3 * np.log(max(dims.size, 1))))
         opts["popsize"] = popsize
-        self._es = cma.CMAEvolutionStrategy(u0, self.settings["sigma0"], opts)
+        return cma.CMAEvolutionStrategy(u0, self.settings["sigma0"], opts)
 
     def _exhausted(self) -> bool:
         limit = self.settings["max_iter"]
@@ -137,7 +149,9 @@ class CMAES(Optimizer):
 
     def _tell(self, xs: np.ndarray, scores: list[Score]) -> None:
         assert self._es is not None and self.best_score is not None
-        self._es.tell(self._u, [-ranking_value(s, self.tie_break) for s in scores])
+        fitness = [-float(ranking_value(s, self.tie_break)) for s in scores]
+        self._es.tell(self._u, fitness)
+        self._told.append(fitness)
         self.iteration += 1
         grown = False
         if self.problem.incremental and self.best_score.passed > self._passed:
@@ -150,6 +164,38 @@ class CMAES(Optimizer):
     def describe(self) -> dict[str, Any]:
         """Settings for logs."""
         return {**super().describe(), **self.settings, "restarts": self.restarts}
+
+    def _state(self) -> dict[str, Any]:
+        return {"restarts": int(self.restarts), "passed": int(self._passed), "dims": self._dims.tolist(),
+                "u0": floats(self._u0), "start_rng": self._start_rng, "told": self._told}  # fmt: skip
+
+    def _load_state(self, data: Any) -> None:
+        self.restarts, self._passed = count(data, "restarts"), count(data, "passed")
+        dims = array(data, "dims", (None,), int)
+        if dims.size == 0 or dims.min() < 0 or dims.max() >= self.problem.dim or np.any(np.diff(dims) <= 0):
+            raise ValueError(f"dims: not increasing dimensions of {self.problem.dim}")
+        u0 = array(data, "u0", (dims.size,))
+        if np.any((u0 < 0) | (u0 > 1)):
+            raise ValueError("u0: a value outside [0, 1]")
+        told = data["told"]
+        if not isinstance(told, list):
+            raise ValueError("told: not a list")
+        now = self.rng.bit_generator.state
+        self.rng.bit_generator.state = data["start_rng"]
+        self._dims, self._u0, self._start_rng = dims, u0, self.rng.bit_generator.state
+        self._es = self._strategy(u0, dims)
+        # Replay: the same generator state gives the same asks, and the same fitness values the
+        # same adaptation; O(generations) of cma's own work, far less than one trial each.
+        self._told = []
+        for g in range(len(told)):
+            fitness = array({"told": told[g]}, "told", (None,))
+            u = self._es.ask()
+            if len(fitness) != len(u):
+                raise ValueError(f"told[{g}]: {len(fitness)} values for a generation of {len(u)}")
+            self._es.tell(u, fitness.tolist())
+            self._told.append(fitness.tolist())
+        if self.rng.bit_generator.state != now:
+            raise ValueError("replaying the strategy's generations gave another random state (another cma?)")
 
 
 OPTIMIZERS["cma"] = CMAES

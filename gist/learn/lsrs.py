@@ -28,7 +28,17 @@ from typing import Any
 
 import numpy as np
 
-from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
+from gist.learn.base import (
+    OPTIMIZERS,
+    Optimizer,
+    SearchProblem,
+    array,
+    check_settings,
+    count,
+    floats,
+    score_data,
+    scores_from,
+)
 from gist.learn.evaluation import Score
 
 _COLLAPSED = 1e-12
@@ -169,6 +179,29 @@ class LSRS(Optimizer):
     def describe(self) -> dict[str, Any]:
         """Settings for logs."""
         return {**super().describe(), **self.settings, "collapsed_at": self.collapsed_at}
+
+    def _state(self) -> dict[str, Any]:
+        return {"lower": floats(self.lower), "upper": floats(self.upper), "x": floats(self.x),
+                "f": [score_data(s) for s in self.f], "phase": self.phase, "k": int(self.k), "d": int(self.d),
+                "owner": self._owner.tolist(), "collapsed_at": self.collapsed_at}  # fmt: skip
+
+    def _load_state(self, data: Any) -> None:
+        dim = self.problem.dim
+        self.lower, self.upper = array(data, "lower", (dim,)), array(data, "upper", (dim,))
+        self.x = array(data, "x", (None, dim)) if data["x"] else np.empty((0, dim))
+        f = scores_from(data["f"], "f")
+        if len(f) != len(self.x) or any(s is None for s in f):
+            raise ValueError(f"f: {len(f)} scores for {len(self.x)} candidates")
+        self.f = f  # type: ignore[assignment]
+        if data["phase"] not in ("random", "line", "restart"):
+            raise ValueError(f"phase: {data['phase']!r} is not random, line or restart")
+        self.phase = data["phase"]
+        self.k, self.d = count(data, "k"), count(data, "d")
+        if self.d >= dim:
+            raise ValueError(f"d: {self.d} is not a dimension of {dim}")
+        self._owner = array(data, "owner", (None,), int) if data["owner"] else np.empty(0, dtype=int)
+        collapsed = data["collapsed_at"]
+        self.collapsed_at = None if collapsed is None else count(data, "collapsed_at")
 
 
 OPTIMIZERS["lsrs"] = LSRS

@@ -60,7 +60,17 @@ from typing import Any
 
 import numpy as np
 
-from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, check_settings
+from gist.learn.base import (
+    OPTIMIZERS,
+    Optimizer,
+    SearchProblem,
+    array,
+    check_settings,
+    count,
+    floats,
+    score_data,
+    scores_from,
+)
 from gist.learn.evaluation import Score, better, ranking_value
 
 
@@ -195,6 +205,28 @@ class PSO(Optimizer):
     def describe(self) -> dict[str, Any]:
         """Settings for logs."""
         return {**super().describe(), **self.settings}
+
+    def _state(self) -> dict[str, Any]:
+        return {"x": floats(self.x), "v": floats(self.v), "p": floats(self.p),
+                "p_score": [score_data(s) for s in self.p_score], "centre": floats(self.centre),
+                "rose": self._rose.tolist(), "moving": self._moving.tolist(), "next": int(self._next)}  # fmt: skip
+
+    def _load_state(self, data: Any) -> None:
+        n, d = len(self.x), self.problem.dim
+        self.x, self.v, self.p = (array(data, k, (n, d)) for k in ("x", "v", "p"))
+        p_score = scores_from(data["p_score"], "p_score")
+        if len(p_score) != n:
+            raise ValueError(f"p_score: {len(p_score)} scores for {n} particles")
+        self.p_score = p_score
+        self.centre = array(data, "centre", (d,))
+        self._rose = array(data, "rose", (n,), bool)
+        moving = array(data, "moving", (None,), int)
+        if moving.size == 0 or moving.min() < 0 or moving.max() >= n:
+            raise ValueError(f"moving: not particles of {n}")
+        self._moving = moving
+        self._next = count(data, "next")
+        if self._next >= n:
+            raise ValueError(f"next: {self._next} is not a particle of {n}")
 
 
 OPTIMIZERS["pso"] = PSO

@@ -1,5 +1,5 @@
 import dataclasses
-import pickle
+import json
 
 import numpy as np
 import pytest
@@ -257,19 +257,53 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
 
 
 @pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close"])
-def test_pickled_state_resumes_to_the_same_result(algo):
+@pytest.mark.parametrize("stop", [1, 4, 9])
+def test_a_plain_data_state_resumes_to_the_same_result(algo, stop):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
-    whole, _ = _run(algo, problem, f, 5)
+    whole = _make(algo, problem, 5)
+    asked = []
+    while not whole.done and whole.trials < 2000:
+        xs = whole.ask()
+        asked.append(xs)
+        whole.tell(xs, [f(x) for x in xs])
+    stop = min(stop, len(asked) - 1)
     opt = _make(algo, problem, 5)
-    for _ in range(4):  # pso-local: mid-sweep (batches of 5 of 12 particles)
+    for _ in range(stop):  # pso-local: mid-sweep (batches of 5 of 12 particles)
         xs = opt.ask()
         opt.tell(xs, [f(x) for x in xs])
-    opt = pickle.loads(pickle.dumps(opt))
+    text = json.dumps(opt.state_dict(), allow_nan=False)  # plain data, nothing to unpickle
+    opt = _make(algo, problem, 99)  # another seed: the state brings its generator's
+    opt.load_state(json.loads(text))
+    n = stop
     while not opt.done and opt.trials < 2000:
         xs = opt.ask()
+        assert np.array_equal(xs, asked[n])  # every later ask is the uninterrupted run's
+        n += 1
         opt.tell(xs, [f(x) for x in xs])
-    assert opt.trials == whole.trials and np.array_equal(opt.best_x, whole.best_x)
+    assert n == len(asked) and opt.trials == whole.trials and np.array_equal(opt.best_x, whole.best_x)
+    assert json.dumps(opt.state_dict()) == json.dumps(whole.state_dict())
+
+
+@pytest.mark.parametrize("algo", ["pso-local", "lsrs", "cma"])
+def test_a_bad_state_is_refused_with_the_field_named(algo):
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 0.15)
+    opt = _make(algo, problem, 5)
+    xs = opt.ask()
+    opt.tell(xs, [f(x) for x in xs])
+    good = opt.state_dict()
+    bad_x = {**good, "best_x": good["best_x"][:-1]}
+    with pytest.raises(ValueError, match=r"state: best_x: shape \d+, expected \d+"):
+        _make(algo, problem, 5).load_state(bad_x)
+    with pytest.raises(ValueError, match=r"state: best_x: a value that is not finite"):
+        _make(algo, problem, 5).load_state({**good, "best_x": [float("nan")] * problem.dim})
+    with pytest.raises(ValueError, match=r"state: bad or missing field: KeyError\('trials'\)"):
+        _make(algo, problem, 5).load_state({k: v for k, v in good.items() if k != "trials"})
+    with pytest.raises(ValueError, match=r"state: rng: not a PCG64 state"):
+        _make(algo, problem, 5).load_state({**good, "rng": {"bit_generator": "MT19937"}})
+    with pytest.raises(ValueError, match=r"method: 'other', this optimiser is"):
+        _make(algo, problem, 5).load_state({**good, "method": "other"})
 
 
 def test_ask_tell_contract():

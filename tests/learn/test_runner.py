@@ -2,7 +2,6 @@
 
 import dataclasses
 import json
-import pickle
 import platform
 import warnings
 
@@ -43,7 +42,7 @@ def test_a_real_trial_scores_and_stops_at_the_first_failed_stage(setup):
     assert ev.held_score(drop) == 1.0
 
 
-def test_resume_refuses_a_checkpoint_of_other_settings_other_trials_or_older_code(setup, tmp_path):
+def test_resume_refuses_a_checkpoint_of_other_settings_other_trials_or_a_bad_one(setup, tmp_path):
     run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=4, progress=None)
     other = make_optimizer("pso", setup.problem(), np.random.default_rng(0), n_particles=6, n_iter=3)
     with pytest.raises(ConfigError, match=r"n_particles 4 there, 6 asked"):
@@ -58,15 +57,11 @@ def test_resume_refuses_a_checkpoint_of_other_settings_other_trials_or_older_cod
     other_gist = make_optimizer("pso", wider, np.random.default_rng(0), n_particles=4, n_iter=3)
     with pytest.raises(ConfigError, match=r"another run: the parameters' upper bounds differ"):
         run_learning(setup, other_gist, SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
-    ckpt = tmp_path / "checkpoint.pkl"
-    state = pickle.loads(ckpt.read_bytes())
-    del state.optimizer.settings["rejoin"]  # as pickled before the setting existed
-    ckpt.write_bytes(pickle.dumps(state))
+    ckpt = tmp_path / "checkpoint.json"
+    state = json.loads(ckpt.read_text())
+    del state["settings"]["rejoin"]  # as written before the setting existed
+    ckpt.write_text(json.dumps(state))
     with pytest.raises(ConfigError, match=r"rejoin '\(none\)' there, None asked"):
-        run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
-    del state.trial  # as pickled before checkpoints held their trials
-    ckpt.write_bytes(pickle.dumps(state))
-    with pytest.raises(ConfigError, match=r"written before checkpoints held their trials' settings"):
         run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=8, resume=True, progress=None)
     assert len(read_log(tmp_path)) == 1  # nothing written by the refused runs
 
@@ -85,17 +80,14 @@ def test_resuming_under_other_software_warns_and_goes_on(setup, tmp_path):
 
     run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=4, progress=None)
     assert _software_warnings(resume(8))[1] == []  # the same software: nothing to say
-    ckpt = tmp_path / "checkpoint.pkl"
-    state = pickle.loads(ckpt.read_bytes())
-    state.versions["mujoco"] = "3.1.0"  # as started under an older MuJoCo
-    ckpt.write_bytes(pickle.dumps(state))
+    ckpt = tmp_path / "checkpoint.json"
+    state = json.loads(ckpt.read_text())
+    state["versions"]["mujoco"] = "3.1.0"  # as started under an older MuJoCo
+    ckpt.write_text(json.dumps(state))
     resumed, said = _software_warnings(resume(12))
     assert said == [f"{ckpt}: the run started under other software (mujoco 3.1.0 there, {mujoco.__version__} "
                     "here); it goes on, but not as it would have under the first"]  # fmt: skip
     assert resumed.optimizer.trials == 12
-    del state.versions  # as pickled before checkpoints kept the versions: nothing is known
-    ckpt.write_bytes(pickle.dumps(state))
-    assert _software_warnings(resume(12))[1] == []
 
 
 def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
