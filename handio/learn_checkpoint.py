@@ -30,7 +30,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from gist.learn import Optimizer
-from handio.config import format_validation_error, load_json, read_bytes
+from handio.config import load_json, read_bytes
 from handio.errors import ConfigError
 from handio.files import atomic_write_json
 
@@ -153,16 +153,25 @@ def remove_run_files(out: Path) -> None:
         (out / name).unlink(missing_ok=True)
 
 
-def save_checkpoint(out: Path, state: RunState) -> None:
-    """Write ``checkpoint.json`` atomically (a killed writer leaves the previous one whole)."""
+def checkpoint_data(state: RunState) -> dict[str, Any]:
+    """What ``checkpoint.json`` holds for the run as it is now, between a tell and the next ask
+    (a snapshot: later batches do not change it).
+    """
     opt, p = state.optimizer, state.optimizer.problem
     data = {
         "format": FORMAT, "version": VERSION, "method": opt.name, "incremental": p.incremental,
         "settings": opt.settings, "trial": state.trial, "lower": p.lower.tolist(), "upper": p.upper.tolist(),
         "x0": p.x0.tolist(), "batches": len(state.log), "wall_s": state.wall_s,
         "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
-        "versions": state.versions, "optimizer": opt.state_dict(),
+        "versions": dict(state.versions), "optimizer": opt.state_dict(),
     }  # fmt: skip
+    return data
+
+
+def save_checkpoint(out: Path, data: dict[str, Any]) -> None:
+    """Write :func:`checkpoint_data` to ``checkpoint.json`` atomically (a killed writer leaves
+    the previous one whole).
+    """
     atomic_write_json(out / CHECKPOINT, data, indent=None)
 
 
@@ -178,7 +187,16 @@ def load_checkpoint(path: Path) -> Checkpoint:
     try:
         return Checkpoint.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(f"{path}: not a learning checkpoint: {format_validation_error(exc)}") from None
+        raise ConfigError(f"{path}: not a learning checkpoint: {first_problem(exc)}") from None
+
+
+def first_problem(exc: ValidationError) -> str:
+    """The first of a validation's problems, and how many more there are (one line)."""
+    errors = exc.errors()
+    loc = ".".join(str(p) for p in errors[0]["loc"]) or "<root>"
+    got = repr(errors[0].get("input"))
+    first = f"{loc}: {errors[0]['msg']} (got {got if len(got) < 60 else got[:57] + '...'})"
+    return first + (f" (and {len(errors) - 1} more)" if len(errors) > 1 else "")
 
 
 def check_same_run(saved: Checkpoint, asked: Optimizer, trial: dict[str, Any], path: Path) -> None:

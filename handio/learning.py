@@ -63,6 +63,7 @@ from handio.learn_checkpoint import (
     agreeing_log,
     check_run_folder,
     check_same_run,
+    checkpoint_data,
     load_checkpoint,
     remove_run_files,
     save_checkpoint,
@@ -574,9 +575,12 @@ def run_learning(
             remove_run_files(out)
         state = RunState(optimizer, _trial_identity(setup))
         atomic_write(out / LOG, b"")
+        save_checkpoint(out, checkpoint_data(state))  # a run killed before its first timed one resumes too
     opt = state.optimizer
     problem = opt.problem
-    saved_batches, saved_at = len(state.log), time.monotonic()
+    # The state after the last tell: a batch cancelled for the budget has already moved the
+    # search (PSO's particles, the random generator), so the checkpoint must come from before it.
+    snapshot, saved_at, unsaved = checkpoint_data(state), time.monotonic(), False
     with (out / LOG).open("a", encoding="utf-8") as log:
         while not opt.done and opt.trials < budget:
             if stop_when_passed and state.first_pass_trials is not None:
@@ -612,13 +616,14 @@ def run_learning(
             # a resume cuts back to the checkpoint (agreeing_log).
             log.write(json.dumps(entry) + "\n")
             log.flush()
+            snapshot, unsaved = checkpoint_data(state), True
             if time.monotonic() - saved_at >= checkpoint_s:
-                save_checkpoint(out, state)
-                saved_batches, saved_at = len(state.log), time.monotonic()
+                save_checkpoint(out, snapshot)
+                saved_at, unsaved = time.monotonic(), False
             if progress is not None:
                 print(progress_line(entry), file=progress, flush=True)
-    if len(state.log) != saved_batches or not (out / CHECKPOINT).exists():
-        save_checkpoint(out, state)
+    if unsaved:
+        save_checkpoint(out, snapshot)
     write_result(setup, state, out, method)
     return state
 

@@ -167,7 +167,7 @@ class CMAES(Optimizer):
 
     def _state(self) -> dict[str, Any]:
         return {"restarts": int(self.restarts), "passed": int(self._passed), "dims": self._dims.tolist(),
-                "u0": floats(self._u0), "start_rng": self._start_rng, "told": self._told}  # fmt: skip
+                "u0": floats(self._u0), "start_rng": self._start_rng, "told": list(self._told)}  # fmt: skip
 
     def _load_state(self, data: Any) -> None:
         self.restarts, self._passed = count(data, "restarts"), count(data, "passed")
@@ -193,6 +193,10 @@ class CMAES(Optimizer):
             if len(fitness) != len(u):
                 raise ValueError(f"told[{g}]: {len(fitness)} values for a generation of {len(u)}")
             self._es.tell(u, fitness.tolist())
+            # _tell asked stop() after each of these generations (it said no, or the strategy
+            # would have restarted), and stop() keeps counts of its own: ask it again.
+            if self._es.stop():
+                raise ValueError(f"told[{g}]: the strategy stops there, so it would have restarted")
             self._told.append(fitness.tolist())
         if self.rng.bit_generator.state != now:
             raise ValueError("replaying the strategy's generations gave another random state (another cma?)")
