@@ -6,7 +6,8 @@
 
 PARAMS is a parameter file (a learned ``best_plan.yaml``, or any file ``handio sim --play``
 plays). The refined parameters are written in the same format (``--out``). The session is
-resumable: run the same command again after ``q`` or an interruption.
+resumable: run the same command again after ``q`` or an interruption; a session resumed with
+another plan, hand, task or learner settings is refused (``--force`` starts it over).
 
 What is refined: the joint-angle change of every motion (the thesis changes one finger's
 opening or closing movement per trial, Sec. 7.2.5); start times stay as learned. Bounds are the
@@ -25,10 +26,19 @@ import numpy as np
 import yaml
 
 from gist.human_reward import HumanRewardLearner
+from handio.cli_args import fraction, positive_float, positive_int
 from handio.controller import MotionCommand, TrialPlan, load_trial_plan, plan_frames, stream_trial
 from handio.errors import ConfigError
+from handio.files import atomic_write, check_output
 from handio.interface import HandInterface, WorldObserver
-from handio.refine import ScriptedTeacher, TerminalTeacher, TrialOutcome, run_session, tactile_score
+from handio.refine import (
+    ScriptedTeacher,
+    SessionIdentity,
+    TerminalTeacher,
+    TrialOutcome,
+    run_session,
+    tactile_score,
+)
 from handio.registry import open_hand
 from handio.spec import HandSpec
 
@@ -156,6 +166,16 @@ def _cmd_refine(args: argparse.Namespace) -> int:
     plan = load_trial_plan(args.params)
     if args.teacher == "oracle" and args.task is None:
         raise ConfigError("--teacher oracle needs --task (the hidden score it answers from)")
+    session = Path(args.session)
+    if session.exists() and not session.is_dir():
+        raise ConfigError(f"--session {str(session)!r}: is a file, not a folder")
+    out = Path(args.out) if args.out else session / "refined_plan.yaml"
+    if args.out:
+        check_output(out, "--out", inputs=[args.params])
+    elif out.exists() and out.resolve() == Path(args.params).resolve():
+        raise ConfigError(f"--session {str(session)!r}: its refined_plan.yaml is the input {args.params!r}; "
+                          "give --out")  # fmt: skip
+    check_output(session, "--session", folder=True)
     with open_hand(args.hand) as hand:
         hand.wait_ready()  # with the fingertips free: BioTacs tare here
         state = hand.read()
@@ -171,13 +191,16 @@ def _cmd_refine(args: argparse.Namespace) -> int:
         teacher = (TerminalTeacher() if args.teacher == "human"
                    else ScriptedTeacher(args.error_rate, seed=args.seed))  # fmt: skip
         runner = PlanTrials(hand, plan, params, args.task, seed=args.seed)
-        learner = run_session(learner, runner, teacher, Path(args.session), names=params.names,
-                              angle=[True] * len(params.names), max_trials=args.max_trials)  # fmt: skip
-    out = Path(args.out) if args.out else Path(args.session) / "refined_plan.yaml"
+        identity = SessionIdentity.of(args.params, args.hand, args.task, len(params.names),
+                                      min_width_deg=args.min_width_deg, delta=args.delta,
+                                      selection=args.selection, seed=args.seed)  # fmt: skip
+        learner = run_session(learner, runner, teacher, session, names=params.names,
+                              angle=[True] * len(params.names), max_trials=args.max_trials,
+                              identity=identity, force=args.force)  # fmt: skip
     refined = params.apply(plan, learner.best_params)
     header = (f"# Refined by handio refine ({len(learner.history)} trials, "
               f"{learner.answers_used} answers): score {learner.best_score:.1f}\n")  # fmt: skip
-    out.write_text(header + yaml.safe_dump(refined.model_dump(mode="json"), sort_keys=False), encoding="utf-8")
+    atomic_write(out, header + yaml.safe_dump(refined.model_dump(mode="json"), sort_keys=False))
     print(f"refined parameters: {out} ({len(learner.history)} trials, {learner.answers_used} answers, "
           f"{len(params.names)} parameters: the thesis's bound is about 7 d_m = {7 * len(params.names)})")
     return 0
@@ -198,13 +221,15 @@ def add_refine_parser(subparsers: argparse._SubParsersAction) -> None:  # type: 
     p.add_argument("--task", help="task whose state-action gist scores trials (needed by --teacher oracle)")
     p.add_argument("--teacher", choices=("human", "oracle"), default="human",
                    help="who answers: the person at the terminal (default) or a scripted oracle")
-    p.add_argument("--error-rate", type=float, default=0.0, help="oracle: share of wrong answers")
+    p.add_argument("--error-rate", type=fraction(), default=0.0, help="oracle: share of wrong answers (0..1)")
     p.add_argument("--session", required=True, metavar="DIR", help="folder for the log and resume state")
+    p.add_argument("--force", action="store_true",
+                   help="start the session in DIR over (its saved state and log are discarded)")
     p.add_argument("--out", metavar="FILE", help="refined parameter file (default DIR/refined_plan.yaml)")
-    p.add_argument("--max-trials", type=int, help="stop after this many trials (resume later)")
-    p.add_argument("--min-width-deg", type=float, default=MIN_WIDTH_DEG,
+    p.add_argument("--max-trials", type=positive_int(), help="stop after this many trials (resume later)")
+    p.add_argument("--min-width-deg", type=positive_float(), default=MIN_WIDTH_DEG,
                    help="move a parameter while its bounds are wider than this (default 2)")
-    p.add_argument("--delta", type=float, default=1.0, help="Delta of Eq. 7.3 (default 1)")
+    p.add_argument("--delta", type=positive_float(), default=1.0, help="Delta of Eq. 7.3 (default 1)")
     p.add_argument("--selection", choices=("random", "wide"), default="random",
                    help="which parameter moves: any movable (default) or the wider than average")
     p.add_argument("--seed", type=int, default=0, help="seed of the random choices")

@@ -7,6 +7,13 @@ previous trial, the learner updates. After every answer the learner's state is w
 atomically and the trial appended to a JSON-lines log, so an interrupted session resumes where
 it stopped, with the same random choices.
 
+The state file (``refine_state.json``) is plain JSON, checked field by field on load
+(:class:`RefineState`), and names what it refines (:class:`SessionIdentity`: the plan file and
+its SHA-256, the hand, the task, the parameter count and the learner's settings). A session
+resumed with another plan, hand, task or settings is refused, naming each that differs: the
+saved bounds and values belong to the plan they were learned on (28 values put onto a
+76-parameter plan are no refinement of it).
+
 Keys at the terminal: ``b`` better, ``w`` worse, ``e`` equal, ``s`` skip (no answer: the tactile
 score decides), ``r`` run the same trial again, ``q`` stop (resume later).
 """
@@ -20,12 +27,16 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Protocol, TextIO
+from typing import Any, Literal, Protocol, TextIO
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, ValidationError
 
 from gist.human_reward import Answer, HumanRewardLearner
+from handio.config import load_json, read_bytes
 from handio.controller import TrialRecord
+from handio.errors import ConfigError
+from handio.files import atomic_write
 
 KEYS: dict[str, str] = {"b": "better", "w": "worse", "e": "equal", "s": "skip", "r": "repeat", "q": "quit"}
 PROMPT = "[b]etter [w]orse [e]qual [s]kip [r]epeat [q]uit > "
@@ -175,10 +186,135 @@ def _details(outcome: TrialOutcome) -> str:
     return " ".join(f"{k}={v}" for k, v in outcome.details.items())
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+class SessionIdentity(BaseModel):
+    """What a session refines: a resumed session must refine the same.
+
+    Attributes:
+        plan: the parameter file, as given (for messages; a moved file is the same plan).
+        plan_sha256: the SHA-256 of its bytes (what decides whether it is the same plan).
+        hand: the hand's URL.
+        task: the task that scores trials, if any.
+        parameters: the refined parameters' count.
+        settings: the learner's settings (``min_width_deg``, ``delta``, ``selection``, ``seed``).
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    plan: str
+    plan_sha256: str
+    hand: str
+    task: str | None
+    parameters: int
+    settings: dict[str, Any]
+
+    @classmethod
+    def of(cls, plan: Path | str, hand: str, task: str | None, parameters: int, **settings: Any) -> SessionIdentity:
+        """The identity of a session on ``plan`` (read here for its hash)."""
+        import hashlib
+
+        digest = hashlib.sha256(read_bytes(plan, "parameter file")).hexdigest()
+        return cls(plan=str(plan), plan_sha256=digest, hand=hand, task=task, parameters=parameters,
+                   settings=settings)  # fmt: skip
+
+    def differences(self, asked: SessionIdentity) -> list[str]:
+        """What differs from ``asked``, one phrase each ("hand 'a' there, 'b' asked")."""
+        out = []
+        if self.plan_sha256 != asked.plan_sha256:
+            out.append(f"plan {self.plan!r} (sha256 {self.plan_sha256[:12]}) there, {asked.plan!r} "
+                       f"(sha256 {asked.plan_sha256[:12]}) asked")  # fmt: skip
+        for name in ("hand", "task", "parameters"):
+            if getattr(self, name) != getattr(asked, name):
+                out.append(f"{name} {getattr(self, name)!r} there, {getattr(asked, name)!r} asked")
+        for k in dict.fromkeys([*self.settings, *asked.settings]):
+            a, b = self.settings.get(k, "(none)"), asked.settings.get(k, "(none)")
+            if a != b:
+                out.append(f"{k} {a!r} there, {b!r} asked")
+        return out
+
+
+class _Step(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    index: int
+    old: float
+    new: float
+    tactile: float
+    answer: Literal["better", "worse", "equal"] | None
+    score_before: float
+    score_after: float
+    reward: float
+    bounds: tuple[float, float]
+
+
+class _Learner(BaseModel):
+    """:meth:`HumanRewardLearner.to_dict`'s fields, typed (finite numbers only)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    params: list[float]
+    lower: list[float]
+    upper: list[float]
+    min_width: list[float]
+    score: float
+    delta: float
+    selection: Literal["random", "wide"]
+    seed: int
+    rewards: list[float]
+    best_params: list[float]
+    best_score: float
+    history: list[_Step]
+    rng: dict[str, Any]
+
+
+class RefineState(BaseModel):
+    """``refine_state.json``: what the session refines and the learner's state."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    format: Literal["handio-refine-state"] = "handio-refine-state"
+    version: Literal[1] = 1
+    identity: SessionIdentity | None
+    learner: _Learner
+
+
+def _load_state(path: Path) -> tuple[SessionIdentity | None, HumanRewardLearner]:
+    """Read and check a session's state.
+
+    Raises:
+        ConfigError: unreadable, not JSON, a bad field, or a state the learner refuses (one line).
+    """
+    data = load_json(path, "session state")
+    if isinstance(data, dict) and "format" not in data and "params" in data:
+        raise ConfigError(f"{path}: a session of an older handio, which did not record the plan, hand and task "
+                          "it refines; give another --session, or --force to start this one over")  # fmt: skip
+    try:
+        state = RefineState.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        where = ".".join(str(p) for p in err["loc"]) or "<root>"
+        more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
+        raise ConfigError(f"{path}: not a refinement state: {where}: {err['msg']}{more}") from None
+    learner = state.learner
+    d = len(learner.params)
+    for name in ("lower", "upper", "min_width", "rewards", "best_params"):
+        if len(getattr(learner, name)) != d:
+            raise ConfigError(f"{path}: not a refinement state: learner.{name} has {len(getattr(learner, name))} "
+                              f"values for {d} parameters")  # fmt: skip
+    if any(not 0 <= s.index < d for s in learner.history):
+        raise ConfigError(f"{path}: not a refinement state: a step of its history moves no parameter of {d}")
+    if state.identity is not None and state.identity.parameters != d:
+        raise ConfigError(f"{path}: not a refinement state: {d} values for the {state.identity.parameters} "
+                          "parameters it names")  # fmt: skip
+    try:
+        return state.identity, HumanRewardLearner.from_dict(learner.model_dump())
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ConfigError(f"{path}: not a refinement state: {exc}") from None
+
+
+def _state_text(identity: SessionIdentity | None, learner: HumanRewardLearner) -> str:
+    data = {"format": "handio-refine-state", "version": 1,
+            "identity": None if identity is None else identity.model_dump(), "learner": learner.to_dict()}  # fmt: skip
+    return json.dumps(data, allow_nan=False)
 
 
 @dataclass
@@ -208,6 +344,8 @@ def run_session(
     angle: Sequence[bool] | None = None,
     max_trials: int | None = None,
     out: TextIO | None = None,
+    identity: SessionIdentity | None = None,
+    force: bool = False,
 ) -> HumanRewardLearner:
     """Run (or resume) a refinement session until the bounds are narrow, ``max_trials``, or quit.
 
@@ -220,22 +358,42 @@ def run_session(
         angle: per parameter, True if it is an angle in rad (shown in degrees).
         max_trials: stop after this many answered or skipped trials in this call.
         out: where progress lines go (default stdout).
+        identity: what the session refines, saved with the state; a resumed session must
+            refine the same (None: not checked, for callers that keep their own).
+        force: start over, discarding a saved state and log.
 
     Returns:
         The learner in its final state (``best_params`` is the refined solution).
+
+    Raises:
+        ConfigError: a saved state that is bad, of an older handio, or of another plan, hand,
+            task or settings (the message names each that differs); checked before any trial.
     """
     out = out or sys.stdout
     files = SessionFiles(Path(folder))
     files.folder.mkdir(parents=True, exist_ok=True)
+    if force:
+        files.state.unlink(missing_ok=True)
+        files.log.unlink(missing_ok=True)
     if files.state.exists():
-        learner = HumanRewardLearner.from_dict(json.loads(files.state.read_text(encoding="utf-8")))
+        saved, learner = _load_state(files.state)
+        if identity is not None:
+            differ = ["it records none"] if saved is None else saved.differences(identity)
+            if differ:
+                raise ConfigError(f"{files.state}: the session refines another run: {'; '.join(differ)}; give "
+                                  "another --session, or --force to start this one over")  # fmt: skip
+        identity = saved if identity is None else identity
+        _cut_log(files.log, len(learner.history))
         out.write(f"resuming after {len(learner.history)} trials (score S = {learner.score:.1f})\n")
         teacher.baseline(run_trial(learner.params))
     else:
+        if files.log.exists():  # the state is saved before the first trial is logged
+            raise ConfigError(f"{files.log}: a session log without its state ({files.state.name}); give another "
+                              "--session, or --force to start this one over")  # fmt: skip
         start = run_trial(learner.params)
         learner.score = learner.best_score = start.tactile
         teacher.baseline(start)
-        _write_atomic(files.state, learner.to_json())
+        atomic_write(files.state, _state_text(identity, learner))
     d = learner.params.shape[0]
     names = list(names) if names is not None else [f"p{i}" for i in range(d)]
     angle = list(angle) if angle is not None else [False] * d
@@ -265,7 +423,7 @@ def run_session(
         entry = asdict(step) | {"name": names[i], "hidden": outcome.hidden, "details": outcome.details}
         with files.log.open("a", encoding="utf-8") as log:
             log.write(json.dumps(entry) + "\n")
-        _write_atomic(files.state, learner.to_json())
+        atomic_write(files.state, _state_text(identity, learner))
         out.write(
             f"  trial {len(learner.history)}: {names[i]} {answer}; S {step.score_before:.1f} -> "
             f"{step.score_after:.1f} (best {learner.best_score:.1f}) {_details(outcome)}\n"
@@ -275,3 +433,14 @@ def run_session(
     if learner.done:
         out.write(f"done: every bound is narrower than its width limit after {len(learner.history)} trials\n")
     return learner
+
+
+def _cut_log(path: Path, trials: int) -> None:
+    """Keep the log's first ``trials`` lines, the ones the state has: a session killed after
+    logging a trial and before saving its state would otherwise log that trial twice.
+    """
+    if not path.exists():
+        return
+    lines = read_bytes(path, "session log").splitlines(keepends=True)
+    if len(lines) > trials:
+        atomic_write(path, b"".join(lines[:trials]))
