@@ -268,7 +268,7 @@ def array(data: Mapping[str, Any], key: str, shape: tuple[int | None, ...], dtyp
         ValueError: another shape, or a value that is not a finite number.
     """
     try:
-        a = np.array(data[key], dtype=dtype)
+        a: np.ndarray = np.array(data[key], dtype=dtype)
     except (TypeError, ValueError):
         raise ValueError(f"{key}: not an array of numbers") from None
     if a.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, a.shape)):

@@ -121,7 +121,7 @@ class CMAES(Optimizer):
         self._passed = 0 if score is None else score.passed
         width = p.upper[dims] - p.lower[dims]
         self._u0 = np.clip((centre[dims] - p.lower[dims]) / width, 0.0, 1.0)
-        self._start_rng = self.rng.bit_generator.state
+        self._start_rng = dict(self.rng.bit_generator.state)
         self._told = []
         self._es = self._strategy(self._u0, dims)
 
@@ -182,7 +182,7 @@ class CMAES(Optimizer):
             raise ValueError("told: not a list")
         now = self.rng.bit_generator.state
         self.rng.bit_generator.state = data["start_rng"]
-        self._dims, self._u0, self._start_rng = dims, u0, self.rng.bit_generator.state
+        self._dims, self._u0, self._start_rng = dims, u0, dict(self.rng.bit_generator.state)
         self._es = self._strategy(u0, dims)
         # Replay: the same generator state gives the same asks, and the same fitness values the
         # same adaptation; O(generations) of cma's own work, far less than one trial each.
