@@ -378,7 +378,7 @@ def run_session(
     if files.state.exists():
         saved, learner = _load_state(files.state)
         if identity is not None:
-            differ = ["it records none"] if saved is None else saved.differences(identity)
+            differ = ["the saved state records no plan, hand or task"] if saved is None else saved.differences(identity)
             if differ:
                 raise ConfigError(f"{files.state}: the session refines another run: {'; '.join(differ)}; give "
                                   "another --session, or --force to start this one over")  # fmt: skip

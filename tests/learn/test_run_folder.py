@@ -75,6 +75,7 @@ def _record(out: Path):
     return log, best, ckpt["optimizer"], ckpt["batches"], (out / "best_plan.yaml").read_bytes()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", list(SMALL))
 def test_a_resumed_run_equals_an_uninterrupted_one_after_a_kill_at_any_point(real_setup, tmp_path, monkeypatch, algo):
     _run(_synthetic(real_setup), algo, tmp_path / "whole")
