@@ -488,7 +488,7 @@ def _trial_identity(setup: LearningSetup) -> dict[str, Any]:
 CHECKPOINT_S = 5.0
 """The least time between two checkpoints, s: a 20-dimension batch of fast trials takes well
 under a second, and rewriting the whole state after each would cost more than the trials. A
-killed run loses at most this much; its resumed run is the same (module docstring)."""
+killed run loses at most this much; its resumed run is the same (:mod:`handio.learn_checkpoint`)."""
 
 
 def _resume(setup: LearningSetup, optimizer: Optimizer, out: Path) -> tuple[RunState, bytes]:
