@@ -18,6 +18,7 @@ import time
 
 from backends.cyberglove.emulator import FAULTS, STATES, FrameSource, GloveEmulator
 from handio.cli_args import non_negative_int, positive_float
+from handio.errors import ConfigError
 
 _EXTRA_FAULTS = {"vanish": "close the pty for good", "replug": "close the pty, back after 1 s"}
 
@@ -64,9 +65,9 @@ def _parse_faults(items: list[str]) -> list[tuple[int, str]]:
     for item in items:
         name, _, at = item.partition("@")
         if name not in known:
-            raise SystemExit(f"--fault {item!r}: unknown fault {name!r}; known: {sorted(known)}")
+            raise ConfigError(f"--fault {item!r}: unknown fault {name!r}; known: {sorted(known)}")
         if at and not (at.isascii() and at.isdigit()):  # int() would take "-5", "+5", "1_0"
-            raise SystemExit(f"--fault {item!r}: RECORD {at!r} is not a record number (0, 1, 2 ...)")
+            raise ConfigError(f"--fault {item!r}: RECORD {at!r} is not a record number (0, 1, 2 ...)")
         out.append((int(at or 0), name))
     return sorted(out)
 
@@ -75,7 +76,7 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
     """Run the emulator until Ctrl-C or ``--duration``; returns the exit status."""
     schedule = _parse_faults(args.fault)
     if any(name == "replug" for _, name in schedule) and not args.link:
-        raise SystemExit("--fault replug@N needs --link: a new pty gets a new name")
+        raise ConfigError("--fault replug@N needs --link: a new pty gets a new name")
     emulator = GloveEmulator(
         sensors=args.sensors,
         source=FrameSource.load(args.source),
@@ -92,7 +93,7 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
             try:
                 emulator.inject(name, at=at)
             except ValueError as exc:
-                raise SystemExit(f"--fault {name}@{at}: {exc}") from None
+                raise ConfigError(f"--fault {name}@{at}: {exc}") from None
     unplugs = [(at, name) for at, name in schedule if name not in FAULTS]
     end = None if args.duration is None else time.monotonic() + args.duration
     with emulator:

@@ -25,7 +25,7 @@ def check_link_path(path: Path) -> None:
     if os.path.lexists(path) and not path.is_symlink():
         kind = "a folder" if path.is_dir() else "a file"
         raise ConfigError(
-            f"link {str(path)!r} exists and is {kind}, not a symlink; the emulator replaces only its own links"
+            f"--link {str(path)!r} exists and is {kind}, not a symlink; the emulator replaces only its own links"
         )
 
 

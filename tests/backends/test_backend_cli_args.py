@@ -62,7 +62,7 @@ def test_virtual_hand_flags_that_are_fine():
 
 @pytest.mark.parametrize("item", ["garbage@-5", "garbage@+5", "garbage@1_0", "garbage@x"])
 def test_glove_emulator_fault_records_are_record_numbers(item):
-    with pytest.raises(SystemExit, match="is not a record number"):
+    with pytest.raises(ConfigError, match="is not a record number"):
         _parse_faults([item])
 
 

@@ -44,7 +44,7 @@ def test_the_cli_refuses_an_existing_file_in_one_line(tmp_path):
     assert precious.read_text() == "my data\n"
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [
-        f"handio: error: link {str(precious)!r} exists and is a file, not a symlink; "
+        f"handio: error: --link {str(precious)!r} exists and is a file, not a symlink; "
         "the emulator replaces only its own links"
     ]
 
