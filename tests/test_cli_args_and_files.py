@@ -49,3 +49,19 @@ def test_argparse_turns_a_refusal_into_exit_2_naming_the_option(capsys):
         parser.parse_args(["--budget", "0"])
     assert info.value.code == 2
     assert "argument --budget: must be >= 1: '0'" in capsys.readouterr().err
+
+
+def test_atomic_write_gives_the_mode_a_plain_open_gives_and_keeps_a_replaced_files(tmp_path):
+    import os
+    import stat
+
+    from handio.files import atomic_write
+
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    written = atomic_write(tmp_path / "new.txt", "y")
+    assert stat.S_IMODE(written.stat().st_mode) == stat.S_IMODE(plain.stat().st_mode)
+    os.chmod(plain, 0o640)
+    atomic_write(plain, "z")
+    assert stat.S_IMODE(plain.stat().st_mode) == 0o640 and plain.read_text() == "z"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["new.txt", "plain.txt"]  # no temporary left
