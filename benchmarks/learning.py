@@ -34,7 +34,7 @@ def main() -> None:
                    help="methods of handio learn --algo; suffix -conventional: two-sided bounds, all dimensions active")
     p.add_argument("--lsrs-particles", type=int, default=METHODS["lsrs"].settings["n_particles"],
                    help="LSRS's particle count (default: the thesis's 200)")
-    p.add_argument("--out", default="bench_runs", help="run folders go to OUT/TASK/ALGO_seedN, the chart to OUT/TASK")
+    p.add_argument("--out", default="bench_runs", help="run folders go to OUT/TASK/ALGO_seedN (started over each run), the chart to OUT/TASK")
     p.add_argument(
         "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
     )
@@ -52,7 +52,7 @@ def main() -> None:
         for seed in args.seeds:
             out = Path(args.out) / args.task / f"{algo}_seed{seed}"
             runs.append(learn(setup, name, out, conventional=conventional, workers=args.workers,
-                              budget=args.budget, seed=seed, settings=settings,
+                              budget=args.budget, seed=seed, settings=settings, force=True,
                               stop_when_passed=args.stop_when_passed, start=args.start))  # fmt: skip
             curves[f"{algo} s{seed}"] = read_log(out)
             runs[-1].update(stalls(curves[f"{algo} s{seed}"]))

@@ -270,7 +270,8 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
     curves = {}
     for algo in ("pso", "pso-local", "cma"):
         title = f"{METHODS[algo].title}, incremental"
-        summary = learn(setup, algo, out / algo, workers=2, budget=200 if quick else 4000,
+        # The demo's run folders are its own output: a second demo starts them over.
+        summary = learn(setup, algo, out / algo, workers=2, budget=200 if quick else 4000, force=True,
                         settings=quick_settings.get(algo), stop_when_passed=algo != "pso")  # fmt: skip
         lines += [
             f"  {title}: best S_t {summary['best_total']:.2f} of {summary['max_score']}  "
