@@ -42,6 +42,7 @@ Everything here is pure numpy on arrays: no files, no simulator.
 
 from __future__ import annotations
 
+import difflib
 import json
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -49,7 +50,14 @@ from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 from scipy.ndimage import gaussian_filter1d
 
 from gist.action import FINGERS, IDLE, ActionGist, mrf_influence
@@ -272,7 +280,7 @@ class CriterionResult:
 class _Criterion(BaseModel):
     """Fields and checks every criterion shares."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     temporal: ClassVar[Temporal]
     reads: ClassVar[tuple[str, ...]]
@@ -753,6 +761,17 @@ Criterion = Annotated[
 """Any meta criterion; the ``kind`` field selects the class in YAML/JSON."""
 
 
+def describe_signals(names: Iterable[str]) -> str:
+    """Signal names for a message, each per-finger family written once: ``force.<finger>``."""
+    out: list[str] = []
+    for name in sorted(names):
+        prefix, _, last = name.rpartition(".")
+        short = f"{prefix}.<finger>" if prefix and last in FINGERS else name
+        if short not in out:
+            out.append(short)
+    return ", ".join(out)
+
+
 # ---------------------------------------------------------------------------------------------
 # The state-action gist
 
@@ -808,13 +827,39 @@ class Stage(BaseModel):
         criteria: the criteria of the stage.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     end: float = Field(gt=0, le=1)
     checkpoint: str = ""
     anchor: MotionAnchor | tuple[MotionAnchor, ...] | None = None
     end_time: float | None = None
     criteria: tuple[Criterion, ...] = ()
+
+    @field_validator("criteria")
+    @classmethod
+    def _known_signals(
+        cls, criteria: tuple[Criterion, ...], info: ValidationInfo
+    ) -> tuple[Criterion, ...]:
+        # Only when the loader says which signals exist (validation context ``signals``:
+        # name -> kind); a script read on its own may name any signal of its recording.
+        known = (info.context or {}).get("signals")
+        if known is None:
+            return criteria
+        for k, c in enumerate(criteria):
+            name = c.signal_name
+            if name not in known:
+                close = difflib.get_close_matches(name, list(known), n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise ValueError(
+                    f"criterion {k} ({c.kind}): signal {name!r} is unknown{hint} "
+                    f"(known: {describe_signals(known)})"
+                )
+            if known[name] not in c.reads:
+                raise ValueError(
+                    f"criterion {k} ({c.kind}): signal {name!r} is a {known[name]} signal; "
+                    f"a {c.kind} criterion reads {', '.join(c.reads)}"
+                )
+        return criteria
 
     def anchored_end(self, action: ActionGist) -> float | None:
         """The moment the anchor names in ``action`` (the latest of several), or None.

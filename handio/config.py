@@ -10,16 +10,25 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import yaml
 from pydantic import BaseModel, ValidationError
+from yaml.composer import ComposerError
+from yaml.constructor import ConstructorError
 
 from handio.errors import ConfigError
 
 CONFIG_DIR_ENV = "HANDIO_CONFIG_DIR"
+
+MESSAGE_LIMIT = 300
+"""Longest error line, characters: a bad file must not produce a message longer than a screen."""
+
+_VALUE_LIMIT = 60
+"""Longest quoted value inside an error line, characters."""
 
 
 def builtin_config_dir() -> Path:
@@ -50,6 +59,29 @@ def config_path(*parts: str) -> Path:
         if candidate.exists():
             return candidate
     raise ConfigError(f"config {'/'.join(parts)!r} not found; searched {searched}")
+
+
+def one_line(text: str, limit: int = MESSAGE_LIMIT) -> str:
+    """``text`` as one line of at most ``limit`` characters (the end replaced by ``...``)."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= limit else flat[: limit - 3] + "..."
+
+
+def short_repr(value: Any, limit: int = _VALUE_LIMIT) -> str:
+    """``repr(value)`` cut to ``limit`` characters, for quoting a value in an error line.
+
+    A container is summarised before it is printed, so a huge (or deeply shared) value costs
+    no more than its first few items.
+    """
+    if isinstance(value, Mapping) and len(value) > 8:
+        return f"<mapping of {len(value)} keys>"
+    if isinstance(value, (list, tuple)) and len(value) > 8:
+        return f"<list of {len(value)} items>"
+    try:
+        text = repr(value)
+    except RecursionError:
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def read_bytes(path: Path | str, what: str = "file") -> bytes:
@@ -89,45 +121,167 @@ def read_text(path: Path | str, what: str = "file") -> str:
 def load_json(path: Path | str, what: str = "JSON file") -> Any:
     """Read a JSON file into plain data; syntax errors name the file, line and column.
 
-    ``NaN`` and ``Infinity`` (not JSON, though Python writes them) are refused.
+    ``NaN`` and ``Infinity`` (not JSON, though Python writes them) are refused, and so is a key
+    given twice in one object (JSON parsers disagree on which one wins).
     """
-    text = read_text(path, what)
+    return parse_json(read_text(path, what), str(path))
+
+
+def parse_json(text: str, source: str) -> Any:
+    """Parse JSON text read from ``source`` (see :func:`load_json`).
+
+    Raises:
+        ConfigError: one line naming ``source``, the line and column or the duplicate key.
+    """
 
     def refuse_constant(name: str) -> Any:
-        raise ConfigError(f"{path}: {name} is not a JSON number")
+        raise ConfigError(f"{source}: {name} is not a JSON number")
+
+    def refuse_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in out:
+                raise ConfigError(one_line(f"{source}: key {short_repr(key)} is given twice in one object"))
+            out[key] = value
+        return out
 
     try:
-        return json.loads(text, parse_constant=refuse_constant)
+        return json.loads(text, parse_constant=refuse_constant, object_pairs_hook=refuse_duplicates)
     except json.JSONDecodeError as exc:
-        raise ConfigError(f"{path}: not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
+        raise ConfigError(f"{source}: not valid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})") from None
+    except RecursionError:
+        raise ConfigError(f"{source}: not valid JSON: nested too deeply") from None
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing what makes a YAML file mean something other than it says.
+
+    * A key given twice in one mapping: PyYAML keeps the last silently, so a typo'd copy of a
+      block would override the real one.
+    * An alias (``*name``): anchors and aliases let a file of a few hundred bytes stand for a
+      value of billions of items (the "billion laughs"); no handio file needs them.
+    """
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise ComposerError(
+                None,
+                None,
+                f"alias *{event.anchor} is not accepted (anchors and aliases are refused: write the value out)",
+                event.start_mark,
+            )
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+        seen: dict[Any, Any] = {}
+        if isinstance(node, yaml.MappingNode):
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:
+                    continue  # an unhashable key: the base class says so
+                if first is not None:
+                    raise ConstructorError(
+                        None,
+                        None,
+                        f"key {short_repr(key)} is given twice in one mapping (first on line {first.line + 1})",
+                        key_node.start_mark,
+                    )
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep)
+
+
+def _yaml_message(exc: yaml.YAMLError) -> str:
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+        context = f" ({exc.context})" if exc.context and exc.problem else ""
+        return f"{where}{exc.problem or exc.context}{context}"
+    return str(exc)
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """Parse YAML text read from ``source`` with the strict safe loader (see :func:`load_yaml`).
+
+    Raises:
+        ConfigError: one line naming ``source``, the line and column and the problem.
+    """
+    loader = _StrictLoader(text)
+    try:
+        return loader.get_single_data()
+    except yaml.YAMLError as exc:
+        raise ConfigError(one_line(f"{source}: not valid YAML: {_yaml_message(exc)}")) from None
+    except RecursionError:
+        raise ConfigError(f"{source}: not valid YAML: nested too deeply") from None
+    finally:
+        loader.dispose()
 
 
 def load_yaml(path: Path | str) -> Any:
-    """Read a YAML file, turning syntax errors into a :class:`ConfigError` naming the file."""
-    text = read_text(path, "config file")
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+    """Read a YAML (or JSON) file into plain data, safely.
+
+    Only YAML's plain types are built (a safe load); a key given twice in one mapping and
+    aliases (``*name``) are refused.
+
+    Raises:
+        ConfigError: one line naming the file: missing, unreadable, not UTF-8, not YAML.
+    """
+    return parse_yaml(read_text(path, "config file"), str(path))
 
 
-def load_model(model: type[BaseModel], path: Path | str) -> Any:
+def load_model(model: type[BaseModel], path: Path | str, *, context: Mapping[str, Any] | None = None) -> Any:
     """Load a YAML file into a pydantic model; validation errors name the file and field.
+
+    Args:
+        model: the pydantic model (its ``extra="forbid"`` and constraints do the checking).
+        path: the file.
+        context: pydantic validation context (validators that need to know more than the file,
+            such as the signals a trial has, read it).
 
     Raises:
         ConfigError: the file is missing, not YAML, or a field has a bad value.
     """
     data = load_yaml(path)
+    if data is None:
+        raise ConfigError(f"{path}: the file is empty")
+    return validate_model(model, data, str(path), context=context)
+
+
+def validate_model(
+    model: type[BaseModel], data: Any, source: str, *, context: Mapping[str, Any] | None = None
+) -> Any:
+    """Validate plain data read from ``source`` into ``model``.
+
+    Raises:
+        ConfigError: one line ``source: field: message (got value)``.
+    """
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context=dict(context) if context is not None else None)
     except ValidationError as exc:
-        raise ConfigError(f"{path}: {format_validation_error(exc)}") from exc
+        raise ConfigError(one_line(f"{source}: {format_validation_error(exc)}")) from None
+    except RecursionError:
+        raise ConfigError(f"{source}: nested too deeply") from None
 
 
 def format_validation_error(exc: ValidationError) -> str:
-    """One line per problem: ``field.path: message (got value)``."""
+    """One line for all problems: ``field.path: message (got value)``, joined by ``; ``.
+
+    Values are quoted short (:func:`short_repr`) and the line is capped at
+    :data:`MESSAGE_LIMIT` characters.
+    """
     lines = []
     for err in exc.errors():
         loc = ".".join(str(p) for p in err["loc"]) or "<root>"
-        lines.append(f"{loc}: {err['msg']} (got {err.get('input')!r})")
-    return "; ".join(lines)
+        msg = err["msg"].removeprefix("Value error, ")
+        value = err.get("input")
+        # A validator's own message names its value; quoting the whole list or mapping it
+        # was given (or the mapping a missing field was sought in) adds nothing.
+        if err["type"] in ("value_error", "missing") and isinstance(value, (Mapping, list, tuple)):
+            lines.append(f"{loc}: {msg}")
+        else:
+            lines.append(f"{loc}: {msg} (got {short_repr(value)})")
+    return one_line("; ".join(lines))

@@ -55,12 +55,17 @@ class GloveLayout(BaseModel):
     name: str
     raw_bits: Literal[8, 12] = Field(description="8: values 1..255; 12: CyberGlove III 1..4094")
     sensors: tuple[str, ...] = Field(min_length=1, description="sensor names in wire order")
-    fingers: dict[FingerName, FingerChannels]
+    # At least one finger: a layout without any reads every recording as an empty gist.
+    fingers: dict[FingerName, FingerChannels] = Field(
+        min_length=1, description="finger -> its channels; at least one finger"
+    )
 
     @model_validator(mode="after")
     def _check_references(self) -> GloveLayout:
         seen: set[str] = set()
         for i, name in enumerate(self.sensors):
+            if not name.strip():
+                raise ValueError(f"sensors[{i}]: empty sensor name")
             if name in seen:
                 raise ValueError(f"sensors[{i}]: duplicate sensor name {name!r}")
             seen.add(name)

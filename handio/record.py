@@ -21,33 +21,55 @@ clock. Chunks are closed and handed to the operating system every ``chunk_interv
 readable: it loses at most the last ``chunk_interval`` plus one chunk write. Such a file has no
 summary section; :func:`read_mcap` reads it sequentially and reports ``complete=False``.
 
-**Reading.** :func:`read_mcap` gives every stream with its original time stamps;
-:func:`resample` puts streams of different rates onto one uniform time base (the thesis's
-third synchronisation solution, THESIS_GUIDE §2) and keeps, per stream and per base time, the
-original time stamp of the sample used; :func:`export_csv` writes that table.
+**Reading** lives in :mod:`handio.record_read` and is re-exported here: :func:`read_mcap`
+gives every stream with its original time stamps; :func:`resample` puts streams of different
+rates onto one uniform time base; :func:`export_csv` writes that table;
 :func:`read_glove_mcap` is the shape the gist tools read.
 """
 
 from __future__ import annotations
 
-import csv
 import io
 import json
 import threading
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from handio.errors import ConfigError
+from handio.record_read import (
+    GLOVE_TOPIC,
+    STATS_TOPIC,
+    TACTILE_TOPIC,
+    McapRecording,
+    Resampled,
+    Stream,
+    export_csv,
+    read_glove_mcap,
+    read_mcap,
+    resample,
+)
 from handio.types import GloveSample, TactileReading
 
-GLOVE_TOPIC = "/glove/raw"
-TACTILE_TOPIC = "/tactile/{index}"
-STATS_TOPIC = "/recorder/stats"
+__all__ = [
+    "GLOVE_TOPIC",
+    "STATS_TOPIC",
+    "TACTILE_TOPIC",
+    "McapRecorder",
+    "McapRecording",
+    "RecordingSummary",
+    "Resampled",
+    "Stream",
+    "export_csv",
+    "read_glove_mcap",
+    "read_mcap",
+    "record",
+    "resample",
+]
 
 _GLOVE_SCHEMA = {
     "title": "handio.GloveRaw",
@@ -239,303 +261,6 @@ class McapRecorder:
             self._closed = True
             self._writer.finish()
             self._file.close()
-
-
-# -- reading ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Stream:
-    """One recorded stream with its original time stamps.
-
-    Attributes:
-        topic: the MCAP topic.
-        host_times: host receive times, s since the epoch (frames,).
-        values: frames x columns.
-        columns: column names (sensor names; ``<finger>.level``/``<finger>.pressure``).
-        device_times: the device's own clock, s, NaN where it sent none (frames,).
-        discrete: per column, True where values are levels (resampled by holding).
-        metadata: the channel's metadata.
-    """
-
-    topic: str
-    host_times: np.ndarray
-    values: np.ndarray
-    columns: tuple[str, ...]
-    device_times: np.ndarray
-    discrete: tuple[bool, ...]
-    metadata: dict[str, str] = field(default_factory=dict)
-
-    @property
-    def rate(self) -> float:
-        """Median rate, Hz (0 with fewer than two samples)."""
-        if len(self.host_times) < 2:
-            return 0.0
-        return float(1.0 / np.median(np.diff(self.host_times)))
-
-
-@dataclass(frozen=True)
-class McapRecording:
-    """What :func:`read_mcap` found.
-
-    Attributes:
-        path: the file.
-        streams: topic -> stream (the recorder statistics are not a stream).
-        complete: False when the file ends early (a killed recorder): its data was read up to
-            the last whole chunk.
-    """
-
-    path: Path
-    streams: dict[str, Stream]
-    complete: bool
-
-    @property
-    def glove(self) -> Stream:
-        """The glove stream.
-
-        Raises:
-            ConfigError: the file has none.
-        """
-        if GLOVE_TOPIC not in self.streams:
-            raise ConfigError(
-                f"{self.path}: no {GLOVE_TOPIC!r} stream; topics: {sorted(self.streams)}"
-            )
-        return self.streams[GLOVE_TOPIC]
-
-
-def read_mcap(path: str | Path) -> McapRecording:
-    """Read every glove and tactile stream of a recorder file, tolerating a truncated end.
-
-    Raises:
-        ConfigError: no such file, not an MCAP file, or a message that is not the recorder's
-            JSON (the message names the topic).
-    """
-    from mcap.exceptions import EndOfFile, InvalidMagic, McapError
-    from mcap.records import Channel, Footer, Message
-    from mcap.stream_reader import StreamReader
-
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"recording {str(path)!r} does not exist")
-    channels: dict[int, Channel] = {}
-    messages: dict[int, list[dict[str, Any]]] = {}
-    complete = False
-    with path.open("rb") as f:
-        try:
-            for record in StreamReader(f).records:
-                if isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Message):
-                    try:
-                        messages.setdefault(record.channel_id, []).append(json.loads(record.data))
-                    except ValueError as exc:
-                        topic = (
-                            channels[record.channel_id].topic
-                            if record.channel_id in channels
-                            else "?"
-                        )
-                        raise ConfigError(
-                            f"{path}: topic {topic!r}: message is not JSON ({exc})"
-                        ) from exc
-                elif isinstance(record, Footer):
-                    complete = True
-        except InvalidMagic as exc:
-            raise ConfigError(f"{path}: not an MCAP file ({exc})") from exc
-        except (EndOfFile, McapError, EOFError, ValueError):
-            pass  # a killed writer: everything before the last whole record is kept
-    streams: dict[str, Stream] = {}
-    for cid, msgs in messages.items():
-        channel = channels.get(cid)
-        if channel is None or channel.topic == STATS_TOPIC:
-            continue
-        if channel.topic.startswith("/glove"):
-            streams[channel.topic] = _glove_stream(channel, msgs, path)
-        elif channel.topic.startswith("/tactile"):
-            streams[channel.topic] = _tactile_stream(channel, msgs)
-    return McapRecording(path, streams, complete)
-
-
-def _glove_stream(channel: Any, msgs: list[dict[str, Any]], path: Path) -> Stream:
-    names = tuple(json.loads(channel.metadata.get("sensor_names", "[]")))
-    raw = np.array([m["raw"] for m in msgs], dtype=float)
-    if names and raw.shape[1] != len(names):
-        raise ConfigError(
-            f"{path}: topic {channel.topic!r}: {raw.shape[1]} values per record, metadata "
-            f"names {len(names)} sensors"
-        )
-    names = names or tuple(f"sensor{i}" for i in range(raw.shape[1]))
-    device = np.array(
-        [np.nan if m.get("device_time") is None else m["device_time"] for m in msgs], dtype=float
-    )
-    return Stream(
-        topic=channel.topic,
-        host_times=np.array([m["host_time"] for m in msgs], dtype=float),
-        values=raw,
-        columns=names,
-        device_times=device,
-        discrete=(False,) * len(names),
-        metadata=dict(channel.metadata),
-    )
-
-
-def _tactile_stream(channel: Any, msgs: list[dict[str, Any]]) -> Stream:
-    fingers = sorted({f for m in msgs for f in m["fingers"]})
-    columns: list[str] = []
-    discrete: list[bool] = []
-    for finger in fingers:
-        columns += [f"{finger}.level", f"{finger}.pressure"]
-        discrete += [True, False]
-    values = np.full((len(msgs), len(columns)), np.nan)
-    for i, m in enumerate(msgs):
-        for j, finger in enumerate(fingers):
-            if finger in m["fingers"]:
-                values[i, 2 * j] = m["fingers"][finger]["level"]
-                values[i, 2 * j + 1] = m["fingers"][finger]["pressure"]
-    return Stream(
-        topic=channel.topic,
-        host_times=np.array([m["host_time"] for m in msgs], dtype=float),
-        values=values,
-        columns=tuple(columns),
-        device_times=np.full(len(msgs), np.nan),
-        discrete=tuple(discrete),
-        metadata=dict(channel.metadata),
-    )
-
-
-def read_glove_mcap(path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
-    """The glove stream of a recorder file, as the gist tools want it.
-
-    Returns:
-        ``(times, raw, sensor_names)``: times in s since the first glove record, raw counts
-        frames x sensors in wire order, and the sensor names. Times are the glove's own clock
-        where every record has it and it strictly increases (exact spacing, while host
-        stamps bunch up when several records arrive in one read), else the strictly
-        increasing host receive times.
-
-    Raises:
-        ConfigError: no such file, not MCAP, or no glove records.
-    """
-    glove = read_mcap(path).glove
-    if len(glove.host_times) == 0:
-        raise ConfigError(f"{path}: the glove stream holds no records")
-    times = glove.device_times
-    if np.any(np.isnan(times)) or np.any(np.diff(times) <= 0):
-        times = glove.host_times
-    return times - times[0], glove.values, glove.columns
-
-
-@dataclass(frozen=True)
-class Resampled:
-    """Streams on one uniform time base.
-
-    Attributes:
-        times: the base, s since ``t0`` (uniform).
-        t0: the base's origin, s since the epoch.
-        columns: ``<topic>/<column>`` names of ``values``.
-        values: len(times) x len(columns).
-        source_times: topic -> original host time (s since the epoch) of the sample each base
-            time took (the latest at or before it), len(times).
-        device_times: topic -> that sample's device time (NaN where none), len(times).
-    """
-
-    times: np.ndarray
-    t0: float
-    columns: tuple[str, ...]
-    values: np.ndarray
-    source_times: dict[str, np.ndarray]
-    device_times: dict[str, np.ndarray]
-
-
-def resample(
-    recording: McapRecording,
-    rate: float | None = None,
-    *,
-    topics: Iterable[str] | None = None,
-    method: str = "linear",
-) -> Resampled:
-    """Put streams onto one uniform time base, keeping each sample's original time stamp.
-
-    The base runs over the interval every chosen stream covers (latest first sample to
-    earliest last sample). Continuous columns are interpolated (``method="linear"``) or held
-    (``"previous"``); level columns (tactile contact levels) are always held, since a level
-    halfway between two is not a level.
-
-    Args:
-        recording: what :func:`read_mcap` returned.
-        rate: base rate, Hz; None takes the glove's median rate (or the fastest stream's).
-        topics: the streams to include; None: all.
-        method: ``"linear"`` or ``"previous"``.
-
-    Raises:
-        ConfigError: an unknown topic or method, a bad rate, or streams that do not overlap.
-    """
-    if method not in ("linear", "previous"):
-        raise ConfigError(f"method: {method!r}; expected 'linear' or 'previous'")
-    chosen = list(recording.streams) if topics is None else list(topics)
-    for topic in chosen:
-        if topic not in recording.streams:
-            raise ConfigError(f"topics: {topic!r} not in {sorted(recording.streams)}")
-    streams = [recording.streams[t] for t in chosen if len(recording.streams[t].host_times)]
-    if not streams:
-        raise ConfigError(f"{recording.path}: no samples to resample")
-    if rate is None:
-        by_topic = {s.topic: s for s in streams}
-        glove = by_topic.get(GLOVE_TOPIC)
-        rate = glove.rate if glove is not None else max(s.rate for s in streams)
-    if not rate or not np.isfinite(rate) or rate <= 0:
-        raise ConfigError(f"rate: {rate!r} Hz; must be > 0 (give one explicitly)")
-    start = max(float(s.host_times[0]) for s in streams)
-    end = min(float(s.host_times[-1]) for s in streams)
-    if end < start:
-        raise ConfigError(f"{recording.path}: streams {chosen} do not overlap in time")
-    base = start + np.arange(int(np.floor((end - start) * rate + 1e-9)) + 1) / rate
-    columns: list[str] = []
-    blocks: list[np.ndarray] = []
-    source: dict[str, np.ndarray] = {}
-    device: dict[str, np.ndarray] = {}
-    for s in streams:
-        idx = np.clip(
-            np.searchsorted(s.host_times, base, side="right") - 1, 0, len(s.host_times) - 1
-        )
-        source[s.topic] = s.host_times[idx]
-        device[s.topic] = s.device_times[idx]
-        block = np.empty((len(base), len(s.columns)))
-        for j, held in enumerate(s.discrete):
-            if held or method == "previous":
-                block[:, j] = s.values[idx, j]
-            else:
-                block[:, j] = np.interp(base, s.host_times, s.values[:, j])
-        blocks.append(block)
-        columns += [f"{s.topic}/{c}" for c in s.columns]
-    return Resampled(
-        times=base - start,
-        t0=start,
-        columns=tuple(columns),
-        values=np.hstack(blocks),
-        source_times=source,
-        device_times=device,
-    )
-
-
-def export_csv(resampled: Resampled, path: str | Path) -> None:
-    """Write a resampled table as CSV.
-
-    Columns: ``time`` (s since the base origin), every ``<topic>/<column>``, then per topic
-    ``<topic>/source_time`` (original host time, s since the epoch, 6 decimals) and
-    ``<topic>/device_time`` (empty where none).
-    """
-    topics = list(resampled.source_times)
-    header = ["time", *resampled.columns]
-    header += [f"{t}/source_time" for t in topics] + [f"{t}/device_time" for t in topics]
-    with Path(path).open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        for i, t in enumerate(resampled.times):
-            row = [f"{t:.6f}", *(f"{v:.6g}" for v in resampled.values[i])]
-            row += [f"{resampled.source_times[k][i]:.6f}" for k in topics]
-            row += [
-                "" if np.isnan(d) else f"{d:.6f}"
-                for d in (resampled.device_times[k][i] for k in topics)
-            ]
-            w.writerow(row)
 
 
 # -- the recording loop -----------------------------------------------------------------------

@@ -15,13 +15,16 @@ written by ``handio record`` (:mod:`handio.record`) are read there too.
 from __future__ import annotations
 
 import csv
+import io
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from handio.config import read_text, short_repr
 from handio.errors import ConfigError
+from handio.files import atomic_write
 from handio.gloves import GloveLayout
 
 
@@ -43,13 +46,20 @@ class GloveRecording:
 
 
 def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
-    with path.open(newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
+    # read_text: one line for a folder, a missing or unreadable file and non-UTF-8 bytes, and
+    # a spreadsheet's byte-order mark is dropped so the first column is 'time', not '\ufefftime'.
+    text = read_text(path, "recording")
+    if "\x00" in text:
+        raise ConfigError(f"{path}: a NUL byte at character {text.index(chr(0))}: not a CSV text file")
+    try:
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise ConfigError(f"{path}: not valid CSV: {exc}") from None
     if not rows:
         raise ConfigError(f"{path}: empty file, expected a header row 'time,<sensors...>'")
     header = [h.strip() for h in rows[0]]
     if not header or header[0] != "time":
-        raise ConfigError(f"{path}: row 1, column 1: expected 'time', got {header[:1]!r}")
+        raise ConfigError(f"{path}: row 1, column 1: expected 'time', got {short_repr(header[:1])}")
     names = header[1:]
     n_sensors = len(layout.sensors)
     if set(names) & set(layout.sensors):
@@ -58,7 +68,7 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
         if missing or extra:
             raise ConfigError(
                 f"{path}: row 1: columns do not match glove layout {layout.name!r}: "
-                f"missing {missing}, unknown {extra}"
+                f"missing {short_repr(missing)}, unknown {short_repr(extra)}"
             )
         order = [names.index(s) for s in layout.sensors]
     elif len(names) == n_sensors:
@@ -82,7 +92,7 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
                 data[i, j] = float(cell)
             except ValueError:
                 raise ConfigError(
-                    f"{path}: row {i + 2}, column {header[j]!r}: not a number: {cell!r}"
+                    f"{path}: row {i + 2}, column {short_repr(header[j])}: not a number: {short_repr(cell)}"
                 ) from None
     bad = np.argwhere(~np.isfinite(data))
     if bad.size:
@@ -107,6 +117,37 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
     return GloveRecording(times, raw, tuple(layout.sensors), str(path))
 
 
+def check_glove_values(path: Path, times: np.ndarray, raw: np.ndarray, layout: GloveLayout) -> None:
+    """Refuse what the CSV reader refuses, for a recording read from another format.
+
+    Args:
+        path: the file, for the message.
+        times: frame times, s (frames,).
+        raw: raw counts, frames x sensors in the layout's wire order.
+        layout: the glove layout (its bit depth bounds the values).
+
+    Raises:
+        ConfigError: a time or value that is not finite, a time that does not increase, or a
+            value outside the glove's range (the message names the frame and the sensor).
+    """
+    bad = np.flatnonzero(~np.isfinite(times))
+    if bad.size:
+        raise ConfigError(f"{path}: frame {int(bad[0])}: time not finite: {times[bad[0]]!r}")
+    steps = np.flatnonzero(np.diff(times) <= 0)
+    if steps.size:
+        i = int(steps[0]) + 1
+        raise ConfigError(
+            f"{path}: frame {i}: time {times[i]!r} s does not increase (previous {times[i - 1]!r})"
+        )
+    bad2 = np.argwhere(~np.isfinite(raw) | (raw < 0) | (raw > layout.raw_max))
+    if bad2.size:
+        i, j = bad2[0]
+        raise ConfigError(
+            f"{path}: frame {i}, sensor {layout.sensors[j]!r}: raw value {raw[i, j]!r} outside "
+            f"0..{layout.raw_max} for a {layout.raw_bits}-bit glove"
+        )
+
+
 def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
     from handio.record import read_glove_mcap
 
@@ -116,6 +157,7 @@ def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
             f"{path}: recorded sensors {list(names)} are not those of the layout "
             f"({list(layout.sensors)}); pass the glove layout the recording was made with"
         )
+    check_glove_values(path, times, raw, layout)
     return GloveRecording(times, raw, tuple(names), str(path))
 
 
@@ -144,8 +186,6 @@ def load_glove_recording(path: str | Path, layout: GloveLayout) -> GloveRecordin
             f"{path}: unsupported recording format {path.suffix!r}; "
             f"supported: {sorted(RECORDING_READERS)}"
         )
-    if not path.is_file():
-        raise ConfigError(f"recording {str(path)!r} does not exist")
     return reader(path, layout)
 
 
@@ -155,11 +195,11 @@ def save_glove_recording_csv(path: str | Path, recording: GloveRecording) -> Non
     Values that are whole numbers are written without a decimal point, times with 6 decimals
     (microseconds).
     """
-    path = Path(path)
-    with path.open("w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["time", *recording.sensor_names])
-        integral = bool(np.all(recording.raw == np.round(recording.raw)))
-        for t, row in zip(recording.times, recording.raw):
-            cells = [str(int(x)) for x in row] if integral else [repr(float(x)) for x in row]
-            w.writerow([f"{t:.6f}", *cells])
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(["time", *recording.sensor_names])
+    integral = bool(np.all(recording.raw == np.round(recording.raw)))
+    for t, row in zip(recording.times, recording.raw):
+        cells = [str(int(x)) for x in row] if integral else [repr(float(x)) for x in row]
+        w.writerow([f"{t:.6f}", *cells])
+    atomic_write(path, buf.getvalue())

@@ -28,10 +28,6 @@ level.<F>              level     the hand's own tactile levels (``HandState.tact
 
 from __future__ import annotations
 
-import io
-import json
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from gist.action import FINGERS
 from gist.sources import tilt, twist_rotation
 from gist.state import (
     Signal,
@@ -49,45 +46,21 @@ from gist.state import (
     frame_progress,
 )
 from gist.sync import Stream
-from handio.config import config_path, load_model
+from handio.config import config_path, load_model, one_line
 from handio.controller import TrialRecord
 from handio.errors import ConfigError
-from handio.types import HandState, TactileReading, WatchdogState, WorldSample
-
-TRIAL_FORMAT = "handio-trial/1"
-STATE_FORMAT = "handio-state-recording/1"
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def _npz_bytes(arrays: Mapping[str, np.ndarray], header: Mapping[str, Any]) -> bytes:
-    buf = io.BytesIO()
-    np.savez_compressed(buf, __header__=np.array(json.dumps(header)), **arrays)
-    return buf.getvalue()
-
-
-def _open_npz(path: Path, fmt: str) -> tuple[Any, dict[str, Any]]:
-    if not path.is_file():
-        raise ConfigError(f"{str(path)!r} does not exist")
-    try:
-        data = np.load(path, allow_pickle=False)
-        header = json.loads(str(data["__header__"]))
-    except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError(f"{path}: not a {fmt} file ({exc})") from exc
-    if header.get("format") != fmt:
-        raise ConfigError(f"{path}: format {header.get('format')!r}, expected {fmt!r}")
-    return data, header
-
+from handio.files import atomic_write
+from handio.npz_files import (
+    STATE_FORMAT,
+    TRIAL_FORMAT,
+    array,
+    finite_times,
+    npz_bytes,
+    open_npz,
+    state_header,
+    trial_header,
+)
+from handio.types import HandState, TactileReading, WorldSample
 
 # ---------------------------------------------------------------------------------------------
 # Trials
@@ -191,7 +164,7 @@ def save_trial(
         "errors": [s.errors for s in states],
         "meta": dict(meta or {}),
     }
-    _atomic_write(path, _npz_bytes(arrays, header))
+    atomic_write(path, npz_bytes(arrays, header))
     return path
 
 
@@ -202,63 +175,99 @@ def load_trial(path: str | Path) -> SavedTrial:
         ConfigError: no such file, or not a trial file.
     """
     path = Path(path)
-    data, h = _open_npz(path, TRIAL_FORMAT)
-    tf, wf = h["tactile_fingers"], h["world_fingers"]
-    gf = h.get("gap_fingers", [])  # trials saved before the gaps were measured have none
+    data, header = open_npz(path, TRIAL_FORMAT, "trial file")
+    h = trial_header(header, path)
+    tf, wf, gf = h.tactile_fingers, h.world_fingers, h.gap_fingers
+    n_states = len(finite_times(array(data, "state.time", path, (None,)), "state.time", path))
+    n_world = len(finite_times(array(data, "world.time", path, (None,)), "world.time", path))
+    n = len(finite_times(array(data, "times", path, (None,)), "times", path))
+    positions = array(data, "state.positions", path, (n_states, None))
+    joints = positions.shape[1]
+    velocities = array(data, "state.velocities", path, (n_states, joints))
+    efforts = array(data, "state.efforts", path, (n_states, joints))
+    level = array(data, "state.level", path, (n_states, len(tf)))
+    pressure = array(data, "state.pressure", path, (n_states, len(tf)))
+    planned = array(data, "planned", path, (n, None))
+    sent = array(data, "sent", path, (n, planned.shape[1]))
+    targets_all = data.get("state.targets")
+    if targets_all is None or (targets_all.size and targets_all.shape[0] != n_states):
+        raise ConfigError(f"{path}: array 'state.targets' is missing or not one row per state")
+    position = array(data, "world.position", path, (n_world, 3))
+    quaternion = array(data, "world.quaternion", path, (n_world, 4))
+    force = array(data, "world.force", path, (n_world, len(wf)))
+    angle = array(data, "world.angle", path, (n_world,))
+    gaps = data.get("world.gap", np.zeros((n_world, 0)))
+    if gaps.shape != (n_world, len(gf)):
+        raise ConfigError(
+            f"{path}: array 'world.gap' has shape {gaps.shape}, expected {n_world}x{len(gf)}"
+        )
+    header_lists = {
+        "watchdog": h.watchdog,
+        "flags": h.flags,
+        "lost_cycles": h.lost_cycles,
+        "errors": h.errors,
+    }
+    for name, items in header_lists.items():
+        if len(items) != n_states:
+            raise ConfigError(
+                f"{path}: header {name!r} has {len(items)} entries for {n_states} states"
+            )
+    expected_states = n + int(h.has_start_state)
+    if n_states != expected_states or n_world not in (0, n):
+        raise ConfigError(
+            f"{path}: {n_states} states and {n_world} world samples for {n} frames "
+            f"(expected {expected_states} and 0 or {n})"
+        )
+    if h.n_frames < n:
+        raise ConfigError(f"{path}: header n_frames {h.n_frames} is below the {n} frames streamed")
     states = []
-    for i, t in enumerate(data["state.time"]):
+    for i in range(n_states):
         tactile = {
-            f: TactileReading(int(data["state.level"][i, k]), float(data["state.pressure"][i, k]))
+            f: TactileReading(int(level[i, k]), float(pressure[i, k]))
             for k, f in enumerate(tf)
-            if data["state.level"][i, k] >= 0
+            if level[i, k] >= 0
         }
-        targets = data["state.targets"][i] if data["state.targets"].size else None
+        targets = targets_all[i] if targets_all.size else None
         states.append(
             HandState(
-                time=float(t),
-                positions=data["state.positions"][i],
-                velocities=data["state.velocities"][i],
-                efforts=data["state.efforts"][i],
+                time=float(data["state.time"][i]),
+                positions=positions[i],
+                velocities=velocities[i],
+                efforts=efforts[i],
                 tactile=tactile,
                 targets=None if targets is None or np.isnan(targets).all() else targets,
-                watchdog=WatchdogState(h["watchdog"][i]),
-                lost_cycles=int(h["lost_cycles"][i]),
-                errors=int(h["errors"][i]),
-                flags=tuple(h["flags"][i]),
+                watchdog=h.watchdog[i],
+                lost_cycles=h.lost_cycles[i],
+                errors=h.errors[i],
+                flags=tuple(h.flags[i]),
             )
         )
     world = [
         WorldSample(
             time=float(t),
-            object_position=data["world.position"][i],
-            object_quaternion=data["world.quaternion"][i],
+            object_position=position[i],
+            object_quaternion=quaternion[i],
             contact_forces={
-                f: float(data["world.force"][i, k])
-                for k, f in enumerate(wf)
-                if not np.isnan(data["world.force"][i, k])
+                f: float(force[i, k]) for k, f in enumerate(wf) if not np.isnan(force[i, k])
             },
-            object_angle=None
-            if np.isnan(data["world.angle"][i])
-            else float(data["world.angle"][i]),
+            object_angle=None if np.isnan(angle[i]) else float(angle[i]),
             fingertip_gaps={
-                f: float(data["world.gap"][i, k])
-                for k, f in enumerate(gf)
-                if not np.isnan(data["world.gap"][i, k])
+                f: float(gaps[i, k]) for k, f in enumerate(gf) if not np.isnan(gaps[i, k])
             },
         )
         for i, t in enumerate(data["world.time"])
     ]
-    start = states.pop() if h["has_start_state"] else None
+    start = states.pop() if h.has_start_state else None
     record = TrialRecord(
         times=data["times"],
-        planned=data["planned"],
-        sent=data["sent"],
+        planned=planned,
+        sent=sent,
         states=states,
         world=world,
         start_state=start,
-        stopped_early=bool(h["stopped_early"]),
+        stopped_early=h.stopped_early,
     )
-    return SavedTrial(record, int(h["n_frames"]), h.get("meta", {}))
+    return SavedTrial(record, h.n_frames, h.meta)
 
 
 def frame_samples(
@@ -402,7 +411,7 @@ def save_state_recording(path: str | Path, recording: StateRecording) -> Path:
         "tactile_sensor": recording.tactile_sensor,
         "meta": recording.meta,
     }
-    _atomic_write(path, _npz_bytes(arrays, header))
+    atomic_write(path, npz_bytes(arrays, header))
     return path
 
 
@@ -413,27 +422,58 @@ def load_state_recording(path: str | Path) -> StateRecording:
         ConfigError: no such file, not a state recording, or a stream with bad times.
     """
     path = Path(path)
-    data, h = _open_npz(path, STATE_FORMAT)
+    data, header = open_npz(path, STATE_FORMAT, "state recording")
+    h = state_header(header, path)
     streams = {}
-    for k, s in enumerate(h["streams"]):
-        try:
-            streams[s["name"]] = Stream(
-                data[f"stream{k}.times"], data[f"stream{k}.values"], s["sensor"], s["kind"]
+    for k, entry in enumerate(h.streams):
+        key = f"stream{k}.times"
+        times = finite_times(array(data, key, path, (None,)), key, path)
+        values = data.get(f"stream{k}.values")
+        if values is None or values.ndim not in (1, 2) or len(values) != len(times):
+            raise ConfigError(
+                f"{path}: stream {entry.name!r}: array 'stream{k}.values' is missing or not "
+                "one row per time"
             )
+        try:
+            streams[entry.name] = Stream(times, values, entry.sensor, entry.kind)
         except ValueError as exc:
-            raise ConfigError(f"{path}: stream {s['name']!r}: {exc}") from exc
-    tactile = {f: data[f"tactile.{f}"] for f in h["tactile"]}
-    return StateRecording(
-        streams, data["tactile.times"], tactile, h["tactile_sensor"], h.get("meta", {})
+            raise ConfigError(one_line(f"{path}: stream {entry.name!r}: {exc}")) from None
+    tactile_times = finite_times(
+        array(data, "tactile.times", path, (None,)), "tactile.times", path
     )
+    tactile = {f: array(data, f"tactile.{f}", path, (len(tactile_times), None)) for f in h.tactile}
+    if tactile and np.any(np.diff(tactile_times) <= 0):
+        raise ConfigError(f"{path}: tactile.times does not increase")
+    return StateRecording(streams, tactile_times, tactile, h.tactile_sensor, h.meta)
 
 
 # ---------------------------------------------------------------------------------------------
 # Scripts
 
 
-def load_task(name_or_path: str | Path) -> StateActionGist:
+TRIAL_SIGNALS: dict[str, str] = {
+    "object.position": "position",
+    "object.rotation": "rotation",
+    "object.tilt": "angle",
+    **{f"{prefix}.{f}": kind for prefix, kind in (("force", "force"), ("contact", "contact"),
+       ("gap", "distance"), ("level", "level")) for f in FINGERS},
+}  # fmt: skip
+"""The signals a trial has (the table of the module docstring), name -> kind."""
+
+
+def load_task(
+    name_or_path: str | Path, *, signals: Mapping[str, str] | None = TRIAL_SIGNALS
+) -> StateActionGist:
     """Load a state-action gist: a built-in task name (``cylinder_rotation``) or a file.
+
+    A task is checked against trials, so a criterion on a signal no trial has (a typo such as
+    ``object.positon``), or on a signal of the wrong kind, is refused here rather than when the
+    first trial is checked.
+
+    Args:
+        name_or_path: a built-in task name or a ``.yaml``/``.yml``/``.json`` file.
+        signals: the signals the criteria may read, name -> kind (default
+            :data:`TRIAL_SIGNALS`); None accepts any.
 
     Raises:
         ConfigError: no such task or file, or a bad field (the message names its path and value).
@@ -446,7 +486,8 @@ def load_task(name_or_path: str | Path) -> StateActionGist:
         path = config_path(
             "tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml"
         )
-    return load_model(StateActionGist, path)
+    context = None if signals is None else {"signals": dict(signals)}
+    return load_model(StateActionGist, path, context=context)
 
 
 def save_gist(path: str | Path, gist: StateActionGist) -> Path:
@@ -464,5 +505,5 @@ def save_gist(path: str | Path, gist: StateActionGist) -> Path:
         raise ConfigError(
             f"{path}: unknown script format {path.suffix!r}; use .yaml, .yml or .json"
         )
-    _atomic_write(path, text.encode("utf-8"))
+    atomic_write(path, text.encode("utf-8"))
     return path

@@ -1,0 +1,471 @@
+"""Reading the MCAP files of ``handio record`` back, and resampling them onto one time base.
+
+:func:`read_mcap` gives every stream with its original time stamps; :func:`resample` puts
+streams of different rates onto one uniform time base (the thesis's third synchronisation
+solution, THESIS_GUIDE §2) and keeps, per stream and per base time, the original time stamp of
+the sample used; :func:`export_csv` writes that table. :func:`read_glove_mcap` is the shape the
+gist tools read. :mod:`handio.record` re-exports all of them.
+
+Every way a file can be bad ends in one :class:`~handio.errors.ConfigError` line naming the
+file: not MCAP, a corrupt chunk, no handio streams, a message that is not the recorder's JSON,
+a value that is not finite or outside the glove's range, a time that goes back. A file that
+merely *ends early* (a recorder killed with SIGKILL) is read up to its last whole record and
+reported with ``complete=False``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import struct
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+
+from handio.config import format_validation_error, one_line, read_bytes, short_repr
+from handio.errors import ConfigError
+from handio.files import atomic_write
+
+GLOVE_TOPIC = "/glove/raw"
+TACTILE_TOPIC = "/tactile/{index}"
+STATS_TOPIC = "/recorder/stats"
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_FOOTER_OPCODE = 0x02
+MAX_ROWS = 10_000_000
+"""Most rows :func:`resample` makes (a 100 Hz glove over 27 hours): a mistyped rate is refused
+before it fills the memory."""
+_RAW_MAX = {8: 255, 12: 4094}
+"""Largest raw count per bit depth (the ``raw_bits`` channel metadata; see handio.gloves)."""
+
+
+# -- the messages, as the recorder writes them ------------------------------------------------
+class _GloveMessage(BaseModel):
+    """One ``/glove/raw`` message (handio.GloveRaw); a missing or bad field is refused."""
+
+    model_config = ConfigDict(extra="ignore", allow_inf_nan=False)
+
+    host_time: float
+    device_time: float | None = None
+    seq: int = 0
+    raw: list[float] = Field(min_length=1)
+    status: int | None = None
+
+
+class _Fingertip(BaseModel):
+    model_config = ConfigDict(extra="ignore", allow_inf_nan=False)
+
+    level: int = Field(ge=0, le=5)
+    pressure: float
+    raw: list[float] | None = None
+
+
+class _TactileMessage(BaseModel):
+    """One ``/tactile/N`` message (handio.TactileRaw)."""
+
+    model_config = ConfigDict(extra="ignore", allow_inf_nan=False)
+
+    host_time: float
+    fingers: dict[str, _Fingertip]
+
+
+_GLOVE_MESSAGES = TypeAdapter(list[_GloveMessage])
+_TACTILE_MESSAGES = TypeAdapter(list[_TactileMessage])
+
+
+@dataclass(frozen=True)
+class Stream:
+    """One recorded stream with its original time stamps.
+
+    Attributes:
+        topic: the MCAP topic.
+        host_times: host receive times, s since the epoch (frames,), never decreasing.
+        values: frames x columns.
+        columns: column names (sensor names; ``<finger>.level``/``<finger>.pressure``).
+        device_times: the device's own clock, s, NaN where it sent none (frames,).
+        discrete: per column, True where values are levels (resampled by holding).
+        metadata: the channel's metadata.
+    """
+
+    topic: str
+    host_times: np.ndarray
+    values: np.ndarray
+    columns: tuple[str, ...]
+    device_times: np.ndarray
+    discrete: tuple[bool, ...]
+    metadata: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def rate(self) -> float:
+        """Median rate, Hz (0 with fewer than two samples or no time between them)."""
+        if len(self.host_times) < 2:
+            return 0.0
+        step = float(np.median(np.diff(self.host_times)))
+        return 1.0 / step if step > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class McapRecording:
+    """What :func:`read_mcap` found.
+
+    Attributes:
+        path: the file.
+        streams: topic -> stream (the recorder statistics are not a stream).
+        complete: False when the file ends early (a killed recorder): its data was read up to
+            the last whole record.
+    """
+
+    path: Path
+    streams: dict[str, Stream]
+    complete: bool
+
+    @property
+    def glove(self) -> Stream:
+        """The glove stream.
+
+        Raises:
+            ConfigError: the file has none.
+        """
+        if GLOVE_TOPIC not in self.streams:
+            raise ConfigError(
+                one_line(f"{self.path}: no {GLOVE_TOPIC!r} stream; streams: {sorted(self.streams)}")
+            )
+        return self.streams[GLOVE_TOPIC]
+
+
+def _whole_records(data: bytes) -> tuple[int, bool]:
+    """How many bytes of ``data`` hold whole MCAP records, and whether a footer is among them.
+
+    MCAP frames every top-level record as opcode (1 byte), length (8 bytes), body; a file cut
+    short ends inside one record, which is where a killed recorder's data ends.
+    """
+    pos = len(MCAP_MAGIC)
+    while pos + 9 <= len(data):
+        opcode = data[pos]
+        (length,) = struct.unpack_from("<Q", data, pos + 1)
+        end = pos + 9 + length
+        if end > len(data):
+            break
+        pos = end
+        if opcode == _FOOTER_OPCODE:
+            return pos, True
+    return pos, False
+
+
+def _records(path: Path, data: bytes) -> tuple[Iterator[Any], bool]:
+    from mcap.stream_reader import StreamReader
+
+    if not data.startswith(MCAP_MAGIC):
+        raise ConfigError(
+            f"{path}: not an MCAP file (it begins {short_repr(data[:8])}, not MCAP's magic bytes)"
+        )
+    whole, complete = _whole_records(data)
+    # The whole records only, closed by the end magic where a footer was found: what the
+    # reader then cannot parse is corruption, not a file that ends early.
+    body = data[:whole] + (MCAP_MAGIC if complete else b"")
+    reader = StreamReader(io.BytesIO(body), validate_crcs=True)
+    return iter(reader.records), complete
+
+
+def read_mcap(path: str | Path) -> McapRecording:
+    """Read every glove and tactile stream of a recorder file, tolerating a truncated end.
+
+    Channels other than handio's (``/glove...`` and ``/tactile...`` with JSON messages) are
+    skipped, so a file that also holds other topics is read.
+
+    Raises:
+        ConfigError: no such file, not an MCAP file, a corrupt record or chunk, no handio
+            streams, a message that is not the recorder's JSON or has a bad field, a value not
+            finite or outside the glove's range, or a host time that goes back (the message
+            names the topic and the message's index).
+    """
+    from mcap.exceptions import EndOfFile
+    from mcap.records import Channel, Message
+
+    path = Path(path)
+    data = read_bytes(path, "recording")
+    records, complete = _records(path, data)
+    channels: dict[int, Channel] = {}
+    messages: dict[int, list[Any]] = {}
+    try:
+        for record in records:
+            if isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Message):
+                channel = channels.get(record.channel_id)
+                if channel is None or not _is_handio(channel):
+                    continue
+                try:
+                    messages.setdefault(record.channel_id, []).append(json.loads(record.data))
+                except ValueError as exc:
+                    raise ConfigError(
+                        one_line(f"{path}: topic {channel.topic!r}: a message is not JSON ({exc})")
+                    ) from None
+    except EndOfFile:
+        if complete:
+            raise ConfigError(f"{path}: corrupt MCAP file: a record ends before its length") from None
+    except ConfigError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - zstd, lz4, struct, CRC, UTF-8: all mean corrupt
+        raise ConfigError(
+            one_line(f"{path}: corrupt MCAP file: {type(exc).__name__}: {exc}")
+        ) from None
+    handio = {cid: c for cid, c in channels.items() if _is_handio(c)}
+    if not handio:
+        topics = sorted({c.topic for c in channels.values()})
+        raise ConfigError(
+            one_line(
+                f"{path}: no handio streams ({GLOVE_TOPIC!r}, '/tactile/N' with JSON messages); "
+                f"the file's topics: {short_repr(topics, 120)}"
+            )
+        )
+    streams: dict[str, Stream] = {}
+    for cid, channel in handio.items():
+        msgs = messages.get(cid, [])
+        if channel.topic.startswith("/glove"):
+            streams[channel.topic] = _glove_stream(channel, msgs, path)
+        else:
+            streams[channel.topic] = _tactile_stream(channel, msgs, path)
+    return McapRecording(path, streams, complete)
+
+
+def _is_handio(channel: Any) -> bool:
+    return channel.message_encoding == "json" and channel.topic.startswith(("/glove", "/tactile"))
+
+
+def _validated(adapter: TypeAdapter[Any], msgs: list[Any], topic: str, path: Path) -> list[Any]:
+    try:
+        return adapter.validate_python(msgs)  # type: ignore[no-any-return]
+    except ValidationError as exc:
+        raise ConfigError(
+            one_line(f"{path}: topic {topic!r}: message {format_validation_error(exc)}")
+        ) from None
+
+
+def _check_times(host: np.ndarray, topic: str, path: Path) -> None:
+    back = np.flatnonzero(np.diff(host) < 0)
+    if back.size:
+        i = int(back[0]) + 1
+        raise ConfigError(
+            f"{path}: topic {topic!r}: message {i}: host_time {host[i]!r} s goes back "
+            f"(previous {host[i - 1]!r})"
+        )
+
+
+def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
+    topic = channel.topic
+    try:
+        names = tuple(json.loads(channel.metadata.get("sensor_names", "[]")))
+        if not all(isinstance(n, str) for n in names):
+            raise ValueError("not a list of names")
+        bits = int(channel.metadata.get("raw_bits", "8"))
+        raw_max = _RAW_MAX[bits]
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ConfigError(
+            one_line(f"{path}: topic {topic!r}: bad channel metadata {short_repr(dict(channel.metadata))} ({exc})")
+        ) from None
+    parsed = _validated(_GLOVE_MESSAGES, msgs, topic, path)
+    width = len(names) or (len(parsed[0].raw) if parsed else 0)
+    for i, m in enumerate(parsed):
+        if len(m.raw) != width:
+            raise ConfigError(
+                f"{path}: topic {topic!r}: message {i}: {len(m.raw)} values, "
+                f"{'metadata names' if names else 'the first message has'} {width} sensors"
+            )
+    raw = np.array([m.raw for m in parsed], dtype=float).reshape(len(parsed), width)
+    out = np.argwhere((raw < 0) | (raw > raw_max))
+    if out.size:
+        i, j = out[0]
+        raise ConfigError(
+            f"{path}: topic {topic!r}: message {i}, sensor {j}: raw value {raw[i, j]!r} outside "
+            f"0..{raw_max} for a {bits}-bit glove"
+        )
+    host = np.array([m.host_time for m in parsed], dtype=float)
+    _check_times(host, topic, path)
+    names = names or tuple(f"sensor{i}" for i in range(width))
+    device = np.array([np.nan if m.device_time is None else m.device_time for m in parsed], dtype=float)
+    return Stream(
+        topic=topic,
+        host_times=host,
+        values=raw,
+        columns=names,
+        device_times=device,
+        discrete=(False,) * len(names),
+        metadata=dict(channel.metadata),
+    )
+
+
+def _tactile_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
+    parsed = _validated(_TACTILE_MESSAGES, msgs, channel.topic, path)
+    fingers = sorted({f for m in parsed for f in m.fingers})
+    columns: list[str] = []
+    discrete: list[bool] = []
+    for finger in fingers:
+        columns += [f"{finger}.level", f"{finger}.pressure"]
+        discrete += [True, False]
+    values = np.full((len(parsed), len(columns)), np.nan)
+    for i, m in enumerate(parsed):
+        for j, finger in enumerate(fingers):
+            if finger in m.fingers:
+                values[i, 2 * j] = m.fingers[finger].level
+                values[i, 2 * j + 1] = m.fingers[finger].pressure
+    host = np.array([m.host_time for m in parsed], dtype=float)
+    _check_times(host, channel.topic, path)
+    return Stream(
+        topic=channel.topic,
+        host_times=host,
+        values=values,
+        columns=tuple(columns),
+        device_times=np.full(len(parsed), np.nan),
+        discrete=tuple(discrete),
+        metadata=dict(channel.metadata),
+    )
+
+
+def read_glove_mcap(path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """The glove stream of a recorder file, as the gist tools want it.
+
+    Returns:
+        ``(times, raw, sensor_names)``: times in s since the first glove record, raw counts
+        frames x sensors in wire order, and the sensor names. Times are the glove's own clock
+        where every record has it and it strictly increases (exact spacing, while host
+        stamps bunch up when several records arrive in one read), else the host receive times.
+
+    Raises:
+        ConfigError: as :func:`read_mcap`, or no glove records.
+    """
+    glove = read_mcap(path).glove
+    if len(glove.host_times) == 0:
+        raise ConfigError(f"{path}: the glove stream holds no records")
+    times = glove.device_times
+    if np.any(np.isnan(times)) or np.any(np.diff(times) <= 0):
+        times = glove.host_times
+    return times - times[0], glove.values, glove.columns
+
+
+@dataclass(frozen=True)
+class Resampled:
+    """Streams on one uniform time base.
+
+    Attributes:
+        times: the base, s since ``t0`` (uniform).
+        t0: the base's origin, s since the epoch.
+        columns: ``<topic>/<column>`` names of ``values``.
+        values: len(times) x len(columns).
+        source_times: topic -> original host time (s since the epoch) of the sample each base
+            time took (the latest at or before it), len(times).
+        device_times: topic -> that sample's device time (NaN where none), len(times).
+    """
+
+    times: np.ndarray
+    t0: float
+    columns: tuple[str, ...]
+    values: np.ndarray
+    source_times: dict[str, np.ndarray]
+    device_times: dict[str, np.ndarray]
+
+
+def resample(
+    recording: McapRecording,
+    rate: float | None = None,
+    *,
+    topics: Iterable[str] | None = None,
+    method: str = "linear",
+) -> Resampled:
+    """Put streams onto one uniform time base, keeping each sample's original time stamp.
+
+    The base runs over the interval every chosen stream covers (latest first sample to
+    earliest last sample). Continuous columns are interpolated (``method="linear"``) or held
+    (``"previous"``); level columns (tactile contact levels) are always held, since a level
+    halfway between two is not a level.
+
+    Args:
+        recording: what :func:`read_mcap` returned.
+        rate: base rate, Hz; None takes the glove's median rate (or the fastest stream's).
+        topics: the streams to include; None: all.
+        method: ``"linear"`` or ``"previous"``.
+
+    Raises:
+        ConfigError: an unknown topic or method, a bad rate, or streams that do not overlap.
+    """
+    if method not in ("linear", "previous"):
+        raise ConfigError(f"method: {method!r}; expected 'linear' or 'previous'")
+    chosen = list(recording.streams) if topics is None else list(topics)
+    for topic in chosen:
+        if topic not in recording.streams:
+            raise ConfigError(f"topics: {topic!r} not in {sorted(recording.streams)}")
+    streams = [recording.streams[t] for t in chosen if len(recording.streams[t].host_times)]
+    if not streams:
+        raise ConfigError(f"{recording.path}: no samples to resample")
+    if rate is None:
+        by_topic = {s.topic: s for s in streams}
+        glove = by_topic.get(GLOVE_TOPIC)
+        rate = glove.rate if glove is not None else max(s.rate for s in streams)
+    if not rate or not np.isfinite(rate) or rate <= 0:
+        raise ConfigError(f"rate: {rate!r} Hz; must be > 0 (give one explicitly)")
+    start = max(float(s.host_times[0]) for s in streams)
+    end = min(float(s.host_times[-1]) for s in streams)
+    if end < start:
+        raise ConfigError(one_line(f"{recording.path}: streams {chosen} do not overlap in time"))
+    rows = int(np.floor((end - start) * rate + 1e-9)) + 1
+    if rows > MAX_ROWS:
+        raise ConfigError(
+            f"rate: {rate!r} Hz over {end - start:.1f} s gives {rows} rows, more than {MAX_ROWS}; "
+            "choose a lower rate"
+        )
+    base = start + np.arange(rows) / rate
+    columns: list[str] = []
+    blocks: list[np.ndarray] = []
+    source: dict[str, np.ndarray] = {}
+    device: dict[str, np.ndarray] = {}
+    for s in streams:
+        idx = np.clip(
+            np.searchsorted(s.host_times, base, side="right") - 1, 0, len(s.host_times) - 1
+        )
+        source[s.topic] = s.host_times[idx]
+        device[s.topic] = s.device_times[idx]
+        block = np.empty((len(base), len(s.columns)))
+        for j, held in enumerate(s.discrete):
+            if held or method == "previous":
+                block[:, j] = s.values[idx, j]
+            else:
+                block[:, j] = np.interp(base, s.host_times, s.values[:, j])
+        blocks.append(block)
+        columns += [f"{s.topic}/{c}" for c in s.columns]
+    return Resampled(
+        times=base - start,
+        t0=start,
+        columns=tuple(columns),
+        values=np.hstack(blocks),
+        source_times=source,
+        device_times=device,
+    )
+
+
+def export_csv(resampled: Resampled, path: str | Path) -> None:
+    """Write a resampled table as CSV.
+
+    Columns: ``time`` (s since the base origin), every ``<topic>/<column>``, then per topic
+    ``<topic>/source_time`` (original host time, s since the epoch, 6 decimals) and
+    ``<topic>/device_time`` (empty where none).
+    """
+    topics = list(resampled.source_times)
+    header = ["time", *resampled.columns]
+    header += [f"{t}/source_time" for t in topics] + [f"{t}/device_time" for t in topics]
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf)
+    w.writerow(header)
+    for i, t in enumerate(resampled.times):
+        row = [f"{t:.6f}", *(f"{v:.6g}" for v in resampled.values[i])]
+        row += [f"{resampled.source_times[k][i]:.6f}" for k in topics]
+        row += [
+            "" if np.isnan(d) else f"{d:.6f}"
+            for d in (resampled.device_times[k][i] for k in topics)
+        ]
+        w.writerow(row)
+    atomic_write(path, buf.getvalue())
