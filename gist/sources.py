@@ -186,6 +186,8 @@ class TactileFilter:
             )
         if not 0 < self.min_fraction <= 1:
             raise ValueError(f"TactileFilter.min_fraction: {self.min_fraction!r} must be in (0, 1]")
+        if not np.isfinite(self.threshold):
+            raise ValueError(f"TactileFilter.threshold: {self.threshold!r} must be finite")
 
 
 def fingertip_sum(frames: np.ndarray, cells: np.ndarray | None = None) -> np.ndarray:
@@ -278,5 +280,13 @@ def tactile_contact(
         (len(glove_times),) bool.
     """
     s = settings or TactileFilter()
+    t = np.asarray(times, dtype=float)
+    f = np.asarray(frames, dtype=float)
+    if t.ndim != 1 or len(t) == 0 or len(f) != len(t):
+        raise ValueError(f"tactile: {len(f)} frames for {t.size} times (need one frame per time, >= 1)")
+    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ValueError("tactile: times must be finite and strictly increasing")
+    if np.any(np.isinf(f)):
+        raise ValueError("tactile: a cell value is infinite (NaN marks a lost frame)")
     total = interpolate_gaps(median_filter(fingertip_sum(frames, cells), s.median_width))
     return downsample_binary(times, total > s.threshold, glove_times, s.min_fraction)

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import get_args
 
 import numpy as np
 
 from gist.state import Signal, SignalKind, StateSamples
 
+_KINDS = get_args(SignalKind)
 _NEAREST_KINDS = ("contact", "level")
 _ANGLE_KINDS = ("angle", "rotation")
 
@@ -44,6 +46,16 @@ class Stream:
     kind: SignalKind
 
     def __post_init__(self) -> None:
+        t = np.asarray(self.times)
+        if t.ndim != 1 or len(t) == 0:
+            raise ValueError(f"Stream({self.sensor}): times must be a non-empty 1-D array, got shape {t.shape}")
+        if t.dtype.kind not in "iuf" or not np.all(np.isfinite(t)):
+            raise ValueError(f"Stream({self.sensor}): times must be finite numbers")
+        if self.kind not in _KINDS:
+            raise ValueError(f"Stream({self.sensor}): kind {self.kind!r} is not one of {list(_KINDS)}")
+        v = np.asarray(self.values)
+        if v.dtype.kind not in "biuf" or (v.dtype.kind == "f" and np.any(np.isinf(v))):
+            raise ValueError(f"Stream({self.sensor}): values must be finite numbers (NaN for a lost sample)")
         if len(self.times) != len(self.values):
             raise ValueError(
                 f"Stream({self.sensor}): {len(self.values)} values for {len(self.times)} times"

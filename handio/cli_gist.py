@@ -9,8 +9,13 @@ and a periodic demonstration -> its segmentation table.
 from __future__ import annotations
 
 import argparse
+import csv
+import io
 import json
+import math
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -23,9 +28,18 @@ from gist.segmentation import (
     tactile_segmentations,
 )
 from gist.synth import SCENARIOS, SENSORS_22, SyntheticDemo, generate
+from handio.cli_args import finite_float, non_negative_int
+from handio.config import read_text, short_repr
 from handio.errors import BackendNotAvailableError, ConfigError
+from handio.files import atomic_write, check_output
 from handio.gloves import GloveLayout, load_glove_layout
 from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
+
+MAX_SIGMA = 1000.0
+"""Largest ``--sigma``, frames: 10 s at 100 Hz, longer than any one meta motion."""
+
+FIGURE_FORMATS = ("", ".png", ".pdf", ".svg")
+"""Suffixes a chart may be written as (none: PNG)."""
 
 
 def _params(args: argparse.Namespace) -> GistParams:
@@ -34,10 +48,55 @@ def _params(args: argparse.Namespace) -> GistParams:
     return GistParams(sigma=args.sigma, idle_method=args.idle)
 
 
+def min_frames(params: GistParams) -> int:
+    """Fewest frames a recording needs to hold one meta motion: ``sigma`` (the shortest
+    motion, Eq. 3.2) plus the frame it starts from.
+    """
+    return max(2, math.ceil(params.sigma) + 1)
+
+
 def _extract(path: str, layout: GloveLayout, params: GistParams) -> tuple[GloveRecording, ActionGist]:
     rec = load_glove_recording(path, layout)
-    gist = extract_action_gist(rec.raw, rec.times, layout.channel_map(), params, layout.raw_bits)
+    need = min_frames(params)
+    if len(rec.times) < need:
+        raise ConfigError(
+            f"{path}: {len(rec.times)} frame(s); an action gist needs at least {need} "
+            f"(the shortest motion, --sigma {params.sigma:g} frames, plus one)"
+        )
+    try:
+        gist = extract_action_gist(rec.raw, rec.times, layout.channel_map(), params, layout.raw_bits)
+    except ValueError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
     return rec, gist
+
+
+def glove_inputs(glove: str) -> list[str]:
+    """The glove layout argument as an input file, where it names one."""
+    return [glove] if Path(glove).suffix in (".yaml", ".yml") else []
+
+
+def check_figure(path: str, option: str, inputs: Iterable[str]) -> Path:
+    """:func:`handio.files.check_output` for a chart, whose suffix must be an image format."""
+    out = check_output(path, option, inputs=inputs)
+    if out.suffix.lower() not in FIGURE_FORMATS:
+        raise ConfigError(
+            f"{option} {path!r}: unknown image format {out.suffix!r}; use .png, .pdf or .svg"
+        )
+    return out
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int = 120) -> Path:
+    """Write a matplotlib figure whole (:func:`handio.files.atomic_write`) and close it."""
+    path = Path(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lower().lstrip(".") or "png", dpi=dpi)
+    try:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    except ImportError:  # pragma: no cover - the figure came from matplotlib
+        pass
+    return atomic_write(path, buf.getvalue())
 
 
 def _describe(gist: ActionGist, times: np.ndarray) -> str:
@@ -52,16 +111,23 @@ def _save_chart(gist: ActionGist, path: str, boundaries: tuple[int, ...] = (), t
     from gist.charts import action_gist_chart
 
     fig = action_gist_chart(gist, boundaries, title)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     return path
 
 
 def _cmd_extract(args: argparse.Namespace) -> int:
+    inputs = [args.rec, *glove_inputs(args.glove)]
+    if args.json:
+        check_output(args.json, "--json", inputs=inputs)
+    if args.plot:
+        check_figure(args.plot, "--plot", [*inputs, *([args.json] if args.json else [])])
     layout = load_glove_layout(args.glove)
     rec, gist = _extract(args.rec, layout, _params(args))
     print(_describe(gist, rec.times))
+    if not gist.sequence(include_idle=False):
+        print(f"note: no kinetic motion found in {args.rec}: every finger is idle throughout")
     if args.json:
-        Path(args.json).write_text(gist.to_json(indent=1), encoding="utf-8")
+        atomic_write(args.json, gist.to_json(indent=1))
     if args.plot:
         _save_chart(gist, args.plot, title=Path(args.rec).name)
     return 0
@@ -70,26 +136,63 @@ def _cmd_extract(args: argparse.Namespace) -> int:
 def _cmd_rank(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
     gists = [_extract(p, layout, _params(args))[1].sequence(include_idle=False) for p in args.rec]
-    for place, r in enumerate(rank_gists(gists), 1):
+    try:
+        ranking = rank_gists(gists)
+    except ValueError as exc:
+        raise ConfigError(f"gist rank: {exc}") from None
+    for place, r in enumerate(ranking, 1):
         print(f"{place}. {args.rec[r.index]}  score {r.score:.1f}")
     return 0
 
 
 def _contact_from_csv(path: str, n_frames: int) -> dict[str, np.ndarray]:
-    data = np.genfromtxt(path, delimiter=",", names=True)
-    names = data.dtype.names or ()
-    missing = [f for f in names if f != "time" and f not in FINGERS]
-    if missing:
-        raise ConfigError(f"{path}: row 1: unknown finger columns {missing}; use {list(FINGERS)}")
-    if data.shape[0] != n_frames:
-        raise ConfigError(f"{path}: {data.shape[0]} rows, the glove recording has {n_frames} frames")
-    return {f: data[f] > 0.5 for f in names if f in FINGERS}
+    """Contact per finger from a CSV ``time,TH,FF,...`` (contact: a value above 0.5), one row
+    per glove frame.
+    """
+    try:
+        rows = [r for r in csv.reader(io.StringIO(read_text(path, "tactile file"), newline="")) if r]
+    except csv.Error as exc:
+        raise ConfigError(f"{path}: not valid CSV: {exc}") from None
+    if not rows:
+        raise ConfigError(f"{path}: empty file, expected a header row 'time,TH,FF,MF,RF,LF'")
+    header = [h.strip() for h in rows[0]]
+    unknown = [f for f in header if f != "time" and f not in FINGERS]
+    if unknown or len(set(header)) != len(header):
+        raise ConfigError(
+            f"{path}: row 1: unknown or repeated columns {short_repr(unknown or header)}; "
+            f"use time and {list(FINGERS)}"
+        )
+    body = rows[1:]
+    if len(body) != n_frames:
+        raise ConfigError(f"{path}: {len(body)} rows, the glove recording has {n_frames} frames")
+    out: dict[str, list[bool]] = {f: [] for f in header if f in FINGERS}
+    for i, row in enumerate(body):
+        if len(row) != len(header):
+            raise ConfigError(f"{path}: row {i + 2}: {len(row)} columns, header has {len(header)}")
+        for name, cell in zip(header, row):
+            if name in out:
+                try:
+                    value = float(cell)
+                except ValueError:
+                    value = math.nan
+                if not math.isfinite(value):
+                    raise ConfigError(
+                        f"{path}: row {i + 2}, column {name!r}: not a finite number: {short_repr(cell)}"
+                    )
+                out[name].append(value > 0.5)
+    return {f: np.array(v, dtype=bool) for f, v in out.items()}
 
 
 def _cmd_segment(args: argparse.Namespace) -> int:
+    if args.plot:
+        inputs = [args.rec, *glove_inputs(args.glove), *([args.tactile] if args.tactile else [])]
+        check_figure(args.plot, "--plot", inputs)
     layout = load_glove_layout(args.glove)
     rec, gist = _extract(args.rec, layout, _params(args))
-    seg = segment_periodic(gist)
+    try:
+        seg = segment_periodic(gist)
+    except ValueError as exc:
+        raise ConfigError(f"{args.rec}: {exc}") from None
     boundaries = seg.boundaries
     print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")
     if args.tactile:
@@ -105,18 +208,19 @@ def _cmd_segment(args: argparse.Namespace) -> int:
 
 
 def _cmd_synth(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output(args.out, "--out", folder=True)
     demos = generate(args.scenario, args.seed)
     for i, d in enumerate(demos):
         stem = out / f"{d.name}_{i:02d}"
         save_glove_recording_csv(f"{stem}.csv", GloveRecording(d.times, d.raw, SENSORS_22, d.name))
         truth = {"labels": {f: d.truth[f].tolist() for f in FINGERS},
                  "cycle_starts_s": d.cycle_starts.tolist(), "rate_hz": d.rate}  # fmt: skip
-        Path(f"{stem}.truth.json").write_text(json.dumps(truth), encoding="utf-8")
+        atomic_write(f"{stem}.truth.json", json.dumps(truth))
         contact = np.column_stack([d.times] + [d.contact[f].astype(int) for f in FINGERS])
-        np.savetxt(f"{stem}.tactile.csv", contact, delimiter=",", header="time," + ",".join(FINGERS),
+        table = io.StringIO()
+        np.savetxt(table, contact, delimiter=",", header="time," + ",".join(FINGERS),
                    comments="", fmt=["%.6f"] + ["%d"] * len(FINGERS))  # fmt: skip
+        atomic_write(f"{stem}.tactile.csv", table.getvalue())
     print(f"wrote {len(demos)} demonstrations of {args.scenario!r} to {out}")
     return 0
 
@@ -134,7 +238,7 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
         p.add_argument("--glove", default="cyberglove_22",
                        help="glove layout: built-in name (cyberglove_18, cyberglove_22, "
                             "cyberglove3_22) or a YAML file (default: %(default)s)")  # fmt: skip
-        p.add_argument("--sigma", type=float, default=5.0,
+        p.add_argument("--sigma", type=finite_float(0.0, MAX_SIGMA, low_open=True), default=5.0,
                        help="Gaussian MRF sigma in frames, the shortest motion (Eq. 3.2; default 5)")
         p.add_argument("--idle", type=int, choices=(1, 2, 3), default=2,
                        help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small "
@@ -167,7 +271,8 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
     p = sub.add_parser("synth", help="write synthetic demonstrations with ground truth")
     p.add_argument("scenario", choices=sorted(SCENARIOS), help="thesis scenario")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=non_negative_int(2**32 - 1), default=0,
+                   help="random seed, 0 to 2**32 - 1 (default 0)")  # fmt: skip
     p.set_defaults(func=_cmd_synth)
     return gist
 

@@ -18,8 +18,13 @@ import signal
 import sys
 import threading
 
-from handio.errors import HandIOError
+from handio.cli_args import finite_float, positive_float
+from handio.errors import ConfigError, HandIOError
+from handio.files import check_output
 from handio.record import export_csv, read_mcap, record, resample
+
+MAX_RATE_HZ = 10_000.0
+"""Largest ``export --rate``: ten times the fastest glove or tactile stream handio reads."""
 
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
@@ -33,8 +38,15 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--glove", required=True, help="glove URL, e.g. cyberglove:///dev/ttyUSB0")
     p.add_argument("--tactile", action="append", default=[], help="tactile URL (repeatable)")
     p.add_argument("--out", required=True, help="MCAP file to write")
-    p.add_argument("--duration", type=float, help="seconds to record (default: until Ctrl-C)")
-    p.add_argument("--chunk-interval", type=float, default=0.5, help="s between chunk flushes")
+    p.add_argument(
+        "--duration", type=positive_float(), help="seconds to record (default: until Ctrl-C)"
+    )
+    p.add_argument(
+        "--chunk-interval",
+        type=positive_float(60.0),
+        default=0.5,
+        help="s between chunk flushes, at most 60 (default 0.5)",
+    )
     p.add_argument("--quiet", action="store_true", help="no status line")
     p.set_defaults(func=cmd_record)
 
@@ -46,13 +58,22 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("recording", help="MCAP file written by 'handio record'")
     p.add_argument("--out", required=True, help="CSV file to write")
-    p.add_argument("--rate", type=float, help="time base rate, Hz (default: the glove's)")
+    p.add_argument(
+        "--rate",
+        type=finite_float(0.0, MAX_RATE_HZ, low_open=True),
+        help=f"time base rate, Hz, at most {MAX_RATE_HZ:g} (default: the glove's)",
+    )
     p.add_argument("--method", choices=("linear", "previous"), default="linear")
     p.set_defaults(func=cmd_export)
 
 
 def cmd_record(args: argparse.Namespace) -> int:
-    """Run ``handio record``; returns the exit status."""
+    """Run ``handio record``; returns the exit status.
+
+    A bad argument raises :class:`ConfigError` (the main CLI prints it, exit 2); a device that
+    fails returns 3 after the recording so far was closed properly.
+    """
+    check_output(args.out, "--out")
     stop = threading.Event()
 
     def on_signal(signum: int, frame: object) -> None:
@@ -69,9 +90,11 @@ def cmd_record(args: argparse.Namespace) -> int:
             status=None if args.quiet else sys.stderr,
             stop=stop,
         )
+    except ConfigError:
+        raise
     except HandIOError as exc:
         sys.stderr.write(f"\nhandio record: {exc}\n")
-        return 1
+        return 3
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
@@ -83,14 +106,16 @@ def cmd_record(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    """Run ``handio export``; returns the exit status."""
-    try:
-        recording = read_mcap(args.recording)
-        table = resample(recording, args.rate, method=args.method)
-        export_csv(table, args.out)
-    except HandIOError as exc:
-        sys.stderr.write(f"handio export: {exc}\n")
-        return 1
+    """Run ``handio export``; returns the exit status.
+
+    Raises:
+        ConfigError: the output would overwrite the recording or cannot be written, or the
+            recording is bad (the main CLI prints the line, exit 2).
+    """
+    check_output(args.out, "--out", inputs=[args.recording])
+    recording = read_mcap(args.recording)
+    table = resample(recording, args.rate, method=args.method)
+    export_csv(table, args.out)
     note = "" if recording.complete else " (file ends early: read up to its last whole chunk)"
     sys.stderr.write(
         f"wrote {args.out}: {len(table.times)} rows x {len(table.columns)} columns{note}\n"

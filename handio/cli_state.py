@@ -15,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from gist.action import ActionGist
+from gist.action import FINGERS, ActionGist
 from gist.sources import TactileFilter, tactile_contact
 from gist.state import (
     ExtractionRules,
@@ -27,46 +27,73 @@ from gist.state import (
     frame_times,
 )
 from gist.sync import synchronise
+from handio.cli_args import finite_float, positive_float, positive_int
+from handio.cli_gist import check_figure, save_figure
 from handio.errors import ConfigError
+from handio.files import atomic_write, check_output
+from handio.gist_files import load_action_gist
 from handio.trial_io import load_state_recording, load_task, load_trial, save_gist, trial_samples
+
+SCRIPT_SUFFIXES = (".yaml", ".yml", ".json")
 
 
 def _load_action(path: str) -> ActionGist:
-    try:
-        return ActionGist.from_json(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"action gist {path!r} does not exist") from None
-    except ValueError as exc:
-        raise ConfigError(f"{path}: not an action gist JSON file ({exc})") from exc
+    return load_action_gist(path)
+
+
+def _task_inputs(task: str) -> list[str]:
+    return [task] if Path(task).suffix in SCRIPT_SUFFIXES else []
+
+
+def _fingers(text: str | None) -> list[str] | None:
+    if not text:
+        return None
+    names = [f.strip() for f in text.split(",")]
+    bad = [f for f in names if f not in FINGERS]
+    if bad or not names:
+        raise ConfigError(f"--fingers {text!r}: unknown finger(s) {bad}; use some of {','.join(FINGERS)}")
+    return names
 
 
 def _cmd_state(args: argparse.Namespace) -> int:
+    inputs = [args.rec, args.action]
+    out = check_output(args.out, "--out", inputs=inputs)
+    if out.suffix not in SCRIPT_SUFFIXES:
+        raise ConfigError(f"--out {args.out!r}: unknown script format {out.suffix!r}; use .yaml, .yml or .json")
+    if args.plot:
+        check_figure(args.plot, "--plot", [*inputs, args.out])
+    fingers = _fingers(args.fingers)
     action = _load_action(args.action)
     rec = load_state_recording(args.rec)
     times = frame_times(action)
-    samples = (
-        synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
-    )
-    signals = dict(samples.signals)
-    settings = TactileFilter(threshold=args.tactile_threshold)
-    for finger, frames in rec.tactile.items():
-        contact = tactile_contact(rec.tactile_times, frames, times, settings=settings)
-        signals[f"contact.{finger}"] = Signal(
-            contact, rec.tactile_sensor, "contact", rec.tactile_times, frames
+    try:
+        samples = (
+            synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
         )
+        signals = dict(samples.signals)
+        settings = TactileFilter(threshold=args.tactile_threshold)
+        for finger, frames in rec.tactile.items():
+            contact = tactile_contact(rec.tactile_times, frames, times, settings=settings)
+            signals[f"contact.{finger}"] = Signal(
+                contact, rec.tactile_sensor, "contact", rec.tactile_times, frames
+            )
+    except ValueError as exc:
+        raise ConfigError(f"{args.rec} with {args.action}: {exc}") from None
     samples = StateSamples(times, samples.progress, signals)
     rules = ExtractionRules(kept_threshold_m=args.kept_threshold, image_radius=args.image_radius)
-    fingers = args.fingers.split(",") if args.fingers else None
-    gist = extract_state_gist(
-        action,
-        samples,
-        args.name or Path(args.rec).stem,
-        rules,
-        fingers=fingers,
-        min_stage_frames=args.min_stage_frames,
-        times=times,
-        description=f"extracted from {Path(args.rec).name} with {Path(args.action).name}",
-    )
+    try:
+        gist = extract_state_gist(
+            action,
+            samples,
+            args.name or Path(args.rec).stem,
+            rules,
+            fingers=fingers,
+            min_stage_frames=args.min_stage_frames,
+            times=times,
+            description=f"extracted from {Path(args.rec).name} with {Path(args.action).name}",
+        )
+    except ValueError as exc:
+        raise ConfigError(f"{args.rec} with {args.action}: {exc}") from None
     save_gist(args.out, gist)
     n = sum(len(s.criteria) for s in gist.stages)
     print(
@@ -75,9 +102,7 @@ def _cmd_state(args: argparse.Namespace) -> int:
     if args.plot:
         from gist.state_charts import state_action_gist_chart
 
-        fig = state_action_gist_chart(gist)
-        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(args.plot, dpi=110)
+        save_figure(state_action_gist_chart(gist), args.plot, dpi=110)
         print(f"chart: {args.plot}")
     return 0
 
@@ -103,11 +128,17 @@ def format_check(check: TrialCheck) -> str:
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
+    if args.json:
+        check_output(args.json, "--json", inputs=[args.trial, *_task_inputs(args.task)])
     trial = load_trial(args.trial)
     task = load_task(args.task)
-    check = check_trial(
-        task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all
-    )
+    try:
+        check = check_trial(
+            task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all
+        )
+    except (KeyError, ValueError) as exc:
+        reason = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        raise ConfigError(f"{args.trial} checked against {args.task}: {reason}") from None
     print(format_check(check))
     if args.json:
         report = {
@@ -136,7 +167,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
                 for r in check.stages
             ],
         }
-        Path(args.json).write_text(json.dumps(report, indent=2), encoding="utf-8")
+        atomic_write(args.json, json.dumps(report, indent=2))
     return 0
 
 
@@ -157,23 +188,23 @@ def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # t
         "--fingers", help="fingers whose motion boundaries make stages, e.g. TH,FF (default all)"
     )
     p.add_argument(
-        "--min-stage-frames", type=int, default=1, help="shortest stage, frames (default 1)"
+        "--min-stage-frames", type=positive_int(), default=1, help="shortest stage, frames (default 1)"
     )
     p.add_argument(
         "--kept-threshold",
-        type=float,
+        type=positive_float(),
         default=ExtractionRules.kept_threshold_m,
         help="Eq. 4.2 threshold for distances, m (default %(default)s)",
     )
     p.add_argument(
         "--image-radius",
-        type=float,
+        type=finite_float(0.0, 1.0, low_open=True),
         default=ExtractionRules.image_radius,
         help="image position criterion, fraction of the image (default %(default)s)",
     )
     p.add_argument(
         "--tactile-threshold",
-        type=float,
+        type=positive_float(),
         default=TactileFilter.threshold,
         help="tactile array contact threshold, summed cell units (default %(default)s)",
     )
