@@ -64,8 +64,8 @@ class Stream:
         if bad.size:
             i = int(bad[0]) + 1
             raise ValueError(
-                f"Stream({self.sensor}).times[{i}] = {self.times[i]!r} does not increase "
-                f"(previous {self.times[i - 1]!r})"
+                f"Stream({self.sensor}).times[{i}] = {float(self.times[i])!r} does not increase "
+                f"(previous {float(self.times[i - 1])!r})"
             )
 
     @property

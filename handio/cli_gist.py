@@ -9,11 +9,12 @@ and a periodic demonstration -> its segmentation table.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import json
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -85,6 +86,17 @@ def check_figure(path: str, option: str, inputs: Iterable[str]) -> Path:
     return out
 
 
+@contextlib.contextmanager
+def writing(option: str, path: str | Path) -> Iterator[None]:
+    """Turn an OS error while writing an output (a full disk, a place that refuses files
+    though :func:`handio.files.check_output` found it writable) into one ConfigError line.
+    """
+    try:
+        yield
+    except OSError as exc:
+        raise ConfigError(f"{option} {str(path)!r}: cannot be written ({exc.strerror or exc})") from None
+
+
 def save_figure(fig: Any, path: str | Path, dpi: int = 120) -> Path:
     """Write a matplotlib figure whole (:func:`handio.files.atomic_write`) and close it."""
     path = Path(path)
@@ -127,9 +139,11 @@ def _cmd_extract(args: argparse.Namespace) -> int:
     if not gist.sequence(include_idle=False):
         print(f"note: no kinetic motion found in {args.rec}: every finger is idle throughout")
     if args.json:
-        atomic_write(args.json, gist.to_json(indent=1))
+        with writing("--json", args.json):
+            atomic_write(args.json, gist.to_json(indent=1))
     if args.plot:
-        _save_chart(gist, args.plot, title=Path(args.rec).name)
+        with writing("--plot", args.plot):
+            _save_chart(gist, args.plot, title=Path(args.rec).name)
     return 0
 
 
@@ -203,13 +217,21 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))
     print("candidates: " + ", ".join(f"{c.finger}{c.label}={c.norm:.1f}" for c in seg.candidates[:5]))
     if args.plot:
-        _save_chart(gist, args.plot, boundaries, Path(args.rec).name)
+        with writing("--plot", args.plot):
+            _save_chart(gist, args.plot, boundaries, Path(args.rec).name)
     return 0
 
 
 def _cmd_synth(args: argparse.Namespace) -> int:
     out = check_output(args.out, "--out", folder=True)
     demos = generate(args.scenario, args.seed)
+    with writing("--out", out):
+        _write_demos(out, demos)
+    print(f"wrote {len(demos)} demonstrations of {args.scenario!r} to {out}")
+    return 0
+
+
+def _write_demos(out: Path, demos: list[SyntheticDemo]) -> None:
     for i, d in enumerate(demos):
         stem = out / f"{d.name}_{i:02d}"
         save_glove_recording_csv(f"{stem}.csv", GloveRecording(d.times, d.raw, SENSORS_22, d.name))
@@ -221,8 +243,6 @@ def _cmd_synth(args: argparse.Namespace) -> int:
         np.savetxt(table, contact, delimiter=",", header="time," + ",".join(FINGERS),
                    comments="", fmt=["%.6f"] + ["%d"] * len(FINGERS))  # fmt: skip
         atomic_write(f"{stem}.tactile.csv", table.getvalue())
-    print(f"wrote {len(demos)} demonstrations of {args.scenario!r} to {out}")
-    return 0
 
 
 def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:  # type: ignore[type-arg]

@@ -19,6 +19,7 @@ import sys
 import threading
 
 from handio.cli_args import finite_float, positive_float
+from handio.cli_gist import writing
 from handio.errors import ConfigError, HandIOError
 from handio.files import check_output
 from handio.record import export_csv, read_mcap, record, resample
@@ -115,7 +116,8 @@ def cmd_export(args: argparse.Namespace) -> int:
     check_output(args.out, "--out", inputs=[args.recording])
     recording = read_mcap(args.recording)
     table = resample(recording, args.rate, method=args.method)
-    export_csv(table, args.out)
+    with writing("--out", args.out):
+        export_csv(table, args.out)
     note = "" if recording.complete else " (file ends early: read up to its last whole chunk)"
     sys.stderr.write(
         f"wrote {args.out}: {len(table.times)} rows x {len(table.columns)} columns{note}\n"

@@ -28,7 +28,7 @@ from gist.state import (
 )
 from gist.sync import synchronise
 from handio.cli_args import finite_float, positive_float, positive_int
-from handio.cli_gist import check_figure, save_figure
+from handio.cli_gist import check_figure, save_figure, writing
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
 from handio.gist_files import load_action_gist
@@ -94,7 +94,8 @@ def _cmd_state(args: argparse.Namespace) -> int:
         )
     except ValueError as exc:
         raise ConfigError(f"{args.rec} with {args.action}: {exc}") from None
-    save_gist(args.out, gist)
+    with writing("--out", args.out):
+        save_gist(args.out, gist)
     n = sum(len(s.criteria) for s in gist.stages)
     print(
         f"{len(gist.stages)} stages, {n} criteria from signals {sorted(signals)}; wrote {args.out}"
@@ -102,7 +103,8 @@ def _cmd_state(args: argparse.Namespace) -> int:
     if args.plot:
         from gist.state_charts import state_action_gist_chart
 
-        save_figure(state_action_gist_chart(gist), args.plot, dpi=110)
+        with writing("--plot", args.plot):
+            save_figure(state_action_gist_chart(gist), args.plot, dpi=110)
         print(f"chart: {args.plot}")
     return 0
 
@@ -167,7 +169,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
                 for r in check.stages
             ],
         }
-        atomic_write(args.json, json.dumps(report, indent=2))
+        with writing("--json", args.json):
+            atomic_write(args.json, json.dumps(report, indent=2))
     return 0
 
 

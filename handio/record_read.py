@@ -216,6 +216,11 @@ def read_mcap(path: str | Path) -> McapRecording:
             one_line(f"{path}: corrupt MCAP file: {type(exc).__name__}: {exc}")
         ) from None
     handio = {cid: c for cid, c in channels.items() if _is_handio(c)}
+    if not channels and not complete:
+        raise ConfigError(
+            f"{path}: the file ends at byte {len(data)}, before its first whole chunk: "
+            "nothing was recorded in it (a recorder stopped at once?)"
+        )
     if not handio:
         topics = sorted({c.topic for c in channels.values()})
         raise ConfigError(
@@ -252,8 +257,8 @@ def _check_times(host: np.ndarray, topic: str, path: Path) -> None:
     if back.size:
         i = int(back[0]) + 1
         raise ConfigError(
-            f"{path}: topic {topic!r}: message {i}: host_time {host[i]!r} s goes back "
-            f"(previous {host[i - 1]!r})"
+            f"{path}: topic {topic!r}: message {i}: host_time {float(host[i])!r} s goes back "
+            f"(previous {float(host[i - 1])!r})"
         )
 
 
@@ -282,7 +287,7 @@ def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
     if out.size:
         i, j = out[0]
         raise ConfigError(
-            f"{path}: topic {topic!r}: message {i}, sensor {j}: raw value {raw[i, j]!r} outside "
+            f"{path}: topic {topic!r}: message {i}, sensor {j}: raw value {float(raw[i, j])!r} outside "
             f"0..{raw_max} for a {bits}-bit glove"
         )
     host = np.array([m.host_time for m in parsed], dtype=float)

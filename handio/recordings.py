@@ -97,21 +97,21 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
     bad = np.argwhere(~np.isfinite(data))
     if bad.size:
         i, j = bad[0]
-        raise ConfigError(f"{path}: row {i + 2}, column {header[j]!r}: not finite: {data[i, j]!r}")
+        raise ConfigError(f"{path}: row {i + 2}, column {header[j]!r}: not finite: {float(data[i, j])!r}")
     times = data[:, 0]
     steps = np.flatnonzero(np.diff(times) <= 0)
     if steps.size:
         i = int(steps[0]) + 1
         raise ConfigError(
-            f"{path}: row {i + 2}, column 'time': {times[i]!r} does not increase "
-            f"(previous {times[i - 1]!r})"
+            f"{path}: row {i + 2}, column 'time': {float(times[i])!r} does not increase "
+            f"(previous {float(times[i - 1])!r})"
         )
     raw = data[:, 1:][:, order]
     out_of_range = np.argwhere((raw < 0) | (raw > layout.raw_max))
     if out_of_range.size:
         i, j = out_of_range[0]
         raise ConfigError(
-            f"{path}: row {i + 2}, column {layout.sensors[j]!r}: raw value {raw[i, j]!r} outside "
+            f"{path}: row {i + 2}, column {layout.sensors[j]!r}: raw value {float(raw[i, j])!r} outside "
             f"0..{layout.raw_max} for a {layout.raw_bits}-bit glove"
         )
     return GloveRecording(times, raw, tuple(layout.sensors), str(path))
@@ -137,13 +137,13 @@ def check_glove_values(path: Path, times: np.ndarray, raw: np.ndarray, layout: G
     if steps.size:
         i = int(steps[0]) + 1
         raise ConfigError(
-            f"{path}: frame {i}: time {times[i]!r} s does not increase (previous {times[i - 1]!r})"
+            f"{path}: frame {i}: time {float(times[i])!r} s does not increase (previous {float(times[i - 1])!r})"
         )
     bad2 = np.argwhere(~np.isfinite(raw) | (raw < 0) | (raw > layout.raw_max))
     if bad2.size:
         i, j = bad2[0]
         raise ConfigError(
-            f"{path}: frame {i}, sensor {layout.sensors[j]!r}: raw value {raw[i, j]!r} outside "
+            f"{path}: frame {i}, sensor {layout.sensors[j]!r}: raw value {float(raw[i, j])!r} outside "
             f"0..{layout.raw_max} for a {layout.raw_bits}-bit glove"
         )
 
