@@ -24,8 +24,9 @@ from handio.errors import ConfigError
 
 CONFIG_DIR_ENV = "HANDIO_CONFIG_DIR"
 
-MESSAGE_LIMIT = 300
-"""Longest error line, characters: a bad file must not produce a message longer than a screen."""
+MESSAGE_LIMIT = 280
+"""Longest error message, characters: a bad file must not produce a line longer than a screen
+(with the command's ``handio: error:`` prefix the printed line stays under 300)."""
 
 _VALUE_LIMIT = 60
 """Longest quoted value inside an error line, characters."""
@@ -274,7 +275,8 @@ def format_validation_error(exc: ValidationError) -> str:
     :data:`MESSAGE_LIMIT` characters.
     """
     lines = []
-    for err in exc.errors():
+    errors = exc.errors()
+    for err in errors[:3]:
         loc = ".".join(str(p) for p in err["loc"]) or "<root>"
         msg = err["msg"].removeprefix("Value error, ")
         value = err.get("input")
@@ -284,4 +286,6 @@ def format_validation_error(exc: ValidationError) -> str:
             lines.append(f"{loc}: {msg}")
         else:
             lines.append(f"{loc}: {msg} (got {short_repr(value)})")
+    if len(errors) > 3:
+        lines.append(f"and {len(errors) - 3} more")
     return one_line("; ".join(lines))

@@ -97,7 +97,7 @@ def finite_times(a: np.ndarray, name: str, path: Any) -> np.ndarray:
     """Refuse a time array with a value that is not finite."""
     bad = np.flatnonzero(~np.isfinite(a))
     if bad.size:
-        raise ConfigError(f"{path}: {name}[{int(bad[0])}] = {a[bad[0]]!r} is not finite")
+        raise ConfigError(f"{path}: {name}[{int(bad[0])}] = {float(a[bad[0]])!r} is not finite")
     return a
 
 

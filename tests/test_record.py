@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
+import json
 import os
 import signal
 import subprocess
@@ -13,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from backends.cyberglove import GloveEmulator
 from handio.errors import ConfigError, DeviceTimeout
@@ -199,3 +203,135 @@ def test_reader_errors(tmp_path):
     with pytest.raises(ConfigError, match="topics: '/nope'"):
         resample(read_mcap(path), topics=["/nope"])
     assert GLOVE_TOPIC in read_mcap(path).streams
+
+
+# -- bad recordings: one ConfigError line each, never a traceback --------------------------------
+def _glove_file(path, messages, names=("a", "b"), raw_bits=8):
+    """An MCAP file whose glove channel holds ``messages`` (dicts or raw JSON bytes) as given."""
+    rec = McapRecorder(path)
+    channel = rec.add_glove(list(names), raw_bits=raw_bits)
+    for i, m in enumerate(messages):
+        data = m if isinstance(m, bytes) else json.dumps(m).encode()
+        rec._writer.add_message(channel_id=channel, log_time=i, publish_time=i, data=data)
+    rec.close()
+    return path
+
+
+def _glove(t, raw):
+    return {"host_time": t, "device_time": None, "seq": 0, "raw": raw, "status": None}
+
+
+@pytest.mark.parametrize(
+    "messages, match",
+    [
+        ([_glove(1.0, [1, 2]), {"host_time": 1.01, "seq": 1}], r"message 1\.raw: Field required"),
+        ([_glove(1.0, [1, 2]), _glove(1.01, [1e308, 2])], r"raw value 1e\+308 outside 0\.\.255"),
+        ([_glove(1.0, [1, 2]), _glove(0.5, [1, 2])], r"host_time 0\.5 s goes back \(previous 1\.0\)"),
+        ([b'{"host_time": 1.0, "raw": [NaN, 2]}'], r"finite number"),
+        ([b'{"host_time": Infinity, "raw": [1, 2]}'], r"finite number"),
+        ([_glove(1.0, [1, 2, 3])], r"3 values, metadata names 2 sensors"),
+        ([_glove(1.0, [-1, 2])], r"outside 0\.\.255"),
+        ([b"\x00\x01 not json"], r"not JSON"),
+        ([b"[1, 2]"], r"message 0: Input should be"),
+    ],
+)
+def test_a_bad_glove_message_is_refused_with_topic_and_index(tmp_path, messages, match):
+    path = _glove_file(tmp_path / "bad.mcap", messages)
+    with pytest.raises(ConfigError, match=match) as err:
+        read_mcap(path)
+    assert "bad.mcap" in str(err.value) and len(str(err.value)) < 300
+
+
+def test_the_gist_reader_refuses_what_the_csv_reader_refuses(tmp_path):
+    from handio.gloves import load_glove_layout
+    from handio.recordings import load_glove_recording
+
+    layout = load_glove_layout("cyberglove_22")
+    names = layout.sensors
+    good = [_glove(1.0 + i / 100, [100] * 22) for i in range(3)]
+    path = _glove_file(tmp_path / "ok.mcap", good, names=names)
+    assert load_glove_recording(path, layout).raw.shape == (3, 22)
+    huge = [*good[:2], _glove(1.02, [1e308] + [100] * 21)]
+    with pytest.raises(ConfigError, match="outside 0..255"):
+        load_glove_recording(_glove_file(tmp_path / "huge.mcap", huge, names=names), layout)
+    back = [*good[:2], _glove(0.9, [100] * 22)]
+    with pytest.raises(ConfigError, match="goes back"):
+        load_glove_recording(_glove_file(tmp_path / "back.mcap", back, names=names), layout)
+
+
+def test_every_truncation_of_a_recording_reads_or_fails_with_one_line(tmp_path):
+    path, _ = _synthetic(tmp_path)
+    data = path.read_bytes()
+    whole = len(read_mcap(path).glove.host_times)
+    cut = tmp_path / "cut.mcap"
+    for n in range(0, len(data), max(1, len(data) // 150)):
+        cut.write_bytes(data[:n])
+        try:
+            rec = read_mcap(cut)
+        except ConfigError as exc:
+            assert "cut.mcap" in str(exc) and len(str(exc)) < 300
+            continue
+        assert not rec.complete and len(rec.glove.host_times) <= whole
+
+
+def test_foreign_and_corrupt_files(tmp_path):
+    from mcap.writer import CompressionType, Writer
+
+    (tmp_path / "d.mcap").mkdir()
+    with pytest.raises(ConfigError, match="is a folder"):
+        read_mcap(tmp_path / "d.mcap")
+    (tmp_path / "e.mcap").write_bytes(b"")
+    with pytest.raises(ConfigError, match="not an MCAP file"):
+        read_mcap(tmp_path / "e.mcap")
+    other = tmp_path / "other.mcap"
+    with other.open("wb") as f:
+        w = Writer(f, compression=CompressionType.NONE)
+        w.start()
+        schema = w.register_schema(name="x", encoding="ros2msg", data=b"int32 a")
+        channel = w.register_channel(topic="/camera/info", message_encoding="cdr", schema_id=schema)
+        w.add_message(channel_id=channel, log_time=1, publish_time=1, data=b"\x00\x01\x00\x00")
+        w.finish()
+    with pytest.raises(ConfigError, match=r"no handio streams .* topics: \['/camera/info'\]"):
+        read_mcap(other)
+    path, _ = _synthetic(tmp_path)
+    data = bytearray(path.read_bytes())
+    data[400:440] = bytes(40)  # inside the first chunk's compressed bytes
+    bad = tmp_path / "corrupt.mcap"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(ConfigError, match="corrupt MCAP file"):
+        read_mcap(bad)
+
+
+def test_export_refuses_to_overwrite_its_recording_and_bad_rates(tmp_path):
+    from handio.cli import main
+
+    path, _ = _synthetic(tmp_path)
+    before = hashlib.sha256(path.read_bytes()).hexdigest()
+    assert main(["export", str(path), "--out", str(path)]) == 2
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == before
+    for rate in ("1e9", "0", "-1", "nan", "inf"):
+        with pytest.raises(SystemExit) as exc:
+            main(["export", str(path), "--out", str(tmp_path / "x.csv"), "--rate", rate])
+        assert exc.value.code == 2
+    with pytest.raises(ConfigError, match="choose a lower rate"):
+        resample(read_mcap(path), rate=1e9)
+    for option, value in (("--duration", "-5"), ("--duration", "nan"), ("--chunk-interval", "0")):
+        with pytest.raises(SystemExit):
+            main(["record", "--glove", "cyberglove:///nope", "--out", str(tmp_path / "r.mcap"), option, value])
+    assert main(["export", str(path), "--out", str(tmp_path / "missing" / "x.csv")]) == 2
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(flips=st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 255)), min_size=1, max_size=4))
+def test_any_damaged_byte_reads_or_fails_with_one_line(tmp_path, flips):
+    path = tmp_path / "flipped.mcap"
+    if not (tmp_path / "two_rates.mcap").exists():
+        _synthetic(tmp_path)
+    data = bytearray((tmp_path / "two_rates.mcap").read_bytes())
+    for where, value in flips:
+        data[where % len(data)] = value
+    path.write_bytes(bytes(data))
+    try:
+        read_mcap(path)
+    except ConfigError as exc:
+        assert len(str(exc)) < 300 and "\n" not in str(exc)

@@ -253,3 +253,154 @@ def test_mujoco_cylinder_trials_against_tab_6_1(cylinder_trials, tmp_path, capsy
         drop.achievement
     )
     assert "first failed stage: 0" in capsys.readouterr().out
+
+
+# -- bad trial, state and action gist files: one ConfigError line each ---------------------------
+def _trial_arrays(tmp_path):
+    path = save_trial(tmp_path / "good.npz", _record())
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    return arrays, json.loads(str(arrays.pop("__header__")))
+
+
+def _write_npz(path, arrays, header):
+    np.savez(path, __header__=np.array(json.dumps(header)), **arrays)
+    return path
+
+
+def test_damaged_trial_files_are_one_line(tmp_path):
+    good = save_trial(tmp_path / "good.npz", _record())
+    data = good.read_bytes()
+    cases = {"empty.npz": b"", "cut.npz": data[: len(data) // 2], "tail.npz": data[:-30]}
+    for name, content in cases.items():
+        (tmp_path / name).write_bytes(content)
+        with pytest.raises(ConfigError, match=rf"{name}: (empty file|not a handio-trial/1 file)"):
+            load_trial(tmp_path / name)
+    for n in range(0, len(data), max(1, len(data) // 60)):  # every cut, never a traceback
+        (tmp_path / "n.npz").write_bytes(data[:n])
+        with pytest.raises(ConfigError):
+            load_trial(tmp_path / "n.npz")
+    (tmp_path / "folder.npz").mkdir()
+    with pytest.raises(ConfigError, match="is a folder"):
+        load_trial(tmp_path / "folder.npz")
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        (lambda a, h: (a, [1, 2]), "header is list, not a JSON object"),
+        (lambda a, h: (a, {**h, "n_frames": "many"}), r"header: n_frames: Input should be a valid integer"),
+        (lambda a, h: (a, {**h, "watchdog": ["asleep"] * len(h["watchdog"])}), r"header: watchdog\.0"),
+        (lambda a, h: (a, {**h, "typo": 1}), r"header: typo: Extra inputs"),
+        (lambda a, h: (a, {**h, "format": "other/1"}), "format 'other/1'"),
+        (lambda a, h: ({k: v for k, v in a.items() if k != "sent"}, h), "array 'sent' is missing"),
+        (lambda a, h: ({**a, "state.velocities": a["state.velocities"][:3]}, h), "'state.velocities' has shape"),
+        (lambda a, h: ({**a, "world.position": a["world.position"][:-1]}, h), "'world.position' has shape"),
+        (lambda a, h: ({**a, "times": a["times"][:-1]}, h), "'planned' has shape"),
+        (lambda a, h: ({**a, "world.time": a["world.time"][:5]}, h), "'world.position' has shape"),
+        (lambda a, h: ({**a, "times": a["times"] * np.nan}, h), r"times\[0\] = nan is not finite"),
+        (lambda a, h: (a, {**h, "flags": h["flags"][:-1]}), "header 'flags' has 20 entries for 21 states"),
+    ],
+)
+def test_bad_trial_contents_name_the_field(tmp_path, change, match):
+    arrays, header = _trial_arrays(tmp_path)
+    arrays, header = change(arrays, header)
+    path = _write_npz(tmp_path / "bad.npz", arrays, header)
+    with pytest.raises(ConfigError, match=match) as err:
+        load_trial(path)
+    assert len(str(err.value)) < 300
+
+
+def test_a_pickled_array_is_refused_not_run(tmp_path):
+    arrays, header = _trial_arrays(tmp_path)
+    arrays["times"] = np.array([object()], dtype=object)
+    np.savez(tmp_path / "pickle.npz", __header__=np.array(json.dumps(header)), **arrays)
+    with pytest.raises(ConfigError, match="not a handio-trial/1 file"):
+        load_trial(tmp_path / "pickle.npz")
+
+
+def test_bad_state_recordings_are_one_line(tmp_path):
+    from gist.sync import Stream
+
+    t = np.linspace(0, 1, 11)
+    good = StateRecording({"obj.position": Stream(t, np.zeros((11, 3)), "polhemus", "position")})
+    path = save_state_recording(tmp_path / "s.npz", good)
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    header = json.loads(str(arrays.pop("__header__")))
+    bad_kind = {**header, "streams": [{**header["streams"][0], "kind": "smell"}]}
+    _write_npz(tmp_path / "k.npz", arrays, bad_kind)
+    with pytest.raises(ConfigError, match=r"streams\.0\.kind"):
+        load_state_recording(tmp_path / "k.npz")
+    _write_npz(tmp_path / "t.npz", {**arrays, "stream0.times": t[::-1].copy()}, header)
+    with pytest.raises(ConfigError, match="does not increase"):
+        load_state_recording(tmp_path / "t.npz")
+    _write_npz(tmp_path / "v.npz", {**arrays, "stream0.values": np.zeros((4, 3))}, header)
+    with pytest.raises(ConfigError, match="not one row per time"):
+        load_state_recording(tmp_path / "v.npz")
+
+
+def _task_with(tmp_path, old, new):
+    from handio.config import config_path
+
+    text = config_path("tasks", "cylinder_rotation.yaml").read_text()
+    assert old in text
+    path = tmp_path / "task.yaml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    "old, new, match",
+    [
+        ("signal: object.rotation", "signal: object.rotaton", r"'object.rotaton' is unknown; did you mean 'object.rot"),
+        ("signal: object.position", "signal: bottle.position", r"'bottle.position' is unknown.*known: contact.<fin"),
+        ("signal: object.rotation", "signal: object.position", "is a position signal; a rotation criterion reads"),
+        ("radius: 0.05", "radius: .nan", "finite number"),
+        ("radius: 0.05", "radius: .inf", "finite number"),
+    ],
+)
+def test_a_task_with_an_unknown_signal_or_bad_number_fails_at_load(tmp_path, old, new, match):
+    with pytest.raises(ConfigError, match=match) as err:
+        load_task(_task_with(tmp_path, old, new))
+    assert len(str(err.value)) <= 300
+    if "unknown" in match:  # a script read on its own may name any signal of its recording
+        assert load_task(_task_with(tmp_path, old, new), signals=None).name
+
+
+def test_check_never_writes_over_its_inputs(tmp_path):
+    import hashlib
+
+    trial = save_trial(tmp_path / "trial.npz", _record())
+    task = _task_with(tmp_path, "name:", "name:")
+    digest = {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in (trial, task)}
+    for target in (trial, task):
+        with pytest.raises(ConfigError, match="would be overwritten"):
+            _cli("check", str(trial), "--task", str(task), "--json", str(target))
+    assert {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in (trial, task)} == digest
+    with pytest.raises(ConfigError, match="does not exist"):
+        _cli("check", str(trial), "--task", str(task), "--json", str(tmp_path / "no" / "r.json"))
+
+
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (lambda g: [1, 2], "Input should be a valid dictionary"),
+        (lambda g: {**g, "n_frames": 1}, "n_frames"),
+        (lambda g: {**g, "extra": 1}, "extra: Extra inputs"),
+        (lambda g: {**g, "motions": {"XX": g["motions"]["TH"]}}, r"motions\.XX"),
+        (lambda g: {**g, "motions": {**g["motions"], "TH": [{**g["motions"]["TH"][0], "label": 12}]}}, "label"),
+        (lambda g: {**g, "motions": {**g["motions"], "TH": g["motions"]["TH"][1:]}}, "expected to start at frame 0"),
+        (lambda g: {**g, "params": {"sigma": -1}}, "params: GistParams.sigma"),
+    ],
+)
+def test_bad_action_gist_files_are_one_line(tmp_path, edit, match):
+    from handio.gist_files import load_action_gist
+
+    demo = star_prism_tactile(np.random.default_rng(0))
+    action = extract_action_gist(demo.glove.raw, demo.glove.times, load_glove_layout("cyberglove_22").channel_map())
+    (tmp_path / "g.json").write_text(action.to_json())
+    assert load_action_gist(tmp_path / "g.json") == action
+    (tmp_path / "bad.json").write_text(json.dumps(edit(action.to_dict())))
+    with pytest.raises(ConfigError, match=match):
+        load_action_gist(tmp_path / "bad.json")
