@@ -117,7 +117,9 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
     return GloveRecording(times, raw, tuple(layout.sensors), str(path))
 
 
-def check_glove_values(path: Path, times: np.ndarray, raw: np.ndarray, layout: GloveLayout) -> None:
+def check_glove_values(
+    path: Path, times: np.ndarray, raw: np.ndarray, layout: GloveLayout, *, strict: bool = True
+) -> None:
     """Refuse what the CSV reader refuses, for a recording read from another format.
 
     Args:
@@ -125,6 +127,8 @@ def check_glove_values(path: Path, times: np.ndarray, raw: np.ndarray, layout: G
         times: frame times, s (frames,).
         raw: raw counts, frames x sensors in the layout's wire order.
         layout: the glove layout (its bit depth bounds the values).
+        strict: times must strictly increase; False refuses only a time that goes back (host
+            receive stamps of records that arrived in one read may be equal).
 
     Raises:
         ConfigError: a time or value that is not finite, a time that does not increase, or a
@@ -133,7 +137,7 @@ def check_glove_values(path: Path, times: np.ndarray, raw: np.ndarray, layout: G
     bad = np.flatnonzero(~np.isfinite(times))
     if bad.size:
         raise ConfigError(f"{path}: frame {int(bad[0])}: time not finite: {times[bad[0]]!r}")
-    steps = np.flatnonzero(np.diff(times) <= 0)
+    steps = np.flatnonzero(np.diff(times) <= 0 if strict else np.diff(times) < 0)
     if steps.size:
         i = int(steps[0]) + 1
         raise ConfigError(
@@ -157,7 +161,7 @@ def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
             f"{path}: recorded sensors {list(names)} are not those of the layout "
             f"({list(layout.sensors)}); pass the glove layout the recording was made with"
         )
-    check_glove_values(path, times, raw, layout)
+    check_glove_values(path, times, raw, layout, strict=False)
     return GloveRecording(times, raw, tuple(names), str(path))
 
 

@@ -201,7 +201,7 @@ def load_trial(path: str | Path) -> SavedTrial:
         raise ConfigError(
             f"{path}: array 'world.gap' has shape {gaps.shape}, expected {n_world}x{len(gf)}"
         )
-    header_lists = {
+    header_lists: dict[str, Sequence[Any]] = {
         "watchdog": h.watchdog,
         "flags": h.flags,
         "lost_cycles": h.lost_cycles,
