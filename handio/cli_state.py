@@ -15,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from gist.action import FINGERS, ActionGist
+from gist.action import FINGERS
 from gist.sources import TactileFilter, tactile_contact
 from gist.state import (
     ExtractionRules,
@@ -35,10 +35,6 @@ from handio.gist_files import load_action_gist
 from handio.trial_io import load_state_recording, load_task, load_trial, save_gist, trial_samples
 
 SCRIPT_SUFFIXES = (".yaml", ".yml", ".json")
-
-
-def _load_action(path: str) -> ActionGist:
-    return load_action_gist(path)
 
 
 def _task_inputs(task: str) -> list[str]:
@@ -63,7 +59,7 @@ def _cmd_state(args: argparse.Namespace) -> int:
     if args.plot:
         check_figure(args.plot, "--plot", [*inputs, args.out])
     fingers = _fingers(args.fingers)
-    action = _load_action(args.action)
+    action = load_action_gist(args.action)
     rec = load_state_recording(args.rec)
     times = frame_times(action)
     try:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import struct
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
@@ -262,6 +263,33 @@ def _check_times(host: np.ndarray, topic: str, path: Path) -> None:
         )
 
 
+def _regular_glove(msgs: list[Any], width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(host, raw, device)`` arrays of glove messages that are all as the recorder writes
+    them (numbers where numbers belong, finite, ``width`` values each); None otherwise.
+
+    The common case in bulk, at numpy speed; :class:`_GloveMessage` then only reads the
+    files that have something wrong, to say what.
+    """
+    try:
+        host = np.array([m["host_time"] for m in msgs])
+        raw = np.array([m["raw"] for m in msgs])
+        device_list = [m.get("device_time") for m in msgs]
+    except (KeyError, TypeError, AttributeError, ValueError):
+        return None
+    if not msgs or host.dtype.kind not in "iuf" or raw.dtype.kind not in "iuf" or raw.ndim != 2:
+        return None
+    if (width and raw.shape[1] != width) or raw.shape[1] == 0:
+        return None
+    if not all(d is None or (type(d) in (int, float) and math.isfinite(d)) for d in device_list):
+        return None
+    device = np.array([np.nan if d is None else d for d in device_list], dtype=float)
+    raw = raw.astype(float)
+    host = host.astype(float)
+    if not (np.all(np.isfinite(raw)) and np.all(np.isfinite(host))):
+        return None
+    return host, raw, device
+
+
 def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
     topic = channel.topic
     try:
@@ -274,15 +302,23 @@ def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
         raise ConfigError(
             one_line(f"{path}: topic {topic!r}: bad channel metadata {short_repr(dict(channel.metadata))} ({exc})")
         ) from None
-    parsed = _validated(_GLOVE_MESSAGES, msgs, topic, path)
-    width = len(names) or (len(parsed[0].raw) if parsed else 0)
-    for i, m in enumerate(parsed):
-        if len(m.raw) != width:
-            raise ConfigError(
-                f"{path}: topic {topic!r}: message {i}: {len(m.raw)} values, "
-                f"{'metadata names' if names else 'the first message has'} {width} sensors"
-            )
-    raw = np.array([m.raw for m in parsed], dtype=float).reshape(len(parsed), width)
+    fast = _regular_glove(msgs, len(names))
+    if fast is not None:
+        host, raw, device = fast
+        width = raw.shape[1]
+    else:
+        # Something is irregular: the message model says exactly what, and where.
+        parsed = _validated(_GLOVE_MESSAGES, msgs, topic, path)
+        width = len(names) or (len(parsed[0].raw) if parsed else 0)
+        for i, m in enumerate(parsed):
+            if len(m.raw) != width:
+                raise ConfigError(
+                    f"{path}: topic {topic!r}: message {i}: {len(m.raw)} values, "
+                    f"{'metadata names' if names else 'the first message has'} {width} sensors"
+                )
+        raw = np.array([m.raw for m in parsed], dtype=float).reshape(len(parsed), width)
+        host = np.array([m.host_time for m in parsed], dtype=float)
+        device = np.array([np.nan if m.device_time is None else m.device_time for m in parsed], dtype=float)
     out = np.argwhere((raw < 0) | (raw > raw_max))
     if out.size:
         i, j = out[0]
@@ -290,10 +326,8 @@ def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
             f"{path}: topic {topic!r}: message {i}, sensor {j}: raw value {float(raw[i, j])!r} outside "
             f"0..{raw_max} for a {bits}-bit glove"
         )
-    host = np.array([m.host_time for m in parsed], dtype=float)
     _check_times(host, topic, path)
     names = names or tuple(f"sensor{i}" for i in range(width))
-    device = np.array([np.nan if m.device_time is None else m.device_time for m in parsed], dtype=float)
     return Stream(
         topic=topic,
         host_times=host,

@@ -229,6 +229,8 @@ def _glove(t, raw):
         ([_glove(1.0, [1, 2]), _glove(0.5, [1, 2])], r"host_time 0\.5 s goes back \(previous 1\.0\)"),
         ([b'{"host_time": 1.0, "raw": [NaN, 2]}'], r"finite number"),
         ([b'{"host_time": Infinity, "raw": [1, 2]}'], r"finite number"),
+        ([b'{"host_time": 1.0, "device_time": NaN, "raw": [1, 2]}'], r"device_time: Input should be a finite"),
+        ([_glove(1.0, [1, 2]), _glove(1.01, [])], r"message 1\.raw: List should have at least 1 item"),
         ([_glove(1.0, [1, 2, 3])], r"3 values, metadata names 2 sensors"),
         ([_glove(1.0, [-1, 2])], r"outside 0\.\.255"),
         ([b"\x00\x01 not json"], r"not JSON"),
