@@ -62,6 +62,9 @@ def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
         raise ConfigError(f"{path}: row 1, column 1: expected 'time', got {short_repr(header[:1])}")
     names = header[1:]
     n_sensors = len(layout.sensors)
+    repeated = sorted({n for n in names if names.count(n) > 1 and n})
+    if repeated:
+        raise ConfigError(f"{path}: row 1: column(s) {short_repr(repeated)} given more than once")
     if set(names) & set(layout.sensors):
         missing = [s for s in layout.sensors if s not in names]
         extra = [s for s in names if s not in layout.sensors]

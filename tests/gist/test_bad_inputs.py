@@ -140,3 +140,13 @@ def test_segment_and_rank_failures_are_one_line(rec, tmp_path, capsys):
     _fails(["gist", "segment", rec, "--tactile", bad], capsys, "9 rows, the glove recording has")
     assert main(["gist", "segment", str(rec), "--sigma", "2", "--tactile", str(tactile)]) == 0
     _fails(["gist", "rank", rec, tmp_path / "missing.csv"], capsys, "does not exist")
+
+
+def test_a_sensor_column_given_twice_is_refused(rec, tmp_path):
+    lines = rec.read_text().splitlines()
+    header = lines[0].split(",")
+    header[2] = header[1]
+    bad = tmp_path / "twice.csv"
+    bad.write_text("\n".join([",".join(header), *lines[1:]]))
+    with pytest.raises(ConfigError, match="given more than once"):
+        load_glove_recording(bad, load_glove_layout("cyberglove_22"))
