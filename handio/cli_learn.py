@@ -21,7 +21,7 @@ from gist.learn import make_optimizer
 from gist.popularity import rank_gists
 from gist.synth import generate
 from handio.cli_args import positive_float, positive_int
-from handio.config import load_json
+from handio.gist_files import load_action_gist
 from handio.controller import load_trial_plan
 from handio.errors import BackendNotAvailableError, ConfigError
 from handio.gloves import load_glove_layout
@@ -101,21 +101,6 @@ def most_popular_gist(scenario: str) -> ActionGist:
     gists = [extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits) for d in demos]
     ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
     return gists[ranking[0].index]
-
-
-def load_action_gist(path: Path | str) -> ActionGist:
-    """An action gist file (``handio gist extract --json``).
-
-    Raises:
-        ConfigError: missing, unreadable, not JSON, or not a valid gist (one line naming it).
-    """
-    data = load_json(path, "--gist")
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: not an action gist (a JSON object with n_frames and motions)")
-    try:
-        return ActionGist.from_dict(data)
-    except ValueError as exc:
-        raise ConfigError(f"{path}: {exc}") from None
 
 
 def _action_gist(args: argparse.Namespace) -> ActionGist:

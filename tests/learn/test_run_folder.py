@@ -240,19 +240,19 @@ def _gist_text():
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (None, r"--gist '.*missing.json' does not exist"),
+        (None, r"action gist '.*missing.json' does not exist"),
         (lambda d: "", r"not valid JSON: Expecting value \(line 1, column 1\)"),
         (lambda d: json.dumps(d)[:200], r"not valid JSON"),
-        (lambda d: "{}", r"ActionGist.from_dict: bad or missing field: 'n_frames'"),
-        (lambda d: "[1, 2]", r"not an action gist"),
-        (lambda d: json.dumps({**d, "n_frames": 0}), r"ActionGist.n_frames: 0 must be an integer of at least 1"),
+        (lambda d: "{}", r"n_frames: Field required"),
+        (lambda d: "[1, 2]", r"Input should be a valid dictionary .*\(got \[1, 2\]\)"),
+        (lambda d: json.dumps({**d, "n_frames": 0}), r"n_frames: Input should be greater than or equal to 2 \(got 0\)"),
         (lambda d: json.dumps(d).replace('"delta": [', '"delta": [NaN, ', 1), r"NaN is not a JSON number"),
         (
             lambda d: json.dumps(d).replace('"delta": [', '"delta": [1e999, ', 1),
-            r"ActionGist.motions.\w+\[0\].delta: \[inf, .*\] must be 4 finite numbers",
+            r"motions.\w+.0.delta: .*\(got \[inf, ",
         ),
-        (lambda d: json.dumps({**d, "motions": {"XX": []}}), r"unknown finger 'XX'"),
-        (lambda d: json.dumps(d).replace('"start": 0', '"start": -3', 1), r"frames -3\.\.\d+ are not within"),
+        (lambda d: json.dumps({**d, "motions": {"XX": []}}), r"motions.XX.*\(got 'XX'\)"),
+        (lambda d: json.dumps(d).replace('"start": 0', '"start": -3', 1), r"motions.\w+.0.start: .*\(got -3\)"),
     ],
 )
 def test_a_bad_gist_file_is_refused_in_one_line(tmp_path, capsys, edit, message):
