@@ -35,6 +35,7 @@ import numpy as np
 
 from handio.cli_args import non_negative_int
 from handio.config import builtin_config_dir, config_path
+from handio.config import one_line as config_one_line
 from handio.controller import TrialRecord, load_trial_plan, stream_trial
 from handio.errors import (
     BackendNotAvailableError,
@@ -64,15 +65,8 @@ array) is cut, so that the one line stays readable in a terminal and a log."""
 
 
 def one_line(text: str, limit: int = MAX_MESSAGE) -> str:
-    """``text`` on one line of at most ``limit`` characters (runs of whitespace collapsed).
-
-    Args:
-        text: a message, possibly over several lines.
-        limit: the most characters kept, "..." included.
-    """
-    # Cut before collapsing: a message of hundreds of megabytes must not be split whole.
-    flat = " ".join(text[: 4 * limit].split())
-    return flat if len(flat) <= limit and len(text) <= 4 * limit else flat[: limit - 3].rstrip() + "..."
+    """``text`` on one line of at most ``limit`` characters (:func:`handio.config.one_line`)."""
+    return config_one_line(text, limit)
 
 
 def exit_code(exc: BaseException) -> int:

@@ -63,9 +63,16 @@ def config_path(*parts: str) -> Path:
 
 
 def one_line(text: str, limit: int = MESSAGE_LIMIT) -> str:
-    """``text`` as one line of at most ``limit`` characters (the end replaced by ``...``)."""
-    flat = " ".join(str(text).split())
-    return flat if len(flat) <= limit else flat[: limit - 3] + "..."
+    """``text`` as one line of at most ``limit`` characters (the end replaced by ``...``).
+
+    Runs of whitespace, line breaks included, become one space. The text is cut before it is
+    split, so a message of hundreds of megabytes costs no more than a short one.
+    """
+    text = str(text)
+    flat = " ".join(text[: 4 * limit].split())
+    if len(flat) <= limit and len(text) <= 4 * limit:
+        return flat
+    return flat[: limit - 3].rstrip() + "..."
 
 
 def short_repr(value: Any, limit: int = _VALUE_LIMIT) -> str:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from gist.human_reward import HumanRewardLearner
-from handio.cli import main
+from handio.cli import main, one_line
 from handio.errors import ConfigError
 from handio.refine import ScriptedTeacher, SessionIdentity, TrialOutcome, run_session
 
@@ -43,10 +43,13 @@ def test_a_session_resumed_with_another_plan_hand_or_task_is_refused_and_nothing
     assert {"refine_state.json", "refine_log.jsonl", "refined_plan.yaml"} <= set(before)
     code, err = _refine(capsys, monkeypatch, tmp_path / "other.yaml", session)
     plan, other = (hashlib.sha256((tmp_path / n).read_bytes()).hexdigest()[:12] for n in ("plan.yaml", "other.yaml"))
+    # Compared as the CLI prints it: one line, cut at 300 characters (long temporary paths).
     assert code == 2 and err == [
-        f"handio: error: {session / 'refine_state.json'}: the session refines another run: plan "
-        f"'{tmp_path / 'plan.yaml'}' (sha256 {plan}) there, '{tmp_path / 'other.yaml'}' (sha256 {other}) asked; "
-        "parameters 4 there, 5 asked; give another --session, or --force to start this one over"
+        one_line(
+            f"handio: error: {session / 'refine_state.json'}: the session refines another run: plan "
+            f"'{tmp_path / 'plan.yaml'}' (sha256 {plan}) there, '{tmp_path / 'other.yaml'}' (sha256 {other}) asked; "
+            "parameters 4 there, 5 asked; give another --session, or --force to start this one over"
+        )
     ]
     monkeypatch.setattr(sys, "stdin", io.StringIO(""))
     code = main(["refine", str(tmp_path / "plan.yaml"), "--hand", "mujoco://cylinder?friction=0.5", "--session",
