@@ -161,3 +161,67 @@ def load_calibration(name_or_path: str | Path = "nominal") -> GloveCalibration:
         return GloveCalibration.load(text)
     stem = text if text.endswith((".yaml", ".yml")) else f"{text}.yaml"
     return GloveCalibration.load(config_path("gloves", "calibration", stem))
+
+
+# -- fitting (``handio calibrate``) -----------------------------------------------------------
+@dataclass(frozen=True)
+class LinearFit:
+    """A sensor's fitted line ``normalised raw = offset + gain x degrees``.
+
+    Attributes:
+        gain: normalised raw per degree (negative for a sensor that reads backwards).
+        offset: normalised raw at 0 degrees.
+        rms: root-mean-square residual of the poses' means, degrees.
+    """
+
+    gain: float
+    offset: float
+    rms: float
+
+    def degrees(self, normalised: np.ndarray | float) -> np.ndarray:
+        """Angles, degrees, of normalised raw values."""
+        return (np.asarray(normalised, dtype=float) - self.offset) / self.gain
+
+
+def fit_line(degrees: np.ndarray, normalised: np.ndarray) -> LinearFit | None:
+    """Least-squares line through (pose angle, mean normalised raw) pairs.
+
+    Args:
+        degrees: the angle each pose should read, degrees.
+        normalised: the sensor's mean normalised raw value in each pose.
+
+    Returns:
+        The fit, or None when the angles do not span at least 1 degree or the sensor's
+        values do not change (gain 0): nothing to fit a line to.
+    """
+    x = np.asarray(degrees, dtype=float)
+    y = np.asarray(normalised, dtype=float)
+    if x.size < 2 or np.ptp(x) < 1.0:
+        return None
+    gain, offset = np.polyfit(x, y, 1)
+    if not np.isfinite(gain) or abs(gain) < 1e-9:
+        return None
+    rms = float(np.sqrt(np.mean(((y - offset) / gain - x) ** 2)))
+    return LinearFit(float(gain), float(offset), rms)
+
+
+def calibration_entry(fit: LinearFit, lo_deg: float, hi_deg: float) -> list[list[float]]:
+    """Two Shadow-format points ``[normalised raw, degrees]`` on the line, at two angles."""
+    points = [[fit.offset + fit.gain * d, d] for d in (lo_deg, hi_deg)]
+    return [[round(float(x), 6), round(float(d), 4)] for x, d in sorted(points)]
+
+
+def calibration_yaml(entries: list[tuple[str, list[list[float]]]], header: str = "") -> str:
+    """Shadow's ``cyberglove_calibration`` YAML text for ``(sensor, points)`` entries."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()]
+    lines.append("cyberglove_calibration:")
+    for name, points in entries:
+        pts = ", ".join(f"[{x:.6g}, {d:.6g}]" for x, d in points)
+        lines.append(f"  - [{name}, [{pts}]]")
+    return "\n".join(lines) + "\n"
+
+
+def points_of(calibration: GloveCalibration, name: str) -> list[list[float]]:
+    """A sensor's points as plain lists (to copy an entry into a new file)."""
+    s = calibration.sensors[name]
+    return [[float(x), float(d)] for x, d in zip(s.raw, s.degrees, strict=True)]

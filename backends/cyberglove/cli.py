@@ -38,7 +38,8 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--source",
         default="ramp",
-        help="ramp (default), synth:SCENARIO[:SEED] (gist.synth), or a recording .csv",
+        help="ramp (default), synth:SCENARIO[:SEED] (gist.synth), poses[:SEED[:DEAD,...]] (the "
+        "calibration poses of handio calibrate, for rate=100), or a recording .csv",
     )
     p.add_argument("--stream-at-open", action="store_true", help="stream before anyone opens")
     p.add_argument("--glove3", action="store_true", help="with --stream-at-open: 16-bit 1S stream")

@@ -4,21 +4,30 @@ File format (Shadow's ``GloveToHandMappings``, PROTOCOLS.md §A7): whitespace-se
 numbers, 22 rows (glove sensors in the 22-order of §A6) x 20 columns (:data:`HAND_COLUMNS`);
 ``#`` lines and empty lines are skipped. Target ``j = sum_i calibrated_i * M[i][j]``.
 
-The default, ``configs/gloves/maps/thesis_default.txt``, writes the rules of thesis §6.3.1
-(THESIS_GUIDE §4.2) as a matrix; its header says how each rule became entries. The J0
-columns are Shadow's coupled distal actuators (J1 + J2), which the hand spec exposes as
+One source of truth: the default map is **generated** from the rules of thesis §6.3.1 in
+``configs/maps/glove_to_shadow.yaml``, the same file the learner's parameter initialisation
+reads (:func:`handio.learning.load_glove_map`), through the glove layout that names each
+finger channel's sensor and sign (:meth:`GloveToHandMap.from_rules`): actuator ``a`` fed by
+channel ``c`` of finger ``f`` gets ``M[sensor(f, c)][a] = rule sign x layout sign(f, c)``, so
+a target moves as the learner's initial change does for the same raw change of a glove whose
+calibration has a positive slope. The wrist, which the learner does not move, comes from the
+file's ``wrist`` section. :meth:`GloveToHandMap.to_text` writes the generated matrix in
+Shadow's format for sr_cyberglove; a lab's own Shadow-format ``.txt`` loads as it is.
+
+The J0 columns are Shadow's coupled distal actuators (J1 + J2), which the hand spec exposes as
 actuators directly, so no half/half split is needed.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from handio.config import config_path
+from handio.config import config_path, load_yaml, read_text
 from handio.errors import ConfigError
-from handio.gloves import load_glove_layout
+from handio.gloves import GloveLayout, load_glove_layout
 
 HAND_COLUMNS: tuple[str, ...] = (
     "THJ1", "THJ2", "THJ3", "THJ4", "THJ5",
@@ -88,12 +97,69 @@ class GloveToHandMap:
         Raises:
             ConfigError: missing or malformed file.
         """
-        path = Path(path)
+        return cls.parse(read_text(path, "glove-to-hand map"), str(path))
+
+    @classmethod
+    def from_rules(
+        cls, data: Mapping[str, object], layout: GloveLayout | None = None, source: str = "<rules>"
+    ) -> GloveToHandMap:
+        """Generate the matrix from the §6.3.1 rules file's content (``glove_to_shadow.yaml``).
+
+        Args:
+            data: the parsed rules: ``fingers`` (as :class:`gist.params.GloveToRobotMap`
+                reads it) and ``wrist`` (actuator -> ``{sensor: NAME, sign: +-1}``).
+            layout: the glove layout naming each channel's sensor (default ``cyberglove_22``).
+            source: where the rules came from, for messages.
+
+        Raises:
+            ConfigError: a bad rule, an actuator that is not a column, a channel the layout
+                lacks, or a wrist sensor that is not a row.
+        """
+        from gist.params import GloveToRobotMap
+
+        layout = layout or load_glove_layout("cyberglove_22")
         try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ConfigError(f"glove-to-hand map {str(path)!r} does not exist") from None
-        return cls.parse(text, str(path))
+            rules = GloveToRobotMap.from_dict(data)
+        except ValueError as exc:
+            raise ConfigError(f"{source}: {exc}") from exc
+        m = np.zeros((len(GLOVE_ROWS), len(HAND_COLUMNS)))
+        for finger, sources in rules.fingers.items():
+            chans = layout.fingers.get(finger)  # type: ignore[call-overload]
+            for src in sources:
+                if src.actuator not in HAND_COLUMNS:
+                    raise ConfigError(f"{source}: fingers.{finger}.{src.actuator} is not a map column")
+                for c in src.channels:
+                    chan = None if chans is None else getattr(chans, c)
+                    if chan is None:
+                        continue  # a channel this glove lacks reads 0 (18 sensors: no DIPs)
+                    row = GLOVE_ROWS.index(chan.sensor)
+                    m[row, HAND_COLUMNS.index(src.actuator)] += src.sign * chan.sign
+        wrist = data.get("wrist", {}) if isinstance(data, Mapping) else {}
+        if not isinstance(wrist, Mapping):
+            raise ConfigError(f"{source}: wrist must be a mapping, got {wrist!r}")
+        for actuator, entry in wrist.items():
+            if actuator not in HAND_COLUMNS or not isinstance(entry, Mapping):
+                raise ConfigError(f"{source}: wrist.{actuator}: {entry!r} is not a map column rule")
+            sensor, sign = entry.get("sensor"), entry.get("sign", 1)
+            if sensor not in GLOVE_ROWS or sign not in (1, -1):
+                raise ConfigError(
+                    f"{source}: wrist.{actuator}: sensor {sensor!r} / sign {sign!r}; expected a "
+                    "22-order sensor name and +1 or -1"
+                )
+            m[GLOVE_ROWS.index(str(sensor)), HAND_COLUMNS.index(actuator)] += float(sign)
+        return cls(m, source)
+
+    def to_text(self) -> str:
+        """The matrix in Shadow's ``GloveToHandMappings`` text format, rows named in comments."""
+        lines = [
+            f"# Glove-to-hand map generated from {Path(self.source).name or 'rules'} (handio).",
+            "# 22 rows = CyberGlove sensors (22-order); 20 columns = " + " ".join(HAND_COLUMNS),
+            "",
+        ]
+        for name, row in zip(GLOVE_ROWS, self.matrix, strict=True):
+            lines.append(f"# {name}")
+            lines.append(" ".join(f"{v:4g}" for v in row))
+        return "\n".join(lines) + "\n"
 
     def targets(
         self, calibrated: np.ndarray, sensor_names: tuple[str, ...] | list[str]
@@ -124,14 +190,28 @@ class GloveToHandMap:
         return dict(zip(HAND_COLUMNS, (float(v) for v in values), strict=True))
 
 
-def load_hand_map(name_or_path: str | Path = "thesis_default") -> GloveToHandMap:
-    """Load a map by built-in name (``configs/gloves/maps/NAME.txt``) or path.
+DEFAULT_MAP = "glove_to_shadow"
+"""The built-in rules (``configs/maps/glove_to_shadow.yaml``), shared with the learner."""
+
+
+def load_hand_map(
+    name_or_path: str | Path = DEFAULT_MAP, layout: GloveLayout | None = None
+) -> GloveToHandMap:
+    """Load a map: a Shadow-format matrix (``*.txt``) as it is, or rules generated into one.
+
+    Args:
+        name_or_path: a ``.txt`` matrix file, a ``.yaml`` rules file, or the name of built-in
+            rules (``configs/maps/NAME.yaml``, default the thesis's).
+        layout: the glove layout for rules (default ``cyberglove_22``).
 
     Raises:
         ConfigError: no such file, or a malformed one.
     """
     text = str(name_or_path)
-    if text.endswith(".txt") and Path(text).exists():
+    if text.endswith(".txt"):
         return GloveToHandMap.load(text)
-    stem = text if text.endswith(".txt") else f"{text}.txt"
-    return GloveToHandMap.load(config_path("gloves", "maps", stem))
+    if text.endswith((".yaml", ".yml")):
+        path = config_path(text)
+    else:
+        path = config_path("maps", f"{text}.yaml")
+    return GloveToHandMap.from_rules(load_yaml(path), layout, str(path))

@@ -1,4 +1,9 @@
-# Glove-to-Shadow joint map of thesis §6.3.1 (THESIS_GUIDE §4.2), read by gist.params.
+# Glove-to-Shadow joint map of thesis §6.3.1 (THESIS_GUIDE §4.2): the one source of truth for
+# both the learner's parameter initialisation (gist.params, handio.learning.load_glove_map) and
+# teleoperation, whose 22 x 20 matrix (Shadow's GloveToHandMappings format) is generated from
+# these rules at load (backends.cyberglove.handmap.GloveToHandMap.from_rules): actuator A fed
+# by channel c of finger F gets M[sensor(F, c)][A] = sign x the glove layout's sign of (F, c).
+# `handio teleop --map FILE.txt` still takes a lab's own Shadow-format matrix as it is.
 #
 # For each finger, its robot actuators in the Shadow hand's actuator order (their count is
 # L_joint of Eq. 6.2: TH 5, FF 3, MF 3, RF 3, LF 4), each with:
@@ -42,3 +47,7 @@ fingers:
     LFJ4: {channels: [v3]}        # rule 2: little-ring abduction
     LFJ3: {channels: [v4]}
     LFJ0: {channels: [v1, v2]}
+# The wrist: not a finger, so the learner never moves it; teleoperation maps it one to one.
+wrist:
+  WRJ1: {sensor: G_WristPitch}
+  WRJ2: {sensor: G_WristYaw}
