@@ -98,6 +98,10 @@ def _cmd_hands(args: argparse.Namespace) -> int:
 
 
 def _cmd_sim(args: argparse.Namespace) -> int:
+    from handio.view import sim_view_or_video
+
+    if (code := sim_view_or_video(args)) is not None:  # --view / --video, before the plain run
+        return code
     record, spec = _play(args.scene, Path(args.play), args.seed, args.adaptive, args.save)
     print(summarize(record, spec))
     if args.save:
@@ -170,6 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
     p.add_argument("--plot", metavar="PNG", help="write a chart of the trial (needs handio[viz])")
     p.add_argument("--save", metavar="TRIAL", help="write the trial record (.npz) for 'handio gist check'")
+    from handio.view import add_view_options
+
+    add_view_options(p)
     group = p.add_mutually_exclusive_group()
     group.add_argument("--adaptive", dest="adaptive", action="store_true", default=None,
                        help="force adaptive grasping control on")
@@ -215,6 +222,9 @@ def build_parser() -> argparse.ArgumentParser:
     add_record_parsers(sub)
     add_can_parsers(sub)
     add_glove_parsers(sub)
+    from handio.cli_teleop import add_parsers as add_teleop_parsers
+
+    add_teleop_parsers(sub)
 
     gist = add_gist_parser(sub)
     add_state_parsers(next(a for a in gist._actions if isinstance(a, argparse._SubParsersAction)))
