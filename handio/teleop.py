@@ -330,7 +330,7 @@ def run_teleop(
         held = "held by its own watchdog" if summary.stop_reason == "link fault" else f"held for {hold_s:g} s"
         raise HandOperationError(
             f"teleop stopped on a {summary.stop_reason} after {summary.records} records: "
-            f"{summary.fault}; the hand was {held}, then released"
+            f"{summary.fault.rstrip('.')}; the hand was {held}, then released"
         )
     return summary
 
@@ -392,20 +392,25 @@ def open_and_run(
         from handio.view import _require_display
 
         _require_display()  # before anything opens
-    glove = open_glove(glove_url)
+    # The hand first: a glove streams from its open on, and records queued while a hand
+    # opens would reach it late.
+    hand = open_hand(hand_url)
     viewer = None
+    glove = None
     try:
-        hand = open_hand(hand_url)
-        try:
-            hand.wait_ready()
-            if view:
-                from handio.view import teleop_viewer
+        hand.wait_ready()
+        if view:
+            from handio.view import teleop_viewer
 
-                viewer = teleop_viewer(hand)
-                options["on_step"] = viewer.step
-        except BaseException:
-            hand.close()
-            raise
+            viewer = teleop_viewer(hand)
+            options["on_step"] = viewer.step
+        glove = open_glove(glove_url)
+    except BaseException:
+        if viewer is not None:
+            viewer.close()
+        hand.close()
+        raise
+    try:
         return run_teleop(glove, hand, calibration, hand_map, urls=(glove_url, hand_url), **options)
     finally:
         if viewer is not None:

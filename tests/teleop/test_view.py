@@ -1,0 +1,56 @@
+"""``--view`` says plainly that there is no display (exit 3) and ``--video`` renders a trial to
+MP4 offscreen (skipped where neither EGL nor OSMesa gives a GL context)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from pathlib import Path
+
+import pytest
+
+from handio.cli import main
+from handio.config import config_path
+from handio.view import NoOffscreenGLError, render_video
+
+PLAN = config_path("trials", "screw_cap_turn.yaml")
+
+
+def _run(argv: list[str]) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_sim_view_without_a_display_says_so_and_exits_3(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    code, out, err = _run(["sim", "screw_cap", "--play", str(PLAN), "--view"])
+    assert code == 3 and out == ""
+    assert err.strip().splitlines() == [err.strip()]  # one line
+    assert "no display" in err and "--video" in err
+
+
+def test_teleop_view_without_a_display_fails_before_opening_anything(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    code, _, err = _run(["teleop", "--glove", "cyberglove:///dev/nonexistent", "--hand", "mujoco://cylinder", "--view"])
+    assert code == 3 and "no display" in err and "nonexistent" not in err
+
+
+@pytest.mark.slow
+def test_video_renders_a_trial_offscreen(tmp_path):
+    pytest.importorskip("imageio_ffmpeg")
+    plan = tmp_path / "short.yaml"
+    plan.write_text(Path(PLAN).read_text().replace("frames: 100", "frames: 20"))
+    out = tmp_path / "trial.mp4"
+    try:
+        info = render_video("screw_cap", plan, out, width=160, height=120, fps=20)
+    except NoOffscreenGLError as exc:
+        pytest.skip(str(exc))
+    import imageio.v2 as imageio
+
+    frames = imageio.mimread(out)
+    assert info["frames"] == len(frames) >= 19 and frames[0].shape == (120, 160, 3)
+    assert frames[-1].std() > 5  # a picture, not a blank frame
