@@ -393,8 +393,6 @@ def run_calibrate(
             held = collect(glove, poses, settle_s=settle_s, hold_s=hold_s, status=status)
         except HandIOError:
             raise
-        result = fit_calibration(
-            held, poses, tuple(glove.sensor_names), int(getattr(glove, "raw_bits", 8)), backup
-        )
+        result = fit_calibration(held, poses, tuple(glove.sensor_names), int(getattr(glove, "raw_bits", 8)), backup)
     atomic_write(out, result.text)
     return result

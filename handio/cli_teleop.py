@@ -1,4 +1,4 @@
-"""``handio calibrate`` and ``handio teleop``: calibrate a glove, then drive a hand with it.
+r"""``handio calibrate`` and ``handio teleop``: calibrate a glove, then drive a hand with it.
 
 ::
 
@@ -39,7 +39,9 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--glove", required=True, metavar="URL", help="glove URL, e.g. cyberglove:///dev/ttyUSB0?rate=100")
     p.add_argument("--out", required=True, metavar="YAML", help="calibration file to write")
     p.add_argument("--poses", metavar="YAML", help="pose sequence (default configs/gloves/calibration/poses.yaml)")
-    p.add_argument("--settle", type=non_negative_float(), default=1.5, metavar="S", help="s to reach each pose (default 1.5)")
+    p.add_argument(
+        "--settle", type=non_negative_float(), default=1.5, metavar="S", help="s to reach each pose (default 1.5)"
+    )
     p.add_argument("--hold", type=positive_float(), default=2.0, metavar="S", help="s each pose is held (default 2.0)")
     p.add_argument("--fallback", default="nominal", help="calibration kept for sensors that cannot be fitted")
     p.add_argument("--quiet", action="store_true", help="no prompts or live readings (the report still prints)")
@@ -56,14 +58,27 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--glove", required=True, metavar="URL", help="glove URL")
     p.add_argument("--hand", required=True, metavar="URL", help="hand URL: mujoco://SCENE, shadow-can://...")
     p.add_argument("--cal", metavar="YAML", help="glove calibration (default: nominal)")
-    p.add_argument("--map", metavar="MAP", help="glove-to-hand map: rules .yaml or name (default glove_to_shadow), "
-                   "or a Shadow-format .txt matrix")
+    p.add_argument(
+        "--map",
+        metavar="MAP",
+        help="glove-to-hand map: rules .yaml or name (default glove_to_shadow), or a Shadow-format .txt matrix",
+    )
     p.add_argument("--record", metavar="MCAP", help="record glove, hand targets and hand state here")
     p.add_argument("--duration", type=positive_float(), metavar="S", help="stop after this many seconds")
-    p.add_argument("--hold", type=non_negative_float(), default=1.0, metavar="S",
-                   help="s the last pose is held before the hand is released (default 1.0)")
-    p.add_argument("--glove-timeout", type=positive_float(), default=0.5, metavar="S",
-                   help="s without a glove record that count as a glove fault (default 0.5)")
+    p.add_argument(
+        "--hold",
+        type=non_negative_float(),
+        default=1.0,
+        metavar="S",
+        help="s the last pose is held before the hand is released (default 1.0)",
+    )
+    p.add_argument(
+        "--glove-timeout",
+        type=positive_float(),
+        default=0.5,
+        metavar="S",
+        help="s without a glove record that count as a glove fault (default 0.5)",
+    )
     p.add_argument("--quiet", action="store_true", help="no status line")
     from handio.view import add_view_options
 

@@ -41,7 +41,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from backends.cyberglove.calibration import GloveCalibration
-from backends.cyberglove.handmap import HAND_COLUMNS, GloveToHandMap
+from backends.cyberglove.handmap import GLOVE_ROWS, HAND_COLUMNS, GloveToHandMap
 from handio.clock import SimClock
 from handio.errors import ConfigError, DeviceTimeout, HandIOError, HandOperationError, ProtocolError
 from handio.interface import GloveInterface, HandInterface
@@ -158,6 +158,17 @@ class TeleopSummary:
         return self.records / self.elapsed if self.elapsed > 0 else 0.0
 
 
+def hand_map_row(sensor: str) -> int:
+    """The map row of a glove sensor.
+
+    Raises:
+        ConfigError: a sensor that is not a row of the glove-to-hand map.
+    """
+    if sensor not in GLOVE_ROWS:
+        raise ConfigError(f"glove sensor {sensor!r} is not a row of the glove-to-hand map")
+    return GLOVE_ROWS.index(sensor)
+
+
 def _link_text(hand: HandInterface, state: HandState | None) -> str:
     if state is None:
         return "no state"
@@ -221,7 +232,8 @@ def run_teleop(
     stop = stop or threading.Event()
     names = tuple(glove.sensor_names)
     raw_bits = int(getattr(glove, "raw_bits", 8))
-    calibration.check(names)
+    calibrate = calibration.compiled(names, raw_bits)
+    rows = hand_map.matrix[[hand_map_row(n) for n in names]]
     spec = hand.spec
     try:
         columns = np.array([spec.actuator_index(c) for c in HAND_COLUMNS], dtype=int)
@@ -240,7 +252,7 @@ def run_teleop(
         start = time.monotonic()
         sim_origin = sim.now() if sim is not None else 0.0
         recent: deque[float] = deque()
-        next_status = start
+        next_status = next_read = start
         while not stop.is_set():
             now = time.monotonic()
             if duration is not None and now - start >= duration:
@@ -260,8 +272,7 @@ def run_teleop(
             summary.records += 1
             if recorder is not None:
                 recorder.write_glove(glove_ch, sample)
-            rad = calibration.to_radians(np.asarray(sample.raw, dtype=float)[None, :], names, raw_bits)[0]
-            mapped = hand_map.targets(rad, names)
+            mapped = calibrate(sample.raw) @ rows
             if not np.all(np.isfinite(mapped)):
                 summary.rejected += 1  # never guessed at: the hand keeps its last safe targets
                 continue
@@ -272,12 +283,17 @@ def run_teleop(
                 sent = hand.command(wanted)
                 if sim is not None:
                     sim.sleep_until(sim_origin + time.monotonic() - start)
-                state = hand.read(timeout=glove_timeout)
+                # Read the state each record when it is recorded, else a few times a second
+                # for the link's health (a lost link shows as a read timeout).
+                state = None
+                if recorder is not None or time.monotonic() >= next_read:
+                    state = hand.read(timeout=glove_timeout)
+                    next_read = time.monotonic() + 0.05
             except (HandOperationError, DeviceTimeout) as exc:
                 summary.stop_reason, summary.fault = "link fault", f"hand link: {exc}"
                 break
             done = time.time()
-            last_state = state
+            last_state = state or last_state
             summary.commanded += 1
             summary.last_sent = sent
             summary.latency_ms.append((done - sample.time) * 1e3)
@@ -296,6 +312,7 @@ def run_teleop(
                         "sent": [float(v) for v in sent],
                     },
                 )
+                assert state is not None
                 recorder.write_state(state_ch, done, state)
             if on_command is not None:
                 on_command(sample, sent)
@@ -335,9 +352,7 @@ def run_teleop(
     return summary
 
 
-def _hold(
-    hand: HandInterface, hold_s: float, sim: SimClock | None, on_step: Callable[[], None] | None
-) -> None:
+def _hold(hand: HandInterface, hold_s: float, sim: SimClock | None, on_step: Callable[[], None] | None) -> None:
     """Send the last safe targets again for ``hold_s`` seconds (the watchdog stays active)."""
     last = hand.safety.last_targets
     if last is None or hold_s <= 0:

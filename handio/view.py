@@ -261,8 +261,7 @@ def render_video(
             raise ConfigError(last)
         raise HandInitializationError(f"--video: rendering failed ({gl}): {last}")
     raise NoOffscreenGLError(
-        "--video: no offscreen GL context (" + "; ".join(reasons) + "); install EGL "
-        "(libegl1) or OSMesa (libosmesa6)"
+        "--video: no offscreen GL context (" + "; ".join(reasons) + "); install EGL (libegl1) or OSMesa (libosmesa6)"
     )
 
 
@@ -297,7 +296,7 @@ def _render_child(request: dict[str, Any]) -> int:
         plan = load_trial_plan(request["plan"])
         if request["adaptive"] is not None:
             plan = plan.model_copy(update={"adaptive": request["adaptive"]})
-        hand = open_hand(f"mujoco://{request['scene']}?seed={request['seed']}")
+        hand: Any = open_hand(f"mujoco://{request['scene']}?seed={request['seed']}")  # a MujocoHand
     except HandIOError as exc:
         sys.stderr.write(f"{exc}\n")
         return 2
@@ -325,7 +324,7 @@ def _render_child(request: dict[str, Any]) -> int:
             writer.close()
             renderer.close()
         seconds = hand.clock.now()
-    print(json.dumps({"frames": count[0], "seconds": seconds, "path": request["out"]}))
+    sys.stdout.write(json.dumps({"frames": count[0], "seconds": seconds, "path": request["out"]}) + "\n")
     return 0
 
 
@@ -360,7 +359,9 @@ def sim_view_or_video(args: argparse.Namespace) -> int | None:
             _require_display()
         if video:
             info = render_video(args.scene, args.play, video, seed=args.seed, adaptive=args.adaptive)
-            print(f"video: {info['path']} ({info['frames']} frames, {info['seconds']:.2f} s simulated, {info['gl']})")
+            sys.stdout.write(
+                f"video: {info['path']} ({info['frames']} frames, {info['seconds']:.2f} s simulated, {info['gl']})\n"
+            )
         if view:
             view_trial(args.scene, args.play, seed=args.seed, adaptive=args.adaptive)
     except (NoDisplayError, NoOffscreenGLError) as exc:

@@ -14,6 +14,7 @@ and the result is turned from degrees into radians — all as Shadow's ``calibra
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -148,6 +149,43 @@ class GloveCalibration:
         for j, name in enumerate(sensor_names):
             out[..., j] = self.sensors[name].radians(normalised[..., j])
         return out
+
+    def compiled(
+        self, sensor_names: tuple[str, ...] | list[str], raw_bits: int = 8
+    ) -> Callable[[np.ndarray], np.ndarray]:
+        """:meth:`to_radians` for one record at a time, with the per-call work done once.
+
+        Teleoperation calls it at the glove's rate: sensors with two points (a line, as
+        ``handio calibrate`` writes them) become one vectorised multiply-add; the others keep
+        their piecewise lookup. The result equals :meth:`to_radians`.
+
+        Raises:
+            ConfigError: as :meth:`to_radians`.
+        """
+        if raw_bits not in _SPAN:
+            raise ConfigError(f"raw_bits: {raw_bits!r}; expected 8 or 12")
+        self.check(sensor_names)
+        span = _SPAN[raw_bits]
+        cals = [self.sensors[n] for n in sensor_names]
+        line = [len(c.raw) == 2 for c in cals]
+        r0 = np.array([c.raw[0] if ok else 0.0 for c, ok in zip(cals, line, strict=True)])
+        d0 = np.array([c.degrees[0] if ok else 0.0 for c, ok in zip(cals, line, strict=True)])
+        slope = np.array(
+            [
+                (c.degrees[1] - c.degrees[0]) / (c.raw[1] - c.raw[0]) if ok else 0.0
+                for c, ok in zip(cals, line, strict=True)
+            ]
+        )
+        others = [(j, c) for j, (c, ok) in enumerate(zip(cals, line, strict=True)) if not ok]
+
+        def to_radians(raw: np.ndarray) -> np.ndarray:
+            x = (np.asarray(raw, dtype=float) - 1.0) / span
+            out = np.radians(d0 + (x - r0) * slope)
+            for j, c in others:
+                out[j] = c.radians(x[j : j + 1])[0]
+            return out
+
+        return to_radians
 
 
 def load_calibration(name_or_path: str | Path = "nominal") -> GloveCalibration:

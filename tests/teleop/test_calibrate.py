@@ -25,7 +25,11 @@ def calibrated(tmp_path_factory):
     truth = emulated_poses(seed=3, dead=(DEAD,), settle_s=SETTLE, hold_s=HOLD)
     out = tmp_path_factory.mktemp("cal") / "cal.yaml"
     stdout, stderr = io.StringIO(), io.StringIO()
-    with GloveEmulator(source=truth.source) as glove, contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+    with (
+        GloveEmulator(source=truth.source) as glove,
+        contextlib.redirect_stdout(stdout),
+        contextlib.redirect_stderr(stderr),
+    ):
         code = main([
             "calibrate", "--glove", f"cyberglove://{glove.port}?rate=100", "--out", str(out),
             "--settle", str(SETTLE), "--hold", str(HOLD),

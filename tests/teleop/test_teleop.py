@@ -108,6 +108,7 @@ def test_hold_then_release_after_a_glove_fault(virtual_hand):
     sent: list[np.ndarray] = []
     unplugged_at: list[float] = []
     with GloveEmulator() as glove:
+
         def on_command(sample, targets):
             sent.append(targets)
             if len(sent) == 100:
@@ -159,11 +160,14 @@ def test_link_fault_stops_teleop_and_names_the_hand():
     url = f"shadow-can://?interface=virtual&channel={channel}&bus=fd&rate=500"
     try:
         with GloveEmulator() as glove:
+
             def on_command(sample, targets):
                 if sample.seq == 50:
                     virtual.stop()  # the hand goes silent
 
-            with pytest.raises(HandOperationError, match=r"link fault .*hand link: shadow-can: no answer.*own watchdog"):
+            with pytest.raises(
+                HandOperationError, match=r"link fault .*hand link: shadow-can: no answer.*own watchdog"
+            ):
                 open_and_run(f"cyberglove://{glove.port}?rate=100", url, hold_s=0.5, on_command=on_command)
     finally:
         virtual.stop()
