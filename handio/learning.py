@@ -64,10 +64,19 @@ from handio.types import HandState, WorldSample
 def load_glove_map(name_or_path: str | Path = "glove_to_shadow") -> GloveToRobotMap:
     """Load a glove-to-robot map (``configs/maps/<name>.yaml`` or a file path).
 
+    The rules file is the one source of truth that teleoperation's 22 x 20 matrix is generated
+    from (:func:`backends.cyberglove.handmap.load_hand_map`); a Shadow-format matrix (``.txt``)
+    that a lab drives teleoperation with is read back into rules
+    (:meth:`~backends.cyberglove.handmap.GloveToHandMap.to_rules`), so both read one map.
+
     Raises:
         ConfigError: missing file or a bad field (named in the message).
     """
     text = str(name_or_path)
+    if text.endswith(".txt"):
+        from backends.cyberglove.handmap import GloveToHandMap
+
+        return GloveToHandMap.load(text).to_rules()
     path = config_path(text) if text.endswith((".yaml", ".yml")) else config_path("maps", f"{text}.yaml")
     try:
         return GloveToRobotMap.from_dict(load_yaml(path))

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -148,6 +149,50 @@ class GloveToHandMap:
                 )
             m[GLOVE_ROWS.index(str(sensor)), HAND_COLUMNS.index(actuator)] += float(sign)
         return cls(m, source)
+
+    def to_rules(self, template: Any = None, layout: GloveLayout | None = None) -> Any:
+        """The learner's rules (:class:`gist.params.GloveToRobotMap`) read from this matrix.
+
+        The inverse of :meth:`from_rules`, so that a lab's own Shadow-format matrix initialises
+        the learner as it drives teleoperation. Per actuator of ``template`` (default the
+        built-in rules, which also give the actuator order, ``counts_per_degree`` and the
+        bound of a column with no entry): its channels are the finger's channels whose sensors
+        have an entry, its sign that of entry x layout sign. The learner takes directions only
+        (thesis §6.3.1: a good initial value is enough), so entry magnitudes are not kept, and
+        entries from sensors that are not the finger's own channels are not read.
+
+        Raises:
+            ConfigError: a column whose channels disagree in sign.
+        """
+        from gist.params import ActuatorSource, GloveToRobotMap
+
+        layout = layout or load_glove_layout("cyberglove_22")
+        if template is None:
+            template = GloveToRobotMap.from_dict(load_yaml(config_path("maps", f"{DEFAULT_MAP}.yaml")))
+        fingers = {}
+        for finger, sources in template.fingers.items():
+            chans = layout.fingers.get(finger)  # type: ignore[call-overload]
+            out = []
+            for src in sources:
+                column = self.matrix[:, HAND_COLUMNS.index(src.actuator)]
+                used = []
+                for c in ("v1", "v2", "v3", "v4"):
+                    chan = None if chans is None else getattr(chans, c)
+                    if chan is not None and column[GLOVE_ROWS.index(chan.sensor)] != 0:
+                        used.append((c, int(np.sign(column[GLOVE_ROWS.index(chan.sensor)])) * chan.sign))
+                signs = {sign for _, sign in used}
+                if len(signs) > 1:
+                    raise ConfigError(
+                        f"{self.source}: column {src.actuator}: channels {used} disagree in sign; "
+                        "the learner adds a finger's channels with one sign"
+                    )
+                if used:
+                    bound = "signed" if src.bound == "fixed" else src.bound
+                    out.append(ActuatorSource(src.actuator, tuple(c for c, _ in used), signs.pop(), bound))
+                else:
+                    out.append(ActuatorSource(src.actuator, (), 1, "two_sided" if src.bound == "signed" else src.bound))
+            fingers[finger] = tuple(out)
+        return GloveToRobotMap(template.counts_per_degree, fingers)
 
     def to_text(self) -> str:
         """The matrix in Shadow's ``GloveToHandMappings`` text format, rows named in comments."""

@@ -92,3 +92,13 @@ def test_fit_line_needs_two_angles():
     assert fit_line(np.array([10.0, 10.0]), np.array([0.2, 0.3])) is None
     fit = fit_line(np.array([0.0, 90.0]), np.array([0.2, 0.8]))
     assert fit is not None and fit.gain == pytest.approx(0.6 / 90) and fit.rms == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_emulator_cli_source_plays_the_poses_with_a_dead_sensor():
+    from backends.cyberglove.emulator import FrameSource
+
+    source = FrameSource.load("poses:1:G_RingPIJ")
+    names = load_glove_layout("cyberglove_22").sensors
+    assert source.frames.shape == (8 * (150 + 200), 22)  # 1.5 s + 2 s per pose at 100 Hz
+    assert np.ptp(source.frames[:, names.index("G_RingPIJ")]) == 0
+    assert np.ptp(source.frames[:, names.index("G_IndexMPJ")]) > 0.3

@@ -82,3 +82,27 @@ def test_bad_rules_are_named(tmp_path):
     with pytest.raises(ConfigError, match=r"wrist.WRJ1: sensor 'G_Nope'"):
         load_hand_map(path)
     assert isinstance(GloveToHandMap.from_rules({"counts_per_degree": 1, "fingers": {}}), GloveToHandMap)
+
+
+def test_the_learner_reads_a_shadow_format_matrix_as_the_same_rules(tmp_path):
+    path = tmp_path / "lab_map.txt"
+    path.write_text(load_hand_map().to_text())
+    assert load_glove_map(path) == load_glove_map()
+    # a lab's matrix that flips the ring abduction flips the learner's sign for it
+    text = path.read_text().splitlines()
+    row = text.index("# G_RingMiddleAb") + 1
+    text[row] = text[row].replace("  -1", "   1")
+    path.write_text("\n".join(text) + "\n")
+    rf = {s.actuator: s for s in load_glove_map(path).fingers["RF"]}
+    assert {s.actuator: s.sign for s in load_glove_map().fingers["RF"]}["RFJ4"] == 1
+    assert rf["RFJ4"].channels == ("v3",) and rf["RFJ4"].sign == -1
+
+
+def test_a_column_whose_channels_disagree_is_refused(tmp_path):
+    m = load_hand_map()
+    matrix = m.matrix.copy()
+    matrix[GLOVE_ROWS.index("G_IndexDIJ"), HAND_COLUMNS.index("FFJ0")] = -1
+    path = tmp_path / "bad.txt"
+    path.write_text(GloveToHandMap(matrix, "bad").to_text())
+    with pytest.raises(ConfigError, match=r"column FFJ0: channels .* disagree in sign"):
+        load_glove_map(path)
