@@ -78,9 +78,15 @@ class PassiveViewer:
     def __init__(self, hand: Any) -> None:
         _require_display()
         try:
+            import threading
+
             import mujoco.viewer
 
+            before = set(threading.enumerate())
             self._viewer = mujoco.viewer.launch_passive(hand.model, hand.data)
+            # The viewer renders from a thread of its own; close() joins it, since one still
+            # rendering while the interpreter exits (glfw.terminate) crashes the process.
+            self._threads = [t for t in threading.enumerate() if t not in before]
         except Exception as exc:  # noqa: BLE001 - GLFW and GL failures have no common type
             raise NoDisplayError(f"--view: MuJoCo's viewer could not start ({exc})") from exc
         self.hand = hand
@@ -96,8 +102,10 @@ class PassiveViewer:
             self._viewer.sync()
 
     def close(self) -> None:
-        """Close the window."""
+        """Close the window, and wait until the viewer's thread let go of the model."""
         self._viewer.close()
+        for thread in self._threads:
+            thread.join(5.0)
 
 
 @contextmanager

@@ -15,7 +15,7 @@ module                   what it holds
 ``driver``               :class:`CyberGlove` (the ``GloveInterface``), :class:`GloveStats`
 ``emulator``             :class:`GloveEmulator` on a pty, :class:`FrameSource`, fault names
 ``calibration``          :class:`GloveCalibration`: raw counts -> rad (Shadow's YAML format)
-``handmap``              :class:`GloveToHandMap`: 22 x 20 matrix, thesis §4.2 default
+``handmap``              :class:`GloveToHandMap`: 22 x 20 matrix from the §6.3.1 rules
 ``cli``                  ``handio glove-emulator``
 =======================  ======================================================================
 

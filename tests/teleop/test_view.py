@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -54,3 +57,59 @@ def test_video_renders_a_trial_offscreen(tmp_path):
     frames = imageio.mimread(out)
     assert info["frames"] == len(frames) >= 19 and frames[0].shape == (120, 160, 3)
     assert frames[-1].std() > 5  # a picture, not a blank frame
+
+
+HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
+
+
+@pytest.fixture(scope="module")
+def xvfb():
+    """The environment of a virtual X display (skipped where Xvfb is not installed).
+
+    The viewers run in child processes: Xlib ends a process whose display goes away, so this
+    one never connects to it.
+    """
+    import shutil
+    import time
+
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed")
+    display = f":{90 + os.getpid() % 100}"
+    proc = subprocess.Popen(["Xvfb", display, "-screen", "0", "800x600x24"], stderr=subprocess.DEVNULL)
+    socket = f"/tmp/.X11-unix/X{display[1:]}"
+    deadline = time.monotonic() + 10
+    while not os.path.exists(socket) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    yield {**os.environ, "DISPLAY": display, "HANDIO_VIEW_STAY": "0"}  # close once the trial ends
+    proc.terminate()
+    proc.wait(5)
+
+
+@pytest.mark.slow
+def test_sim_view_plays_the_trial_in_real_time_in_the_viewer(xvfb):
+    import time
+
+    began = time.monotonic()
+    proc = subprocess.run(
+        [HANDIO, "sim", "screw_cap", "--play", str(PLAN), "--view"],
+        env=xvfb,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0 and "object rotation" in proc.stdout, proc.stderr
+    assert time.monotonic() - began >= 4.5  # the 5 s trial kept its own clock, paced to the wall
+
+
+@pytest.mark.slow
+def test_teleop_view_mirrors_a_hand_that_is_not_simulated(xvfb):
+    from backends.cyberglove.emulator import GloveEmulator
+
+    with GloveEmulator() as glove:
+        proc = subprocess.run(
+            [HANDIO, "teleop", "--glove", f"cyberglove://{glove.port}?rate=100", "--hand", "fake://",
+             "--duration", "2", "--hold", "0.1", "--view", "--quiet"],
+            env=xvfb, capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert "stopped: duration" in proc.stderr

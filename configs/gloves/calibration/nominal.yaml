@@ -8,8 +8,8 @@
 #
 # NOT a measured calibration: every sensor maps raw 0.2..0.8 linearly onto a typical range
 # of the Shadow joint it feeds (flexions 0..90 deg, abductions -20..20 deg, thumb and wrist
-# per their joint ranges). Calibrate a real glove as Shadow's README says: watch the raw
-# values at the joint's limits and write those two points here.
+# per their joint ranges). Calibrate a real glove with `handio calibrate --glove URL --out
+# cal.yaml` (guided poses, a fitted line per sensor, a quality report), then pass --cal cal.yaml.
 cyberglove_calibration:
   - [G_ThumbRotate, [[0.2, -30.0], [0.8, 30.0]]]
   - [G_ThumbMPJ, [[0.2, -20.0], [0.8, 40.0]]]
