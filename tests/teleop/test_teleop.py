@@ -171,3 +171,46 @@ def test_link_fault_stops_teleop_and_names_the_hand():
                 open_and_run(f"cyberglove://{glove.port}?rate=100", url, hold_s=0.5, on_command=on_command)
     finally:
         virtual.stop()
+
+
+def test_ctrl_c_stops_teleop_cleanly_after_the_hold(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    handio = str(Path(sys.executable).parent / "handio")
+    with GloveEmulator() as glove:
+        proc = subprocess.Popen(
+            [handio, "teleop", "--glove", f"cyberglove://{glove.port}?rate=100", "--hand", "fake://", "--hold", "0.2"],
+            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )  # fmt: skip
+        assert eventually(lambda: glove.sent_count > 100, timeout=30.0)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, err
+    assert "teleop " in err and " Hz | latency p50" in err  # the status line
+    assert "stopped: interrupted; hand held 0.2 s, then released" in err
+
+
+def test_bad_input_exits_2_and_a_missing_glove_exits_3(tmp_path):
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr):
+        assert (
+            main(
+                [
+                    "teleop",
+                    "--glove",
+                    "cyberglove:///dev/nonexistent",
+                    "--hand",
+                    "fake://",
+                    "--cal",
+                    str(tmp_path / "no.yaml"),
+                ]
+            )
+            == 2
+        )
+        assert main(["teleop", "--glove", "cyberglove:///dev/nonexistent", "--hand", "fake://"]) == 3
+    lines = stderr.getvalue().strip().splitlines()
+    assert "no.yaml" in lines[0] and "/dev/nonexistent" in lines[-1]
