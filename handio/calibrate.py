@@ -151,12 +151,20 @@ def emulated_poses(
     gains = width / span * rng.choice([1.0, 1.0, 1.0, -1.0], len(names))
     start = rng.uniform(0.1, 0.9 - width)
     offsets = np.where(gains > 0, start - gains * lo, start + width + np.abs(gains) * lo)
-    dead_idx = tuple(names.index(d) for d in dead)
-    source = FrameSource.poses(
-        angles, gains, offsets,
-        settle_frames=round(settle_s * rate), hold_frames=round(hold_s * rate),
-        dead=dead_idx, noise=noise, seed=seed, name=f"poses:{seed}",
-    )  # fmt: skip
+    # Each pose: settle_s moving linearly from the previous pose, then hold_s held with
+    # Gaussian noise; a sensor reads offset + gain x degrees (the line fit_line fits), a dead
+    # one its offset whatever the pose.
+    settle, hold = round(settle_s * rate), round(hold_s * rate)
+    blocks, previous = [], angles[0]
+    for pose in angles:
+        ramp = np.linspace(0.0, 1.0, settle, endpoint=False)[:, None]
+        blocks += [previous + (pose - previous) * ramp, np.repeat(pose[None, :], hold, axis=0)]
+        previous = pose
+    x = offsets[None, :] + gains[None, :] * np.vstack(blocks)
+    x = x + rng.normal(0.0, noise, x.shape)
+    for d in dead:
+        x[:, names.index(d)] = offsets[names.index(d)]
+    source = FrameSource(np.clip(x, 0.0, 1.0), f"poses:{seed}")
     return EmulatedPoses(
         source,
         dict(zip(names, gains.tolist(), strict=True)),

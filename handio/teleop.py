@@ -403,6 +403,10 @@ def open_and_run(
 
     calibration = load_calibration(cal or "nominal")
     hand_map = load_hand_map(map_name or DEFAULT_MAP)
+    if options.get("record") is not None:
+        from handio.files import check_output
+
+        check_output(options["record"], "--record", inputs=[p for p in (cal, map_name) if p])
     if view:
         from handio.view import _require_display
 

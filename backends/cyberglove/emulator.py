@@ -102,55 +102,6 @@ class FrameSource:
         return cls(x, "ramp")
 
     @classmethod
-    def poses(
-        cls,
-        angles: np.ndarray,
-        gains: np.ndarray,
-        offsets: np.ndarray,
-        *,
-        settle_frames: int,
-        hold_frames: int,
-        dead: tuple[int, ...] = (),
-        noise: float = 0.002,
-        seed: int = 0,
-        name: str = "poses",
-    ) -> FrameSource:
-        """A glove playing a calibration sequence with known per-sensor gains and offsets.
-
-        Each pose takes ``settle_frames`` moving linearly from the previous pose, then holds
-        for ``hold_frames`` with Gaussian noise; a sensor reads
-        ``offset + gain x degrees`` (normalised raw, the line
-        :func:`backends.cyberglove.calibration.fit_line` fits). ``dead`` sensors stay at their
-        offset whatever the pose, as a broken sensor does.
-
-        Args:
-            angles: poses x 22 angles, degrees (22-order).
-            gains: 22 gains, normalised raw per degree.
-            offsets: 22 offsets, normalised raw at 0 degrees.
-            settle_frames: frames of motion into each pose.
-            hold_frames: frames each pose is held.
-            dead: 22-order indices of dead sensors.
-            noise: standard deviation of the hold noise, normalised raw.
-            seed: seeds the noise.
-            name: the source's name, for messages.
-        """
-        a = np.asarray(angles, dtype=float)
-        rng = np.random.default_rng(seed)
-        blocks = []
-        previous = a[0]
-        for pose in a:
-            ramp = np.linspace(0.0, 1.0, settle_frames, endpoint=False)[:, None]
-            blocks.append(previous + (pose - previous) * ramp)
-            blocks.append(np.repeat(pose[None, :], hold_frames, axis=0))
-            previous = pose
-        deg = np.vstack(blocks)
-        x = np.asarray(offsets)[None, :] + np.asarray(gains)[None, :] * deg
-        x = x + rng.normal(0.0, noise, x.shape)
-        for i in dead:
-            x[:, i] = offsets[i]
-        return cls(np.clip(x, 0.0, 1.0), name)
-
-    @classmethod
     def from_counts(
         cls, raw: np.ndarray, sensor_names: tuple[str, ...] | list[str], raw_bits: int, name: str
     ) -> FrameSource:
