@@ -131,7 +131,9 @@ class FrameSource:
 
     @classmethod
     def load(cls, spec: str) -> FrameSource:
-        """A source by name: ``ramp``, ``synth:SCENARIO[:SEED]`` or a recording path.
+        """A source by name: ``ramp``, ``synth:SCENARIO[:SEED]``, ``poses[:SEED[:DEAD,...]]``
+        (the calibration sequence of ``handio calibrate`` at its default timing and 100 Hz, with
+        gains and offsets drawn from SEED, and the named sensors dead) or a recording path.
 
         A recording is read with :func:`handio.recordings.load_glove_recording` using the
         22-sensor layout, or the 18-sensor one when the file has 18 value columns.
@@ -142,6 +144,13 @@ class FrameSource:
         """
         if spec == "ramp":
             return cls.ramp()
+        if spec == "poses" or spec.startswith("poses:"):
+            from handio.calibrate import emulated_poses
+
+            parts = spec.split(":")
+            seed = int(parts[1]) if len(parts) > 1 and parts[1] else 0
+            dead = tuple(n for n in parts[2].split(",") if n) if len(parts) > 2 else ()
+            return emulated_poses(seed=seed, dead=dead).source
         if spec.startswith("synth:"):
             from gist.synth import generate
 
