@@ -34,7 +34,8 @@ def main() -> None:
                    help="methods of handio learn --algo; suffix -conventional: two-sided bounds, all dimensions active")
     p.add_argument("--lsrs-particles", type=int, default=METHODS["lsrs"].settings["n_particles"],
                    help="LSRS's particle count (default: the thesis's 200)")
-    p.add_argument("--out", default="bench_runs", help="run folders go to OUT/TASK/ALGO_seedN (started over each run), the chart to OUT/TASK")
+    p.add_argument("--out", default="bench_runs",
+                   help="run folders go to OUT/TASK/ALGO_seedN (started over), the chart to OUT/TASK")
     p.add_argument(
         "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
     )

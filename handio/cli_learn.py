@@ -21,9 +21,9 @@ from gist.learn import make_optimizer
 from gist.popularity import rank_gists
 from gist.synth import generate
 from handio.cli_args import positive_float, positive_int
-from handio.gist_files import load_action_gist
 from handio.controller import load_trial_plan
 from handio.errors import BackendNotAvailableError, ConfigError
+from handio.gist_files import load_action_gist
 from handio.gloves import load_glove_layout
 from handio.learn_checkpoint import check_run_folder
 from handio.learning import (
