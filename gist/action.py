@@ -24,6 +24,7 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
+from scipy.ndimage import gaussian_filter1d
 
 FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
 """Finger codes in thesis order: thumb, first (index), middle, ring, little."""
@@ -87,6 +88,11 @@ class GistParams:
             changes when *either* neighbour spreads, so a finger at rest beside a moving one
             would never be idle, and a change of v3 alone satisfies no kinetic condition
             either (those need v1 or v2 to change).
+        still_smooth: standard deviation, frames, of a Gaussian smoothing of the channel
+            values before the stillness test; 0 = none (the thesis). Sensor noise larger
+            than a count makes every frame "moving" at a high rate, where a still window
+            holds many frames; smoothing over a fixed time keeps the test a speed threshold
+            (``gist.units`` sets it from the rate).
     """
 
     sigma: float = 5.0
@@ -102,6 +108,7 @@ class GistParams:
     zero_tolerance: float = 0.0
     still_window: int = 1
     idle_channels: tuple[int, ...] = (1, 2, 3, 4)
+    still_smooth: float = 0.0
 
     def __post_init__(self) -> None:
         # JSON gives lists; keep the frozen dataclass hashable and comparable
@@ -119,6 +126,7 @@ class GistParams:
             "counts_per_degree": self.counts_per_degree is None or self.counts_per_degree > 0,
             "zero_tolerance": self.zero_tolerance >= 0,
             "still_window": self.still_window >= 1,
+            "still_smooth": self.still_smooth >= 0,
             "idle_channels": len(self.idle_channels) > 0
             and set(self.idle_channels) <= {1, 2, 3, 4},
         }
@@ -374,6 +382,28 @@ def _window_sum(a: np.ndarray, width: int) -> np.ndarray:
     return c[hi] - c[lo]
 
 
+def trim_to_still(mask: np.ndarray, still: np.ndarray) -> np.ndarray:
+    """Shrink each idle run of ``mask`` so that it begins and ends on a still frame.
+
+    Methods 1 and 2 tolerate a fraction of moving frames inside an idle section (§3.3.3:
+    "permit small deviations"); without this step that tolerance also eats up to that
+    fraction of a window into the motions on either side, whose first frames then read idle.
+    An idle section is a cluster of steady values, so it ends where the steady values end.
+    """
+    out = mask.copy()
+    starts, ends = _runs(mask)
+    for s, e in zip(starts.tolist(), ends.tolist()):
+        if not mask[s]:
+            continue
+        inside = np.flatnonzero(still[s : e + 1])
+        if inside.size == 0:
+            out[s : e + 1] = False
+            continue
+        out[s : s + inside[0]] = False
+        out[s + inside[-1] + 1 : e + 1] = False
+    return out
+
+
 def idle_mask_sliding_window(
     still: np.ndarray, window: int, threshold1: float, min_length: float
 ) -> np.ndarray:
@@ -381,7 +411,7 @@ def idle_mask_sliding_window(
     centred on the frame are still; merged idle runs shorter than ``min_length`` (sigma) frames
     are dropped.
     """
-    mask = _window_sum(still.astype(float), window) > threshold1 * window
+    mask = trim_to_still(_window_sum(still.astype(float), window) > threshold1 * window, still)
     starts, ends = _runs(mask)
     for s, e in zip(starts, ends):
         if mask[s] and e - s + 1 < min_length:
@@ -405,7 +435,7 @@ def idle_mask_neighbourhood(still: np.ndarray, min_length: int, threshold2: floa
     cover = np.concatenate(([0], np.cumsum(ok)))
     starts_lo = np.clip(np.arange(n) - min_length + 1, 0, ok.size)
     starts_hi = np.clip(np.arange(n) + 1, 0, ok.size)
-    return (cover[starts_hi] - cover[starts_lo]) > 0
+    return trim_to_still((cover[starts_hi] - cover[starts_lo]) > 0, still)
 
 
 def small_amplitude_to_idle(labels: np.ndarray, x: np.ndarray, threshold: float) -> np.ndarray:
@@ -464,7 +494,10 @@ def label_finger(
     else:
         labels = labels_from_influence(influence)
     idle_cols = [k - 1 for k in sorted(set(params.idle_channels))]
-    still = still_frames(x[:, idle_cols], params.zero_tolerance, params.still_window)
+    xi = x[:, idle_cols]
+    if params.still_smooth > 0:
+        xi = gaussian_filter1d(xi, params.still_smooth, axis=0, mode="nearest", truncate=3.0)
+    still = still_frames(xi, params.zero_tolerance, params.still_window)
     if params.idle_method == 1:
         labels[idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma)] = IDLE
     elif params.idle_method == 2:
