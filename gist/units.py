@@ -100,14 +100,14 @@ class GistSettings:
 
     @classmethod
     def best(cls, **overrides: Any) -> GistSettings:
-        """The ``--best`` settings: the defaults, with the abduction channel v3 left out of
-        the stillness test (``idle_channels`` v1, v2, v4). On a glove whose abduction sensors
-        read the gap between two fingers, a finger at rest beside a moving neighbour never
-        has ``v3 = 0``, and a change of v3 alone satisfies no kinetic condition either (those
-        need v1 or v2). Measured not worse than the defaults on every generator
-        (``benchmarks/gist_accuracy.py``, ``tests/gist/test_gist_units.py``).
+        """The ``--best`` settings: the defaults with method 3's threshold at 1.5 degrees
+        instead of 0.5. A kinetic motion spanning under 1.5 degrees on every channel is
+        tremor, a twitch or a touch jump rather than a meta motion. On the tuning generator
+        agreement grows with the threshold up to 3 degrees and beyond; 1.5 degrees is the
+        largest value that loses nothing on any generator and rate tested
+        (``benchmarks/gist_accuracy.py``; ``tests/gist/test_gist_units.py`` checks it).
         """
-        return replace(cls(), idle_channels=(1, 2, 4), **overrides)
+        return replace(cls(threshold3_deg=1.5), **overrides)
 
 
 def frame_rate(times: np.ndarray) -> float:

@@ -22,21 +22,33 @@ from gist.segmentation import (
     segment_periodic,
     tactile_segmentations,
 )
+from gist.segmentation_scale import NoRepetition, segment_self_scaling
 from gist.synth import SCENARIOS, SENSORS_22, SyntheticDemo, generate
+from gist.units import GistSettings, resolve
 from handio.errors import BackendNotAvailableError, ConfigError
 from handio.gloves import GloveLayout, load_glove_layout
 from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
 
 
-def _params(args: argparse.Namespace) -> GistParams:
-    if args.best:
-        return GistParams.best(sigma=args.sigma, idle_method=args.idle)
-    return GistParams(sigma=args.sigma, idle_method=args.idle)
+def _settings(args: argparse.Namespace) -> GistSettings:
+    """The options as :class:`GistSettings` (seconds, degrees); unset options keep the defaults."""
+    given = {"idle_method": args.idle}
+    if args.sigma is not None:
+        given["sigma_s"] = args.sigma
+    return GistSettings.best(**given) if args.best else GistSettings(**given)
 
 
-def _extract(path: str, layout: GloveLayout, params: GistParams) -> tuple[GloveRecording, ActionGist]:
+def _extract_with_report(
+    path: str, layout: GloveLayout, settings: GistSettings
+) -> tuple[GloveRecording, ActionGist, dict[str, object]]:
     rec = load_glove_recording(path, layout)
+    params, report = resolve(settings, rec.times, rec.raw, layout.channel_map(), layout.raw_bits)
     gist = extract_action_gist(rec.raw, rec.times, layout.channel_map(), params, layout.raw_bits)
+    return rec, gist, report
+
+
+def _extract(path: str, layout: GloveLayout, settings: GistSettings) -> tuple[GloveRecording, ActionGist]:
+    rec, gist, _ = _extract_with_report(path, layout, settings)
     return rec, gist
 
 
@@ -58,10 +70,13 @@ def _save_chart(gist: ActionGist, path: str, boundaries: tuple[int, ...] = (), t
 
 def _cmd_extract(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
-    rec, gist = _extract(args.rec, layout, _params(args))
+    rec, gist, report = _extract_with_report(args.rec, layout, _settings(args))
     print(_describe(gist, rec.times))
     if args.json:
-        Path(args.json).write_text(gist.to_json(indent=1), encoding="utf-8")
+        # the gist, plus what the defaults resolved to for this recording (rate, noise,
+        # every setting in seconds and in frames); ActionGist.from_dict ignores the extra key
+        text = json.dumps({**gist.to_dict(), "settings": report})
+        Path(args.json).write_text(text, encoding="utf-8")
     if args.plot:
         _save_chart(gist, args.plot, title=Path(args.rec).name)
     return 0
@@ -69,7 +84,7 @@ def _cmd_extract(args: argparse.Namespace) -> int:
 
 def _cmd_rank(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
-    gists = [_extract(p, layout, _params(args))[1].sequence(include_idle=False) for p in args.rec]
+    gists = [_extract(p, layout, _settings(args))[1].sequence(include_idle=False) for p in args.rec]
     for place, r in enumerate(rank_gists(gists), 1):
         print(f"{place}. {args.rec[r.index]}  score {r.score:.1f}")
     return 0
@@ -88,10 +103,21 @@ def _contact_from_csv(path: str, n_frames: int) -> dict[str, np.ndarray]:
 
 def _cmd_segment(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
-    rec, gist = _extract(args.rec, layout, _params(args))
-    seg = segment_periodic(gist)
-    boundaries = seg.boundaries
-    print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")
+    rec = load_glove_recording(args.rec, layout)
+    # without --sigma the scale is chosen from the data (gist.segmentation_scale)
+    scales = (args.sigma,) if args.sigma is not None else None
+    try:
+        auto = segment_self_scaling(
+            rec.raw, rec.times, layout.channel_map(), _settings(args), layout.raw_bits,
+            **({"scales_s": scales} if scales else {}),
+        )  # fmt: skip
+    except NoRepetition as exc:
+        raise ConfigError(f"{args.rec}: no periodic segmentation: {exc}") from None
+    gist = auto.gist
+    seg = segment_periodic(gist, min_segments=2)
+    boundaries = auto.boundaries
+    print(f"winner: finger {auto.finger}, meta motion {auto.label}, {len(boundaries)} segments, "
+          f"period {auto.period_s:.2f} s, sigma {auto.sigma_s:.2f} s")  # fmt: skip
     if args.tactile:
         contact = _contact_from_csv(args.tactile, len(rec.times))
         fused = fuse_with_tactile(seg.candidates, tactile_segmentations(contact))
@@ -99,6 +125,13 @@ def _cmd_segment(args: argparse.Namespace) -> int:
         print(f"fused with tactile {fused.tactile}")
     print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))
     print("candidates: " + ", ".join(f"{c.finger}{c.label}={c.norm:.1f}" for c in seg.candidates[:5]))
+    if args.json:
+        out = auto.to_dict()
+        out["boundaries_frames"] = list(boundaries)
+        out["boundaries_s"] = [round(float(rec.times[b]), 6) for b in boundaries]
+        out["segments"] = len(boundaries)
+        out["fused_with_tactile"] = bool(args.tactile)
+        Path(args.json).write_text(json.dumps(out, indent=1), encoding="utf-8")
     if args.plot:
         _save_chart(gist, args.plot, boundaries, Path(args.rec).name)
     return 0
@@ -134,14 +167,17 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
         p.add_argument("--glove", default="cyberglove_22",
                        help="glove layout: built-in name (cyberglove_18, cyberglove_22, "
                             "cyberglove3_22) or a YAML file (default: %(default)s)")  # fmt: skip
-        p.add_argument("--sigma", type=float, default=5.0,
-                       help="Gaussian MRF sigma in frames, the shortest motion (Eq. 3.2; default 5)")
+        p.add_argument("--sigma", type=float, default=None,
+                       help="Gaussian MRF sigma in SECONDS, the shortest motion (Eq. 3.2; default "
+                            f"{GistSettings().sigma_s} s at any frame rate; 'gist segment' chooses "
+                            "its own scale unless this is given)")  # fmt: skip
         p.add_argument("--idle", type=int, choices=(1, 2, 3), default=2,
                        help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small "
                             "amplitude (thesis §3.3.3; default 2)")  # fmt: skip
         p.add_argument("--best", action="store_true",
-                       help="quantisation-aware stillness (GistParams.best) instead of the thesis's "
-                            "exact zeros: agrees better with ground truth on 8-bit gloves")  # fmt: skip
+                       help="method 3 at 1.5 degrees instead of 0.5 (GistSettings.best): "
+                            "never worse than the defaults on the generators of "
+                            "benchmarks/gist_accuracy.py")  # fmt: skip
 
     p = sub.add_parser("extract", help="extract the action gist of one recording",
                        description="REC: CSV with a 'time' column (s) and one column per glove sensor.")
@@ -162,6 +198,8 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
     p.add_argument("--tactile", help="CSV of contact per finger (time,TH,FF,MF,RF,LF; 0/1), one row "
                                      "per glove frame, to fuse with (Algorithm 2)")  # fmt: skip
     p.add_argument("--plot", help="write the chart with segment lines (PNG) here")
+    p.add_argument("--json", help="write the segmentation as JSON here: every boundary in frames "
+                                  "and seconds, the period, the scale and the winning pattern")  # fmt: skip
     p.set_defaults(func=_cmd_segment)
 
     p = sub.add_parser("synth", help="write synthetic demonstrations with ground truth")

@@ -43,68 +43,13 @@ class GloveRecording:
 
 
 def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
-    with path.open(newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
-    if not rows:
-        raise ConfigError(f"{path}: empty file, expected a header row 'time,<sensors...>'")
-    header = [h.strip() for h in rows[0]]
-    if not header or header[0] != "time":
-        raise ConfigError(f"{path}: row 1, column 1: expected 'time', got {header[:1]!r}")
-    names = header[1:]
-    n_sensors = len(layout.sensors)
-    if set(names) & set(layout.sensors):
-        missing = [s for s in layout.sensors if s not in names]
-        extra = [s for s in names if s not in layout.sensors]
-        if missing or extra:
-            raise ConfigError(
-                f"{path}: row 1: columns do not match glove layout {layout.name!r}: "
-                f"missing {missing}, unknown {extra}"
-            )
-        order = [names.index(s) for s in layout.sensors]
-    elif len(names) == n_sensors:
-        order = list(range(n_sensors))
-    else:
-        raise ConfigError(
-            f"{path}: row 1: {len(names)} value columns, but glove layout {layout.name!r} has "
-            f"{n_sensors} sensors (name the columns after the sensors or give exactly {n_sensors})"
-        )
-    body = [r for r in rows[1:] if any(c.strip() for c in r)]
-    if not body:
-        raise ConfigError(f"{path}: no data rows after the header")
-    data = np.empty((len(body), len(header)))
-    for i, row in enumerate(body):
-        if len(row) != len(header):
-            raise ConfigError(
-                f"{path}: row {i + 2}: {len(row)} columns, header has {len(header)}"
-            )
-        for j, cell in enumerate(row):
-            try:
-                data[i, j] = float(cell)
-            except ValueError:
-                raise ConfigError(
-                    f"{path}: row {i + 2}, column {header[j]!r}: not a number: {cell!r}"
-                ) from None
-    bad = np.argwhere(~np.isfinite(data))
-    if bad.size:
-        i, j = bad[0]
-        raise ConfigError(f"{path}: row {i + 2}, column {header[j]!r}: not finite: {data[i, j]!r}")
-    times = data[:, 0]
-    steps = np.flatnonzero(np.diff(times) <= 0)
-    if steps.size:
-        i = int(steps[0]) + 1
-        raise ConfigError(
-            f"{path}: row {i + 2}, column 'time': {times[i]!r} does not increase "
-            f"(previous {times[i - 1]!r})"
-        )
-    raw = data[:, 1:][:, order]
-    out_of_range = np.argwhere((raw < 0) | (raw > layout.raw_max))
-    if out_of_range.size:
-        i, j = out_of_range[0]
-        raise ConfigError(
-            f"{path}: row {i + 2}, column {layout.sensors[j]!r}: raw value {raw[i, j]!r} outside "
-            f"0..{layout.raw_max} for a {layout.raw_bits}-bit glove"
-        )
-    return GloveRecording(times, raw, tuple(layout.sensors), str(path))
+    # vectorised (parse_glove_csv, at the end of this module); a UTF-8 byte-order mark is
+    # accepted; the text is read in one piece, the numbers are parsed in chunks
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the recording: {exc}") from None
+    return parse_glove_csv(text, layout, str(path))
 
 
 def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
@@ -163,3 +108,170 @@ def save_glove_recording_csv(path: str | Path, recording: GloveRecording) -> Non
         for t, row in zip(recording.times, recording.raw):
             cells = [str(int(x)) for x in row] if integral else [repr(float(x)) for x in row]
             w.writerow([f"{t:.6f}", *cells])
+
+
+# ---------------------------------------------------------------------------------------------
+# Vectorised CSV reading: the rules of the reader above, without a Python loop per row.
+
+_POW10 = 10.0 ** np.arange(16)
+_CSV_CHUNK_BYTES = 1 << 21
+"""Bytes parsed at a time: bounds the temporary arrays (about 10 bytes each per input byte)."""
+
+
+def _parse_numbers(chunk: bytes, n_cols: int) -> np.ndarray | None:
+    """Parse CSV rows of plain decimal numbers (``-12``, ``3.25``, ``+.5``) with array
+    operations; ``None`` where anything else occurs (exponents, ``nan``, a wrong column
+    count, empty cells), for the row-by-row parser to explain.
+
+    Each digit's place value comes from how many digits follow it in its cell; a cell's
+    value is the sum of its digits times their place values, divided by ten to the number of
+    digits after its point: exact integer arithmetic below 2**53, then one correctly rounded
+    division, the same double as ``float(cell)``.
+    """
+    for junk in (b"\r", b" ", b"\t"):  # bytes.find runs at memory speed; most files have none
+        if junk in chunk:
+            chunk = chunk.replace(junk, b"")
+    while b"\n\n" in chunk:
+        chunk = chunk.replace(b"\n\n", b"\n")
+    chunk = chunk.lstrip(b"\n")
+    if not chunk:
+        return np.zeros((0, n_cols))
+    if not chunk.endswith(b"\n"):
+        chunk += b"\n"
+    n_rows, n_commas = chunk.count(b"\n"), chunk.count(b",")
+    n_fields = n_rows + n_commas
+    if n_commas != n_rows * (n_cols - 1):
+        return None
+    b = np.frombuffer(chunk, dtype=np.uint8)
+    code = b - np.uint8(48)  # digits 0..9; wraps above 9 for every byte below '0'
+    digit = code <= 9
+    n_dots, n_minus, n_plus = chunk.count(b"."), chunk.count(b"-"), chunk.count(b"+")
+    n_digits = int(np.count_nonzero(digit))
+    if n_digits + n_dots + n_minus + n_plus + n_fields != b.size:
+        return None  # some other character: an exponent, nan, a letter
+    ends = np.flatnonzero((code == np.uint8(10 - 48 + 256)) | (code == np.uint8(44 - 48 + 256)))
+    kinds = (b[ends] == 10).reshape(n_rows, n_cols)
+    if not kinds[:, -1].all() or kinds[:, :-1].any():
+        return None  # a row with the commas in the wrong places
+    dig_cum = np.cumsum(digit, dtype=np.int32)
+    nd = np.diff(dig_cum[ends], prepend=0)
+    if nd.min() == 0 or nd.max() > 15:
+        return None
+    first = np.cumsum(nd) - nd
+    di = np.flatnonzero(digit)
+    place = np.repeat(first + nd - 1, nd) - np.arange(n_digits)
+    value = np.add.reduceat(code[di] * _POW10[place], first)
+    starts = np.r_[0, ends[:-1] + 1]
+    if n_dots:
+        at = np.flatnonzero(b == 46)
+        f = np.searchsorted(ends, at)
+        if np.unique(f).size != f.size:
+            return None  # two points in a cell
+        value[f] /= _POW10[dig_cum[ends[f]] - dig_cum[at]]
+    if n_minus or n_plus:
+        at = np.flatnonzero((b == 45) | (b == 43))
+        f = np.searchsorted(ends, at)
+        if not np.array_equal(at, starts[f]):
+            return None  # a sign that is not a cell's first character
+        value[f[b[at] == 45]] *= -1.0
+    return value.reshape(n_rows, n_cols)
+
+
+def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> GloveRecording:
+    """Parse the text of a CSV recording (the format of this module's docstring).
+
+    The same rules as the file reader: a header ``time,...`` naming the layout's sensors in
+    any order (or exactly as many unnamed columns), finite values, time strictly increasing,
+    raw values within the glove's range, blank lines skipped, a UTF-8 byte-order mark
+    accepted. The body is parsed in chunks of about 2 MB with array operations
+    (:func:`_parse_numbers`); only a chunk that holds something else (an exponent, ``nan``,
+    a bad row) goes through the row-by-row parser, which names the row and column.
+
+    Args:
+        text: the file's text.
+        layout: the glove layout that says which sensors to expect.
+        source: the file name, for messages.
+
+    Raises:
+        ConfigError: a bad header, row or value (file, row and column named).
+    """
+    text = text.removeprefix("\ufeff")
+    head_end = text.find("\n")
+    head_line = text if head_end < 0 else text[:head_end]
+    header = [h.strip() for h in next(csv.reader([head_line]), [])] if head_line.strip() else []
+    if not header:
+        raise ConfigError(f"{source}: empty file, expected a header row 'time,<sensors...>'")
+    if header[0] != "time":
+        raise ConfigError(f"{source}: row 1, column 1: expected 'time', got {header[:1]!r}")
+    names = header[1:]
+    n_sensors = len(layout.sensors)
+    if set(names) & set(layout.sensors):
+        missing = [s for s in layout.sensors if s not in names]
+        extra = [s for s in names if s not in layout.sensors]
+        if missing or extra:
+            raise ConfigError(
+                f"{source}: row 1: columns do not match glove layout {layout.name!r}: "
+                f"missing {missing}, unknown {extra}"
+            )
+        order = [names.index(s) for s in layout.sensors]
+    elif len(names) == n_sensors:
+        order = list(range(n_sensors))
+    else:
+        raise ConfigError(
+            f"{source}: row 1: {len(names)} value columns, but glove layout {layout.name!r} has "
+            f"{n_sensors} sensors (name the columns after the sensors or give exactly {n_sensors})"
+        )
+    body = b"" if head_end < 0 else text[head_end + 1 :].encode("utf-8")
+    parts, pos, row0 = [], 0, 2
+    while pos < len(body):
+        end = body.find(b"\n", pos + _CSV_CHUNK_BYTES)
+        end = len(body) if end < 0 else end + 1
+        chunk = body[pos:end]
+        block = _parse_numbers(chunk, len(header))
+        if block is None:
+            block = _parse_rows(chunk.decode("utf-8"), header, source, row0)
+        parts.append(block)
+        row0 += block.shape[0]
+        pos = end
+    data = np.concatenate(parts) if parts else np.zeros((0, len(header)))
+    if data.shape[0] == 0:
+        raise ConfigError(f"{source}: no data rows after the header")
+    times = data[:, 0]
+    steps = np.flatnonzero(np.diff(times) <= 0)
+    if steps.size:
+        i = int(steps[0]) + 1
+        raise ConfigError(
+            f"{source}: row {i + 2}, column 'time': {times[i]!r} does not increase "
+            f"(previous {times[i - 1]!r})"
+        )
+    raw = data[:, 1:][:, order]
+    out_of_range = np.argwhere((raw < 0) | (raw > layout.raw_max))
+    if out_of_range.size:
+        i, j = out_of_range[0]
+        raise ConfigError(
+            f"{source}: row {i + 2}, column {layout.sensors[j]!r}: raw value {raw[i, j]!r} outside "
+            f"0..{layout.raw_max} for a {layout.raw_bits}-bit glove"
+        )
+    return GloveRecording(np.ascontiguousarray(times), np.ascontiguousarray(raw), tuple(layout.sensors), source)
+
+
+def _parse_rows(text: str, header: list[str], source: str, row0: int) -> np.ndarray:
+    """Row-by-row parse of one chunk (the exact reader's rules and messages); ``row0`` is the
+    file row number of the chunk's first non-blank row."""
+    body = [r for r in csv.reader(text.splitlines()) if any(c.strip() for c in r)]
+    data = np.empty((len(body), len(header)))
+    for i, row in enumerate(body):
+        if len(row) != len(header):
+            raise ConfigError(f"{source}: row {i + row0}: {len(row)} columns, header has {len(header)}")
+        for j, cell in enumerate(row):
+            try:
+                data[i, j] = float(cell)
+            except ValueError:
+                raise ConfigError(
+                    f"{source}: row {i + row0}, column {header[j]!r}: not a number: {cell!r}"
+                ) from None
+    bad = np.argwhere(~np.isfinite(data))
+    if bad.size:
+        i, j = bad[0]
+        raise ConfigError(f"{source}: row {i + row0}, column {header[j]!r}: not finite: {data[i, j]!r}")
+    return data
