@@ -73,7 +73,7 @@ def estimate_period(
         raise NoRepetition("the glove signal has no repeating pattern (no autocorrelation peak)")
     best = peaks[np.argmax(seg[peaks])]
     # the first peak near the best one's height: a multiple of the period scores as high
-    first = next(p for p in peaks if seg[p] >= 0.85 * seg[best])
+    first = next(p for p in peaks if seg[p] >= 0.7 * seg[best])
     return float((lo + first) / rate), float(seg[first])
 
 
@@ -224,7 +224,14 @@ def segment_self_scaling(
     if best is None:
         raise NoRepetition("no meta motion occurs three times or more: nothing repeats")
     cand, sigma, gist, report, act, cost = best[1]
-    cuts = _align_to_onsets(np.asarray(cand.boundaries), _speed(raw, cols, rate), period, rate)
+    speed = _speed(raw, cols, rate)
+    cuts = _align_to_onsets(np.asarray(cand.boundaries), speed, period, rate)
+    # a cut followed by far less motion than the others starts no cycle (a stray motion
+    # before the first or after the last cycle)
+    span = max(1, int(round(0.6 * period * rate)))
+    c = np.concatenate(([0.0], np.cumsum(speed)))
+    mass = np.array([c[min(b + span, speed.size)] - c[b] for b in cuts])
+    cuts = [b for b, m in zip(cuts, mass) if m >= 0.35 * np.median(mass)]
     return ScaledSegmentation(
         tuple(cuts), tuple(float(times[b]) for b in cuts), period, strength, float(sigma),
         cand.finger, cand.label, cost, gist, report,
