@@ -212,15 +212,24 @@ def _old_reader(text):
 def test_vectorised_csv_reader_matches_float_of_each_cell():
     rng = np.random.default_rng(1)
     n = 500
-    times = np.cumsum(rng.uniform(0.001, 0.1, n))
+    times = np.round(np.cumsum(rng.uniform(0.001, 0.1, n)), 6)
     raw = rng.integers(0, 256, (n, 22)).astype(float)
     raw[::7, 3] = rng.uniform(0, 255, n)[::7].round(4)
     lines = ["time," + ",".join(LAYOUT.sensors)]
-    lines += [f"{ti!r}," + ",".join(f"{v:g}" for v in r) for ti, r in zip(times, raw)]
+    lines += [f"{ti:.6f}," + ",".join(f"{v:g}" for v in r) for ti, r in zip(times, raw)]
     text = "\ufeff" + "\r\n".join(lines[:200]) + "\r\n\r\n" + "\n".join(lines[200:]) + "\n"
+    from handio.recordings import _parse_numbers
+
+    body = text.split("\n", 1)[1].encode()
+    assert _parse_numbers(body, 23) is not None  # the array path, not the row-by-row one
     rec = parse_glove_csv(text, LAYOUT, "x.csv")
     ref = _old_reader(text.lstrip("\ufeff"))
     assert np.array_equal(rec.times, ref[:, 0]) and np.array_equal(rec.raw, ref[:, 1:])
+    # 17 significant digits and exponents go through the row-by-row parser, same values
+    text2 = text.replace(",1,", ",1e0,")
+    assert "1e0" in text2
+    rec2 = parse_glove_csv(text2, LAYOUT, "x.csv")
+    assert np.array_equal(rec2.raw, rec.raw)
 
 
 @pytest.mark.parametrize(
