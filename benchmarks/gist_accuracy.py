@@ -1,99 +1,128 @@
-"""Accuracy of the action gist and the periodic segmentation on the synthetic set (JSON)."""
+"""Accuracy of the action gist and the periodic segmentation, cross-validated (JSON).
+
+Three generators, each from a different description of data-glove behaviour:
+
+* ``synth`` (:mod:`gist.synth`, the project's own): minimum-jerk strokes, a CyberGlove 22
+  with gap abduction sensors, 8 bits, steady tremor, twitches, touch jumps. **Every default
+  of** :class:`gist.units.GistSettings` **and of the self-scaling segmentation was chosen on
+  this generator only** (``tuned_on`` in the output).
+* ``tremor`` (:mod:`gist.synth_glove_tremor`): another make of glove (20 sensors, another
+  wire order, own abduction sensors, reversed sensors), skewed bell velocities with speed
+  varying within a motion, tremor bursts, hysteresis, drift; 8 bits.
+* ``contact`` (:mod:`gist.synth_glove_contact`): 12 bits, sensors grouped by joint type,
+  cross-talk between flexion and abduction sensors, trapezoidal velocities, touch jumps
+  with creep, twitches, 1.5-3 counts of noise.
+
+Per generator and rate (15, 30, 60, 120 Hz): frame agreement (exact and with 2 frames of
+tolerance either side of each true label change), for the defaults and for ``--best``
+(:meth:`GistSettings.best`); segmentation without a scale given
+(:func:`gist.segmentation_scale.segment_self_scaling`): miss, exceed (0.4 s window) and
+median boundary error, and for comparison Algorithm 1 alone at the old setting (sigma 5
+frames, the thesis's default). Truth idle runs shorter than ``L_idle_min`` (0.75 s) are not
+idle motions (:meth:`gist.synth.SyntheticDemo.truth_for`).
+
+Run: ``python benchmarks/gist_accuracy.py > accuracy.json`` (a few minutes); ``--quick``
+takes the rates 15 and 60 only.
+"""
 
 import json
+import sys
+import time
 
 import numpy as np
-import ruptures as rpt
 
-from gist.action import FINGERS, GistParams, extract_action_gist
-from gist.segmentation import evaluate_segmentation, fuse_with_tactile, segment_periodic, tactile_segmentations
-from gist.synth import PERIODIC_SCENARIOS, generate
+from gist import synth, synth_glove_contact, synth_glove_tremor
+from gist.action import GistParams, extract_action_gist
+from gist.evaluation import boundary_score, frame_agreement
+from gist.segmentation import segment_periodic
+from gist.segmentation_scale import segment_self_scaling
+from gist.units import TUNED_ON, GistSettings, extract
 from handio.gloves import load_glove_layout
 
-CM = load_glove_layout("cyberglove_22").channel_map()
+CM22 = load_glove_layout("cyberglove_22").channel_map()
 GIST_SCENARIOS = ("screw_cap", "screw_cap_reverse", "star_prism", "ladle")
+SEED = 21  # the generators' seed for every figure here
 
 
-def agreement(demos, params):
-    """Frame agreement against the truth under the thesis's shortest idle motion for the
-    method (L_idle_min for method 2, sigma otherwise; SyntheticDemo.truth_for)."""
-    min_idle = params.idle_min_length if params.idle_method == 2 else params.sigma
-    exact, tol, kinetic = [], [], []
+def gist_set(gen: str, rate: float):
+    """Demonstrations for frame agreement (non-periodic and periodic) and the channel map."""
+    if gen == "synth":
+        demos = [d for sc in GIST_SCENARIOS for d in synth.generate(sc, seed=SEED, rate=rate)]
+        demos += [d for sc in synth.PERIODIC_SCENARIOS for d in synth.generate(sc, seed=SEED, rate=rate)]
+        return demos, CM22
+    mod = synth_glove_tremor if gen == "tremor" else synth_glove_contact
+    return mod.generate(SEED, rate, False, 8) + mod.generate(SEED + 1, rate, True, 4), mod.channel_map()
+
+
+def periodic_set(gen: str, rate: float):
+    """Periodic demonstrations with true cycle starts, and the channel map."""
+    if gen == "synth":
+        return [d for sc in synth.PERIODIC_SCENARIOS for d in synth.generate(sc, seed=SEED, rate=rate)], CM22
+    mod = synth_glove_tremor if gen == "tremor" else synth_glove_contact
+    return mod.generate(SEED + 1, rate, True, 8), mod.channel_map()
+
+
+def agreement(demos, cm, settings: GistSettings) -> dict:
+    exact, tol = [], []
     for d in demos:
-        g = extract_action_gist(d.raw, d.times, CM, params)
-        truth = d.truth_for(min_idle)
-        for f in FINGERS:
-            lab, gt = g.frame_labels(f), truth[f]
-            ok = lab == gt
-            near = np.zeros_like(ok)
-            bounds = np.flatnonzero(gt[1:] != gt[:-1]) + 1
-            for b in bounds:  # 2 frames of tolerance either side of a true boundary
-                near[max(0, b - 2): b + 2] = True
-            exact.append(ok)
-            tol.append(ok | near)
-            kinetic.append(ok[gt != 9])
-    cat = np.concatenate
-    return {"agreement": float(cat(exact).mean()), "agreement_tol2": float(cat(tol).mean()),
-            "kinetic_agreement": float(cat(kinetic).mean())}
+        g, report = extract(d.raw, d.times, cm, settings, d.raw_bits)
+        e, t = frame_agreement(g, d.truth_for(report["frames"]["idle_min_length"]))
+        exact.append(e)
+        tol.append(t)
+    return {"exact": round(float(np.concatenate(exact).mean()), 4),
+            "tolerance_2_frames": round(float(np.concatenate(tol).mean()), 4)}  # fmt: skip
 
 
-def ruptures_baseline(d, n_true):
-    """What a user would pick instead: PELT-free binary segmentation on the raw channels,
-    told the true number of cycles (an advantage the thesis's method does not get)."""
-    x = d.raw[:, :19].astype(float)
-    x = (x - x.mean(0)) / (x.std(0) + 1e-9)
-    bkps = rpt.Binseg(model="l2").fit(x).predict(n_bkps=max(1, n_true - 1))
-    return [0.0] + [float(d.times[b]) for b in bkps[:-1]]
+def _summary(scores) -> dict:
+    cycles = sum(s.cycles for s in scores)
+    miss, exceed = sum(s.miss for s in scores), sum(s.exceed for s in scores)
+    errors = [e for s in scores for e in s.errors_s if np.isfinite(e)]
+    return {"cycles": cycles, "miss": miss, "exceed": exceed,
+            "miss_plus_exceed_fraction": round((miss + exceed) / max(cycles, 1), 4),
+            "median_error_s": round(float(np.median(errors)), 4) if errors else None}  # fmt: skip
 
 
-def segmentation_table(sigma, idle):
-    rows = []
-    for name in PERIODIC_SCENARIOS:
-        for d in generate(name, seed=11):
-            g = extract_action_gist(d.raw, d.times, CM, GistParams(sigma=sigma, idle_method=idle))
-            seg = segment_periodic(g)
-            fused = fuse_with_tactile(seg.candidates, tactile_segmentations(d.contact))
-            row = {"scenario": name}
-            for method, times in (("glove", d.times[list(seg.boundaries)]),
-                                  ("fusion", d.times[list(fused.boundaries)]),
-                                  ("ruptures_binseg", ruptures_baseline(d, d.cycle_starts.size))):
-                s = evaluate_segmentation(times, d.cycle_starts)
-                row[method] = {"repeat": s.repeat, "miss": s.miss, "exceed": s.exceed,
-                               "errors_s": [round(e, 3) for e in s.errors_s]}
-            rows.append(row)
-    summary = {}
-    for method in ("glove", "fusion", "ruptures_binseg"):
-        rep = sum(r[method]["repeat"] for r in rows)
-        me = sum(r[method]["miss"] + r[method]["exceed"] for r in rows)
-        errs = [e for r in rows for e in r[method]["errors_s"]]
-        summary[method] = {"repeat": rep, "miss": sum(r[method]["miss"] for r in rows),
-                           "exceed": sum(r[method]["exceed"] for r in rows),
-                           "miss_plus_exceed_fraction": me / rep,
-                           "median_error_s": float(np.median(errs)) if errs else None,
-                           "fraction_errors_under_0.2s": float(np.mean(np.array(errs) < 0.2)) if errs else None}
-    return rows, summary
+def segmentation(demos, cm, settings: GistSettings) -> dict:
+    auto, old = [], []
+    for d in demos:
+        try:
+            found = segment_self_scaling(d.raw, d.times, cm, settings, d.raw_bits).times_s
+        except ValueError:
+            found = ()
+        auto.append(boundary_score(found, d.cycle_starts))
+        g = extract_action_gist(d.raw, d.times, cm, GistParams(sigma=5.0), d.raw_bits)
+        try:
+            old_found = d.times[list(segment_periodic(g).boundaries)]
+        except ValueError:
+            old_found = ()
+        old.append(boundary_score(old_found, d.cycle_starts))
+    return {"self_scaling": _summary(auto), "algorithm1_sigma_5_frames": _summary(old)}
 
 
-def main():
-    out = {"action_gist": {}, "segmentation": {}}
-    demos = [d for sc in GIST_SCENARIOS for d in generate(sc, seed=21)]
-    periodic_demos = [d for sc in PERIODIC_SCENARIOS for d in generate(sc, seed=21)]
-    # "thesis": the literal defaults; "best": GistParams.best (quantisation-aware stillness).
-    for setting, make in (("thesis", GistParams), ("best", GistParams.best)):
-        for idle in (1, 2, 3):
-            for sigma in (2, 3, 5, 10):
-                p = make(sigma=sigma, idle_method=idle)
-                out["action_gist"][f"{setting}_idle{idle}_sigma{sigma}"] = {
-                    "gist_scenarios": agreement(demos, p),
-                    "periodic_scenarios": agreement(periodic_demos, p),
-                    "all": agreement(demos + periodic_demos, p)}
-    for idle in (1, 2, 3):
-        for sigma in (2, 3, 5):
-            rows, summary = segmentation_table(sigma, idle)
-            out["segmentation"][f"idle{idle}_sigma{sigma}"] = summary
-            if (idle, sigma) == (2, 2):
-                out["segmentation_table_idle2_sigma2"] = rows
-    print(json.dumps(out, indent=1))
+def main() -> None:
+    rates = (15.0, 60.0) if "--quick" in sys.argv else (15.0, 30.0, 60.0, 120.0)
+    t0 = time.perf_counter()
+    out: dict = {
+        "tuned_on": TUNED_ON,
+        "defaults": GistSettings().__dict__,
+        "best": GistSettings.best().__dict__,
+        "generators": {},
+    }
+    for gen in ("synth", "tremor", "contact"):
+        per_rate = {}
+        for rate in rates:
+            demos, cm = gist_set(gen, rate)
+            pdemos, pcm = periodic_set(gen, rate)
+            per_rate[f"{rate:g}Hz"] = {
+                "agreement": {"defaults": agreement(demos, cm, GistSettings()),
+                              "best": agreement(demos, cm, GistSettings.best())},
+                "segmentation": {"defaults": segmentation(pdemos, pcm, GistSettings()),
+                                 "best": segmentation(pdemos, pcm, GistSettings.best())},
+                "demonstrations": len(demos), "periodic_demonstrations": len(pdemos),
+            }  # fmt: skip
+        out["generators"][gen] = {"used_for_tuning": gen == "synth", "rates": per_rate}
+    out["seconds"] = round(time.perf_counter() - t0, 1)
+    print(json.dumps(out, indent=1, default=list))
 
 
 if __name__ == "__main__":

@@ -320,6 +320,8 @@ def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) ->
     kernel = gaussian_kernel(sigma, truncate)
     n, cols = intensity.shape
     r = (kernel.size - 1) // 2
+    if r > _FFT_RADIUS and n > 4 * r:
+        return _influence_fft(intensity, kernel)
     block = max(64, 2 * r)
     band = np.zeros((block, block + 2 * r))
     for i in range(block):
@@ -339,10 +341,29 @@ def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) ->
     return out
 
 
+_FFT_RADIUS = 48
+"""Kernel radius, frames, above which :func:`mrf_influence` convolves by FFT: the banded
+product costs O(r) per frame, the FFT O(log r); at 100 Hz a sigma of 0.2 s is r = 80."""
+
+
+def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """Eq. 3.2 by overlap-add FFT convolution (float64). The FFT leaves rounding residue of
+    about 1e-16 of the largest value where the direct sum is exactly 0; values below 1e-13 of
+    the largest are therefore set to 0, so that "no evidence" (all zero) stays exact.
+    """
+    from scipy.signal import oaconvolve
+
+    r = (kernel.size - 1) // 2
+    out = oaconvolve(intensity, kernel[:, None], mode="full", axes=0)[r : r + intensity.shape[0]]
+    top = float(np.abs(out).max(initial=0.0))
+    out[out < 1e-13 * top] = 0.0
+    return out
+
+
 def labels_from_influence(p: np.ndarray) -> np.ndarray:
     """``argmax_j P[i, j]`` + 1 over the kinetic columns, idle where there is no evidence.
 
-    Labels whose influence is within a relative 1e-12 of the largest count as tied, and the
+    Labels whose influence is within a relative 1e-9 of the largest count as tied, and the
     first of them wins: a frame with a zero v3 or v4 matches two labels with equal intensity
     (Fig. 3.4), and the summation order of a matrix product must not break that tie.
     A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
@@ -352,7 +373,7 @@ def labels_from_influence(p: np.ndarray) -> np.ndarray:
         p: influence, frames x 8.
     """
     top = p.max(axis=1, keepdims=True)
-    labels = (np.argmax(p >= top * (1.0 - 1e-12), axis=1) + 1).astype(np.int8)
+    labels = (np.argmax(p >= top * (1.0 - 1e-9), axis=1) + 1).astype(np.int8)
     labels[top[:, 0] <= 0.0] = IDLE
     return labels
 
@@ -558,7 +579,6 @@ def extract_action_gist(
     if not np.all(np.isfinite(raw)):
         bad = np.argwhere(~np.isfinite(raw))[0]
         raise ValueError(f"raw[{bad[0]}, {bad[1]}] is not finite: {raw[bad[0], bad[1]]!r}")
-    per_finger = {}
     for finger, chans in channels.items():
         if len(chans) != 4:
             raise ValueError(f"channels[{finger!r}] must have 4 entries (v1..v4), got {len(chans)}")
@@ -568,14 +588,13 @@ def extract_action_gist(
                     f"channels[{finger!r}].v{k + 1}: column {chan[0]} out of range for "
                     f"{raw.shape[1]} sensors"
                 )
-        per_finger[finger] = finger_differences(raw, chans)
-    if not per_finger:
-        return ActionGist({}, raw.shape[0], params)
-    # one convolution for all fingers' label columns: the FFT set-up is paid once
-    intensity = np.hstack([single_similarity(v, params.eps) for _, v in per_finger.values()])
-    influence = mrf_influence(intensity, params.sigma, params.truncate)
+    # one finger at a time: the temporaries (x, v, I, P: frames x 4 or 8) of one finger
+    # only, so an hour at 100 Hz stays well under the memory of the raw array itself
     motions = {}
-    for k, (finger, (x, v)) in enumerate(per_finger.items()):
-        labels = label_finger(x, v, params, raw_bits, influence[:, 8 * k : 8 * k + 8])
+    for finger, chans in channels.items():
+        x, v = finger_differences(raw, chans)
+        influence = mrf_influence(single_similarity(v, params.eps), params.sigma, params.truncate)
+        labels = label_finger(x, v, params, raw_bits, influence)
+        del influence
         motions[finger] = motions_from_labels(finger, labels, x, times)
     return ActionGist(motions, raw.shape[0], params)

@@ -131,7 +131,8 @@ def _activity(gist: ActionGist) -> np.ndarray:
 def _speed(raw: np.ndarray, columns: Sequence[int], rate: float) -> np.ndarray:
     """How fast the hand moves at each frame: the summed absolute change per second of the
     smoothed finger channels, each in units of its own 90th percentile (so that no sensor's
-    gain dominates), clipped at 1 per channel."""
+    gain dominates), clipped at 1 per channel.
+    """
     x = gaussian_filter1d(np.asarray(raw, dtype=float)[:, list(columns)], 0.05 * rate, axis=0, mode="nearest")
     v = np.abs(np.gradient(x, axis=0)) * rate
     scale = np.quantile(v, 0.9, axis=0)
@@ -141,7 +142,8 @@ def _speed(raw: np.ndarray, columns: Sequence[int], rate: float) -> np.ndarray:
 
 def _onset(act: np.ndarray, after_w: int, before_w: int) -> np.ndarray:
     """Mean activity over the ``after_w`` frames from each frame on, minus the mean over the
-    ``before_w`` frames before it."""
+    ``before_w`` frames before it.
+    """
     c = np.concatenate(([0.0], np.cumsum(act)))
     i = np.arange(act.size)
     after = (c[np.minimum(i + after_w, act.size)] - c[i]) / after_w

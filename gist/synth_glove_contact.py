@@ -54,7 +54,7 @@ def _chan(f: str) -> tuple[tuple[str, int], ...]:
 
 
 def channel_map() -> dict[str, tuple[tuple[int, int], ...]]:
-    """finger -> (v1, v2, v3, v4) as (column, sign)."""
+    """Finger -> (v1, v2, v3, v4) as (column, sign)."""
     return {f: tuple((SENSORS_J22.index(s), sign) for s, sign in _chan(f)) for f in FINGERS}
 
 
@@ -64,14 +64,16 @@ def layout_dict() -> dict[str, object]:
         "name": "contact_glove_22",
         "raw_bits": 12,
         "sensors": list(SENSORS_J22),
-        "fingers": {f: {f"v{k + 1}": {"sensor": s, "sign": sign} for k, (s, sign) in enumerate(_chan(f))}
-                    for f in FINGERS},  # fmt: skip
+        "fingers": {
+            f: {f"v{k + 1}": {"sensor": s, "sign": sign} for k, (s, sign) in enumerate(_chan(f))} for f in FINGERS
+        },  # fmt: skip
     }
 
 
 def _trapezoid(tau: np.ndarray, cruise: float) -> np.ndarray:
     """Fraction done under a trapezoidal velocity: accelerate over ``(1 - cruise) / 2``, cruise,
-    brake over the same time."""
+    brake over the same time.
+    """
     ta = (1.0 - cruise) / 2
     vmax = 1.0 / (1.0 - ta)
     t = np.clip(tau, 0.0, 1.0)
@@ -157,7 +159,10 @@ def demo(rng: np.random.Generator, rate: float = 60.0, periodic: bool = False, n
     col = {s: i for i, s in enumerate(SENSORS_J22)}
     for f in _OTHERS:
         angle[:, col[f"dip_{f}"]], angle[:, col[f"pip_{f}"]], angle[:, col[f"mcp_{f}"]] = (
-            joint[f][:, 0], joint[f][:, 1], joint[f][:, 3])
+            joint[f][:, 0],
+            joint[f][:, 1],
+            joint[f][:, 3],
+        )
     th = joint["TH"]
     angle[:, col["th_ip"]], angle[:, col["th_mcp"]] = th[:, 0], th[:, 1]
     angle[:, col["th_rot"]], angle[:, col["th_abd"]] = th[:, 2], -th[:, 3]

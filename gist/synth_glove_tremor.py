@@ -43,7 +43,7 @@ _LABEL_DIR = {1: (-1, 1, 1), 2: (-1, -1, 1), 3: (-1, -1, -1), 4: (-1, 1, -1),
 
 
 def channel_map() -> dict[str, tuple[tuple[int, int], ...]]:
-    """finger -> (v1 DIP, v2 PIP, v3 abduction, v4 MCP) as (column, sign), for ``gist.action``."""
+    """Finger -> (v1 DIP, v2 PIP, v3 abduction, v4 MCP) as (column, sign), for ``gist.action``."""
     idx = {s: i for i, s in enumerate(SENSORS_20)}
     return {
         f: tuple((idx[f"{f}_{j}"], -1 if f"{f}_{j}" in _REVERSED else 1) for j in ("dip", "pip", "abd", "mcp"))
@@ -67,7 +67,8 @@ def layout_dict() -> dict[str, object]:
 
 def _profile(tau: np.ndarray, a: float, b: float, warp: float) -> np.ndarray:
     """Fraction of the motion done at normalised time ``tau``: a beta-shaped velocity under a
-    smooth, monotone time warp (speed varying within the motion)."""
+    smooth, monotone time warp (speed varying within the motion).
+    """
     t = np.clip(tau, 0.0, 1.0)
     t = t + warp * np.sin(2 * np.pi * t) / (2 * np.pi)
     return betainc(a, b, np.clip(t, 0.0, 1.0))

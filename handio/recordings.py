@@ -257,7 +257,8 @@ def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> Gl
 
 def _parse_rows(text: str, header: list[str], source: str, row0: int) -> np.ndarray:
     """Row-by-row parse of one chunk (the exact reader's rules and messages); ``row0`` is the
-    file row number of the chunk's first non-blank row."""
+    file row number of the chunk's first non-blank row.
+    """
     body = [r for r in csv.reader(text.splitlines()) if any(c.strip() for c in r)]
     data = np.empty((len(body), len(header)))
     for i, row in enumerate(body):
