@@ -15,7 +15,7 @@ Three generators, each from a different description of data-glove behaviour:
 
 Per generator and rate (15, 30, 60, 120 Hz): frame agreement (exact and with 2 frames of
 tolerance either side of each true label change), for the defaults and for ``--best``
-(:meth:`GistSettings.best`); segmentation without a scale given
+(:meth:`GistSettings.best`), and the exact agreement of each idle method; segmentation without a scale given
 (:func:`gist.segmentation_scale.segment_self_scaling`): miss, exceed (0.4 s window) and
 median boundary error, and for comparison Algorithm 1 alone at the old setting (sigma 5
 frames, the thesis's default). Truth idle runs shorter than ``L_idle_min`` (0.75 s) are not
@@ -118,6 +118,10 @@ def main() -> None:
                               "best": agreement(demos, cm, GistSettings.best())},
                 "segmentation": {"defaults": segmentation(pdemos, pcm, GistSettings()),
                                  "best": segmentation(pdemos, pcm, GistSettings.best())},
+                # §3.3.3's three idle methods under the otherwise default settings
+                "idle_methods": {
+                    str(m): agreement(demos, cm, GistSettings(idle_method=m))["exact"] for m in (1, 2, 3)
+                },
                 "demonstrations": len(demos), "periodic_demonstrations": len(pdemos),
             }  # fmt: skip
         out["generators"][gen] = {"used_for_tuning": gen == "synth", "rates": per_rate}
