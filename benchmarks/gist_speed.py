@@ -73,11 +73,13 @@ def old_row_reader(path: Path) -> np.ndarray:
 
 
 def cli_run(csv_path: Path, out: Path) -> dict:
-    """``handio gist extract`` in a child process: wall time, peak memory."""
+    """``handio gist extract`` in a child process: wall time, peak memory (the child's VmHWM,
+    its resident high-water mark; ``ru_maxrss`` would carry the parent's over the fork)."""
     code = (
         "import resource, sys, time; t = time.perf_counter(); from handio.cli import main; "
         "rc = main(sys.argv[1:]); dt = time.perf_counter() - t; "
-        "print(rc, dt, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+        "hwm = [ln.split()[1] for ln in open('/proc/self/status') if ln.startswith('VmHWM')][0]; "
+        "print(rc, dt, hwm)"
     )
     t0 = time.perf_counter()
     res = subprocess.run(

@@ -347,14 +347,18 @@ product costs O(r) per frame, the FFT O(log r); at 100 Hz a sigma of 0.2 s is r 
 
 
 def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
-    """Eq. 3.2 by overlap-add FFT convolution (float64). The FFT leaves rounding residue of
-    about 1e-16 of the largest value where the direct sum is exactly 0; values below 1e-13 of
-    the largest are therefore set to 0, so that "no evidence" (all zero) stays exact.
-    """
-    from scipy.signal import oaconvolve
+    """Eq. 3.2 by one FFT convolution per column block (float64, ``scipy.fft``). The FFT
+    leaves rounding residue of about 1e-16 of the largest value where the direct sum is
+    exactly 0; values below 1e-13 of the largest are therefore set to 0, so that "no
+    evidence" (all zero) stays exact."""
+    from scipy import fft
 
-    r = (kernel.size - 1) // 2
-    out = oaconvolve(intensity, kernel[:, None], mode="full", axes=0)[r : r + intensity.shape[0]]
+    n, r = intensity.shape[0], (kernel.size - 1) // 2
+    size = fft.next_fast_len(n + kernel.size - 1, real=True)
+    spectrum = fft.rfft(intensity, size, axis=0)
+    spectrum *= fft.rfft(kernel, size)[:, None]
+    out = fft.irfft(spectrum, size, axis=0)[r : r + n]
+    del spectrum
     top = float(np.abs(out).max(initial=0.0))
     out[out < 1e-13 * top] = 0.0
     return out

@@ -123,20 +123,19 @@ def measure_noise(raw: np.ndarray, columns: Sequence[int]) -> float:
     """Sensor noise, standard deviation in raw counts, from the second frame differences.
 
     White noise of standard deviation s gives second differences of standard deviation
-    ``s * sqrt(6)``, while a motion's second differences are small at every rate a glove
-    runs at; the median absolute value over all frames of the finger channels (most of which
-    are at rest or move smoothly) is therefore a robust noise estimate. A quantised glove
-    whose noise is below half a count reads 0.
+    ``s * sqrt(6)``, while a motion's second differences are small on most frames; a low
+    quantile of their absolute values over all frames, the median over the finger channels,
+    is therefore a robust noise estimate. A quantised glove whose noise is well below a
+    count reads (nearly) 0.
     """
     if raw.shape[0] < 3 or not columns:
         return 0.0
-    x = raw[:, list(columns)]
-    d2 = x[2:] - 2 * x[1:-1] + x[:-2]
     # the 30 % quantile of |d2| is 0.385 standard deviations for Gaussian noise; a low
     # quantile, because at a low frame rate a motion's second differences are large on
-    # many frames; interpolated, so that quantised values do not jump between whole counts
-    q = np.quantile(np.abs(d2), 0.30, axis=0)
-    return float(np.median(q / (0.3853 * np.sqrt(6.0))))
+    # many frames; interpolated, so that quantised values do not jump between whole counts.
+    # One column at a time: the temporaries stay one column long.
+    q = [np.quantile(np.abs(np.diff(raw[:, c], 2)), 0.30) for c in columns]
+    return float(np.median(q) / (0.3853 * np.sqrt(6.0)))
 
 
 def _frames(seconds: float, rate: float) -> int:
@@ -166,6 +165,7 @@ def resolve(
     rate = frame_rate(times)
     cols = sorted({c[0] for chans in channels.values() for c in chans if c is not None})
     noise = measure_noise(np.asarray(raw, dtype=float), cols)
+    # (one column at a time inside: an hour at 100 Hz is 63 MB of raw values already)
     still_counts = settings.still_counts
     smooth = settings.still_smooth_s * rate
     if still_counts is None:

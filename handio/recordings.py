@@ -44,12 +44,13 @@ class GloveRecording:
 
 def _read_csv(path: Path, layout: GloveLayout) -> GloveRecording:
     # vectorised (parse_glove_csv, at the end of this module); a UTF-8 byte-order mark is
-    # accepted; the text is read in one piece, the numbers are parsed in chunks
+    # accepted; the bytes are read in one piece (not decoded into a second copy), the
+    # numbers are parsed in chunks
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+        data = path.read_bytes()
+    except OSError as exc:
         raise ConfigError(f"{path}: cannot read the recording: {exc}") from None
-    return parse_glove_csv(text, layout, str(path))
+    return parse_glove_csv(data, layout, str(path))
 
 
 def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
@@ -177,7 +178,7 @@ def _parse_numbers(chunk: bytes, n_cols: int) -> np.ndarray | None:
     return value.reshape(n_rows, n_cols)
 
 
-def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> GloveRecording:
+def parse_glove_csv(text: str | bytes, layout: GloveLayout, source: str = "<csv>") -> GloveRecording:
     """Parse the text of a CSV recording (the format of this module's docstring).
 
     The same rules as the file reader: a header ``time,...`` naming the layout's sensors in
@@ -188,16 +189,21 @@ def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> Gl
     a bad row) goes through the row-by-row parser, which names the row and column.
 
     Args:
-        text: the file's text.
+        text: the file's text, or its UTF-8 bytes (read as bytes, a file is not held twice).
         layout: the glove layout that says which sensors to expect.
         source: the file name, for messages.
 
     Raises:
         ConfigError: a bad header, row or value (file, row and column named).
     """
-    text = text.removeprefix("\ufeff")
-    head_end = text.find("\n")
-    head_line = text if head_end < 0 else text[:head_end]
+    data_bytes = text if isinstance(text, bytes) else text.encode("utf-8")
+    del text
+    data_bytes = data_bytes.removeprefix(b"\xef\xbb\xbf")
+    head_end = data_bytes.find(b"\n")
+    try:
+        head_line = (data_bytes if head_end < 0 else data_bytes[:head_end]).decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{source}: row 1: not UTF-8 text: {exc}") from None
     header = [h.strip() for h in next(csv.reader([head_line]), [])] if head_line.strip() else []
     if not header:
         raise ConfigError(f"{source}: empty file, expected a header row 'time,<sensors...>'")
@@ -221,22 +227,32 @@ def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> Gl
             f"{source}: row 1: {len(names)} value columns, but glove layout {layout.name!r} has "
             f"{n_sensors} sensors (name the columns after the sensors or give exactly {n_sensors})"
         )
-    body = b"" if head_end < 0 else text[head_end + 1 :].encode("utf-8")
-    parts, pos, row0 = [], 0, 2
+    # the body is parsed in place (slicing a bytes object would copy it); the output arrays are allocated once (rows <= newlines + 1) and filled chunk by chunk,
+    # the raw columns straight into the layout's order: no list of blocks, no copies
+    body, start = data_bytes, (len(data_bytes) if head_end < 0 else head_end + 1)
+    rows_max = body.count(b"\n", start) + 1
+    times = np.empty(rows_max)
+    raw = np.empty((rows_max, n_sensors))
+    cols = np.asarray(order) + 1
+    pos, n = start, 0
     while pos < len(body):
         end = body.find(b"\n", pos + _CSV_CHUNK_BYTES)
         end = len(body) if end < 0 else end + 1
         chunk = body[pos:end]
         block = _parse_numbers(chunk, len(header))
         if block is None:
-            block = _parse_rows(chunk.decode("utf-8"), header, source, row0)
-        parts.append(block)
-        row0 += block.shape[0]
+            try:
+                block = _parse_rows(chunk.decode("utf-8"), header, source, n + 2)
+            except UnicodeDecodeError as exc:
+                raise ConfigError(f"{source}: after row {n + 1}: not UTF-8 text: {exc}") from None
+        times[n : n + block.shape[0]] = block[:, 0]
+        raw[n : n + block.shape[0]] = block[:, cols]
+        n += block.shape[0]
         pos = end
-    data = np.concatenate(parts) if parts else np.zeros((0, len(header)))
-    if data.shape[0] == 0:
+    del body, data_bytes
+    if n == 0:
         raise ConfigError(f"{source}: no data rows after the header")
-    times = data[:, 0]
+    times, raw = times[:n], raw[:n]
     steps = np.flatnonzero(np.diff(times) <= 0)
     if steps.size:
         i = int(steps[0]) + 1
@@ -244,7 +260,6 @@ def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> Gl
             f"{source}: row {i + 2}, column 'time': {times[i]!r} does not increase "
             f"(previous {times[i - 1]!r})"
         )
-    raw = data[:, 1:][:, order]
     out_of_range = np.argwhere((raw < 0) | (raw > layout.raw_max))
     if out_of_range.size:
         i, j = out_of_range[0]
@@ -252,7 +267,7 @@ def parse_glove_csv(text: str, layout: GloveLayout, source: str = "<csv>") -> Gl
             f"{source}: row {i + 2}, column {layout.sensors[j]!r}: raw value {raw[i, j]!r} outside "
             f"0..{layout.raw_max} for a {layout.raw_bits}-bit glove"
         )
-    return GloveRecording(np.ascontiguousarray(times), np.ascontiguousarray(raw), tuple(layout.sensors), source)
+    return GloveRecording(times, raw, tuple(layout.sensors), source)
 
 
 def _parse_rows(text: str, header: list[str], source: str, row0: int) -> np.ndarray:
