@@ -350,7 +350,8 @@ def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     """Eq. 3.2 by one FFT convolution per column block (float64, ``scipy.fft``). The FFT
     leaves rounding residue of about 1e-16 of the largest value where the direct sum is
     exactly 0; values below 1e-13 of the largest are therefore set to 0, so that "no
-    evidence" (all zero) stays exact."""
+    evidence" (all zero) stays exact.
+    """
     from scipy import fft
 
     n, r = intensity.shape[0], (kernel.size - 1) // 2

@@ -113,7 +113,9 @@ def _script(rng: np.random.Generator, periodic: bool, n_moves: int):
         plan = [cyc] * int(rng.integers(5, 9))
     else:
         plan = [[wave()] for _ in range(n_moves)]
-    motions, starts, t = [], [], rng.uniform(0.4, 1.2)
+    motions: list[tuple[str, int, float, float, bool]] = []
+    starts: list[float | None] = []
+    t = rng.uniform(0.4, 1.2)
     for cyc in plan:
         starts.append(None)
         pace = rng.lognormal(0.0, 0.25)
@@ -150,11 +152,11 @@ def demo(rng: np.random.Generator, rate: float = 60.0, periodic: bool = False, n
         joint[f] += prof[:, None] * amp
         spans.append((f, lab, i0, i1))
         if touch and i1 < n:  # the fingertip meets the object at the end of the closing
-            col = SENSORS_J22.index("th_ip" if f == "TH" else f"dip_{f}")
+            tip = SENSORS_J22.index("th_ip" if f == "TH" else f"dip_{f}")
             size = rng.uniform(1.0, 3.0)
             rise = np.clip((t - t[i1]) * rate / 2.0, 0.0, 1.0)
             creep = 1.0 - 0.5 * (1.0 - np.exp(-np.clip(t - t[i1], 0, None) / 0.5))
-            jumps[:, col] += size * rise * creep
+            jumps[:, tip] += size * rise * creep
     angle = np.zeros((n, len(SENSORS_J22)))
     col = {s: i for i, s in enumerate(SENSORS_J22)}
     for f in _OTHERS:
