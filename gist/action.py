@@ -347,28 +347,34 @@ product costs O(r) per frame, the FFT O(log r); at 100 Hz a sigma of 0.2 s is r 
 
 
 def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
-    """Eq. 3.2 by one FFT convolution per column block (float64, ``scipy.fft``). The FFT
-    leaves rounding residue of about 1e-16 of the largest value where the direct sum is
-    exactly 0; values below 1e-13 of the largest are therefore set to 0, so that "no
-    evidence" (all zero) stays exact.
+    """Eq. 3.2 by FFT convolution, in float32 (``scipy.fft``), frames x labels float32.
+
+    float32 halves the cost, and the labels need only the order of the influences: their
+    relative error, about 1e-7 of the largest value, is far below the differences that
+    decide a label; :func:`labels_from_influence` counts float32 influences within a
+    relative 1e-5 as tied. The FFT leaves rounding residue where the direct sum is exactly 0;
+    values below 1e-6 of the largest are therefore set to 0, so that "no evidence" (all
+    zero) stays exact.
     """
     from scipy import fft
 
     n, r = intensity.shape[0], (kernel.size - 1) // 2
     size = fft.next_fast_len(n + kernel.size - 1, real=True)
-    spectrum = fft.rfft(intensity, size, axis=0)
-    spectrum *= fft.rfft(kernel, size)[:, None]
-    out = fft.irfft(spectrum, size, axis=0)[r : r + n]
+    # transposed: each label's frames contiguous, the transform runs along memory
+    spectrum = fft.rfft(np.ascontiguousarray(intensity.T, dtype=np.float32), size, axis=-1)
+    spectrum *= fft.rfft(kernel.astype(np.float32), size)
+    out = fft.irfft(spectrum, size, axis=-1)[:, r : r + n].T
     del spectrum
     top = float(np.abs(out).max(initial=0.0))
-    out[out < 1e-13 * top] = 0.0
+    out[out < 1e-6 * top] = 0.0
     return out
 
 
 def labels_from_influence(p: np.ndarray) -> np.ndarray:
     """``argmax_j P[i, j]`` + 1 over the kinetic columns, idle where there is no evidence.
 
-    Labels whose influence is within a relative 1e-9 of the largest count as tied, and the
+    Labels whose influence is within a relative 1e-9 (float32 input: 1e-5) of the largest
+    count as tied, and the
     first of them wins: a frame with a zero v3 or v4 matches two labels with equal intensity
     (Fig. 3.4), and the summation order of a matrix product must not break that tie.
     A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
@@ -378,7 +384,8 @@ def labels_from_influence(p: np.ndarray) -> np.ndarray:
         p: influence, frames x 8.
     """
     top = p.max(axis=1, keepdims=True)
-    labels = (np.argmax(p >= top * (1.0 - 1e-9), axis=1) + 1).astype(np.int8)
+    rel = 1e-5 if p.dtype == np.float32 else 1e-9  # float32: the FFT path's rounding
+    labels = (np.argmax(p >= top * (1.0 - rel), axis=1) + 1).astype(np.int8)
     labels[top[:, 0] <= 0.0] = IDLE
     return labels
 
