@@ -93,6 +93,9 @@ class GistParams:
             than a count makes every frame "moving" at a high rate, where a still window
             holds many frames; smoothing over a fixed time keeps the test a speed threshold
             (``gist.units`` sets it from the rate).
+        trim_idle: methods 1 and 2: shrink each idle run to begin and end on a still frame
+            (:func:`trim_to_still`); off keeps the thesis-literal masks (and the gists the
+            learning stage was resolved on); ``gist.units`` turns it on.
     """
 
     sigma: float = 5.0
@@ -109,6 +112,7 @@ class GistParams:
     still_window: int = 1
     idle_channels: tuple[int, ...] = (1, 2, 3, 4)
     still_smooth: float = 0.0
+    trim_idle: bool = False
 
     def __post_init__(self) -> None:
         # JSON gives lists; keep the frozen dataclass hashable and comparable
@@ -373,7 +377,7 @@ def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
 def labels_from_influence(p: np.ndarray) -> np.ndarray:
     """``argmax_j P[i, j]`` + 1 over the kinetic columns, idle where there is no evidence.
 
-    Labels whose influence is within a relative 1e-9 (float32 input: 1e-5) of the largest
+    Labels whose influence is within a relative 1e-12 (float32 input: 1e-5) of the largest
     count as tied, and the
     first of them wins: a frame with a zero v3 or v4 matches two labels with equal intensity
     (Fig. 3.4), and the summation order of a matrix product must not break that tie.
@@ -384,7 +388,7 @@ def labels_from_influence(p: np.ndarray) -> np.ndarray:
         p: influence, frames x 8.
     """
     top = p.max(axis=1, keepdims=True)
-    rel = 1e-5 if p.dtype == np.float32 else 1e-9  # float32: the FFT path's rounding
+    rel = 1e-5 if p.dtype == np.float32 else 1e-12  # float32: the FFT path's rounding
     labels = (np.argmax(p >= top * (1.0 - rel), axis=1) + 1).astype(np.int8)
     labels[top[:, 0] <= 0.0] = IDLE
     return labels
@@ -438,13 +442,15 @@ def trim_to_still(mask: np.ndarray, still: np.ndarray) -> np.ndarray:
 
 
 def idle_mask_sliding_window(
-    still: np.ndarray, window: int, threshold1: float, min_length: float
+    still: np.ndarray, window: int, threshold1: float, min_length: float, trim: bool = False
 ) -> np.ndarray:
     """Method 1 (Eq. 3.4): idle where more than ``threshold1 * window`` frames of the window
     centred on the frame are still; merged idle runs shorter than ``min_length`` (sigma) frames
     are dropped.
     """
-    mask = trim_to_still(_window_sum(still.astype(float), window) > threshold1 * window, still)
+    mask = _window_sum(still.astype(float), window) > threshold1 * window
+    if trim:
+        mask = trim_to_still(mask, still)
     starts, ends = _runs(mask)
     for s, e in zip(starts, ends):
         if mask[s] and e - s + 1 < min_length:
@@ -452,7 +458,9 @@ def idle_mask_sliding_window(
     return mask
 
 
-def idle_mask_neighbourhood(still: np.ndarray, min_length: int, threshold2: float) -> np.ndarray:
+def idle_mask_neighbourhood(
+    still: np.ndarray, min_length: int, threshold2: float, trim: bool = False
+) -> np.ndarray:
     """Method 2 (Eq. 3.5): a frame is idle when some neighbourhood of ``min_length`` frames
     containing it has a non-idle fraction ``1 - r_idle`` of at most ``threshold2``.
 
@@ -468,7 +476,8 @@ def idle_mask_neighbourhood(still: np.ndarray, min_length: int, threshold2: floa
     cover = np.concatenate(([0], np.cumsum(ok)))
     starts_lo = np.clip(np.arange(n) - min_length + 1, 0, ok.size)
     starts_hi = np.clip(np.arange(n) + 1, 0, ok.size)
-    return trim_to_still((cover[starts_hi] - cover[starts_lo]) > 0, still)
+    mask = (cover[starts_hi] - cover[starts_lo]) > 0
+    return trim_to_still(mask, still) if trim else mask
 
 
 def small_amplitude_to_idle(labels: np.ndarray, x: np.ndarray, threshold: float) -> np.ndarray:
@@ -532,9 +541,10 @@ def label_finger(
         xi = gaussian_filter1d(xi, params.still_smooth, axis=0, mode="nearest", truncate=3.0)
     still = still_frames(xi, params.zero_tolerance, params.still_window)
     if params.idle_method == 1:
-        labels[idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma)] = IDLE
+        mask = idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma, params.trim_idle)
+        labels[mask] = IDLE
     elif params.idle_method == 2:
-        labels[idle_mask_neighbourhood(still, params.idle_min_length, params.threshold2)] = IDLE
+        labels[idle_mask_neighbourhood(still, params.idle_min_length, params.threshold2, params.trim_idle)] = IDLE
     threshold3 = params.threshold3_deg * params.counts_per_degree_for(raw_bits)
     return small_amplitude_to_idle(labels, x, threshold3)
 

@@ -190,6 +190,7 @@ def resolve(
         still_window=_frames(still_s, rate),
         idle_channels=settings.idle_channels,
         still_smooth=smooth if smooth >= 0.5 else 0.0,
+        trim_idle=True,
     )
     report = {
         "rate_hz": rate,
