@@ -11,6 +11,9 @@ Pipeline per finger (thesis §3.3):
 4. a second pass for idle motion (label 9) by one of the three methods of §3.3.3;
 5. runs of equal labels become :class:`MetaMotion` s.
 
+Durations here count frames, as the thesis does for its 20 fps glove; :mod:`gist.units` states
+them in seconds and degrees and derives the frame counts from a recording's rate and noise.
+
 Everything here is pure numpy/scipy on arrays; the glove layout arrives as a plain channel map
 (``handio.gloves.GloveLayout.channel_map()``), so this module knows nothing of files.
 """
@@ -26,10 +29,19 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy.ndimage import gaussian_filter1d
 
+from gist.idle import (  # noqa: F401  (the idle pass of §3.3.3, re-exported here)
+    IDLE,
+    _runs,
+    idle_mask_neighbourhood,
+    idle_mask_sliding_window,
+    small_amplitude_to_idle,
+    still_frames,
+    trim_to_still,
+)
+
 FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
 """Finger codes in thesis order: thumb, first (index), middle, ring, little."""
 
-IDLE = 9
 KINETIC_LABELS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
 REVERSE_PAIRS: dict[int, int] = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4, 9: 9}
 """Reverse meta motion of each label (§3.4.3): 1<->7, 2<->8, 3<->5, 4<->6; idle stays idle."""
@@ -399,119 +411,6 @@ def kinetic_labels(v: np.ndarray, sigma: float, eps: float = 0.05, truncate: flo
     :func:`labels_from_influence` for ties and frames without evidence.
     """
     return labels_from_influence(mrf_influence(single_similarity(v, eps), sigma, truncate))
-
-
-def _runs(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Start and end (inclusive) frame of each run of equal values."""
-    if labels.size == 0:
-        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    change = np.flatnonzero(labels[1:] != labels[:-1]) + 1
-    starts = np.concatenate(([0], change))
-    ends = np.concatenate((change - 1, [labels.size - 1]))
-    return starts, ends
-
-
-def _window_sum(a: np.ndarray, width: int) -> np.ndarray:
-    """Sum of ``a`` over the window of ``width`` frames centred on each frame (zero-padded)."""
-    c = np.concatenate(([0.0], np.cumsum(a, dtype=float)))
-    lo = np.clip(np.arange(a.size) - width // 2, 0, a.size)
-    hi = np.clip(lo + width, 0, a.size)
-    return c[hi] - c[lo]
-
-
-def trim_to_still(mask: np.ndarray, still: np.ndarray) -> np.ndarray:
-    """Shrink each idle run of ``mask`` so that it begins and ends on a still frame.
-
-    Methods 1 and 2 tolerate a fraction of moving frames inside an idle section (§3.3.3:
-    "permit small deviations"); without this step that tolerance also eats up to that
-    fraction of a window into the motions on either side, whose first frames then read idle.
-    An idle section is a cluster of steady values, so it ends where the steady values end.
-    """
-    out = mask.copy()
-    starts, ends = _runs(mask)
-    for s, e in zip(starts.tolist(), ends.tolist()):
-        if not mask[s]:
-            continue
-        inside = np.flatnonzero(still[s : e + 1])
-        if inside.size == 0:
-            out[s : e + 1] = False
-            continue
-        out[s : s + inside[0]] = False
-        out[s + inside[-1] + 1 : e + 1] = False
-    return out
-
-
-def idle_mask_sliding_window(
-    still: np.ndarray, window: int, threshold1: float, min_length: float, trim: bool = False
-) -> np.ndarray:
-    """Method 1 (Eq. 3.4): idle where more than ``threshold1 * window`` frames of the window
-    centred on the frame are still; merged idle runs shorter than ``min_length`` (sigma) frames
-    are dropped.
-    """
-    mask = _window_sum(still.astype(float), window) > threshold1 * window
-    if trim:
-        mask = trim_to_still(mask, still)
-    starts, ends = _runs(mask)
-    for s, e in zip(starts, ends):
-        if mask[s] and e - s + 1 < min_length:
-            mask[s : e + 1] = False
-    return mask
-
-
-def idle_mask_neighbourhood(
-    still: np.ndarray, min_length: int, threshold2: float, trim: bool = False
-) -> np.ndarray:
-    """Method 2 (Eq. 3.5): a frame is idle when some neighbourhood of ``min_length`` frames
-    containing it has a non-idle fraction ``1 - r_idle`` of at most ``threshold2``.
-
-    "Expand its neighbours" is read as: any window of ``L_idle_min`` frames through the frame
-    may qualify, so idle runs are at least ``L_idle_min`` long and tolerate isolated noise.
-    """
-    n = still.size
-    if n < min_length:
-        return np.zeros(n, dtype=bool)
-    c = np.concatenate(([0.0], np.cumsum(~still, dtype=float)))
-    ok = (c[min_length:] - c[:-min_length]) <= threshold2 * min_length + 1e-9
-    # frame i is covered by the windows starting at i-L+1 .. i
-    cover = np.concatenate(([0], np.cumsum(ok)))
-    starts_lo = np.clip(np.arange(n) - min_length + 1, 0, ok.size)
-    starts_hi = np.clip(np.arange(n) + 1, 0, ok.size)
-    mask = (cover[starts_hi] - cover[starts_lo]) > 0
-    return trim_to_still(mask, still) if trim else mask
-
-
-def small_amplitude_to_idle(labels: np.ndarray, x: np.ndarray, threshold: float) -> np.ndarray:
-    """Method 3 (§3.3.3): kinetic runs whose every channel varies less than ``threshold``
-    (max - min over the run, raw counts) become idle. Returns a new label array.
-    """
-    starts, ends = _runs(labels)
-    if starts.size == 0:
-        return labels.copy()
-    spread = np.maximum.reduceat(x, starts, axis=0) - np.minimum.reduceat(x, starts, axis=0)
-    to_idle = np.all(spread < threshold, axis=1)
-    return np.where(np.repeat(to_idle, ends - starts + 1), np.int8(IDLE), labels).astype(labels.dtype)
-
-
-def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray:
-    """Frames at which every channel is still: its values over frames ``i - window .. i``
-    span at most ``tolerance`` raw counts (frame 0 compares with itself only).
-
-    With ``window = 1`` this is ``|v_i^k| <= tolerance`` for every k, the thesis's ``v = 0``
-    at ``tolerance = 0`` (Eq. 3.4's condition).
-
-    Args:
-        x: signed channel values, frames x channels (raw counts).
-        tolerance: largest span that counts as still, counts.
-        window: frames looked back, >= 1.
-    """
-    if window == 1:
-        v = np.abs(np.diff(x, axis=0))
-        return np.concatenate(([True], np.all(v <= tolerance, axis=1)))
-    hi, lo = x.copy(), x.copy()
-    for lag in range(1, window + 1):
-        np.maximum(hi[lag:], x[:-lag], out=hi[lag:])
-        np.minimum(lo[lag:], x[:-lag], out=lo[lag:])
-    return np.all(hi - lo <= tolerance, axis=1)
 
 
 def label_finger(

@@ -255,3 +255,20 @@ def test_settings_reject_bad_values():
     with pytest.raises(ValueError, match="sigma_s"):
         GistSettings(sigma_s=0)
     assert replace(GistSettings(), idle_method=1).idle_method == 1
+
+
+def test_idle_runs_end_where_the_steady_values_end():
+    # a rest, then a steady closing of 3 counts a frame: method 2's tolerance (10 % of
+    # L_idle_min moving) would let the idle run reach into the motion; trimmed, it stops at
+    # the last still frame
+    n = 80
+    raw = np.full((n, 22), 100.0)
+    raw[40:, 5] += 3 * np.arange(n - 40)
+    raw[40:, 6] += 2 * np.arange(n - 40)
+    t = np.arange(n) / 20
+    plain = GistParams(sigma=3, idle_method=2, idle_channels=(1, 2, 4))
+    lab = extract_action_gist(raw, t, CM, plain).frame_labels("FF")
+    trimmed = extract_action_gist(raw, t, CM, replace(plain, trim_idle=True)).frame_labels("FF")
+    # frame 41 is the first that moves
+    assert (lab[41:43] == 9).any()  # the untrimmed idle run eats the first moving frames
+    assert (trimmed[:41] == 9).all() and (trimmed[41:] != 9).all()
