@@ -7,6 +7,7 @@ durations count frames (:mod:`gist.units` turns seconds into frames).
 from __future__ import annotations
 
 import numpy as np
+from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 IDLE = 9
 """The idle meta motion's label (Fig. 3.1)."""
@@ -118,10 +119,10 @@ def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray
     if window == 1:
         v = np.abs(np.diff(x, axis=0))
         return np.concatenate(([True], np.all(v <= tolerance, axis=1)))
-    hi, lo = x.copy(), x.copy()
-    for lag in range(1, window + 1):
-        np.maximum(hi[lag:], x[:-lag], out=hi[lag:])
-        np.minimum(lo[lag:], x[:-lag], out=lo[lag:])
+    # running max and min over the trailing window i - window .. i (O(n) whatever the
+    # window); "nearest" padding repeats frame 0, so frame 0 compares with itself only
+    hi = maximum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2)
+    lo = minimum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2)
     return np.all(hi - lo <= tolerance, axis=1)
 
 

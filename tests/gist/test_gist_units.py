@@ -8,6 +8,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gist import synth, synth_glove_contact, synth_glove_tremor
 from gist.action import GistParams, extract_action_gist
@@ -272,3 +274,13 @@ def test_idle_runs_end_where_the_steady_values_end():
     # frame 41 is the first that moves
     assert (lab[41:43] == 9).any()  # the untrimmed idle run eats the first moving frames
     assert (trimmed[:41] == 9).all() and (trimmed[41:] != 9).all()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 60), st.integers(1, 25), st.integers(0, 10_000))
+def test_stillness_is_the_span_over_the_trailing_window(n, window, seed):
+    from gist.idle import still_frames
+
+    x = np.round(np.random.default_rng(seed).normal(0, 1, (n, 3)) * 2)
+    spans = np.array([np.ptp(x[max(0, i - window) : i + 1], axis=0).max() for i in range(n)])
+    assert np.array_equal(still_frames(x, 1.0, window), spans <= 1.0)
