@@ -11,6 +11,9 @@ Pipeline per finger (thesis §3.3):
 4. a second pass for idle motion (label 9) by one of the three methods of §3.3.3;
 5. runs of equal labels become :class:`MetaMotion` s.
 
+Durations here count frames, as the thesis does for its 20 fps glove; :mod:`gist.units` states
+them in seconds and degrees and derives the frame counts from a recording's rate and noise.
+
 Everything here is pure numpy/scipy on arrays; the glove layout arrives as a plain channel map
 (``handio.gloves.GloveLayout.channel_map()``), so this module knows nothing of files.
 """
@@ -24,11 +27,21 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
+from scipy.ndimage import gaussian_filter1d
+
+from gist.idle import (  # noqa: F401  (the idle pass of §3.3.3, re-exported here)
+    IDLE,
+    _runs,
+    idle_mask_neighbourhood,
+    idle_mask_sliding_window,
+    small_amplitude_to_idle,
+    still_frames,
+    trim_to_still,
+)
 
 FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
 """Finger codes in thesis order: thumb, first (index), middle, ring, little."""
 
-IDLE = 9
 KINETIC_LABELS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
 REVERSE_PAIRS: dict[int, int] = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4, 9: 9}
 """Reverse meta motion of each label (§3.4.3): 1<->7, 2<->8, 3<->5, 4<->6; idle stays idle."""
@@ -87,6 +100,14 @@ class GistParams:
             changes when *either* neighbour spreads, so a finger at rest beside a moving one
             would never be idle, and a change of v3 alone satisfies no kinetic condition
             either (those need v1 or v2 to change).
+        still_smooth: standard deviation, frames, of a Gaussian smoothing of the channel
+            values before the stillness test; 0 = none (the thesis). Sensor noise larger
+            than a count makes every frame "moving" at a high rate, where a still window
+            holds many frames; smoothing over a fixed time keeps the test a speed threshold
+            (``gist.units`` sets it from the rate).
+        trim_idle: methods 1 and 2: shrink each idle run to begin and end on a still frame
+            (:func:`trim_to_still`); off keeps the thesis-literal masks (and the gists the
+            learning stage was resolved on); ``gist.units`` turns it on.
     """
 
     sigma: float = 5.0
@@ -102,6 +123,8 @@ class GistParams:
     zero_tolerance: float = 0.0
     still_window: int = 1
     idle_channels: tuple[int, ...] = (1, 2, 3, 4)
+    still_smooth: float = 0.0
+    trim_idle: bool = False
 
     def __post_init__(self) -> None:
         # JSON gives lists; keep the frozen dataclass hashable and comparable
@@ -119,6 +142,7 @@ class GistParams:
             "counts_per_degree": self.counts_per_degree is None or self.counts_per_degree > 0,
             "zero_tolerance": self.zero_tolerance >= 0,
             "still_window": self.still_window >= 1,
+            "still_smooth": self.still_smooth >= 0,
             "idle_channels": len(self.idle_channels) > 0
             and set(self.idle_channels) <= {1, 2, 3, 4},
         }
@@ -345,6 +369,8 @@ def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) ->
     kernel = gaussian_kernel(sigma, truncate)
     n, cols = intensity.shape
     r = (kernel.size - 1) // 2
+    if r > _FFT_RADIUS and n > 4 * r:
+        return _influence_fft(intensity, kernel)
     block = max(64, 2 * r)
     band = np.zeros((block, block + 2 * r))
     for i in range(block):
@@ -364,10 +390,40 @@ def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) ->
     return out
 
 
+_FFT_RADIUS = 48
+"""Kernel radius, frames, above which :func:`mrf_influence` convolves by FFT: the banded
+product costs O(r) per frame, the FFT O(log r); at 100 Hz a sigma of 0.2 s is r = 80."""
+
+
+def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """Eq. 3.2 by FFT convolution, in float32 (``scipy.fft``), frames x labels float32.
+
+    float32 halves the cost, and the labels need only the order of the influences: their
+    relative error, about 1e-7 of the largest value, is far below the differences that
+    decide a label; :func:`labels_from_influence` counts float32 influences within a
+    relative 1e-5 as tied. The FFT leaves rounding residue where the direct sum is exactly 0;
+    values below 1e-6 of the largest are therefore set to 0, so that "no evidence" (all
+    zero) stays exact.
+    """
+    from scipy import fft
+
+    n, r = intensity.shape[0], (kernel.size - 1) // 2
+    size = fft.next_fast_len(n + kernel.size - 1, real=True)
+    # transposed: each label's frames contiguous, the transform runs along memory
+    spectrum = fft.rfft(np.ascontiguousarray(intensity.T, dtype=np.float32), size, axis=-1)
+    spectrum *= fft.rfft(kernel.astype(np.float32), size)
+    out = fft.irfft(spectrum, size, axis=-1)[:, r : r + n].T
+    del spectrum
+    top = float(np.abs(out).max(initial=0.0))
+    out[out < 1e-6 * top] = 0.0
+    return out
+
+
 def labels_from_influence(p: np.ndarray) -> np.ndarray:
     """``argmax_j P[i, j]`` + 1 over the kinetic columns, idle where there is no evidence.
 
-    Labels whose influence is within a relative 1e-12 of the largest count as tied, and the
+    Labels whose influence is within a relative 1e-12 (float32 input: 1e-5) of the largest
+    count as tied, and the
     first of them wins: a frame with a zero v3 or v4 matches two labels with equal intensity
     (Fig. 3.4), and the summation order of a matrix product must not break that tie.
     A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
@@ -377,7 +433,8 @@ def labels_from_influence(p: np.ndarray) -> np.ndarray:
         p: influence, frames x 8.
     """
     top = p.max(axis=1, keepdims=True)
-    labels = (np.argmax(p >= top * (1.0 - 1e-12), axis=1) + 1).astype(np.int8)
+    rel = 1e-5 if p.dtype == np.float32 else 1e-12  # float32: the FFT path's rounding
+    labels = (np.argmax(p >= top * (1.0 - rel), axis=1) + 1).astype(np.int8)
     labels[top[:, 0] <= 0.0] = IDLE
     return labels
 
@@ -387,92 +444,6 @@ def kinetic_labels(v: np.ndarray, sigma: float, eps: float = 0.05, truncate: flo
     :func:`labels_from_influence` for ties and frames without evidence.
     """
     return labels_from_influence(mrf_influence(single_similarity(v, eps), sigma, truncate))
-
-
-def _runs(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Start and end (inclusive) frame of each run of equal values."""
-    if labels.size == 0:
-        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    change = np.flatnonzero(labels[1:] != labels[:-1]) + 1
-    starts = np.concatenate(([0], change))
-    ends = np.concatenate((change - 1, [labels.size - 1]))
-    return starts, ends
-
-
-def _window_sum(a: np.ndarray, width: int) -> np.ndarray:
-    """Sum of ``a`` over the window of ``width`` frames centred on each frame (zero-padded)."""
-    c = np.concatenate(([0.0], np.cumsum(a, dtype=float)))
-    lo = np.clip(np.arange(a.size) - width // 2, 0, a.size)
-    hi = np.clip(lo + width, 0, a.size)
-    return c[hi] - c[lo]
-
-
-def idle_mask_sliding_window(
-    still: np.ndarray, window: int, threshold1: float, min_length: float
-) -> np.ndarray:
-    """Method 1 (Eq. 3.4): idle where more than ``threshold1 * window`` frames of the window
-    centred on the frame are still; merged idle runs shorter than ``min_length`` (sigma) frames
-    are dropped.
-    """
-    mask = _window_sum(still.astype(float), window) > threshold1 * window
-    starts, ends = _runs(mask)
-    for s, e in zip(starts, ends):
-        if mask[s] and e - s + 1 < min_length:
-            mask[s : e + 1] = False
-    return mask
-
-
-def idle_mask_neighbourhood(still: np.ndarray, min_length: int, threshold2: float) -> np.ndarray:
-    """Method 2 (Eq. 3.5): a frame is idle when some neighbourhood of ``min_length`` frames
-    containing it has a non-idle fraction ``1 - r_idle`` of at most ``threshold2``.
-
-    "Expand its neighbours" is read as: any window of ``L_idle_min`` frames through the frame
-    may qualify, so idle runs are at least ``L_idle_min`` long and tolerate isolated noise.
-    """
-    n = still.size
-    if n < min_length:
-        return np.zeros(n, dtype=bool)
-    c = np.concatenate(([0.0], np.cumsum(~still, dtype=float)))
-    ok = (c[min_length:] - c[:-min_length]) <= threshold2 * min_length + 1e-9
-    # frame i is covered by the windows starting at i-L+1 .. i
-    cover = np.concatenate(([0], np.cumsum(ok)))
-    starts_lo = np.clip(np.arange(n) - min_length + 1, 0, ok.size)
-    starts_hi = np.clip(np.arange(n) + 1, 0, ok.size)
-    return (cover[starts_hi] - cover[starts_lo]) > 0
-
-
-def small_amplitude_to_idle(labels: np.ndarray, x: np.ndarray, threshold: float) -> np.ndarray:
-    """Method 3 (§3.3.3): kinetic runs whose every channel varies less than ``threshold``
-    (max - min over the run, raw counts) become idle. Returns a new label array.
-    """
-    starts, ends = _runs(labels)
-    if starts.size == 0:
-        return labels.copy()
-    spread = np.maximum.reduceat(x, starts, axis=0) - np.minimum.reduceat(x, starts, axis=0)
-    to_idle = np.all(spread < threshold, axis=1)
-    return np.where(np.repeat(to_idle, ends - starts + 1), np.int8(IDLE), labels).astype(labels.dtype)
-
-
-def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray:
-    """Frames at which every channel is still: its values over frames ``i - window .. i``
-    span at most ``tolerance`` raw counts (frame 0 compares with itself only).
-
-    With ``window = 1`` this is ``|v_i^k| <= tolerance`` for every k, the thesis's ``v = 0``
-    at ``tolerance = 0`` (Eq. 3.4's condition).
-
-    Args:
-        x: signed channel values, frames x channels (raw counts).
-        tolerance: largest span that counts as still, counts.
-        window: frames looked back, >= 1.
-    """
-    if window == 1:
-        v = np.abs(np.diff(x, axis=0))
-        return np.concatenate(([True], np.all(v <= tolerance, axis=1)))
-    hi, lo = x.copy(), x.copy()
-    for lag in range(1, window + 1):
-        np.maximum(hi[lag:], x[:-lag], out=hi[lag:])
-        np.minimum(lo[lag:], x[:-lag], out=lo[lag:])
-    return np.all(hi - lo <= tolerance, axis=1)
 
 
 def label_finger(
@@ -497,11 +468,15 @@ def label_finger(
     else:
         labels = labels_from_influence(influence)
     idle_cols = [k - 1 for k in sorted(set(params.idle_channels))]
-    still = still_frames(x[:, idle_cols], params.zero_tolerance, params.still_window)
+    xi = x[:, idle_cols]
+    if params.still_smooth > 0:
+        xi = gaussian_filter1d(xi, params.still_smooth, axis=0, mode="nearest", truncate=3.0)
+    still = still_frames(xi, params.zero_tolerance, params.still_window)
     if params.idle_method == 1:
-        labels[idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma)] = IDLE
+        mask = idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma, params.trim_idle)
+        labels[mask] = IDLE
     elif params.idle_method == 2:
-        labels[idle_mask_neighbourhood(still, params.idle_min_length, params.threshold2)] = IDLE
+        labels[idle_mask_neighbourhood(still, params.idle_min_length, params.threshold2, params.trim_idle)] = IDLE
     threshold3 = params.threshold3_deg * params.counts_per_degree_for(raw_bits)
     return small_amplitude_to_idle(labels, x, threshold3)
 
@@ -558,7 +533,6 @@ def extract_action_gist(
     if not np.all(np.isfinite(raw)):
         bad = np.argwhere(~np.isfinite(raw))[0]
         raise ValueError(f"raw[{bad[0]}, {bad[1]}] is not finite: {raw[bad[0], bad[1]]!r}")
-    per_finger = {}
     for finger, chans in channels.items():
         if len(chans) != 4:
             raise ValueError(f"channels[{finger!r}] must have 4 entries (v1..v4), got {len(chans)}")
@@ -568,14 +542,13 @@ def extract_action_gist(
                     f"channels[{finger!r}].v{k + 1}: column {chan[0]} out of range for "
                     f"{raw.shape[1]} sensors"
                 )
-        per_finger[finger] = finger_differences(raw, chans)
-    if not per_finger:
-        return ActionGist({}, raw.shape[0], params)
-    # one convolution for all fingers' label columns: the FFT set-up is paid once
-    intensity = np.hstack([single_similarity(v, params.eps) for _, v in per_finger.values()])
-    influence = mrf_influence(intensity, params.sigma, params.truncate)
+    # one finger at a time: the temporaries (x, v, I, P: frames x 4 or 8) of one finger
+    # only, so an hour at 100 Hz stays well under the memory of the raw array itself
     motions = {}
-    for k, (finger, (x, v)) in enumerate(per_finger.items()):
-        labels = label_finger(x, v, params, raw_bits, influence[:, 8 * k : 8 * k + 8])
+    for finger, chans in channels.items():
+        x, v = finger_differences(raw, chans)
+        influence = mrf_influence(single_similarity(v, params.eps), params.sigma, params.truncate)
+        labels = label_finger(x, v, params, raw_bits, influence)
+        del influence
         motions[finger] = motions_from_labels(finger, labels, x, times)
     return ActionGist(motions, raw.shape[0], params)

@@ -28,7 +28,9 @@ from gist.segmentation import (
     segment_periodic,
     tactile_segmentations,
 )
+from gist.segmentation_scale import NoRepetition, segment_self_scaling
 from gist.synth import SCENARIOS, SENSORS_22, SyntheticDemo, generate
+from gist.units import GistSettings, resolve
 from handio.cli_args import finite_float, non_negative_int
 from handio.config import read_text, short_repr
 from handio.errors import BackendNotAvailableError, ConfigError
@@ -36,38 +38,51 @@ from handio.files import atomic_write, check_output
 from handio.gloves import GloveLayout, load_glove_layout
 from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
 
-MAX_SIGMA = 1000.0
-"""Largest ``--sigma``, frames: 10 s at 100 Hz, longer than any one meta motion."""
+MAX_SIGMA_S = 10.0
+"""Largest ``--sigma``, s: longer than any one meta motion."""
 
 FIGURE_FORMATS = ("", ".png", ".pdf", ".svg")
 """Suffixes a chart may be written as (none: PNG)."""
 
 
-def _params(args: argparse.Namespace) -> GistParams:
-    if args.best:
-        return GistParams.best(sigma=args.sigma, idle_method=args.idle)
-    return GistParams(sigma=args.sigma, idle_method=args.idle)
+def _settings(args: argparse.Namespace) -> GistSettings:
+    """The options as :class:`GistSettings` (seconds, degrees); unset options keep the defaults."""
+    given = {"idle_method": args.idle}
+    if args.sigma is not None:
+        given["sigma_s"] = args.sigma
+    return GistSettings.best(**given) if args.best else GistSettings(**given)
 
 
 def min_frames(params: GistParams) -> int:
     """Fewest frames a recording needs to hold one meta motion: ``sigma`` (the shortest
-    motion, Eq. 3.2) plus the frame it starts from.
+    motion, Eq. 3.2, in frames once resolved for the recording's rate) plus the frame it
+    starts from.
     """
     return max(2, math.ceil(params.sigma) + 1)
 
 
-def _extract(path: str, layout: GloveLayout, params: GistParams) -> tuple[GloveRecording, ActionGist]:
+def _extract_with_report(
+    path: str, layout: GloveLayout, settings: GistSettings
+) -> tuple[GloveRecording, ActionGist, dict[str, object]]:
     rec = load_glove_recording(path, layout)
+    if len(rec.times) < 2:
+        raise ConfigError(f"{path}: {len(rec.times)} frame(s); an action gist needs at least 2")
+    params, report = resolve(settings, rec.times, rec.raw, layout.channel_map(), layout.raw_bits)
     need = min_frames(params)
     if len(rec.times) < need:
         raise ConfigError(
             f"{path}: {len(rec.times)} frame(s); an action gist needs at least {need} "
-            f"(the shortest motion, --sigma {params.sigma:g} frames, plus one)"
+            f"(the shortest motion, sigma {settings.sigma_s:g} s = {params.sigma:g} frames, plus one)"
         )
     try:
         gist = extract_action_gist(rec.raw, rec.times, layout.channel_map(), params, layout.raw_bits)
     except ValueError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+    return rec, gist, report
+
+
+def _extract(path: str, layout: GloveLayout, settings: GistSettings) -> tuple[GloveRecording, ActionGist]:
+    rec, gist, _ = _extract_with_report(path, layout, settings)
     return rec, gist
 
 
@@ -134,13 +149,15 @@ def _cmd_extract(args: argparse.Namespace) -> int:
     if args.plot:
         check_figure(args.plot, "--plot", [*inputs, *([args.json] if args.json else [])])
     layout = load_glove_layout(args.glove)
-    rec, gist = _extract(args.rec, layout, _params(args))
+    rec, gist, report = _extract_with_report(args.rec, layout, _settings(args))
     print(_describe(gist, rec.times))
     if not gist.sequence(include_idle=False):
         print(f"note: no kinetic motion found in {args.rec}: every finger is idle throughout")
     if args.json:
+        # the gist, plus what the defaults resolved to for this recording (rate, noise,
+        # every setting in seconds and in frames); the gist file's reader ignores "settings"
         with writing("--json", args.json):
-            atomic_write(args.json, gist.to_json(indent=1))
+            atomic_write(args.json, json.dumps({**gist.to_dict(), "settings": report}))
     if args.plot:
         with writing("--plot", args.plot):
             _save_chart(gist, args.plot, title=Path(args.rec).name)
@@ -149,7 +166,7 @@ def _cmd_extract(args: argparse.Namespace) -> int:
 
 def _cmd_rank(args: argparse.Namespace) -> int:
     layout = load_glove_layout(args.glove)
-    gists = [_extract(p, layout, _params(args))[1].sequence(include_idle=False) for p in args.rec]
+    gists = [_extract(p, layout, _settings(args))[1].sequence(include_idle=False) for p in args.rec]
     try:
         ranking = rank_gists(gists)
     except ValueError as exc:
@@ -198,17 +215,30 @@ def _contact_from_csv(path: str, n_frames: int) -> dict[str, np.ndarray]:
 
 
 def _cmd_segment(args: argparse.Namespace) -> int:
+    inputs = [args.rec, *glove_inputs(args.glove), *([args.tactile] if args.tactile else [])]
+    if args.json:
+        check_output(args.json, "--json", inputs=inputs)
     if args.plot:
-        inputs = [args.rec, *glove_inputs(args.glove), *([args.tactile] if args.tactile else [])]
-        check_figure(args.plot, "--plot", inputs)
+        check_figure(args.plot, "--plot", [*inputs, *([args.json] if args.json else [])])
     layout = load_glove_layout(args.glove)
-    rec, gist = _extract(args.rec, layout, _params(args))
+    rec = load_glove_recording(args.rec, layout)
+    # without --sigma the scale is chosen from the data (gist.segmentation_scale)
+    scales = (args.sigma,) if args.sigma is not None else None
     try:
-        seg = segment_periodic(gist)
+        auto = segment_self_scaling(
+            rec.raw, rec.times, layout.channel_map(), _settings(args), layout.raw_bits,
+            **({"scales_s": scales} if scales else {}),
+        )  # fmt: skip
+    except NoRepetition as exc:
+        raise ConfigError(f"{args.rec}: no periodic segmentation: {exc}") from None
+    gist = auto.gist
+    try:
+        seg = segment_periodic(gist, min_segments=2)
     except ValueError as exc:
         raise ConfigError(f"{args.rec}: {exc}") from None
-    boundaries = seg.boundaries
-    print(f"winner: finger {seg.finger}, meta motion {seg.label}, {len(boundaries)} segments")
+    boundaries = auto.boundaries
+    print(f"winner: finger {auto.finger}, meta motion {auto.label}, {len(boundaries)} segments, "
+          f"period {auto.period_s:.2f} s, sigma {auto.sigma_s:.2f} s")  # fmt: skip
     if args.tactile:
         contact = _contact_from_csv(args.tactile, len(rec.times))
         fused = fuse_with_tactile(seg.candidates, tactile_segmentations(contact))
@@ -216,6 +246,14 @@ def _cmd_segment(args: argparse.Namespace) -> int:
         print(f"fused with tactile {fused.tactile}")
     print("segment starts (s): " + ", ".join(f"{rec.times[b]:.2f}" for b in boundaries))
     print("candidates: " + ", ".join(f"{c.finger}{c.label}={c.norm:.1f}" for c in seg.candidates[:5]))
+    if args.json:
+        out = auto.to_dict()
+        out["boundaries_frames"] = list(boundaries)
+        out["boundaries_s"] = [round(float(rec.times[b]), 6) for b in boundaries]
+        out["segments"] = len(boundaries)
+        out["fused_with_tactile"] = bool(args.tactile)
+        with writing("--json", args.json):
+            atomic_write(args.json, json.dumps(out, indent=1))
     if args.plot:
         with writing("--plot", args.plot):
             _save_chart(gist, args.plot, boundaries, Path(args.rec).name)
@@ -258,14 +296,17 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
         p.add_argument("--glove", default="cyberglove_22",
                        help="glove layout: built-in name (cyberglove_18, cyberglove_22, "
                             "cyberglove3_22) or a YAML file (default: %(default)s)")  # fmt: skip
-        p.add_argument("--sigma", type=finite_float(0.0, MAX_SIGMA, low_open=True), default=5.0,
-                       help="Gaussian MRF sigma in frames, the shortest motion (Eq. 3.2; default 5)")
+        p.add_argument("--sigma", type=finite_float(0.0, MAX_SIGMA_S, low_open=True), default=None,
+                       help="Gaussian MRF sigma in SECONDS, the shortest motion (Eq. 3.2; default "
+                            f"{GistSettings().sigma_s} s at any frame rate; 'gist segment' chooses "
+                            "its own scale unless this is given)")  # fmt: skip
         p.add_argument("--idle", type=int, choices=(1, 2, 3), default=2,
                        help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small "
                             "amplitude (thesis §3.3.3; default 2)")  # fmt: skip
         p.add_argument("--best", action="store_true",
-                       help="quantisation-aware stillness (GistParams.best) instead of the thesis's "
-                            "exact zeros: agrees better with ground truth on 8-bit gloves")  # fmt: skip
+                       help="method 3 at 1.5 degrees instead of 0.5 (GistSettings.best): "
+                            "never worse than the defaults on the generators of "
+                            "benchmarks/gist_accuracy.py")  # fmt: skip
 
     p = sub.add_parser("extract", help="extract the action gist of one recording",
                        description="REC: CSV with a 'time' column (s) and one column per glove sensor.")
@@ -286,6 +327,8 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
     p.add_argument("--tactile", help="CSV of contact per finger (time,TH,FF,MF,RF,LF; 0/1), one row "
                                      "per glove frame, to fuse with (Algorithm 2)")  # fmt: skip
     p.add_argument("--plot", help="write the chart with segment lines (PNG) here")
+    p.add_argument("--json", help="write the segmentation as JSON here: every boundary in frames "
+                                  "and seconds, the period, the scale and the winning pattern")  # fmt: skip
     p.set_defaults(func=_cmd_segment)
 
     p = sub.add_parser("synth", help="write synthetic demonstrations with ground truth")

@@ -37,6 +37,8 @@ class ActionGistFile(BaseModel):
 
     n_frames: int = Field(ge=2)
     params: dict[str, Any] = Field(default_factory=dict)
+    settings: dict[str, Any] | None = None
+    """What ``gist extract`` resolved its settings to (rate, noise, seconds and frames): a report."""
     motions: dict[Literal["TH", "FF", "MF", "RF", "LF"], list[_Motion]] = Field(min_length=1)
 
     @model_validator(mode="after")
@@ -82,4 +84,4 @@ def load_action_gist(path: str | Path) -> ActionGist:
         GistParams(**data.params)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"{path}: params: {exc}") from None
-    return ActionGist.from_dict(data.model_dump())
+    return ActionGist.from_dict(data.model_dump(exclude={"settings"}))
