@@ -58,7 +58,8 @@ def min_frames(params: GistParams) -> int:
     motion, Eq. 3.2, in frames once resolved for the recording's rate) plus the frame it
     starts from.
     """
-    return max(2, math.ceil(params.sigma) + 1)
+    # rounded first: 0.2 s at a measured 15.0001 Hz is 3.00001 frames, which is 3, not 4
+    return max(2, math.ceil(round(params.sigma, 3)) + 1)
 
 
 def _extract_with_report(
@@ -222,6 +223,9 @@ def _cmd_segment(args: argparse.Namespace) -> int:
         check_figure(args.plot, "--plot", [*inputs, *([args.json] if args.json else [])])
     layout = load_glove_layout(args.glove)
     rec = load_glove_recording(args.rec, layout)
+    # Every input is read before the work: a bad tactile file is named, not hidden behind a
+    # segmentation that failed first.
+    contact = _contact_from_csv(args.tactile, len(rec.times)) if args.tactile else None
     # without --sigma the scale is chosen from the data (gist.segmentation_scale)
     scales = (args.sigma,) if args.sigma is not None else None
     try:
@@ -239,8 +243,7 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     boundaries = auto.boundaries
     print(f"winner: finger {auto.finger}, meta motion {auto.label}, {len(boundaries)} segments, "
           f"period {auto.period_s:.2f} s, sigma {auto.sigma_s:.2f} s")  # fmt: skip
-    if args.tactile:
-        contact = _contact_from_csv(args.tactile, len(rec.times))
+    if contact is not None:
         fused = fuse_with_tactile(seg.candidates, tactile_segmentations(contact))
         boundaries = fused.boundaries
         print(f"fused with tactile {fused.tactile}")

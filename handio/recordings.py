@@ -211,6 +211,11 @@ def _parse_numbers(chunk: bytes, n_cols: int) -> np.ndarray | None:
     return value.reshape(n_rows, n_cols)
 
 
+def _not_utf8(source: str, data: bytes, offset: int) -> ConfigError:
+    # worded as handio.config.read_text words it, for every other text file
+    return ConfigError(f"{source}: not UTF-8 text (byte {offset}: {data[offset:offset + 1]!r})")
+
+
 def parse_glove_csv(text: str | bytes, layout: GloveLayout, source: str = "<csv>") -> GloveRecording:
     """Parse the text of a CSV recording (the format of this module's docstring).
 
@@ -238,7 +243,7 @@ def parse_glove_csv(text: str | bytes, layout: GloveLayout, source: str = "<csv>
     try:
         head_line = (data_bytes if head_end < 0 else data_bytes[:head_end]).decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise ConfigError(f"{source}: row 1: not UTF-8 text: {exc}") from None
+        raise _not_utf8(source, data_bytes, exc.start) from None
     header = [h.strip() for h in next(csv.reader([head_line]), [])] if head_line.strip() else []
     if not header:
         raise ConfigError(f"{source}: empty file, expected a header row 'time,<sensors...>'")
@@ -283,7 +288,7 @@ def parse_glove_csv(text: str | bytes, layout: GloveLayout, source: str = "<csv>
             try:
                 block = _parse_rows(chunk.decode("utf-8"), header, source, n + 2)
             except UnicodeDecodeError as exc:
-                raise ConfigError(f"{source}: after row {n + 1}: not UTF-8 text: {exc}") from None
+                raise _not_utf8(source, body, pos + exc.start) from None
         times[n : n + block.shape[0]] = block[:, 0]
         raw[n : n + block.shape[0]] = block[:, cols]
         n += block.shape[0]

@@ -98,12 +98,14 @@ def test_a_byte_order_mark_is_read_and_other_encodings_are_one_line(rec, tmp_pat
     _fails(["gist", "extract", nul], capsys, "NUL byte")
 
 
-@pytest.mark.parametrize("rows", [1, 2, 5])
+@pytest.mark.parametrize("rows", [1, 2, 3])
 def test_a_too_short_recording_is_refused_not_an_empty_gist(rec, tmp_path, capsys, rows):
     short = tmp_path / "short.csv"
     short.write_text("\n".join(rec.read_text().splitlines()[: rows + 1]) + "\n")
-    _fails(["gist", "extract", short], capsys, rf"{rows} frame\(s\); an action gist needs at least 6")
-    assert main(["gist", "extract", str(short), "--sigma", "1"]) == (0 if rows >= 2 else 2)
+    # sigma is in seconds: the default 0.2 s is 3 frames of this 15 Hz recording, plus one
+    need = 2 if rows < 2 else 4
+    _fails(["gist", "extract", short], capsys, rf"{rows} frame\(s\); an action gist needs at least {need}")
+    assert main(["gist", "extract", str(short), "--sigma", "0.05"]) == (0 if rows >= 2 else 2)
 
 
 def test_a_layout_without_fingers_is_refused(rec, tmp_path, capsys):
@@ -131,14 +133,14 @@ def test_segment_and_rank_failures_are_one_line(rec, tmp_path, capsys):
     still = tmp_path / "still.csv"
     lines = rec.read_text().splitlines()
     still.write_text("\n".join([lines[0]] + [f"{0.05 * i:.6f}," + ",".join(["100"] * 22) for i in range(60)]))
-    _fails(["gist", "segment", still], capsys, "nothing to segment")
+    _fails(["gist", "segment", still], capsys, "no periodic segmentation")
     tactile = tmp_path / "R.tactile.csv"
     bad = tmp_path / "bad.tactile.csv"
     bad.write_text(tactile.read_text().replace("time,TH", "time,XX", 1))
     _fails(["gist", "segment", rec, "--tactile", bad], capsys, r"unknown or repeated columns \['XX'\]")
     bad.write_text("\n".join(tactile.read_text().splitlines()[:10]))
     _fails(["gist", "segment", rec, "--tactile", bad], capsys, "9 rows, the glove recording has")
-    assert main(["gist", "segment", str(rec), "--sigma", "2", "--tactile", str(tactile)]) == 0
+    assert main(["gist", "segment", str(rec), "--sigma", "0.1", "--tactile", str(tactile)]) == 0
     _fails(["gist", "rank", rec, tmp_path / "missing.csv"], capsys, "does not exist")
 
 

@@ -87,13 +87,13 @@ def test_cli_synth_extract_rank_segment(tmp_path, capsys):
     rec = sorted(tmp_path.glob("screwdriver_*.csv"))
     rec = [r for r in rec if not r.name.endswith(".tactile.csv")]
     out_json = tmp_path / "g.json"
-    args = p.parse_args(["gist", "extract", str(rec[0]), "--sigma", "2", "--json", str(out_json)])
+    args = p.parse_args(["gist", "extract", str(rec[0]), "--sigma", "0.13", "--json", str(out_json)])
     assert args.func(args) == 0 and "TH:" in capsys.readouterr().out
     assert out_json.exists()
     args = p.parse_args(["gist", "rank", *map(str, rec)])
     assert args.func(args) == 0 and "1. " in capsys.readouterr().out
     tactile = str(rec[0]).replace(".csv", ".tactile.csv")
-    args = p.parse_args(["gist", "segment", str(rec[0]), "--sigma", "2", "--tactile", tactile])
+    args = p.parse_args(["gist", "segment", str(rec[0]), "--sigma", "0.13", "--tactile", tactile])
     assert args.func(args) == 0 and "segment starts" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         p.parse_args(["gist", "extract", str(rec[0]), "--idle", "4"])
