@@ -167,7 +167,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
         }
         with writing("--json", args.json):
             atomic_write(args.json, json.dumps(report, indent=2))
-    return 0
+    # 1: the check ran and the trial fails its task (README, "Errors and exit codes"), so that
+    # a lab script can branch on it without parsing the report.
+    return 0 if check.passed else 1
 
 
 def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]

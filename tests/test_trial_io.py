@@ -246,7 +246,7 @@ def test_mujoco_cylinder_trials_against_tab_6_1(cylinder_trials, tmp_path, capsy
             "--json",
             str(tmp_path / "r.json"),
         )
-        == 0
+        == 1  # the check ran; the trial fails its task
     )
     report = json.loads((tmp_path / "r.json").read_text())
     assert report["first_failed_stage"] == 0 and report["achievement"] == pytest.approx(

@@ -75,3 +75,14 @@ def test_designed_cylinder_rotation_encodes_into_the_gist_space_and_scores_the_m
     smaller = np.where((problem.stage == 1) & problem.searchable & ~problem.is_time, 0.8 * x, x)
     short = setup.evaluator(smaller)
     assert short.passed == 1 and short.achievement == 0.0 and 0.5 < short.closeness < 1.0
+
+
+def test_gist_check_exits_0_on_a_trial_that_passes_its_task_and_1_on_one_that_fails(tmp_path, capsys):
+    from handio.cli import main
+
+    plan = config_path("trials", "cylinder_rotation_learned.yaml")
+    assert main(["sim", "cylinder", "--play", str(plan), "--save", str(tmp_path / "t.npz")]) == 0
+    assert main(["gist", "check", str(tmp_path / "t.npz"), "--task", "cylinder_rotation"]) == 0
+    assert "all 3 stages passed" in capsys.readouterr().out
+    # the same trial against a task it was not learned for: the check runs, the trial fails it
+    assert main(["gist", "check", str(tmp_path / "t.npz"), "--task", "star_prism_gaiting"]) == 1
