@@ -17,7 +17,10 @@ CLI = ["learn", "cylinder_rotation", "--algo", "cma", "--frames", "10", "--worke
 
 
 def _start(out: Path, budget: int) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "handio.cli", *CLI, "--budget", str(budget), "--out", str(out)],
+    # The installed console script, as a user runs it: `python -m` from the checkout would import
+    # the source tree (without its configs) instead of the installed package.
+    handio = str(Path(sys.executable).parent / "handio")
+    return subprocess.Popen([handio, *CLI, "--budget", str(budget), "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
 
 
