@@ -256,7 +256,9 @@ def render_video(
     for gl in GL_BACKENDS:
         env = {**os.environ, "MUJOCO_GL": gl, "PYOPENGL_PLATFORM": gl}
         proc = subprocess.run(
-            [sys.executable, "-m", "handio.view", json.dumps(request)],
+            # -I: not the current folder on sys.path (a source checkout there would shadow the
+            # installed package and its configs)
+            [sys.executable, "-I", "-m", "handio.view", json.dumps(request)],
             env=env, capture_output=True, text=True, timeout=timeout,
         )  # fmt: skip
         last = (proc.stderr.strip().splitlines() or ["(no message)"])[-1]

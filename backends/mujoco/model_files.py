@@ -22,7 +22,7 @@ import os
 import re
 from pathlib import Path
 
-from handio.config import CONFIG_DIR_ENV, builtin_config_dir
+from handio.config import CONFIG_DIR_ENV, builtin_config_dir, short_repr
 from handio.errors import BackendNotAvailableError, ConfigError
 
 _PACKAGE_FORM = re.compile(r"^(?P<package>[^:/\\]+):(?P<relative>.*)$", re.DOTALL)
@@ -44,7 +44,8 @@ def package_folders(package: str, model: str, where: str = "") -> list[Path]:
     """
     if not _TOP_LEVEL_NAME.match(package):
         raise ConfigError(
-            f"{where}model {model!r}: {package!r} is not a top-level package name (letters, digits and _; no dots)"
+            f"{where}model {short_repr(model)}: {package!r} is not a top-level package name "
+            "(letters, digits and _; no dots)"
         )
     try:
         # For a top-level name find_spec only asks the path finders where the package lives;
@@ -53,9 +54,11 @@ def package_folders(package: str, model: str, where: str = "") -> list[Path]:
     except (ImportError, ValueError):
         spec = None
     if spec is None:
-        raise BackendNotAvailableError(f"{where}model {model!r}: package {package!r} is not installed")
+        raise BackendNotAvailableError(f"{where}model {short_repr(model)}: package {package!r} is not installed")
     if not spec.submodule_search_locations:
-        raise ConfigError(f"{where}model {model!r}: {package!r} is a module, not a package with a folder of files")
+        raise ConfigError(
+            f"{where}model {short_repr(model)}: {package!r} is a module, not a package with a folder of files"
+        )
     return [Path(p) for p in spec.submodule_search_locations]
 
 
@@ -96,13 +99,14 @@ def resolve_model_file(model: str, data_file: Path | None = None) -> Path:
         path = next((c for c in candidates if c.exists()), candidates[0])
         if not _inside(path, roots + config_roots()):
             raise ConfigError(
-                f"{where}model {model!r}: the path leaves the folder of package {package!r} ({str(roots[0])!r})"
+                f"{where}model {short_repr(model)}: the path leaves the folder of package {package!r} "
+                f"({str(roots[0])!r})"
             )
     elif data_file is not None:
         path = (data_file.resolve().parent / model).resolve()
         if not _inside(path, [data_file.resolve().parent, *config_roots()]):
             raise ConfigError(
-                f"{where}model {model!r} resolves to {str(path)!r}, outside the name map's folder, "
+                f"{where}model {short_repr(model)} resolves to {str(path)!r}, outside the name map's folder, "
                 f"handio's configs and ${CONFIG_DIR_ENV}"
             )
     else:

@@ -14,8 +14,7 @@ import pytest
 
 from backends.mujoco import MujocoHand, load_name_map
 from backends.mujoco.model_files import resolve_model_file
-from handio.config import CONFIG_DIR_ENV
-from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
+from handio.config import CONFIG_DIR_ENV, short_repr
 
 HANDIO_DIR = Path(importlib.util.find_spec("handio").origin).parent
 REPO = HANDIO_DIR.parent
@@ -89,7 +88,9 @@ def test_a_package_path_that_leaves_the_package_is_refused(tmp_path, escape):
         MujocoHand(name_map=path)
     message = str(info.value)
     assert "\n" not in message and len(message) < 300
-    assert message.startswith(f"{path}: model 'handio:{escape}'") and "leaves the folder of package 'handio'" in message
+    # the value is quoted cut to 60 characters, so that the line stays short whatever the path
+    assert message.startswith(f"{path}: model {short_repr('handio:' + escape)}")
+    assert "leaves the folder of package 'handio'" in message
 
 
 def test_an_existing_file_outside_the_package_is_still_refused(tmp_path):
