@@ -15,6 +15,7 @@ import pytest
 from backends.mujoco import MujocoHand, load_name_map
 from backends.mujoco.model_files import resolve_model_file
 from handio.config import CONFIG_DIR_ENV, short_repr
+from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
 
 HANDIO_DIR = Path(importlib.util.find_spec("handio").origin).parent
 REPO = HANDIO_DIR.parent
