@@ -17,7 +17,7 @@ topic               schema                      message
 The glove channel's metadata holds ``sensor_names`` (JSON list), ``raw_bits`` and ``url``.
 Every message's log time is its host receive time, so streams of different devices share one
 clock. Chunks are closed and handed to the operating system every ``chunk_interval`` seconds
-(default 0.5 s), so a recorder killed with SIGKILL leaves a file whose complete chunks are
+(default 0.25 s), so a recorder killed with SIGKILL leaves a file whose complete chunks are
 readable: it loses at most the last ``chunk_interval`` plus one chunk write. Such a file has no
 summary section; :func:`read_mcap` reads it sequentially and reports ``complete=False``.
 
@@ -33,6 +33,7 @@ import io
 import json
 import threading
 import time
+from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -135,7 +136,7 @@ class McapRecorder:
     """
 
     def __init__(
-        self, path: str | Path, *, chunk_interval: float = 0.5, compression: str = "zstd"
+        self, path: str | Path, *, chunk_interval: float = 0.25, compression: str = "zstd"
     ) -> None:
         from mcap.writer import CompressionType, Writer
 
@@ -276,6 +277,8 @@ class RecordingSummary:
         errors: glove protocol errors (``e g``, ``e s``) and read timeouts.
         tactile: tactile readings written, all devices.
         elapsed: s from the first read to the end.
+        stalls: times the glove sent nothing for more than ``STALL_S`` while recording.
+        files: the files written (the segments of a split recording, else ``[path]``).
     """
 
     path: Path
@@ -284,6 +287,8 @@ class RecordingSummary:
     errors: int
     tactile: int
     elapsed: float
+    stalls: int = 0
+    files: tuple[Path, ...] = ()
 
     @property
     def rate(self) -> float:
@@ -301,17 +306,34 @@ def _status_line(rate: float, summary: RecordingSummary) -> str:
     return line
 
 
+STALL_S = 1.0
+"""Seconds without a glove record after which :func:`record` reports the glove as stalled."""
+
+
+def _window_rate(times: deque[float], now: float) -> float | None:
+    """Records per second over the last second of receive times; None before 0.2 s of them.
+
+    Counted from the first record in the window (not from the start of recording): one record
+    right after the start is not a rate of thousands.
+    """
+    if len(times) < 2 or now - times[0] < 0.2:
+        return None
+    return (len(times) - 1) / (now - times[0])
+
+
 def record(
     glove_url: str,
     out: str | Path,
     *,
     tactile_urls: Iterable[str] = (),
     duration: float | None = None,
-    chunk_interval: float = 0.5,
+    chunk_interval: float = 0.25,
     status: Any = None,
     status_interval: float = 0.5,
     stop: threading.Event | None = None,
     read_timeout: float = 0.5,
+    split: float | None = None,
+    warn: Any = None,
 ) -> RecordingSummary:
     r"""Record a glove (and tactile devices) into an MCAP file until ``duration`` or ``stop``.
 
@@ -325,6 +347,10 @@ def record(
         status_interval: seconds between status updates.
         stop: an event that ends the recording (a signal handler sets it).
         read_timeout: seconds one glove read waits before it counts as a timeout.
+        split: seconds per segment: write ``out`` as segments ``<stem>.000.mcap`` ... (see
+            :mod:`handio.record_segments`), each closed whole when the next begins; None:
+            one file.
+        warn: a text stream for warnings (the glove stalled, and back), or None: ``status``.
 
     Raises:
         HandIOError: the glove or a tactile device failed to open or failed for good (for
@@ -338,7 +364,16 @@ def record(
     urls = list(tactile_urls)
     glove = open_glove(glove_url)
     tactiles = []
-    recorder = McapRecorder(out, chunk_interval=chunk_interval)
+    recorder: Any
+    if split is None:
+        recorder = McapRecorder(out, chunk_interval=chunk_interval)
+    else:
+        from handio.record_segments import SegmentedRecorder
+
+        recorder = SegmentedRecorder(
+            out, split, lambda path: McapRecorder(path, chunk_interval=chunk_interval)
+        )
+    warn = status if warn is None else warn
     failure: list[BaseException] = []
     tactile_count = [0]
     threads: list[threading.Thread] = []
@@ -375,27 +410,48 @@ def record(
             thread.start()
 
         start = time.monotonic()
-        recent: list[float] = []
-        records = errors = 0
-        next_status = start
+        recent: deque[float] = deque()  # receive times of the last second's records
+        records = errors = stalls = 0
+        next_status = start + status_interval
         next_stats = start + 1.0
+        last_record = start
+        stalled = False
 
         def summary_now() -> RecordingSummary:
             stats = getattr(glove, "stats", None)
             lost = int(stats.lost) if stats is not None else 0
+            files = tuple(getattr(recorder, "paths", [Path(out)]))
             return RecordingSummary(
-                Path(out), records, lost, errors, tactile_count[0], time.monotonic() - start
-            )
+                Path(out), records, lost, errors, tactile_count[0], time.monotonic() - start,
+                stalls, files,
+            )  # fmt: skip
+
+        def say(line: str) -> None:
+            if warn is not None:
+                warn.write(f"\n{line}\n")
+                warn.flush()
 
         while not stop.is_set() and (duration is None or time.monotonic() - start < duration):
             try:
-                sample = glove.read(timeout=read_timeout)
+                sample = glove.read(timeout=min(read_timeout, STALL_S / 2))
             except (DeviceTimeout, ProtocolError):
                 errors += 1
+                quiet = time.monotonic() - last_record
+                if not stalled and quiet > STALL_S:
+                    stalled = True
+                    stalls += 1
+                    say(
+                        f"handio record: WARNING: the glove sent nothing for {quiet:.1f} s "
+                        f"(after {records} records); still recording, waiting for it"
+                    )
                 continue
             recorder.write_glove(glove_channel, sample)
             records += 1
             now = time.monotonic()
+            if stalled:
+                stalled = False
+                say(f"handio record: the glove streams again after {now - last_record:.1f} s")
+            last_record = now
             recent.append(now)
             if now >= next_stats:
                 s = summary_now()
@@ -410,11 +466,11 @@ def record(
                     },
                 )
                 next_stats = now + 1.0
-            if status is not None and now >= next_status:
-                recent = [t for t in recent if now - t <= 1.0]
-                status.write(
-                    "\r" + _status_line(len(recent) / min(1.0, now - start or 1.0), summary_now())
-                )
+            while now - recent[0] > 1.0:
+                recent.popleft()
+            rate = _window_rate(recent, now)
+            if status is not None and now >= next_status and rate is not None:
+                status.write("\r" + _status_line(rate, summary_now()))
                 status.flush()
                 next_status = now + status_interval
         result = summary_now()

@@ -176,6 +176,12 @@ def _records(path: Path, data: bytes) -> tuple[Iterator[Any], bool]:
 def read_mcap(path: str | Path) -> McapRecording:
     """Read every glove and tactile stream of a recorder file, tolerating a truncated end.
 
+    ``path`` is one MCAP file or, where no such file exists, the name of a recording split
+    into segments (``demo.mcap`` -> ``demo.000.mcap``, ``demo.001.mcap`` ...; see
+    :mod:`handio.record_segments`), read as one recording: its streams run on through the
+    segments, and ``complete`` is False where any segment (normally the last, after a
+    SIGKILL) ends early.
+
     Channels other than handio's (``/glove...`` and ``/tactile...`` with JSON messages) are
     skipped, so a file that also holds other topics is read.
 
@@ -183,12 +189,53 @@ def read_mcap(path: str | Path) -> McapRecording:
         ConfigError: no such file, not an MCAP file, a corrupt record or chunk, no handio
             streams, a message that is not the recorder's JSON or has a bad field, a value not
             finite or outside the glove's range, or a host time that goes back (the message
-            names the topic and the message's index).
+            names the topic and the message's index); for a segmented recording also a
+            segment missing between the first and the last.
     """
+    from handio.record_segments import segments_of
+
+    path = Path(path)
+    files = [path]
+    if not path.exists():
+        files = segments_of(path) or [path]  # no segments either: read_bytes says "does not exist"
+    channels: dict[str, Any] = {}
+    messages: dict[str, list[Any]] = {}
+    complete = True
+    for i, file in enumerate(files):
+        if i and i == len(files) - 1 and _header_only(file):
+            complete = False  # killed before the last segment's first chunk: nothing in it
+            continue
+        file_channels, file_messages, file_complete = _read_file(file)
+        complete = complete and file_complete
+        for topic, channel in file_channels.items():
+            channels.setdefault(topic, channel)  # the first segment's metadata
+            messages.setdefault(topic, []).extend(file_messages.get(topic, []))
+    streams: dict[str, Stream] = {}
+    for topic, channel in channels.items():
+        msgs = messages.get(topic, [])
+        if topic.startswith("/glove"):
+            streams[topic] = _glove_stream(channel, msgs, path)
+        else:
+            streams[topic] = _tactile_stream(channel, msgs, path)
+    return McapRecording(path, streams, complete)
+
+
+def _header_only(path: Path) -> bool:
+    """Whether an MCAP file holds no whole record after its header (a segment just begun)."""
+    data = read_bytes(path, "recording")
+    start = len(MCAP_MAGIC)
+    if not data.startswith(MCAP_MAGIC) or len(data) < start + 9:
+        return data.startswith(MCAP_MAGIC)
+    (header_length,) = struct.unpack_from("<Q", data, start + 1)
+    whole, _ = _whole_records(data)
+    return whole <= start + 9 + header_length
+
+
+def _read_file(path: Path) -> tuple[dict[str, Any], dict[str, list[Any]], bool]:
+    """One MCAP file's handio channels and JSON messages by topic, and whether it is whole."""
     from mcap.exceptions import EndOfFile
     from mcap.records import Channel, Message
 
-    path = Path(path)
     data = read_bytes(path, "recording")
     records, complete = _records(path, data)
     channels: dict[int, Channel] = {}
@@ -230,14 +277,11 @@ def read_mcap(path: str | Path) -> McapRecording:
                 f"the file's topics: {short_repr(topics, 120)}"
             )
         )
-    streams: dict[str, Stream] = {}
-    for cid, channel in handio.items():
-        msgs = messages.get(cid, [])
-        if channel.topic.startswith("/glove"):
-            streams[channel.topic] = _glove_stream(channel, msgs, path)
-        else:
-            streams[channel.topic] = _tactile_stream(channel, msgs, path)
-    return McapRecording(path, streams, complete)
+    by_topic = {c.topic: c for c in handio.values()}
+    msgs_by_topic: dict[str, list[Any]] = {}
+    for cid, c in handio.items():
+        msgs_by_topic.setdefault(c.topic, []).extend(messages.get(cid, []))
+    return by_topic, msgs_by_topic, complete
 
 
 def _is_handio(channel: Any) -> bool:
