@@ -33,6 +33,8 @@ from typing import NoReturn
 
 import numpy as np
 
+from handio.canlog import can_log
+from handio.canlog import log_path as can_log_path
 from handio.cli_args import non_negative_int
 from handio.config import builtin_config_dir, config_path
 from handio.config import one_line as config_one_line
@@ -184,7 +186,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
 
 def _cmd_play(args: argparse.Namespace) -> int:
     plan = load_trial_plan(args.file)
-    with open_hand(args.hand) as hand:
+    with open_hand(args.hand) as hand, can_log(args.can_log, hand):
         hand.wait_ready()
         observer = hand if isinstance(hand, WorldObserver) else None
         record = stream_trial(hand, plan, observer=observer)
@@ -264,6 +266,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("file", help="parameter file (YAML/JSON), e.g. a learned one")
     p.add_argument("--hand", required=True, metavar="URL", help="hand URL (see 'handio hands')")
+    p.add_argument("--can-log", type=can_log_path, metavar="FILE",
+                   help="log the hand's CAN frames (.log candump, .asc, .blf; shadow-can hands)")
     p.set_defaults(func=_cmd_play)
 
     p = sub.add_parser(

@@ -31,6 +31,8 @@ import numpy as np
 from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, MujocoPlant, Plant, VirtualHand
 from backends.shadow_can.protocol import CLASSIC_ONLY, load_protocol
 from backends.vcan.server import SocketcandServer
+from handio.canlog import BusLog, can_log, open_writer
+from handio.canlog import log_path as can_log_path
 from handio.cli_args import fraction, non_negative_float, non_negative_int, port, positive_float
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
@@ -63,11 +65,15 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
                     help="raise FLAGS bits on a motor slot, e.g. 3:0x2000 (H-bridge fault)")
     vh.add_argument("--seed", type=non_negative_int(), default=0)
     vh.add_argument("--report", type=Path, default=None, help="write counters as JSON on exit")
+    vh.add_argument("--can-log", type=can_log_path, default=None, metavar="FILE",
+                    help="log every frame the hand sends and receives (.log candump, .asc, .blf)")
     vh.set_defaults(func=cmd_virtual_hand)
 
     vs = subparsers.add_parser("vcan-server", help="loopback CAN bus over the socketcand protocol")
     vs.add_argument("--host", default="127.0.0.1", help="loopback address to bind (default 127.0.0.1)")
     vs.add_argument("--port", type=port(), default=29536, help="TCP port (0: pick a free one)")
+    vs.add_argument("--can-log", type=can_log_path, default=None, metavar="FILE",
+                    help="log every frame the server forwards, all channels (.log candump, .asc, .blf)")
     vs.set_defaults(func=cmd_vcan_server)
 
 
@@ -120,6 +126,13 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
     elif config.fd:
         kwargs["fd"] = True
     bus = can.Bus(interface=args.interface, channel=args.channel, **kwargs)
+    with can_log(args.can_log, bus):
+        return _run_virtual_hand(args, bus, firmware, bus_name, place_after)
+
+
+def _run_virtual_hand(
+    args: argparse.Namespace, bus: can.BusABC, firmware: HandFirmware, bus_name: str | None, place_after: float | None
+) -> int:
     hand = VirtualHand(bus, firmware)
     stop = _until_signal()
     hand.start()
@@ -149,10 +162,15 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
 
 def cmd_vcan_server(args: argparse.Namespace) -> int:
     """Serve the loopback bus until SIGTERM/SIGINT."""
-    server = SocketcandServer(args.host, args.port)
+    log = BusLog(open_writer(args.can_log)) if args.can_log is not None else None
+    server = SocketcandServer(args.host, args.port, on_frame=None if log is None else log.log)
     stop = _until_signal()
-    server.start()
-    print(f"ready vcan-server {server.host}:{server.port}", flush=True)
-    stop.wait()
-    server.stop()
+    try:
+        server.start()
+        print(f"ready vcan-server {server.host}:{server.port}", flush=True)
+        stop.wait()
+        server.stop()
+    finally:
+        if log is not None:
+            log.stop()
     return 0

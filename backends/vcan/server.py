@@ -48,7 +48,10 @@ import socket
 import struct
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+
+import can
 
 from handio.errors import ConfigError, HandInitializationError
 
@@ -156,13 +159,23 @@ class SocketcandServer:
         host: address to bind; must be a loopback address (this bus never leaves the machine).
         port: TCP port 0..65535, 0 to pick a free one (read :attr:`port` after start).
         max_backlog: bytes that may wait for one client; past that the client is dropped.
+        on_frame: called on the server's thread with every frame a client sends (as a
+            :class:`can.Message` stamped with the server's receive time, its ``channel`` the
+            bus name), before it is forwarded: ``vcan-server --can-log`` writes them.
 
     Raises:
         ConfigError: ``host`` is not a loopback address, a port outside 0..65535, or a
             ``max_backlog`` below 1.
     """
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 0, *, max_backlog: int = 1 << 20) -> None:
+    def __init__(
+        self,
+        host: str = "127.0.0.1",
+        port: int = 0,
+        *,
+        max_backlog: int = 1 << 20,
+        on_frame: Callable[[can.Message], None] | None = None,
+    ) -> None:
         try:
             loopback = ipaddress.ip_address(host).is_loopback
         except ValueError:
@@ -178,6 +191,7 @@ class SocketcandServer:
         self.host = host
         self.port = port
         self.max_backlog = max_backlog
+        self.on_frame = on_frame
         self.stats = ServerStats()
         self._channels: dict[str, list[_Client]] = {}
         self._tasks: dict[asyncio.Task[None], _Client] = {}  # every connection's handler
@@ -355,7 +369,15 @@ class SocketcandServer:
                 self._refuse(client, f"bad send: {exc}")
                 return
             self.stats.frames += 1
-            self._forward(client, format_frame(ident, extended, data, time.time()).encode("ascii"))
+            stamp = time.time()
+            if self.on_frame is not None:
+                self.on_frame(
+                    can.Message(
+                        timestamp=stamp, arbitration_id=ident, is_extended_id=extended, data=data,
+                        channel=client.channel, is_rx=True,
+                    )
+                )  # fmt: skip
+            self._forward(client, format_frame(ident, extended, data, stamp).encode("ascii"))
         elif verb == "open" and body and client.channel is None:
             if len(body) > MAX_CHANNEL or not body.isprintable() or " " in body:
                 self._refuse(client, f"bus name {body[:40]!r}: 1 to {MAX_CHANNEL} characters, no spaces")
