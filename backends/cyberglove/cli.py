@@ -7,13 +7,16 @@
     handio glove-emulator --source demo.csv --stream-at-open --fault garbage@200
     handio glove-emulator --glove3 --stream-at-open --fault noise@50 --fault vanish@500
 
-Runs until Ctrl-C (or ``--duration``).
+Runs until Ctrl-C, SIGTERM (or ``--duration``); each prints the summary line and removes the
+``--link`` it made.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import time
 
 from backends.cyberglove.emulator import FAULTS, STATES, FrameSource, GloveEmulator
@@ -74,7 +77,7 @@ def _parse_faults(items: list[str]) -> list[tuple[int, str]]:
 
 
 def cmd_glove_emulator(args: argparse.Namespace) -> int:
-    """Run the emulator until Ctrl-C or ``--duration``; returns the exit status."""
+    """Run the emulator until Ctrl-C, SIGTERM or ``--duration``; returns the exit status."""
     schedule = _parse_faults(args.fault)
     if any(name == "replug" for _, name in schedule) and not args.link:
         raise ConfigError("--fault replug@N needs --link: a new pty gets a new name")
@@ -97,6 +100,23 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
                 raise ConfigError(f"--fault {name}@{at}: {exc}") from None
     unplugs = [(at, name) for at, name in schedule if name not in FAULTS]
     end = None if args.duration is None else time.monotonic() + args.duration
+    # SIGTERM (a service manager, a test's terminate()) ends the run as Ctrl-C does: through
+    # the with-block, so the pty closes, the link is removed and the summary is printed.
+    stop = threading.Event()
+    previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    try:
+        return _serve(emulator, args, unplugs, end, stop)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _serve(
+    emulator: GloveEmulator,
+    args: argparse.Namespace,
+    unplugs: list[tuple[int, str]],
+    end: float | None,
+    stop: threading.Event,
+) -> int:
     with emulator:
         sys.stdout.write(f"{emulator.port}\n")
         sys.stdout.flush()
@@ -105,12 +125,13 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
             f"{emulator.port}; Ctrl-C stops\n"
         )
         try:
-            while end is None or time.monotonic() < end:
+            while not stop.is_set() and (end is None or time.monotonic() < end):
                 while unplugs and emulator.next_record >= unplugs[0][0]:
                     _, name = unplugs.pop(0)
                     emulator.vanish(replug_after=1.0 if name == "replug" else None)
                 time.sleep(0.005)
         except KeyboardInterrupt:
             pass
-        sys.stderr.write(f"sent {emulator.sent_count} records\n")
+        why = "SIGTERM" if stop.is_set() else "stopped"
+        sys.stderr.write(f"sent {emulator.sent_count} records ({why})\n")
     return 0
