@@ -129,9 +129,10 @@ def cmd_record(args: argparse.Namespace) -> int:
         raise ConfigError("handio record needs --glove URL and --out FILE (or --repair RECORDING)")
     check_output(args.out, "--out")
     if args.split is not None:
-        from handio.record_segments import segment_path
+        from handio.record_segments import check_new_recording, segment_path
 
         check_output(segment_path(args.out, 0), "--out")
+        check_new_recording(args.out)
     stop = threading.Event()
 
     def on_signal(signum: int, frame: object) -> None:

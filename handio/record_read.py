@@ -15,12 +15,11 @@ reported with ``complete=False``.
 
 from __future__ import annotations
 
-import csv
 import io
 import json
 import math
 import struct
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,7 +29,6 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
 from handio.config import format_validation_error, one_line, read_bytes, short_repr
 from handio.errors import ConfigError
-from handio.files import atomic_write
 
 GLOVE_TOPIC = "/glove/raw"
 TACTILE_TOPIC = "/tactile/{index}"
@@ -38,9 +36,6 @@ STATS_TOPIC = "/recorder/stats"
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_OPCODE = 0x02
-MAX_ROWS = 10_000_000
-"""Most rows :func:`resample` makes (a 100 Hz glove over 27 hours): a mistyped rate is refused
-before it fills the memory."""
 _RAW_MAX = {8: 255, 12: 4094}
 """Largest raw count per bit depth (the ``raw_bits`` channel metadata; see handio.gloves)."""
 
@@ -431,124 +426,19 @@ def read_glove_mcap(path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str
     return times - times[0], glove.values, glove.columns
 
 
-@dataclass(frozen=True)
-class Resampled:
-    """Streams on one uniform time base.
+# Resampling lives in its own module; re-exported here, where it always was.
+from handio.record_resample import MAX_ROWS, Resampled, export_csv, resample  # noqa: E402
 
-    Attributes:
-        times: the base, s since ``t0`` (uniform).
-        t0: the base's origin, s since the epoch.
-        columns: ``<topic>/<column>`` names of ``values``.
-        values: len(times) x len(columns).
-        source_times: topic -> original host time (s since the epoch) of the sample each base
-            time took (the latest at or before it), len(times).
-        device_times: topic -> that sample's device time (NaN where none), len(times).
-    """
-
-    times: np.ndarray
-    t0: float
-    columns: tuple[str, ...]
-    values: np.ndarray
-    source_times: dict[str, np.ndarray]
-    device_times: dict[str, np.ndarray]
-
-
-def resample(
-    recording: McapRecording,
-    rate: float | None = None,
-    *,
-    topics: Iterable[str] | None = None,
-    method: str = "linear",
-) -> Resampled:
-    """Put streams onto one uniform time base, keeping each sample's original time stamp.
-
-    The base runs over the interval every chosen stream covers (latest first sample to
-    earliest last sample). Continuous columns are interpolated (``method="linear"``) or held
-    (``"previous"``); level columns (tactile contact levels) are always held, since a level
-    halfway between two is not a level.
-
-    Args:
-        recording: what :func:`read_mcap` returned.
-        rate: base rate, Hz; None takes the glove's median rate (or the fastest stream's).
-        topics: the streams to include; None: all.
-        method: ``"linear"`` or ``"previous"``.
-
-    Raises:
-        ConfigError: an unknown topic or method, a bad rate, or streams that do not overlap.
-    """
-    if method not in ("linear", "previous"):
-        raise ConfigError(f"method: {method!r}; expected 'linear' or 'previous'")
-    chosen = list(recording.streams) if topics is None else list(topics)
-    for topic in chosen:
-        if topic not in recording.streams:
-            raise ConfigError(f"topics: {topic!r} not in {sorted(recording.streams)}")
-    streams = [recording.streams[t] for t in chosen if len(recording.streams[t].host_times)]
-    if not streams:
-        raise ConfigError(f"{recording.path}: no samples to resample")
-    if rate is None:
-        by_topic = {s.topic: s for s in streams}
-        glove = by_topic.get(GLOVE_TOPIC)
-        rate = glove.rate if glove is not None else max(s.rate for s in streams)
-    if not rate or not np.isfinite(rate) or rate <= 0:
-        raise ConfigError(f"rate: {rate!r} Hz; must be > 0 (give one explicitly)")
-    start = max(float(s.host_times[0]) for s in streams)
-    end = min(float(s.host_times[-1]) for s in streams)
-    if end < start:
-        raise ConfigError(one_line(f"{recording.path}: streams {chosen} do not overlap in time"))
-    rows = int(np.floor((end - start) * rate + 1e-9)) + 1
-    if rows > MAX_ROWS:
-        raise ConfigError(
-            f"rate: {rate!r} Hz over {end - start:.1f} s gives {rows} rows, more than {MAX_ROWS}; "
-            "choose a lower rate"
-        )
-    base = start + np.arange(rows) / rate
-    columns: list[str] = []
-    blocks: list[np.ndarray] = []
-    source: dict[str, np.ndarray] = {}
-    device: dict[str, np.ndarray] = {}
-    for s in streams:
-        idx = np.clip(
-            np.searchsorted(s.host_times, base, side="right") - 1, 0, len(s.host_times) - 1
-        )
-        source[s.topic] = s.host_times[idx]
-        device[s.topic] = s.device_times[idx]
-        block = np.empty((len(base), len(s.columns)))
-        for j, held in enumerate(s.discrete):
-            if held or method == "previous":
-                block[:, j] = s.values[idx, j]
-            else:
-                block[:, j] = np.interp(base, s.host_times, s.values[:, j])
-        blocks.append(block)
-        columns += [f"{s.topic}/{c}" for c in s.columns]
-    return Resampled(
-        times=base - start,
-        t0=start,
-        columns=tuple(columns),
-        values=np.hstack(blocks),
-        source_times=source,
-        device_times=device,
-    )
-
-
-def export_csv(resampled: Resampled, path: str | Path) -> None:
-    """Write a resampled table as CSV.
-
-    Columns: ``time`` (s since the base origin), every ``<topic>/<column>``, then per topic
-    ``<topic>/source_time`` (original host time, s since the epoch, 6 decimals) and
-    ``<topic>/device_time`` (empty where none).
-    """
-    topics = list(resampled.source_times)
-    header = ["time", *resampled.columns]
-    header += [f"{t}/source_time" for t in topics] + [f"{t}/device_time" for t in topics]
-    buf = io.StringIO(newline="")
-    w = csv.writer(buf)
-    w.writerow(header)
-    for i, t in enumerate(resampled.times):
-        row = [f"{t:.6f}", *(f"{v:.6g}" for v in resampled.values[i])]
-        row += [f"{resampled.source_times[k][i]:.6f}" for k in topics]
-        row += [
-            "" if np.isnan(d) else f"{d:.6f}"
-            for d in (resampled.device_times[k][i] for k in topics)
-        ]
-        w.writerow(row)
-    atomic_write(path, buf.getvalue())
+__all__ = [
+    "GLOVE_TOPIC",
+    "MAX_ROWS",
+    "STATS_TOPIC",
+    "TACTILE_TOPIC",
+    "McapRecording",
+    "Resampled",
+    "Stream",
+    "export_csv",
+    "read_glove_mcap",
+    "read_mcap",
+    "resample",
+]

@@ -34,6 +34,18 @@ def segment_path(base: str | Path, index: int) -> Path:
     return base.with_name(f"{base.stem}.{index:0{SEGMENT_DIGITS}d}{base.suffix or '.mcap'}")
 
 
+def _found(base: Path) -> dict[int, Path]:
+    """Segment number -> file, for the files beside ``base`` named as its segments."""
+    suffix = base.suffix or ".mcap"
+    digits = r"\.(\d{" + str(SEGMENT_DIGITS) + r",})"
+    pattern = re.compile(re.escape(base.stem) + digits + re.escape(suffix))
+    try:
+        names = os.listdir(base.parent if str(base.parent) else ".")
+    except OSError:
+        return {}
+    return {int(m.group(1)): base.with_name(m.group(0)) for m in map(pattern.fullmatch, names) if m}
+
+
 def segments_of(base: str | Path) -> list[Path]:
     """The segment files of the recording named ``base``, in order; [] where it has none.
 
@@ -42,18 +54,7 @@ def segments_of(base: str | Path) -> list[Path]:
             the message names it).
     """
     base = Path(base)
-    suffix = base.suffix or ".mcap"
-    digits = r"\.(\d{" + str(SEGMENT_DIGITS) + r",})"
-    pattern = re.compile(re.escape(base.stem) + digits + re.escape(suffix))
-    try:
-        names = os.listdir(base.parent if str(base.parent) else ".")
-    except OSError:
-        return []
-    found = {}
-    for name in names:
-        m = pattern.fullmatch(name)
-        if m:
-            found[int(m.group(1))] = base.with_name(name)
+    found = _found(base)
     if not found:
         return []
     missing = [i for i in range(max(found) + 1) if i not in found]
@@ -63,6 +64,25 @@ def segments_of(base: str | Path) -> list[Path]:
             f"(found {len(found)} of {max(found) + 1} segments)"
         )
     return [found[i] for i in sorted(found)]
+
+
+def check_new_recording(base: str | Path) -> None:
+    """Refuse a split recording's name where an earlier one's files are.
+
+    New segments would replace some of the old ones and be read together with the rest, and a
+    plain ``base`` file would be read instead of the segments.
+
+    Raises:
+        ConfigError: ``base`` or a segment of it exists (one line, naming the first).
+    """
+    base = Path(base)
+    found = _found(base)
+    if found or os.path.lexists(base):
+        first = base if os.path.lexists(base) else found[min(found)]
+        raise ConfigError(
+            f"--out {str(base)!r}: {first} exists (an earlier recording); a split recording needs a "
+            "name of its own: choose another --out, or move the old files away"
+        )
 
 
 class SegmentedRecorder:

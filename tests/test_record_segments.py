@@ -217,3 +217,15 @@ def test_the_emulator_stops_on_sigterm_with_its_summary_and_removes_its_link(tmp
     assert proc.returncode == 0, err
     assert "sent " in err and "records (SIGTERM)" in err
     assert not os.path.lexists(link)
+
+
+def test_a_split_recording_refuses_the_name_of_an_earlier_one(tmp_path):
+    """New segments would be read together with the old ones that they did not replace."""
+    out = _segmented(tmp_path)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    done = subprocess.run(
+        [HANDIO, "record", "--glove", "cyberglove:///dev/null", "--out", str(out), "--split", "1s"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert done.returncode == 2 and "s.000.mcap exists" in done.stderr, done.stderr
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
