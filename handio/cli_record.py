@@ -108,6 +108,8 @@ def _cmd_repair(args: argparse.Namespace) -> int:
     done = repair(args.repair)
     if done is None:
         sys.stderr.write(f"{args.repair}: already whole (summary and footer); nothing to do\n")
+    elif not done[0].exists():
+        sys.stderr.write(f"{done[0]} held no whole chunk (killed as it began); moved to {done[0]}.bak\n")
     else:
         path, count = done
         sys.stderr.write(

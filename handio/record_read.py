@@ -216,11 +216,15 @@ def read_mcap(path: str | Path) -> McapRecording:
 
 
 def _header_only(path: Path) -> bool:
-    """Whether an MCAP file holds no whole record after its header (a segment just begun)."""
+    """Whether a file holds no whole record after MCAP's header: a segment just begun, cut
+    anywhere from before its magic bytes to before its first chunk.
+    """
     data = read_bytes(path, "recording")
     start = len(MCAP_MAGIC)
-    if not data.startswith(MCAP_MAGIC) or len(data) < start + 9:
-        return data.startswith(MCAP_MAGIC)
+    if len(data) < start + 9:
+        return MCAP_MAGIC.startswith(data[:start])
+    if not data.startswith(MCAP_MAGIC):
+        return False
     (header_length,) = struct.unpack_from("<Q", data, start + 1)
     whole, _ = _whole_records(data)
     return whole <= start + 9 + header_length

@@ -184,7 +184,9 @@ def repair(path: str | Path) -> tuple[Path, int] | None:
             one a killed recorder cut).
 
     Returns:
-        ``(file, messages)`` when it was rewritten; None when it already had its footer.
+        ``(file, messages)`` when it was rewritten (``messages`` 0 and ``file`` gone: a segment
+        that held nothing, not even its first chunk, was only moved to ``.bak``); None when it
+        already had its footer.
 
     Raises:
         ConfigError: no such file, not MCAP, corrupt, or ``<file>.bak`` already exists.
@@ -194,7 +196,7 @@ def repair(path: str | Path) -> tuple[Path, int] | None:
 
     from handio.config import read_bytes
     from handio.files import atomic_write
-    from handio.record_read import _records
+    from handio.record_read import _header_only, _records
 
     path = Path(path)
     if not path.exists():
@@ -202,13 +204,18 @@ def repair(path: str | Path) -> tuple[Path, int] | None:
         if not segments:
             raise ConfigError(f"{path}: no such recording (neither the file nor {segment_path(path, 0).name} ...)")
         path = segments[-1]
+    backup = path.with_name(path.name + ".bak")
     data = read_bytes(path, "recording")
+    if _header_only(path):
+        # Begun and killed before its first chunk: it holds nothing, and as it is no MCAP tool
+        # opens it; moved aside, the recording ends with the whole segment before it.
+        _refuse_backup(path, backup)
+        os.replace(path, backup)
+        return path, 0
     records, complete = _records(path, data)
     if complete:
         return None
-    backup = path.with_name(path.name + ".bak")
-    if os.path.lexists(backup):
-        raise ConfigError(f"{path}: {backup} exists (an earlier repair?); move it away first")
+    _refuse_backup(path, backup)
     from io import BytesIO
 
     from mcap.exceptions import EndOfFile
@@ -245,3 +252,8 @@ def repair(path: str | Path) -> tuple[Path, int] | None:
         atomic_write(backup, data)
     atomic_write(path, out.getvalue())
     return path, count
+
+
+def _refuse_backup(path: Path, backup: Path) -> None:
+    if os.path.lexists(backup):
+        raise ConfigError(f"{path}: {backup} exists (an earlier repair?); move it away first")

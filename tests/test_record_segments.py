@@ -132,12 +132,16 @@ def test_a_missing_middle_segment_is_refused_by_name(tmp_path):
         read_mcap(out)
 
 
-def test_a_segment_cut_before_its_first_chunk_is_skipped(tmp_path):
+@pytest.mark.parametrize("cut", [0, 3, 8, 20, 40])
+def test_a_segment_cut_before_its_first_chunk_is_skipped(tmp_path, cut):
+    """Killed just after a rotation: the new segment is empty or holds part of its header."""
     out = _segmented(tmp_path, seconds=2.0)
     data = segment_path(out, 1).read_bytes()
-    segment_path(out, 2).write_bytes(data[:40])  # the header only, as just after a rotation
+    segment_path(out, 2).write_bytes(data[:cut])
     rec = read_mcap(out)
     assert not rec.complete and len(rec.glove.host_times) == 200
+    assert repair(out) == (segment_path(out, 2), 0)  # moved aside: it held nothing
+    assert segments_of(out)[-1] == segment_path(out, 1) and read_mcap(out).complete
 
 
 def test_repair_keeps_the_original_and_refuses_to_overwrite_a_backup(tmp_path):
