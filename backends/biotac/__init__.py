@@ -10,8 +10,8 @@
 * :mod:`backends.biotac.model`: a signal model for emulators.
 """
 
-from backends.biotac.model import BiotacModel, EmulatedSpi
-from backends.biotac.palm import PalmTipAssembler, PalmWords, palm_words, rotation
+from backends.biotac.model import BiotacBank, BiotacModel, EmulatedSpi
+from backends.biotac.palm import PalmTipAssembler, PalmWords, pair_columns, palm_words, rotation
 from backends.biotac.spi import (
     ERROR_WORDS,
     BiotacValues,
@@ -27,6 +27,7 @@ from backends.biotac.tactile import BiotacContact, BiotacSource, BiotacTactile, 
 __all__ = [
     "ERROR_WORDS",
     "BiotacContact",
+    "BiotacBank",
     "BiotacModel",
     "BiotacSource",
     "BiotacTactile",
@@ -40,6 +41,7 @@ __all__ = [
     "decode_frame",
     "decode_word",
     "encode_word",
+    "pair_columns",
     "palm_words",
     "rotation",
     "sampling_frame",

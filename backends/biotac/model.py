@@ -9,6 +9,8 @@ are the project's choice, not measurements: ``pdc_per_newton`` counts per N, sat
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from backends.biotac.spi import PAC, PDC, TAC, TDC, BiotacValues, encode_word, odd_parity_ok
@@ -49,30 +51,85 @@ class BiotacModel:
 
     def sample(self, force: float) -> tuple[BiotacValues, tuple[int, int]]:
         """Values for a normal force (N) now, and the two PAC samples of this instant."""
-        force = max(float(force), 0.0)
-        rise = min(self.pdc_per_newton * force, self.pdc_saturation)
-        burst = min(400.0 * abs(force - self._last_force), 1500.0)
-        self._last_force = force
-        n = self.electrode_rest.size
-        noise = self.rng.standard_normal(n + 4)
-        pac = self.pac_rest + 15.0 * noise[:2]
-        if burst:
-            pac += burst * np.where(noise[:2] >= 0, 1.0, -1.0)
-        elec = self.electrode_rest + self.noise * noise[4:]
-        elec[self._pressed] -= min(8.0 * rise / 1.2, 800.0)
-        pac0, pac1 = _count(pac[0]), _count(pac[1])
+        pac, channels = BiotacBank([self]).sample(np.array([force], dtype=float))
         values = BiotacValues(
-            pac=np.array((pac0, pac1)),
-            pdc=_count(self.pdc_rest + rise + self.noise * noise[2]),
-            tac=_count(self.tac_rest + self.noise * noise[3]),
-            tdc=_count(self.tdc_rest),
-            electrodes=np.clip(np.rint(elec), 0, 4095).astype(int),
+            pac=pac[0].copy(),
+            pdc=int(channels[0, 0]),
+            tac=int(channels[0, 1]),
+            tdc=int(channels[0, 2]),
+            electrodes=channels[0, 3:].copy(),
         )
-        return values, (pac0, pac1)
+        return values, (int(pac[0, 0]), int(pac[0, 1]))
 
 
-def _count(x: float) -> int:
-    return min(max(round(float(x)), 0), 4095)
+class BiotacBank:
+    """Several :class:`BiotacModel` sampled together with array operations (one emulator cycle
+    for every fingertip in a handful of numpy calls instead of a Python loop per tip).
+
+    It draws the same random numbers in the same order as sampling the models one by one (one
+    ``standard_normal`` block, row per model, fills exactly as the per-model draws would), so
+    its outputs are the per-model outputs, value for value. The models must share one random
+    generator (as the emulators build them) and one electrode count.
+
+    Args:
+        models: the sensors, in sampling order.
+
+    Raises:
+        ValueError: no models, models on different generators, or mixed electrode counts.
+    """
+
+    def __init__(self, models: Sequence[BiotacModel]) -> None:
+        if not models:
+            raise ValueError("BiotacBank needs at least one model")
+        if any(m.rng is not models[0].rng for m in models):
+            raise ValueError("BiotacBank: the models must share one random generator")
+        n = models[0].electrode_rest.size
+        if any(m.electrode_rest.size != n for m in models):
+            raise ValueError("BiotacBank: the models must have the same electrode count")
+        self.models = tuple(models)
+        self.rng = models[0].rng
+        self.electrodes = n
+        self._pdc_rest = np.array([m.pdc_rest for m in models])
+        self._pac_rest = np.array([m.pac_rest for m in models])[:, None]
+        self._tdc_rest = np.array([m.tdc_rest for m in models])
+        self._tac_rest = np.array([m.tac_rest for m in models])
+        self._electrode_rest = np.stack([m.electrode_rest for m in models])
+        self._pressed = np.zeros((len(models), n), dtype=bool)
+        for i, m in enumerate(models):
+            self._pressed[i, m._pressed] = True
+        self._gain = np.array([m.pdc_per_newton for m in models])
+        self._saturation = np.array([m.pdc_saturation for m in models])
+        self._noise = np.array([m.noise for m in models])[:, None]
+
+    def sample(self, forces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every sensor's values for its normal force now.
+
+        Args:
+            forces: normal force per model, N, shape (k,).
+
+        Returns:
+            ``pac``: the two PAC samples of this instant, int counts, shape (k, 2); and
+            ``channels``: PDC, TAC, TDC then the electrodes, int counts, shape (k, 3 + n).
+        """
+        force = np.maximum(np.asarray(forces, dtype=float), 0.0)
+        rise = np.minimum(self._gain * force, self._saturation)
+        last = np.array([m._last_force for m in self.models])
+        burst = np.minimum(400.0 * np.abs(force - last), 1500.0)[:, None]
+        for m, f in zip(self.models, force.tolist()):
+            m._last_force = f
+        noise = self.rng.standard_normal((len(self.models), self.electrodes + 4))
+        # Adding a zero burst leaves the value bit for bit as the unconditional code had it.
+        pac = self._pac_rest + 15.0 * noise[:, :2] + burst * np.where(noise[:, :2] >= 0, 1.0, -1.0)
+        elec = self._electrode_rest + self._noise * noise[:, 4:]
+        elec -= np.where(self._pressed, np.minimum(8.0 * rise / 1.2, 800.0)[:, None], 0.0)
+        slow = np.empty((len(self.models), 3 + self.electrodes))
+        slow[:, 0] = self._pdc_rest + rise + self._noise[:, 0] * noise[:, 2]
+        slow[:, 1] = self._tac_rest + self._noise[:, 0] * noise[:, 3]
+        slow[:, 2] = self._tdc_rest
+        slow[:, 3:] = elec
+        # np.rint rounds half to even, as Python's round() does.
+        channels = np.clip(np.rint(slow), 0, 4095).astype(int)
+        return np.clip(np.rint(pac), 0, 4095).astype(int), channels
 
 
 class EmulatedSpi:

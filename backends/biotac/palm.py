@@ -85,6 +85,25 @@ def palm_words(values: BiotacValues, tactile_type: int, pac: tuple[int, int]) ->
     return PalmWords(tactile_type, valid, int(pac[0]), int(pac[1]), other[0], other[1])
 
 
+def pair_columns(tactile_type: int, electrodes: int = 19) -> tuple[int, tuple[int | None, int | None]]:
+    """The valid nibble and the columns of ``other0``/``other1`` for a request type, indexing a
+    channel row ``[PDC, TAC, TDC, E1, ..., En]`` (what :meth:`BiotacBank.sample
+    <backends.biotac.model.BiotacBank.sample>` returns): :func:`palm_words` for every tip at once.
+
+    Raises:
+        ProtocolError: the type is not one the palm answers for this sensor.
+    """
+    valid = VALID_PAC0 | VALID_PAC1
+    columns: list[int | None] = [None, None]
+    if tactile_type:
+        scalar = {"PDC": 0, "TAC": 1, "TDC": 2}
+        for k, name in enumerate(pair(tactile_type, electrodes)):
+            if name is not None:
+                columns[k] = scalar[name] if name in scalar else 2 + int(name[1:])
+                valid |= VALID_OTHER0 << k
+    return valid, (columns[0], columns[1])
+
+
 class PalmTipAssembler:
     """Rebuilds a full :class:`BiotacValues` from the palm's per-cycle words of one tip.
 

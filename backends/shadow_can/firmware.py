@@ -42,8 +42,8 @@ from typing import Protocol
 import can
 import numpy as np
 
-from backends.biotac.model import BiotacModel
-from backends.biotac.palm import palm_words
+from backends.biotac.model import BiotacBank, BiotacModel
+from backends.biotac.palm import pair_columns
 from backends.shadow_can.calibration import JointCalibration
 from backends.shadow_can.protocol import (
     SERIOUS_FLAGS,
@@ -293,6 +293,14 @@ class HandFirmware:
         self._channel_joint = np.array([self.spec.joint_index(n) for n in self.protocol.sensor_channels])
         self._biotac = {tip: BiotacModel(self.rng, self.protocol.tactile_electrodes)
                         for tip in self.protocol.tactile_tips}
+        # All tips sampled in one go (same values as one model after another, see BiotacBank):
+        # the per-tip Python loop was most of the emulator's time per cycle.
+        self._tips = tuple(self._biotac)
+        self._bank = BiotacBank(list(self._biotac.values()))
+        self._joint_keys = tuple(f"JointRaw{c:02d}" for c in range(24))
+        self._tip_keys = tuple(
+            tuple(f"{tip}_{k}" for k in ("Type", "Valid", "Pac0", "Pac1", "Other0", "Other1")) for tip in self._tips
+        )
         n = self.spec.n_actuators
         self.goals = self.spec.actuator_positions(self.plant.positions())
         self.last_demand = np.zeros(n)
@@ -451,16 +459,14 @@ class HandFirmware:
     def _status_signals(self, cycle: int, tactile_type: int, missed: int, now: float) -> dict[str, float]:
         q = self.plant.positions()
         raw = self.calibration.to_raw(q[self._channel_joint]) + self.rng.integers(-1, 2, size=24)
-        signals: dict[str, float] = {f"JointRaw{c:02d}": int(v) for c, v in enumerate(np.clip(raw, 0, 4095))}
+        signals: dict[str, float] = dict(zip(self._joint_keys, np.clip(raw, 0, 4095).astype(int).tolist()))
         forces = self.plant.tip_forces() if self.placed(now) else {}
-        for tip, model in self._biotac.items():
-            values, pac = model.sample(forces.get(tip, 0.0))
-            words = palm_words(values, tactile_type, pac)
-            signals.update({
-                f"{tip}_Type": words.tactile_type, f"{tip}_Valid": words.valid,
-                f"{tip}_Pac0": words.pac0, f"{tip}_Pac1": words.pac1,
-                f"{tip}_Other0": words.other0, f"{tip}_Other1": words.other1,
-            })
+        pac, channels = self._bank.sample(np.array([forces.get(tip, 0.0) for tip in self._tips], dtype=float))
+        valid, columns = pair_columns(tactile_type, self._bank.electrodes)
+        others = [channels[:, c].tolist() if c is not None else [0] * len(self._tips) for c in columns]
+        pacs = pac.tolist()
+        for i, keys in enumerate(self._tip_keys):
+            signals.update(zip(keys, (tactile_type, valid, pacs[i][0], pacs[i][1], others[0][i], others[1][i])))
         motor = cycle % 20
         a = self._slot_actuator[motor]
         age = (now - float(np.max(self.last_demand))) * 1000.0
