@@ -37,7 +37,6 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import can
 import numpy as np
@@ -45,6 +44,8 @@ import numpy as np
 from backends.biotac.model import BiotacBank, BiotacModel
 from backends.biotac.palm import pair_columns
 from backends.shadow_can.calibration import JointCalibration
+from backends.shadow_can.plants import DemandRamp, FirstOrderPlant, Plant
+from backends.shadow_can.plants import MujocoPlant as MujocoPlant  # re-exported: it lived here
 from backends.shadow_can.protocol import (
     SERIOUS_FLAGS,
     Demand,
@@ -54,7 +55,6 @@ from backends.shadow_can.protocol import (
     load_protocol,
 )
 from handio.errors import ConfigError, ProtocolError
-from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 
 WATCHDOG_S = 0.020
@@ -103,133 +103,6 @@ class Faults:
     flags: dict[int, int] = field(default_factory=dict)
 
 
-class Plant(Protocol):
-    """What moves behind the firmware: advanced to a time with per-actuator goals."""
-
-    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
-        """Move to time ``now`` (s) towards ``goals`` (rad, actuator order); disabled actuators
-        are off.
-        """
-        ...
-
-    def positions(self) -> np.ndarray:
-        """Joint angles, rad, spec order."""
-        ...
-
-    def efforts(self) -> np.ndarray:
-        """Actuator efforts, raw motor units (int16 range), actuator order."""
-        ...
-
-    def tip_forces(self) -> dict[str, float]:
-        """Normal contact force per fingertip, N."""
-        ...
-
-
-class FirstOrderPlant:
-    """Joints follow their goals with a first-order lag; an actuator that is off stays put.
-
-    Args:
-        spec: the hand.
-        tau: time constant, s.
-        start: initial joint angles, rad (default: zero clipped into the limits).
-    """
-
-    def __init__(self, spec: HandSpec, tau: float = 0.05, start: np.ndarray | None = None) -> None:
-        self.spec = spec
-        self.tau = tau
-        self._q = np.clip(np.zeros(spec.n_joints) if start is None else np.asarray(start, float),
-                          spec.lower, spec.upper)
-        self._t: float | None = None
-        self._effort = np.zeros(spec.n_actuators)
-        self._actuator_of = np.zeros(spec.n_joints, dtype=int)
-        for a, act in enumerate(spec.actuators):
-            for j in act.joints:
-                self._actuator_of[spec.joint_index(j)] = a
-        self._share = np.bincount(self._actuator_of, minlength=spec.n_actuators)[self._actuator_of]
-
-    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
-        """Integrate exactly over ``now - last`` (the lag is linear, so no step-size error)."""
-        dt = 0.0 if self._t is None else max(now - self._t, 0.0)
-        self._t = now
-        alpha = 1.0 - np.exp(-dt / self.tau) if dt > 0 else 0.0
-        goal = np.clip(goals[self._actuator_of] / self._share, self.spec.lower, self.spec.upper)
-        on = enabled[self._actuator_of]
-        error = np.where(on, goal - self._q, 0.0)
-        self._effort = np.clip(2000.0 * np.bincount(self._actuator_of, error, self.spec.n_actuators),
-                               -32768, 32767)
-        self._q += alpha * error
-
-    def positions(self) -> np.ndarray:
-        """Joint angles, rad."""
-        return self._q.copy()
-
-    def efforts(self) -> np.ndarray:
-        """Proportional to the tracking error: a stand-in for the strain-gauge torque."""
-        return self._effort.copy()
-
-    def tip_forces(self) -> dict[str, float]:
-        """No world: nothing to touch."""
-        return {}
-
-
-class MujocoPlant:
-    """A MuJoCo hand behind the firmware (``backends.mujoco.MujocoHand``), stepped to the hand's
-    clock.
-
-    An actuator that is off is commanded to hold where it is (MuJoCo's position servos cannot be
-    switched off one by one through the HandInterface), which differs from a real motor that goes
-    slack; the flags and the watchdog behave as on the real hand.
-
-    Args:
-        scene: MuJoCo scene (``cylinder``, ``screw_cap``, ...).
-        spec: the hand.
-        seed: the scene's reset seed.
-    """
-
-    def __init__(self, scene: str = "cylinder", spec: HandSpec | None = None, seed: int = 0) -> None:
-        from backends.mujoco import MujocoHand  # heavy, and only this plant needs it
-
-        self.spec = spec or load_hand_spec()
-        # The firmware's own checks stand in front: the inner filter must not slew-limit or
-        # time out a second time.
-        self.hand = MujocoHand(
-            scene, seed=seed, spec=self.spec, safety=SafetyConfig(max_velocity=1e3, watchdog_timeout=1e9)
-        )
-        self._t0: float | None = None
-        self._state = self.hand.read()
-
-    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
-        """Command the goals (or hold, for actuators that are off) and step to ``now``."""
-        if self._t0 is None:
-            self._t0 = now
-        hold = self.spec.actuator_positions(self._state.positions)
-        self.hand.command(np.where(enabled, goals, hold))
-        self.hand.clock.sleep_until(now - self._t0)
-        self._state = self.hand.read()
-
-    def positions(self) -> np.ndarray:
-        """Joint angles, rad."""
-        return self._state.positions.copy()
-
-    def efforts(self) -> np.ndarray:
-        """Actuator forces (N m, from MuJoCo) x 1000, as raw int16-range units."""
-        per_joint = self._state.efforts
-        effort = np.zeros(self.spec.n_actuators)
-        for a, act in enumerate(self.spec.actuators):
-            effort[a] = sum(per_joint[self.spec.joint_index(j)] for j in act.joints)
-        return np.clip(1000.0 * effort, -32768, 32767)
-
-    def tip_forces(self) -> dict[str, float]:
-        """Fingertip normal forces from MuJoCo's contacts, N (read with the state after the
-        last step: the status cycle needs no object pose or fingertip gaps).
-        """
-        return {f: r.force for f, r in self._state.tactile.items() if r.force is not None}
-
-    def close(self) -> None:
-        """Release the simulation."""
-        self.hand.close()
-
-
 @dataclass
 class FirmwareStats:
     """Counters the palm keeps (and reports as slow data)."""
@@ -258,6 +131,11 @@ class HandFirmware:
         place_after: seconds after the host's first command image at which the object is placed
             in the hand (module docstring); None: it is there from boot. Meant for a plant
             that holds an object (:class:`MujocoPlant`).
+        control_hz: the motor firmware's control rate, Hz: the plant is stepped at this rate
+            towards setpoints that ramp from one host demand to the next
+            (:class:`~backends.shadow_can.plants.DemandRamp`), so motion has no step at each
+            host cycle. None: no interpolation, the plant moves straight towards the newest
+            demand from the instant it came.
 
     Raises:
         ConfigError: a negative ``place_after``.
@@ -274,9 +152,13 @@ class HandFirmware:
         faults: Faults | None = None,
         seed: int = 0,
         place_after: float | None = None,
+        control_hz: float | None = 1000.0,
     ) -> None:
         if place_after is not None and not place_after >= 0:
             raise ConfigError(f"place_after={place_after!r}: must be >= 0 s (or None: placed from boot)")
+        if control_hz is not None and not 0 < control_hz < float("inf"):
+            raise ConfigError(f"control_hz={control_hz!r}: must be a positive rate in Hz (or None: no interpolation)")
+        self.control_period = None if control_hz is None else 1.0 / control_hz
         self.place_after = place_after
         self.placed_at: float | None = None
         """Hand-clock time the object is placed, s: set at the host's first command image
@@ -302,7 +184,8 @@ class HandFirmware:
             tuple(f"{tip}_{k}" for k in ("Type", "Valid", "Pac0", "Pac1", "Other0", "Other1")) for tip in self._tips
         )
         n = self.spec.n_actuators
-        self.goals = self.spec.actuator_positions(self.plant.positions())
+        self.ramp = DemandRamp(self.spec.actuator_positions(self.plant.positions()), WATCHDOG_S)
+        self._advanced_to: float | None = None
         self.last_demand = np.zeros(n)
         """Hand-clock time of each motor's last demand, s (boot time until the first)."""
         self.halted_at = np.full(n, np.nan)
@@ -320,9 +203,25 @@ class HandFirmware:
             return True
         return self.placed_at is not None and now >= self.placed_at
 
+    @property
+    def goals(self) -> np.ndarray:
+        """The newest demand per actuator, rad (the setpoints ramp towards it)."""
+        return self.ramp.goals
+
     def _advance(self, now: float) -> None:
-        if self.placed(now):
-            self.plant.advance(now, self.goals, self.enabled())
+        """Move the plant to ``now``: in control periods while a setpoint ramps, then at once."""
+        if not self.placed(now):
+            return
+        enabled = self.enabled()
+        t = self._advanced_to
+        if self.control_period is not None and t is not None:
+            end = min(now, self.ramp.ramp_end())
+            # The half period of slack keeps float round-off from adding a sliver of a step.
+            while t + 1.5 * self.control_period <= end:
+                t += self.control_period
+                self.plant.advance(t, self.ramp.setpoint(t), enabled)
+        self.plant.advance(now, self.ramp.setpoint(now), enabled)
+        self._advanced_to = max(now, t or now)
 
     # -- motors ----------------------------------------------------------------------------
     def motor_flags(self) -> np.ndarray:
@@ -423,6 +322,10 @@ class HandFirmware:
         cycle = int(close["Cycle"])
         demand = int(close["Demand"]) == Demand.POSITION
         missed = 0
+        if self.control_period is not None:
+            # The setpoints ramped until now along the previous demands: move there first.
+            self._watchdog(now)
+            self._advance(now)
         if demand:
             for frame_id in self.codec.host_ids:
                 signals = self._latched.get(frame_id)
@@ -450,7 +353,11 @@ class HandFirmware:
         # One count of the 1e-4 rad encoding of slack: a target the host clamped exactly to a
         # limit may round past it by half a count.
         self.stats.demands_outside_limits += int(np.sum((value < lower - 1e-4) | (value > upper + 1e-4)))
-        self.goals[a] = np.clip(value, lower, upper)
+        goals = np.clip(value, lower, upper)
+        if self.control_period is None:
+            self.ramp.demand(a, goals, now, np.full(a.size, now))  # no ramp: the goal at once
+        else:
+            self.ramp.demand(a, goals, now, self.last_demand[a])
         self.last_demand[a] = now
         released = (self.flags[a] & MotorFlag.NO_DEMAND).astype(bool)
         self.flags[a[released]] &= ~int(MotorFlag.NO_DEMAND)
