@@ -1,13 +1,30 @@
-"""Host cycle over the Shadow CAN protocol: achieved rate, cycle-time and round-trip p50/p99,
-lost-cycle rate, and the computed bus load of each configuration. Prints JSON.
+"""Host cycle over the Shadow CAN protocol, measured against its schedule, with and without a CPU
+load. Prints JSON.
 
-    .venv/bin/python benchmarks/can_cycle.py [--seconds 3]
+    .venv/bin/python benchmarks/can_cycle.py [--seconds 10] [--config NAME ...] [--loop driver|schedule]
 
-Transports: python-can's in-process ``virtual`` bus (virtual hand in a thread of this process,
-so both share one interpreter lock), and the loopback socketcand server with the virtual hand in
-its own process (classic frames only, see backends.vcan). The computed bus load is what the
-configuration would occupy on a real bus at the requested rate; the virtual transports have no
-bit rate, so a load above 100 % still runs there.
+Each run reports, over its measuring window: ``cycles_sent``; ``late`` (cycles that started more
+than half a period after their slot); ``lost`` (cycles whose complete status image did not
+arrive before the next cycle's sync went out); ``skipped`` (slots without a cycle); jitter
+against the schedule (start minus slot time) p50/p99/max; and the round trip p50/p99 (sync out
+to complete image in). Each configuration runs once idle and once under a bounded load the
+benchmark starts itself: one busy Python process per core for the run's length, killed at its
+end.
+
+Configurations (``--config``):
+
+* ``virtual-fd-inprocess``: CAN FD at 1 kHz on python-can's in-process ``virtual`` bus, the
+  virtual hand in a thread of this process (host and firmware under one interpreter lock).
+* ``socketcand-classic``: the default configuration across processes: classic CAN at 250 Hz
+  through the loopback socketcand server (``handio vcan-server``) with ``handio virtual-hand``
+  in its own process (three processes; socketcand carries classic frames only).
+* ``pair-fd-process``: CAN FD at 1 kHz with the virtual hand in its own process, over a Unix
+  ``SOCK_SEQPACKET`` socket pair carrying FD frames (a benchmark-only transport: there is no
+  SocketCAN ``vcan`` here, and socketcand has no FD frames).
+
+Host loops (``--loop``): ``driver`` is the driver's own cycle loop (absolute deadlines, sends
+missed cycles back to back to catch up, restarts its grid 10 periods behind); ``schedule``
+replaces it by :class:`backends.shadow_can.schedule.Schedule` (skips the slots a stall covered).
 """
 
 from __future__ import annotations
@@ -15,7 +32,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import select
 import signal
+import socket
+import struct
 import subprocess
 import sys
 import time
@@ -24,101 +44,331 @@ from pathlib import Path
 import can
 import numpy as np
 
-from backends.shadow_can import HandFirmware, ShadowCanHand, VirtualHand, bus_load, load_dbc, load_protocol, max_rate
+from backends.shadow_can import HandFirmware, ShadowCanHand, VirtualHand, bus_load, load_dbc, load_protocol
+from backends.shadow_can.schedule import Schedule
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
-
 ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ("virtual-fd-inprocess", "socketcand-classic", "pair-fd-process")
+LOOPS = ("driver", "schedule")
+_HEADER = struct.Struct("<IB")
+"""Socket-pair frame header: arbitration id, flags (1 extended, 2 FD, 4 bit-rate switch)."""
 
 
-def _measure(hand: ShadowCanHand, seconds: float) -> dict:
+class SocketPairBus(can.BusABC):
+    """CAN frames (classic or FD) over one end of a Unix ``SOCK_SEQPACKET`` socket pair: one
+    datagram per frame, so two processes on this machine share a bus without any network.
+
+    Args:
+        sock: this process's end of the pair.
+    """
+
+    def __init__(self, sock: socket.socket, **kwargs: object) -> None:
+        self._sock = sock
+        super().__init__(channel="pair", **kwargs)
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        """Send one frame (the pair's buffer absorbs bursts; a full one blocks)."""
+        flags = int(msg.is_extended_id) | int(msg.is_fd) << 1 | int(msg.bitrate_switch) << 2
+        try:
+            self._sock.send(_HEADER.pack(msg.arbitration_id, flags) + bytes(msg.data))
+        except OSError as exc:
+            raise can.CanOperationError(f"socket pair: {exc}") from exc
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        ready, _, _ = select.select([self._sock], [], [], timeout)
+        if not ready:
+            return None, False
+        try:
+            data = self._sock.recv(_HEADER.size + 64)
+        except OSError as exc:
+            raise can.CanOperationError(f"socket pair: {exc}") from exc
+        if not data:
+            raise can.CanOperationError("socket pair: the other end closed")
+        frame_id, flags = _HEADER.unpack_from(data)
+        msg = can.Message(
+            timestamp=time.time(), arbitration_id=frame_id, is_extended_id=bool(flags & 1),
+            is_fd=bool(flags & 2), bitrate_switch=bool(flags & 4), data=data[_HEADER.size:],
+        )  # fmt: skip
+        return msg, False
+
+    def shutdown(self) -> None:
+        """Close this end."""
+        super().shutdown()
+        self._sock.close()
+
+
+class ProbedHand(ShadowCanHand):
+    """The driver with its cycle starts, slots and complete images recorded for the benchmark.
+
+    Args:
+        loop: ``driver`` (the driver's cycle loop, instrumented) or ``schedule``.
+    """
+
+    def __init__(self, *args: object, loop: str = "driver", **kwargs: object) -> None:
+        self.loop = loop
+        self.record = False
+        self.slots: list[float] = []
+        self.starts: list[float] = []
+        self.sent: list[tuple[int, float]] = []
+        self.received: dict[int, float] = {}
+        self.skipped = 0
+        kwargs.setdefault("connect_timeout", 10.0)  # a loaded machine starts slowly
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+
+    def _cycle_loop(self) -> None:
+        if self.loop == "schedule":
+            self._schedule_loop()
+            return
+        # The driver's _cycle_loop as it stands, with each cycle's slot recorded.
+        period_ns = round(1e9 / self.rate_hz)
+        next_ns = time.perf_counter_ns()
+        while not self._stop.is_set():
+            start = time.perf_counter_ns()
+            self._probe(next_ns / 1e9, start / 1e9)
+            self._one_cycle(start / 1e9)
+            next_ns += period_ns
+            now = time.perf_counter_ns()
+            if now > next_ns + 10 * period_ns:
+                if self.record:
+                    self.skipped += (now - next_ns) // period_ns
+                next_ns = now  # far behind (a stall): restart the grid rather than burst-send
+            remaining = (next_ns - time.perf_counter_ns()) / 1e9
+            if remaining > 0:
+                self._stop.wait(remaining)
+
+    def _schedule_loop(self) -> None:
+        """What the driver's ``_cycle_loop`` becomes with :class:`Schedule`."""
+        schedule = Schedule(1.0 / self.rate_hz, time.perf_counter())
+        while not self._stop.is_set():
+            slot = schedule.next_slot(time.perf_counter())
+            wait = slot.at - time.perf_counter()
+            if wait > 0 and self._stop.wait(wait):
+                break
+            now = time.perf_counter()
+            schedule.begin(slot, now)
+            self.skipped = schedule.skipped
+            self._probe(slot.at, now)
+            self._one_cycle(now)
+
+    def _probe(self, slot: float, start: float) -> None:
+        if self.record:
+            self.slots.append(slot)
+            self.starts.append(start)
+
+    def _one_cycle(self, now: float) -> None:
+        super()._one_cycle(now)
+        if self.record:
+            self.sent.append((self._cycle, now))
+
+    def _close_image(self, close: dict[str, float], now: float) -> None:
+        complete = self._counts["complete"]
+        super()._close_image(close, now)
+        if self.record and self._counts["complete"] > complete:
+            self.received.setdefault(int(close["Echo"]), now)
+
+    def begin(self) -> None:
+        """Start recording (after the settling time)."""
+        with self._cv:
+            self.slots.clear(), self.starts.clear(), self.sent.clear(), self.received.clear()
+            self.skipped = 0
+            self.record = True
+
+    def report(self) -> dict:
+        """The window's figures (module docstring)."""
+        self.record = False
+        with self._cv:
+            sent, received = list(self.sent), dict(self.received)
+            lateness = (np.array(self.starts[: len(sent)]) - np.array(self.slots[: len(sent)])) * 1e3
+            skipped = int(self.skipped)
+        period_ms = 1e3 / self.rate_hz
+        # Lost: no complete image before the next sync (the last cycle has no next: left out).
+        lost, trips = 0, []
+        for (cycle, at), (_, next_at) in zip(sent, sent[1:]):
+            got = received.get(cycle)
+            if got is None or got > next_at:
+                lost += 1
+            if got is not None:
+                trips.append((got - at) * 1e3)
+        judged = max(len(sent) - 1, 1)
+
+        def pct(values, q):
+            return round(float(np.percentile(values, q)), 3) if len(values) else None
+
+        return {
+            "cycles_sent": len(sent),
+            "late": int(np.sum(lateness > period_ms / 2)),
+            "late_rate": round(float(np.mean(lateness > period_ms / 2)), 5) if lateness.size else None,
+            "lost": lost,
+            "lost_rate": round(lost / judged, 5),
+            "skipped_slots": skipped,
+            "jitter_ms_p50": pct(lateness, 50),
+            "jitter_ms_p99": pct(lateness, 99),
+            "jitter_ms_max": round(float(lateness.max()), 3) if lateness.size else None,
+            "round_trip_ms_p50": pct(trips, 50),
+            "round_trip_ms_p99": pct(trips, 99),
+        }
+
+
+def _cpu_s(pid: int | None) -> float:
+    """CPU time (user + system) a process used so far, s: this one's, or ``pid``'s from /proc."""
+    if pid is None:
+        t = os.times()
+        return t.user + t.system
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _measure(hand: ProbedHand, seconds: float, hand_pid: int | None = None) -> dict:
+    """A user script's pace: a new demand every 20 ms, as a 50 Hz policy sends them.
+
+    Besides the cycle figures, the CPU time per cycle sent of this process (host driver, and
+    the in-process hand where there is one) and of the hand's process: what bounds the rate
+    on an idle machine, whatever else runs.
+    """
     goal = (hand.spec.actuator_lower + hand.spec.actuator_upper) / 2
     hand.command(goal)
-    time.sleep(0.3)  # settle
-    hand.periods.clear()
-    hand.round_trips.clear()
-    before = hand.link
+    time.sleep(0.5)  # settle
+    cpu0, hand0 = _cpu_s(None), _cpu_s(hand_pid) if hand_pid else 0.0
+    hand.begin()
     began = time.perf_counter()
     while time.perf_counter() - began < seconds:
         hand.command(goal)
         time.sleep(0.02)
-    elapsed = time.perf_counter() - began
-    after = hand.link
-    sent = after.cycles_sent - before.cycles_sent
-    lost = after.lost_cycles - before.lost_cycles
-    periods = np.array(hand.periods) * 1e3
-    trips = np.array(hand.round_trips) * 1e3
-    return {
-        "achieved_hz": round(sent / elapsed, 1),
-        "cycle_time_ms_p50": round(float(np.percentile(periods, 50)), 3),
-        "cycle_time_ms_p99": round(float(np.percentile(periods, 99)), 3),
-        "round_trip_ms_p50": round(float(np.percentile(trips, 50)), 3) if trips.size else None,
-        "round_trip_ms_p99": round(float(np.percentile(trips, 99)), 3) if trips.size else None,
-        "lost_cycle_rate": round(lost / max(sent, 1), 4),
-    }
-
-
-def _in_process(bus: str, rate: float, seconds: float) -> dict:
-    channel = f"bench-{bus}-{rate}"
-    virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus=bus)).start()
-    try:
-        with ShadowCanHand(interface="virtual", channel=channel, bus_config=bus, rate_hz=rate) as hand:
-            return _measure(hand, seconds)
-    finally:
-        virtual.stop()
+    figures = hand.report()
+    n = max(figures["cycles_sent"], 1)
+    figures["cpu_ms_per_cycle_this_process"] = round((_cpu_s(None) - cpu0) * 1e3 / n, 3)
+    if hand_pid:
+        figures["cpu_ms_per_cycle_hand_process"] = round((_cpu_s(hand_pid) - hand0) * 1e3 / n, 3)
+    return figures
 
 
 def _start(*args: str) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen(
-        [HANDIO, *args], cwd=ROOT, stdout=subprocess.PIPE,
-        text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        [HANDIO, *args], cwd=ROOT, stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"}
     )
+    assert proc.stdout is not None
     return proc, proc.stdout.readline().strip()
 
 
 def _stop(proc: subprocess.Popen) -> None:
     proc.send_signal(signal.SIGTERM)
-    proc.wait(10)
-    proc.stdout.close()
-
-
-def _loopback(rate: float, seconds: float) -> dict:
-    server, ready = _start("vcan-server", "--port", "0")
-    port = ready.rsplit(":", 1)[1]
-    hand_proc, _ = _start("virtual-hand", "--interface", "socketcand", "--port", port, "--bus", "classic")
     try:
-        with ShadowCanHand(
-            interface="socketcand", channel="can0", bus_config="classic", rate_hz=rate,
-            bus_options={"host": "127.0.0.1", "port": int(port), "tcp_tune": True},
-        ) as hand:
-            return _measure(hand, seconds)
+        proc.wait(10)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+    if proc.stdout is not None:
+        proc.stdout.close()
+
+
+def _run(config: str, loop: str, seconds: float) -> dict:
+    if config == "virtual-fd-inprocess":
+        channel = f"bench-{loop}-{time.monotonic_ns()}"
+        virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus="fd")).start()
+        try:
+            with ProbedHand(interface="virtual", channel=channel, bus_config="fd", rate_hz=1000.0, loop=loop) as hand:
+                return _measure(hand, seconds)
+        finally:
+            virtual.stop()
+    if config == "socketcand-classic":
+        server, ready = _start("vcan-server", "--port", "0")
+        port = ready.rsplit(":", 1)[1]
+        hand_proc, _ = _start("virtual-hand", "--interface", "socketcand", "--port", port, "--bus", "classic")
+        try:
+            with ProbedHand(
+                interface="socketcand", channel="can0", bus_config="classic", rate_hz=250.0, loop=loop,
+                bus_options={"host": "127.0.0.1", "port": int(port), "tcp_tune": True},
+            ) as hand:  # fmt: skip
+                return _measure(hand, seconds, hand_proc.pid)
+        finally:
+            _stop(hand_proc)
+            _stop(server)
+    ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    hand_proc = subprocess.Popen(
+        [sys.executable, __file__, "--serve-hand", str(theirs.fileno())],
+        cwd=ROOT, pass_fds=[theirs.fileno()], stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    assert hand_proc.stdout is not None
+    hand_proc.stdout.readline()  # "ready": its imports can take seconds on a loaded machine
+    theirs.close()
+    try:
+        with ProbedHand(SocketPairBus(ours), bus_config="fd", rate_hz=1000.0, loop=loop) as hand:
+            return _measure(hand, seconds, hand_proc.pid)
     finally:
-        _stop(hand_proc)
-        _stop(server)
+        hand_proc.terminate()
+        hand_proc.wait(10)
+        hand_proc.stdout.close()
+
+
+def _serve_hand(fd: int) -> None:
+    """The ``pair-fd-process`` virtual hand: FD firmware on the inherited socket-pair end."""
+    if "HANDIO_BENCH_SWITCH_INTERVAL" in os.environ:
+        sys.setswitchinterval(float(os.environ["HANDIO_BENCH_SWITCH_INTERVAL"]))
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+    bus = SocketPairBus(socket.socket(fileno=fd))
+    firmware = HandFirmware(bus="fd")
+    print("ready", flush=True)
+    try:
+        VirtualHand(bus, firmware).run()
+    finally:
+        bus.shutdown()
+
+
+def _with_load(load: bool, run):
+    """Run ``run()`` with one busy process per core (killed at the end) when ``load``."""
+    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(os.cpu_count() or 2) if load]
+    try:
+        return run()
+    finally:
+        for proc in busy:
+            proc.kill()
+            proc.wait()
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=3.0, help="measuring time per run")
+    parser.add_argument("--seconds", type=float, default=10.0, help="measuring time per run, s (figures: 60)")
+    parser.add_argument("--config", choices=CONFIGS, action="append", help="configurations (default: all)")
+    parser.add_argument("--loop", choices=LOOPS, action="append", help="host loops (default: both)")
+    parser.add_argument("--load", choices=("none", "busy"), action="append", help="CPU loads (default: both)")
+    parser.add_argument(
+        "--switch-interval", type=float, default=None, metavar="SECONDS",
+        help="sys.setswitchinterval in every benchmark process (default: Python's 0.005 s)",
+    )  # fmt: skip
+    parser.add_argument("--serve-hand", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.switch_interval is not None:
+        # How long a thread that wants the interpreter lock waits before the holder must let go:
+        # the floor of a waiting cycle thread's wake-up latency while another thread computes.
+        sys.setswitchinterval(args.switch_interval)
+        os.environ["HANDIO_BENCH_SWITCH_INTERVAL"] = str(args.switch_interval)
+    if args.serve_hand is not None:
+        _serve_hand(args.serve_hand)
+        return
     db, protocol = load_dbc(), load_protocol()
-    loads = {
-        name: {
-            "per_cycle_us": round(1e6 * (bus_load(db, cfg, 1.0) - bus_load(db, cfg, 0.0)), 1),
-            "load_at_hz": {str(r): round(bus_load(db, cfg, r), 4) for r in (250, 500, 1000)},
-            "max_rate_hz_at_70pct": round(max_rate(db, cfg), 1),
-            "default_rate_hz": cfg.rate_hz,
-        }
-        for name, cfg in protocol.buses.items()
-    }
     runs = []
-    for rate in (500.0, 1000.0):
-        for bus in ("fd", "classic"):
-            runs.append({"transport": "virtual (in-process)", "bus": bus, "rate_hz": rate,
-                         "bus_load": loads[bus]["load_at_hz"][str(int(rate))], **_in_process(bus, rate, args.seconds)})
-        runs.append({"transport": "socketcand loopback (3 processes)", "bus": "classic", "rate_hz": rate,
-                     "bus_load": loads["classic"]["load_at_hz"][str(int(rate))], **_loopback(rate, args.seconds)})
-    print(json.dumps({"machine_cpus": os.cpu_count(), "bus_configurations": loads, "runs": runs}, indent=2))
+    for config in args.config or CONFIGS:
+        for loop in args.loop or LOOPS:
+            for load in args.load or ("none", "busy"):
+                bus = "classic" if config == "socketcand-classic" else "fd"
+                cfg = protocol.bus(bus)
+                rate = 250.0 if bus == "classic" else 1000.0
+                before = os.getloadavg()[0]
+                try:
+                    figures = _with_load(load == "busy", lambda c=config, lp=loop: _run(c, lp, args.seconds))
+                except Exception as exc:  # noqa: BLE001 - a failed run is a figure too
+                    figures = {"error": f"{type(exc).__name__}: {exc}"}
+                runs.append({
+                    "config": config, "loop": loop, "load": load, "bus": bus, "rate_hz": rate,
+                    "seconds": args.seconds, "bus_load": round(bus_load(db, cfg, rate), 4), **figures,
+                    "loadavg_1min_before_after": [round(before, 2), round(os.getloadavg()[0], 2)],
+                })  # fmt: skip
+                print(json.dumps(runs[-1]), file=sys.stderr, flush=True)
+    print(json.dumps({
+        "machine_cpus": os.cpu_count(), "python": sys.version.split()[0],
+        "switch_interval_s": sys.getswitchinterval(), "runs": runs,
+    }, indent=2))  # fmt: skip
 
 
 if __name__ == "__main__":
