@@ -63,9 +63,9 @@ class SocketPairBus(can.BusABC):
         sock: this process's end of the pair.
     """
 
-    def __init__(self, sock: socket.socket, **kwargs: object) -> None:
+    def __init__(self, sock: socket.socket) -> None:
         self._sock = sock
-        super().__init__(channel="pair", **kwargs)
+        super().__init__(channel="pair")
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         """Send one frame (the pair's buffer absorbs bursts; a full one blocks)."""
@@ -170,7 +170,10 @@ class ProbedHand(ShadowCanHand):
     def begin(self) -> None:
         """Start recording (after the settling time)."""
         with self._cv:
-            self.slots.clear(), self.starts.clear(), self.sent.clear(), self.received.clear()
+            self.slots.clear()
+            self.starts.clear()
+            self.sent.clear()
+            self.received.clear()
             self.skipped = 0
             self.record = True
 
