@@ -13,6 +13,9 @@ end.
 
 Configurations (``--config``):
 
+* ``sleep-floor``: a cycle thread that does nothing but keep a 1 kHz :class:`Schedule` (no bus,
+  no hand): the jitter floor this machine and interpreter give any Python cycle thread (the
+  ``loop`` setting does not apply; it runs once per load).
 * ``virtual-fd-inprocess``: CAN FD at 1 kHz on python-can's in-process ``virtual`` bus, the
   virtual hand in a thread of this process (host and firmware under one interpreter lock).
 * ``socketcand-classic``: the default configuration across processes: classic CAN at 250 Hz
@@ -38,6 +41,7 @@ import socket
 import struct
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -49,7 +53,7 @@ from backends.shadow_can.schedule import Schedule
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = ("virtual-fd-inprocess", "socketcand-classic", "pair-fd-process")
+CONFIGS = ("sleep-floor", "virtual-fd-inprocess", "socketcand-classic", "pair-fd-process")
 LOOPS = ("driver", "schedule")
 _HEADER = struct.Struct("<IB")
 """Socket-pair frame header: arbitration id, flags (1 extended, 2 FD, 4 bit-rate switch)."""
@@ -265,7 +269,41 @@ def _stop(proc: subprocess.Popen) -> None:
         proc.stdout.close()
 
 
+def _sleep_floor(seconds: float, rate: float = 1000.0) -> dict:
+    """The ``sleep-floor`` configuration: an empty cycle on a :class:`Schedule`, in a thread
+    (as the driver's), while the main thread sleeps.
+    """
+    schedule = Schedule(1.0 / rate, time.perf_counter())
+    stop = threading.Event()
+
+    def loop() -> None:
+        while not stop.is_set():
+            slot = schedule.next_slot(time.perf_counter())
+            wait = slot.at - time.perf_counter()
+            if wait > 0 and stop.wait(wait):
+                break
+            schedule.begin(slot, time.perf_counter())
+
+    thread = threading.Thread(target=loop, daemon=True)
+    thread.start()
+    time.sleep(seconds)
+    stop.set()
+    thread.join()
+    lateness = np.array(schedule.lateness) * 1e3
+    return {
+        "cycles_sent": schedule.started,
+        "late": schedule.late,
+        "late_rate": round(schedule.late / max(schedule.started, 1), 5),
+        "skipped_slots": schedule.skipped,
+        "jitter_ms_p50": round(float(np.percentile(lateness, 50)), 3),
+        "jitter_ms_p99": round(float(np.percentile(lateness, 99)), 3),
+        "jitter_ms_max": round(float(lateness.max()), 3),
+    }
+
+
 def _run(config: str, loop: str, seconds: float) -> dict:
+    if config == "sleep-floor":
+        return _sleep_floor(seconds)
     if config == "virtual-fd-inprocess":
         channel = f"bench-{loop}-{time.monotonic_ns()}"
         virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus="fd")).start()
@@ -352,7 +390,7 @@ def main() -> None:
     db, protocol = load_dbc(), load_protocol()
     runs = []
     for config in args.config or CONFIGS:
-        for loop in args.loop or LOOPS:
+        for loop in ("schedule",) if config == "sleep-floor" else args.loop or LOOPS:
             for load in args.load or ("none", "busy"):
                 bus = "classic" if config == "socketcand-classic" else "fd"
                 cfg = protocol.bus(bus)
@@ -363,8 +401,10 @@ def main() -> None:
                 except Exception as exc:  # noqa: BLE001 - a failed run is a figure too
                     figures = {"error": f"{type(exc).__name__}: {exc}"}
                 runs.append({
-                    "config": config, "loop": loop, "load": load, "bus": bus, "rate_hz": rate,
-                    "seconds": args.seconds, "bus_load": round(bus_load(db, cfg, rate), 4), **figures,
+                    "config": config, "loop": loop, "load": load, "rate_hz": rate,
+                    "bus": None if config == "sleep-floor" else bus,
+                    "seconds": args.seconds, **figures,
+                    "bus_load": None if config == "sleep-floor" else round(bus_load(db, cfg, rate), 4),
                     "loadavg_1min_before_after": [round(before, 2), round(os.getloadavg()[0], 2)],
                 })  # fmt: skip
                 print(json.dumps(runs[-1]), file=sys.stderr, flush=True)
