@@ -14,6 +14,10 @@ What it does, as the protocol says (``configs/protocols/shadow_hand.dbc``):
   over-temperature above 60 degC, EEPROM CRC) switch the motor off until the fault is cleared.
 * Plants: first-order joint dynamics towards the targets within the joint limits (a coupled J0
   target split evenly over J1 and J2, as Shadow's simulated transmission does), or a MuJoCo hand.
+* Motor control rate (``control_hz``, 1 kHz by default): the plant is stepped at that rate
+  towards setpoints that ramp from one host demand to the next over the host's period
+  (:class:`~backends.shadow_can.plants.DemandRamp`), so a host slower than the firmware (or one
+  that skipped a slot) moves the joints without a step at every host cycle.
 * Joint sensors: the plant's angles through the hand's inverted calibration tables, plus one
   count of noise. Tactile: a BioTac model per fingertip driven by the plant's tip forces, as the
   palm sends it (PAC pair and the requested rotating pair).
