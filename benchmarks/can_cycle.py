@@ -5,7 +5,8 @@ load. Prints JSON.
 
 Each run reports, over its measuring window: ``cycles_sent``; ``late`` (cycles that started more
 than half a period after their slot); ``lost`` (cycles whose complete status image did not
-arrive before the next cycle's sync went out); ``skipped`` (slots without a cycle); jitter
+arrive before the next cycle's sync went out; ``driver_lost_cycles`` is the driver's own
+count, no image within its 50 ms ``answer_timeout``); ``skipped`` (slots without a cycle); jitter
 against the schedule (start minus slot time) p50/p99/max; and the round trip p50/p99 (sync out
 to complete image in). Each configuration runs once idle and once under a bounded load the
 benchmark starts itself: one busy Python process per core for the run's length, killed at its
@@ -179,6 +180,7 @@ class ProbedHand(ShadowCanHand):
             self.sent.clear()
             self.received.clear()
             self.skipped = 0
+            self._lost_before = self._counts["lost"]
             self.record = True
 
     def report(self) -> dict:
@@ -188,6 +190,7 @@ class ProbedHand(ShadowCanHand):
             sent, received = list(self.sent), dict(self.received)
             lateness = (np.array(self.starts[: len(sent)]) - np.array(self.slots[: len(sent)])) * 1e3
             skipped = int(self.skipped)
+            driver_lost = self._counts["lost"] - self._lost_before
         period_ms = 1e3 / self.rate_hz
         # Lost: no complete image before the next sync (the last cycle has no next: left out).
         lost, trips = 0, []
@@ -209,6 +212,7 @@ class ProbedHand(ShadowCanHand):
             "lost": lost,
             "lost_rate": round(lost / judged, 5),
             "skipped_slots": skipped,
+            "driver_lost_cycles": driver_lost,
             "jitter_ms_p50": pct(lateness, 50),
             "jitter_ms_p99": pct(lateness, 99),
             "jitter_ms_max": round(float(lateness.max()), 3) if lateness.size else None,
