@@ -14,6 +14,10 @@ What it does, as the protocol says (``configs/protocols/shadow_hand.dbc``):
   over-temperature above 60 degC, EEPROM CRC) switch the motor off until the fault is cleared.
 * Plants: first-order joint dynamics towards the targets within the joint limits (a coupled J0
   target split evenly over J1 and J2, as Shadow's simulated transmission does), or a MuJoCo hand.
+* Motor control rate (``control_hz``, 1 kHz by default): the plant is stepped at that rate
+  towards setpoints that ramp from one host demand to the next over the host's period
+  (:class:`~backends.shadow_can.plants.DemandRamp`), so a host slower than the firmware (or one
+  that skipped a slot) moves the joints without a step at every host cycle.
 * Joint sensors: the plant's angles through the hand's inverted calibration tables, plus one
   count of noise. Tactile: a BioTac model per fingertip driven by the plant's tip forces, as the
   palm sends it (PAC pair and the requested rotating pair).
@@ -37,14 +41,15 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import can
 import numpy as np
 
-from backends.biotac.model import BiotacModel
-from backends.biotac.palm import palm_words
+from backends.biotac.model import BiotacBank, BiotacModel
+from backends.biotac.palm import pair_columns
 from backends.shadow_can.calibration import JointCalibration
+from backends.shadow_can.plants import DemandRamp, FirstOrderPlant, Plant
+from backends.shadow_can.plants import MujocoPlant as MujocoPlant  # re-exported: it lived here
 from backends.shadow_can.protocol import (
     SERIOUS_FLAGS,
     Demand,
@@ -54,7 +59,6 @@ from backends.shadow_can.protocol import (
     load_protocol,
 )
 from handio.errors import ConfigError, ProtocolError
-from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 
 WATCHDOG_S = 0.020
@@ -103,133 +107,6 @@ class Faults:
     flags: dict[int, int] = field(default_factory=dict)
 
 
-class Plant(Protocol):
-    """What moves behind the firmware: advanced to a time with per-actuator goals."""
-
-    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
-        """Move to time ``now`` (s) towards ``goals`` (rad, actuator order); disabled actuators
-        are off.
-        """
-        ...
-
-    def positions(self) -> np.ndarray:
-        """Joint angles, rad, spec order."""
-        ...
-
-    def efforts(self) -> np.ndarray:
-        """Actuator efforts, raw motor units (int16 range), actuator order."""
-        ...
-
-    def tip_forces(self) -> dict[str, float]:
-        """Normal contact force per fingertip, N."""
-        ...
-
-
-class FirstOrderPlant:
-    """Joints follow their goals with a first-order lag; an actuator that is off stays put.
-
-    Args:
-        spec: the hand.
-        tau: time constant, s.
-        start: initial joint angles, rad (default: zero clipped into the limits).
-    """
-
-    def __init__(self, spec: HandSpec, tau: float = 0.05, start: np.ndarray | None = None) -> None:
-        self.spec = spec
-        self.tau = tau
-        self._q = np.clip(np.zeros(spec.n_joints) if start is None else np.asarray(start, float),
-                          spec.lower, spec.upper)
-        self._t: float | None = None
-        self._effort = np.zeros(spec.n_actuators)
-        self._actuator_of = np.zeros(spec.n_joints, dtype=int)
-        for a, act in enumerate(spec.actuators):
-            for j in act.joints:
-                self._actuator_of[spec.joint_index(j)] = a
-        self._share = np.bincount(self._actuator_of, minlength=spec.n_actuators)[self._actuator_of]
-
-    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
-        """Integrate exactly over ``now - last`` (the lag is linear, so no step-size error)."""
-        dt = 0.0 if self._t is None else max(now - self._t, 0.0)
-        self._t = now
-        alpha = 1.0 - np.exp(-dt / self.tau) if dt > 0 else 0.0
-        goal = np.clip(goals[self._actuator_of] / self._share, self.spec.lower, self.spec.upper)
-        on = enabled[self._actuator_of]
-        error = np.where(on, goal - self._q, 0.0)
-        self._effort = np.clip(2000.0 * np.bincount(self._actuator_of, error, self.spec.n_actuators),
-                               -32768, 32767)
-        self._q += alpha * error
-
-    def positions(self) -> np.ndarray:
-        """Joint angles, rad."""
-        return self._q.copy()
-
-    def efforts(self) -> np.ndarray:
-        """Proportional to the tracking error: a stand-in for the strain-gauge torque."""
-        return self._effort.copy()
-
-    def tip_forces(self) -> dict[str, float]:
-        """No world: nothing to touch."""
-        return {}
-
-
-class MujocoPlant:
-    """A MuJoCo hand behind the firmware (``backends.mujoco.MujocoHand``), stepped to the hand's
-    clock.
-
-    An actuator that is off is commanded to hold where it is (MuJoCo's position servos cannot be
-    switched off one by one through the HandInterface), which differs from a real motor that goes
-    slack; the flags and the watchdog behave as on the real hand.
-
-    Args:
-        scene: MuJoCo scene (``cylinder``, ``screw_cap``, ...).
-        spec: the hand.
-        seed: the scene's reset seed.
-    """
-
-    def __init__(self, scene: str = "cylinder", spec: HandSpec | None = None, seed: int = 0) -> None:
-        from backends.mujoco import MujocoHand  # heavy, and only this plant needs it
-
-        self.spec = spec or load_hand_spec()
-        # The firmware's own checks stand in front: the inner filter must not slew-limit or
-        # time out a second time.
-        self.hand = MujocoHand(
-            scene, seed=seed, spec=self.spec, safety=SafetyConfig(max_velocity=1e3, watchdog_timeout=1e9)
-        )
-        self._t0: float | None = None
-        self._state = self.hand.read()
-
-    def advance(self, now: float, goals: np.ndarray, enabled: np.ndarray) -> None:
-        """Command the goals (or hold, for actuators that are off) and step to ``now``."""
-        if self._t0 is None:
-            self._t0 = now
-        hold = self.spec.actuator_positions(self._state.positions)
-        self.hand.command(np.where(enabled, goals, hold))
-        self.hand.clock.sleep_until(now - self._t0)
-        self._state = self.hand.read()
-
-    def positions(self) -> np.ndarray:
-        """Joint angles, rad."""
-        return self._state.positions.copy()
-
-    def efforts(self) -> np.ndarray:
-        """Actuator forces (N m, from MuJoCo) x 1000, as raw int16-range units."""
-        per_joint = self._state.efforts
-        effort = np.zeros(self.spec.n_actuators)
-        for a, act in enumerate(self.spec.actuators):
-            effort[a] = sum(per_joint[self.spec.joint_index(j)] for j in act.joints)
-        return np.clip(1000.0 * effort, -32768, 32767)
-
-    def tip_forces(self) -> dict[str, float]:
-        """Fingertip normal forces from MuJoCo's contacts, N (read with the state after the
-        last step: the status cycle needs no object pose or fingertip gaps).
-        """
-        return {f: r.force for f, r in self._state.tactile.items() if r.force is not None}
-
-    def close(self) -> None:
-        """Release the simulation."""
-        self.hand.close()
-
-
 @dataclass
 class FirmwareStats:
     """Counters the palm keeps (and reports as slow data)."""
@@ -258,6 +135,11 @@ class HandFirmware:
         place_after: seconds after the host's first command image at which the object is placed
             in the hand (module docstring); None: it is there from boot. Meant for a plant
             that holds an object (:class:`MujocoPlant`).
+        control_hz: the motor firmware's control rate, Hz: the plant is stepped at this rate
+            towards setpoints that ramp from one host demand to the next
+            (:class:`~backends.shadow_can.plants.DemandRamp`), so motion has no step at each
+            host cycle. None: no interpolation, the plant moves straight towards the newest
+            demand from the instant it came.
 
     Raises:
         ConfigError: a negative ``place_after``.
@@ -274,9 +156,13 @@ class HandFirmware:
         faults: Faults | None = None,
         seed: int = 0,
         place_after: float | None = None,
+        control_hz: float | None = 1000.0,
     ) -> None:
         if place_after is not None and not place_after >= 0:
             raise ConfigError(f"place_after={place_after!r}: must be >= 0 s (or None: placed from boot)")
+        if control_hz is not None and not 0 < control_hz < float("inf"):
+            raise ConfigError(f"control_hz={control_hz!r}: must be a positive rate in Hz (or None: no interpolation)")
+        self.control_period = None if control_hz is None else 1.0 / control_hz
         self.place_after = place_after
         self.placed_at: float | None = None
         """Hand-clock time the object is placed, s: set at the host's first command image
@@ -293,8 +179,17 @@ class HandFirmware:
         self._channel_joint = np.array([self.spec.joint_index(n) for n in self.protocol.sensor_channels])
         self._biotac = {tip: BiotacModel(self.rng, self.protocol.tactile_electrodes)
                         for tip in self.protocol.tactile_tips}
+        # All tips sampled in one go (same values as one model after another, see BiotacBank):
+        # the per-tip Python loop was most of the emulator's time per cycle.
+        self._tips = tuple(self._biotac)
+        self._bank = BiotacBank(list(self._biotac.values()))
+        self._joint_keys = tuple(f"JointRaw{c:02d}" for c in range(24))
+        self._tip_keys = tuple(
+            tuple(f"{tip}_{k}" for k in ("Type", "Valid", "Pac0", "Pac1", "Other0", "Other1")) for tip in self._tips
+        )
         n = self.spec.n_actuators
-        self.goals = self.spec.actuator_positions(self.plant.positions())
+        self.ramp = DemandRamp(self.spec.actuator_positions(self.plant.positions()), WATCHDOG_S)
+        self._advanced_to: float | None = None
         self.last_demand = np.zeros(n)
         """Hand-clock time of each motor's last demand, s (boot time until the first)."""
         self.halted_at = np.full(n, np.nan)
@@ -312,9 +207,25 @@ class HandFirmware:
             return True
         return self.placed_at is not None and now >= self.placed_at
 
+    @property
+    def goals(self) -> np.ndarray:
+        """The newest demand per actuator, rad (the setpoints ramp towards it)."""
+        return self.ramp.goals
+
     def _advance(self, now: float) -> None:
-        if self.placed(now):
-            self.plant.advance(now, self.goals, self.enabled())
+        """Move the plant to ``now``: in control periods while a setpoint ramps, then at once."""
+        if not self.placed(now):
+            return
+        enabled = self.enabled()
+        t = self._advanced_to
+        if self.control_period is not None and t is not None:
+            end = min(now, self.ramp.ramp_end())
+            # The half period of slack keeps float round-off from adding a sliver of a step.
+            while t + 1.5 * self.control_period <= end:
+                t += self.control_period
+                self.plant.advance(t, self.ramp.setpoint(t), enabled)
+        self.plant.advance(now, self.ramp.setpoint(now), enabled)
+        self._advanced_to = max(now, t or now)
 
     # -- motors ----------------------------------------------------------------------------
     def motor_flags(self) -> np.ndarray:
@@ -415,6 +326,10 @@ class HandFirmware:
         cycle = int(close["Cycle"])
         demand = int(close["Demand"]) == Demand.POSITION
         missed = 0
+        if self.control_period is not None:
+            # The setpoints ramped until now along the previous demands: move there first.
+            self._watchdog(now)
+            self._advance(now)
         if demand:
             for frame_id in self.codec.host_ids:
                 signals = self._latched.get(frame_id)
@@ -442,7 +357,11 @@ class HandFirmware:
         # One count of the 1e-4 rad encoding of slack: a target the host clamped exactly to a
         # limit may round past it by half a count.
         self.stats.demands_outside_limits += int(np.sum((value < lower - 1e-4) | (value > upper + 1e-4)))
-        self.goals[a] = np.clip(value, lower, upper)
+        goals = np.clip(value, lower, upper)
+        if self.control_period is None:
+            self.ramp.demand(a, goals, now, np.full(a.size, now))  # no ramp: the goal at once
+        else:
+            self.ramp.demand(a, goals, now, self.last_demand[a])
         self.last_demand[a] = now
         released = (self.flags[a] & MotorFlag.NO_DEMAND).astype(bool)
         self.flags[a[released]] &= ~int(MotorFlag.NO_DEMAND)
@@ -451,16 +370,14 @@ class HandFirmware:
     def _status_signals(self, cycle: int, tactile_type: int, missed: int, now: float) -> dict[str, float]:
         q = self.plant.positions()
         raw = self.calibration.to_raw(q[self._channel_joint]) + self.rng.integers(-1, 2, size=24)
-        signals: dict[str, float] = {f"JointRaw{c:02d}": int(v) for c, v in enumerate(np.clip(raw, 0, 4095))}
+        signals: dict[str, float] = dict(zip(self._joint_keys, np.clip(raw, 0, 4095).astype(int).tolist()))
         forces = self.plant.tip_forces() if self.placed(now) else {}
-        for tip, model in self._biotac.items():
-            values, pac = model.sample(forces.get(tip, 0.0))
-            words = palm_words(values, tactile_type, pac)
-            signals.update({
-                f"{tip}_Type": words.tactile_type, f"{tip}_Valid": words.valid,
-                f"{tip}_Pac0": words.pac0, f"{tip}_Pac1": words.pac1,
-                f"{tip}_Other0": words.other0, f"{tip}_Other1": words.other1,
-            })
+        pac, channels = self._bank.sample(np.array([forces.get(tip, 0.0) for tip in self._tips], dtype=float))
+        valid, columns = pair_columns(tactile_type, self._bank.electrodes)
+        others = [channels[:, c].tolist() if c is not None else [0] * len(self._tips) for c in columns]
+        pacs = pac.tolist()
+        for i, keys in enumerate(self._tip_keys):
+            signals.update(zip(keys, (tactile_type, valid, pacs[i][0], pacs[i][1], others[0][i], others[1][i])))
         motor = cycle % 20
         a = self._slot_actuator[motor]
         age = (now - float(np.max(self.last_demand))) * 1000.0
