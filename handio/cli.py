@@ -46,6 +46,7 @@ from handio.errors import (
     HandOperationError,
 )
 from handio.files import check_output
+from handio.health import LossLimit
 from handio.interface import WorldObserver
 from handio.registry import available_backends, backend_class, open_hand
 from handio.spec import HandSpec, load_hand_spec
@@ -182,16 +183,37 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _loss_limit(text: str) -> LossLimit:
+    try:
+        return LossLimit.parse(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _cmd_play(args: argparse.Namespace) -> int:
     plan = load_trial_plan(args.file)
     with open_hand(args.hand) as hand:
         hand.wait_ready()
         observer = hand if isinstance(hand, WorldObserver) else None
-        record = stream_trial(hand, plan, observer=observer)
+        try:
+            record = stream_trial(hand, plan, observer=observer)
+        except (DeviceTimeout, HandOperationError):
+            # The link failed mid-trial: show what it went through, then the one-line error (3).
+            health = hand.link_health()
+            if health is not None:
+                print(health.table(), flush=True)
+            raise
         spec = hand.spec
     print(summarize(record, spec))
     last = record.states[-1]
     print(f"lost cycles: {last.lost_cycles}, errors: {last.errors}")
+    if record.health is None:
+        return 0
+    print(record.health.table())
+    faults = record.health.faults(args.max_lost, allow_halts=args.allow_halts, allow_flags=args.allow_flags)
+    if faults:
+        print(f"handio play: link fault: {'; '.join(faults)}", file=sys.stderr)
+        return 3
     return 0
 
 
@@ -264,6 +286,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("file", help="parameter file (YAML/JSON), e.g. a learned one")
     p.add_argument("--hand", required=True, metavar="URL", help="hand URL (see 'handio hands')")
+    p.add_argument("--max-lost", type=_loss_limit, default=LossLimit.parse("0.1%"), metavar="N|P%",
+                   help="exit 3 when more cycles than this were lost or late: a count (5) or a share "
+                   "of the cycles sent (default 0.1%%); a hand with a link only")
+    p.add_argument("--allow-halts", action="store_true",
+                   help="do not exit 3 on watchdog halts (motors the hand stopped while commanded)")
+    p.add_argument("--allow-flags", action="store_true",
+                   help="do not exit 3 on motor fault flags (H-bridge fault, over temperature, ...)")
+    p.epilog = ("After the summary a hand with a link (shadow-can) prints its link health. Exit 3: "
+                "the link was lost, more than --max-lost cycles lost or late, a watchdog halt or a "
+                "motor flag (unless allowed).")
     p.set_defaults(func=_cmd_play)
 
     p = sub.add_parser(

@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validat
 
 from handio.config import load_model
 from handio.errors import ConfigError
+from handio.health import LinkHealth
 from handio.interface import HandInterface, WorldObserver
 from handio.spec import JOINT_LIMIT_BOUND, FingerName, HandSpec
 from handio.types import HandState, WorldSample
@@ -144,6 +145,8 @@ class TrialRecord:
         world: the observer's sample after each frame (empty without an observer).
         start_state: the state the trial started from.
         stopped_early: a frame callback asked to stop before the last frame.
+        health: the link's health over the trial (None for a hand without a link); while a
+            trial runs, ``hand.link_health()`` gives it live.
     """
 
     times: np.ndarray
@@ -153,6 +156,7 @@ class TrialRecord:
     world: list[WorldSample] = field(default_factory=list)
     start_state: HandState | None = None
     stopped_early: bool = False
+    health: LinkHealth | None = None
 
     @property
     def n_frames(self) -> int:
@@ -246,9 +250,11 @@ def stream_trial(
 
     Raises:
         SafetyViolation: a planned target is NaN/inf (or beyond a limit in reject mode).
-        DeviceTimeout: the hand stopped answering.
+        DeviceTimeout: the hand stopped answering (``hand.link_health()`` then holds the
+            trial's health up to the fault).
     """
     spec = hand.spec
+    hand.link_health(reset=True)  # the trial's window starts here, after any warm-up
     start_state = hand.read(read_timeout)
     # A position-controlled grasp is held by targets squeezed beyond the contact pose; starting
     # Eq. 6.1 from the measured pose would relax the grip on the first frame.
@@ -307,4 +313,5 @@ def stream_trial(
         world=world,
         start_state=start_state,
         stopped_early=stopped,
+        health=hand.link_health(),
     )

@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 
 from handio.clock import Clock, WallClock
 from handio.errors import ConfigError, HandOperationError
+from handio.health import LinkHealth
 from handio.safety import SafetyConfig, SafetyFilter, real_value
 from handio.spec import HandSpec
 from handio.types import GloveSample, HandState, TactileReading, WatchdogState, WorldSample
@@ -187,6 +188,18 @@ class HandInterface(_Closable, ABC):
             self._watchdog = WatchdogState.ACTIVE
             self._write_targets(safe)
             return safe
+
+    def link_health(self, reset: bool = False) -> LinkHealth | None:
+        """The link's health since open (or since the last ``reset=True``), live.
+
+        Args:
+            reset: start a new window after this one (``stream_trial`` does, at a trial's start).
+
+        Returns:
+            None for a hand without a link (simulation, the fake hand); a driver with a bus or a
+            socket overrides this.
+        """
+        return None
 
     def wait_ready(self, timeout: float = 5.0) -> None:
         """Block until the hand's readings mean what they say (e.g. tactile sensors tared).

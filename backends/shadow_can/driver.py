@@ -32,7 +32,9 @@ rotating motor torques (a coupled J0's on both J1 and J2, as Shadow's transmissi
 
 from __future__ import annotations
 
+import errno
 import logging
+import socket
 import threading
 import time
 from collections import OrderedDict, deque
@@ -63,6 +65,7 @@ from handio.errors import (
     HandOperationError,
     ProtocolError,
 )
+from handio.health import LinkHealth
 from handio.interface import HandInterface
 from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
@@ -101,10 +104,39 @@ class _SplitSegmentFilter(logging.Filter):
     """
 
     def filter(self, record: logging.LogRecord) -> bool:
-        return "incomplete message" not in record.getMessage()
+        message = record.getMessage()
+        # "Failed to receive" comes with a raw traceback; the driver names the cause itself.
+        return "incomplete message" not in message and "Failed to receive" not in message
 
 
 logging.getLogger("can.interfaces.socketcand.socketcand").addFilter(_SplitSegmentFilter())
+
+_INFO_FLAGS = frozenset({"no_demand", "eeprom_writing", "gauge_rezero"})
+"""Motor flags that are no fault: the watchdog's own (counted as halts) and housekeeping."""
+_CAN_ERR_BUSOFF = 0x40
+"""SocketCAN error class bit of a bus-off error frame (linux/can/error.h)."""
+_FATAL_ERRNO = {errno.ENETDOWN: "bus down", errno.ENODEV: "bus gone", errno.ENXIO: "bus gone"}
+
+
+def _fatal_cause(exc: BaseException) -> str | None:
+    """The cause a bus exception names when the link cannot recover by itself, else None.
+
+    python-can wraps socket errors in ``CanError`` (``__cause__`` holds the ``OSError``).
+    """
+    root: BaseException | None = exc
+    while root is not None and not isinstance(root, OSError):
+        root = root.__cause__
+    if isinstance(root, BrokenPipeError):
+        return "server gone: broken pipe"
+    if isinstance(root, ConnectionResetError):
+        return "server gone: connection reset by peer"
+    if isinstance(root, ConnectionError):
+        return f"server gone: {root.strerror or root}"
+    if isinstance(root, OSError) and root.errno in _FATAL_ERRNO:
+        return f"{_FATAL_ERRNO[root.errno]}: {root.strerror or root}"
+    if "bus-off" in str(exc).lower() or "bus off" in str(exc).lower():
+        return "bus-off"
+    return None
 
 
 @dataclass(frozen=True)
@@ -245,9 +277,22 @@ class ShadowCanHand(HandInterface):
         self._slow: deque[dict[str, float]] = deque(maxlen=16)
         self._heartbeat_state: int | None = None
         self._counts = dict.fromkeys(
-            ("sent", "complete", "lost", "lost_frames", "late", "hand_missed", "bus", "protocol", "timeouts"), 0
+            ("sent", "complete", "lost", "lost_frames", "late", "late_answered", "hand_missed", "bus", "protocol",
+             "timeouts"), 0
         )
         self._comm_lost = False
+        # Link health (handio.health.LinkHealth): causes, late answers, halts, flags.
+        self._fatal: str | None = None
+        self._overdue: OrderedDict[int, float] = OrderedDict()
+        self._last_frame_rx = -np.inf
+        self._late_rx = -np.inf
+        self._late_delay = 0.0
+        self._busoff_rx = -np.inf
+        self._wanted = False
+        self._halted_prev = 0
+        self._window: dict[str, float] = {}
+        self._window_counts = dict(self._counts)
+        self._flags_seen: dict[str, set[str]] = {}
         self.last_exception: BaseException | None = None
         self.periods: deque[float] = deque(maxlen=20000)
         """Seconds between consecutive cycle starts (the achieved period), newest last."""
@@ -256,6 +301,10 @@ class ShadowCanHand(HandInterface):
 
         if bus is None:
             kwargs = dict(bus_options or {})
+            if interface == "socketcand":
+                # Without TCP_NODELAY, Nagle holds each small frame back for the previous
+                # one's ACK: most cycles then miss answer_timeout (issue 30).
+                kwargs.setdefault("tcp_tune", True)
             if self.bus_config.fd:
                 kwargs.setdefault("fd", True)
             try:
@@ -269,6 +318,9 @@ class ShadowCanHand(HandInterface):
         self._clock_origin = time.perf_counter() - self.clock.now()
         # The link can only be judged lost once it had a chance to answer.
         self._opened_at = time.perf_counter()
+        self._window = {"start": self._opened_at, "longest_gap": 0.0, "max_late": 0.0, "halts": 0}
+        self._socket = getattr(bus, "_SocketCanDaemonBus__socket", None)
+        """socketcand's TCP socket (python-can hides it): recv() cannot tell its EOF from a timeout."""
         self._stop = threading.Event()
         self._reader = threading.Thread(target=self._read_loop, name="ShadowCanHand-reader", daemon=True)
         self._cycler = threading.Thread(target=self._cycle_loop, name="ShadowCanHand-cycle", daemon=True)
@@ -277,11 +329,19 @@ class ShadowCanHand(HandInterface):
         self._mark_open()
         try:
             self._read_state(connect_timeout)
-        except DeviceTimeout as exc:
+        except (DeviceTimeout, HandOperationError) as exc:
+            with self._cv:
+                late, delay = self._counts["late_answered"], self._window["max_late"]
             self.close()
+            where = f"the hand on interface={interface!r} channel={channel!r}"
+            if late:
+                raise HandInitializationError(
+                    f"shadow-can: {where} answers late: up to {delay * 1e3:.0f} ms after each command, "
+                    f"beyond answer_timeout={answer_timeout} s ({late} late answers in {connect_timeout} s); "
+                    "raise answer_timeout or fix the link"
+                ) from exc
             raise HandInitializationError(
-                f"shadow-can: the hand on interface={interface!r} channel={channel!r} did not answer "
-                f"within {connect_timeout} s ({exc})"
+                f"shadow-can: {where} did not answer within {connect_timeout} s ({exc})"
             ) from exc
 
     @classmethod
@@ -327,6 +387,51 @@ class ShadowCanHand(HandInterface):
                 comm_lost=self._comm_lost, answer_age=time.perf_counter() - self._state_rx,
                 hand_state=self._heartbeat_state,
             )
+
+    def link_health(self, reset: bool = False) -> LinkHealth:
+        """The link's health since open or the last ``reset=True`` (:class:`handio.health.LinkHealth`).
+
+        Args:
+            reset: start a new window after reading this one.
+        """
+        with self._cv:
+            now = time.perf_counter()
+            w, c, base = self._window, self._counts, self._window_counts
+            late = c["late_answered"] - base["late_answered"]
+            gap = now - max(self._state_rx, w["start"])
+            health = LinkHealth(
+                cycles_sent=c["sent"] - base["sent"],
+                late=late,
+                lost=c["lost"] - base["lost"] - late,
+                longest_gap_s=max(w["longest_gap"], gap),
+                watchdog_halts=int(w["halts"]),
+                motor_flags={a: tuple(sorted(f)) for a, f in self._flags_seen.items()},
+                link_losses=c["timeouts"] - base["timeouts"],
+                max_late_s=w["max_late"],
+                answer_timeout_s=self.answer_timeout,
+                cause=self._cause(now) if self._comm_lost or self._fatal else None,
+            )
+            if reset:
+                self._window = {"start": now, "longest_gap": 0.0, "max_late": 0.0, "halts": 0}
+                self._window_counts = dict(c)
+                self._flags_seen = {}
+        return health
+
+    def _cause(self, now: float) -> str:
+        """Why nothing timely comes back (called under the lock)."""
+        if self._fatal is not None:
+            return self._fatal
+        if now - self._busoff_rx <= 2 * self.answer_timeout:
+            return "bus-off"
+        if now - self._late_rx <= 2 * self.answer_timeout:
+            return (
+                f"hand answers late: {self._late_delay * 1e3:.0f} ms after the command "
+                f"(answer_timeout {self.answer_timeout} s)"
+            )
+        silent = now - max(self._last_frame_rx, self._opened_at)
+        if silent <= self.answer_timeout:
+            return "hand not answering its cycles (other frames still arrive)"
+        return f"hand silent for {silent:.3f} s"
 
     @property
     def last_state(self) -> HandState | None:
@@ -442,6 +547,17 @@ class ShadowCanHand(HandInterface):
                     return replace(self._state, lost_cycles=self._counts["lost"], errors=link_errors)
                 if self.closed:
                     raise HandOperationError("ShadowCanHand.read() called after close()")
+                if self._fatal is not None:
+                    raise HandOperationError(
+                        f"shadow-can: link lost: {self._fatal} ({self._counts['lost']} cycles lost)"
+                    )
+                if self._comm_lost and self._state is not None:
+                    # Lost once up: an error now (answer_timeout plus at most one cycle after
+                    # the last answer), not after the caller's whole timeout.
+                    raise DeviceTimeout(
+                        f"shadow-can: link lost: {self._cause(now)} (last status image {age:.3f} s ago; "
+                        f"answer_timeout {self.answer_timeout} s, {self._counts['lost']} cycles lost)"
+                    )
                 if deadline is not None and now >= deadline:
                     what = "no status image yet" if self._state is None else f"last status image {age:.3f} s ago"
                     raise DeviceTimeout(
@@ -454,17 +570,20 @@ class ShadowCanHand(HandInterface):
     def _write_targets(self, targets: np.ndarray) -> None:
         slots = {f"Motor{m:02d}": float(targets[a]) for m, a in enumerate(self._slot_actuator)}
         with self._cv:
+            if self._fatal is not None:
+                raise HandOperationError(f"shadow-can: link lost: {self._fatal}; the command was not sent")
             self._targets = slots
-            self._demand = True
+            self._demand = self._wanted = True
 
     def _go_limp(self) -> None:
         # No demand: the motors' own 20 ms watchdog switches them off, as on the real hand.
         with self._cv:
-            self._demand = False
+            self._demand = self._wanted = False
 
     def _close(self) -> None:
         self._stop.set()
         with self._cv:
+            self._wanted = False
             self._cv.notify_all()
         for thread in (self._cycler, self._reader):
             if thread.is_alive() and thread is not threading.current_thread():
@@ -476,15 +595,28 @@ class ShadowCanHand(HandInterface):
         try:
             self.bus.send(frame)
         except (can.CanError, OSError) as exc:
+            cause = _fatal_cause(exc)
             with self._cv:
                 self._counts["bus"] += 1
+                if cause is not None and not self._stop.is_set():
+                    self._set_fatal(cause)
             self.last_exception = exc
+
+    def _set_fatal(self, cause: str) -> None:
+        """The link is gone for good (called under the lock): stop the threads, wake readers."""
+        if self._fatal is None:
+            self._fatal = cause
+            if not self._comm_lost:
+                self._comm_lost = True
+                self._counts["timeouts"] += 1
+        self._demand = False
+        self._cv.notify_all()
 
     def _cycle_loop(self) -> None:
         period_ns = round(1e9 / self.rate_hz)
         next_ns = time.perf_counter_ns()
         last_start: int | None = None
-        while not self._stop.is_set():
+        while not self._stop.is_set() and self._fatal is None:
             start = time.perf_counter_ns()
             if last_start is not None:
                 self.periods.append((start - last_start) / 1e9)
@@ -508,12 +640,15 @@ class ShadowCanHand(HandInterface):
                     break
                 del self._inflight[oldest]
                 self._counts["lost"] += 1
+                self._overdue[oldest] = sent_at  # an answer may still come, late
+                if len(self._overdue) > 1024:
+                    self._overdue.popitem(last=False)
             if self._counts["sent"] and now - max(self._state_rx, self._opened_at) > self.answer_timeout:
                 if not self._comm_lost:
                     self._comm_lost = True
                     self._counts["timeouts"] += 1
                     self._demand = False  # halt, as Shadow's loop does on a communication error
-                    _log.warning("shadow-can: no answer from the hand for %.3f s", self.answer_timeout)
+                    _log.info("shadow-can: link lost: %s", self._cause(now))
                 self._cv.notify_all()
             targets = self._targets if self._demand else None
             tactile_type = self._rotation[cycle % len(self._rotation)]
@@ -524,21 +659,47 @@ class ShadowCanHand(HandInterface):
 
     def _read_loop(self) -> None:
         while not self._stop.is_set():
+            asked = time.perf_counter()
             try:
                 msg = self.bus.recv(0.05)
             except (can.CanError, OSError, ValueError) as exc:
+                cause = _fatal_cause(exc)
                 with self._cv:
                     self._counts["bus"] += 1
+                    if cause is not None and not self._stop.is_set():
+                        self._set_fatal(cause)
                 self.last_exception = exc
+                if cause is not None:
+                    return  # nothing more will come: stop rather than spin on the error
                 self._stop.wait(0.01)  # a dead interface raises at once: don't spin
                 continue
             if msg is not None:
                 self._on_frame(msg, time.perf_counter())
+            elif time.perf_counter() - asked < 0.025 and (cause := self._socket_closed()) is not None:
+                # python-can's socketcand client returns None at once, forever, at EOF.
+                with self._cv:
+                    if not self._stop.is_set():
+                        self._set_fatal(cause)
+                return
+
+    def _socket_closed(self) -> str | None:
+        """The cause (socketcand only) when the server closed or reset the connection, else None."""
+        if self._socket is None:
+            return None
+        try:
+            data = self._socket.recv(1, socket.MSG_PEEK | socket.MSG_DONTWAIT)
+        except BlockingIOError:
+            return None
+        except OSError as exc:
+            return _fatal_cause(exc) or (None if self._stop.is_set() else f"server gone: {exc}")
+        return "server gone: the server closed the connection" if data == b"" else None
 
     def _on_frame(self, msg: can.Message, now: float) -> None:
         if msg.is_error_frame:
             with self._cv:
                 self._counts["bus"] += 1
+                if msg.arbitration_id & _CAN_ERR_BUSOFF:
+                    self._busoff_rx = now
             return
         if msg.arbitration_id in self.codec.host_ids or msg.arbitration_id == 0x600:
             return  # another host's command (or our own, looped back)
@@ -550,6 +711,7 @@ class ShadowCanHand(HandInterface):
             self.last_exception = exc
             return
         with self._cv:
+            self._last_frame_rx = now
             if message.name == "Heartbeat":
                 self._heartbeat_state = int(signals["HandState"])
             elif message.name == "SlowData":
@@ -576,6 +738,12 @@ class ShadowCanHand(HandInterface):
         sent_at = self._inflight.pop(echo, None)
         if sent_at is None:
             self._counts["late"] += 1
+            overdue = self._overdue.pop(echo, None)
+            if overdue is not None and not missing:
+                self._counts["late_answered"] += 1
+                self._late_rx = now
+                self._late_delay = now - overdue
+                self._window["max_late"] = max(self._window["max_late"], self._late_delay)
             return
         if missing:
             self._counts["lost"] += 1
@@ -583,6 +751,8 @@ class ShadowCanHand(HandInterface):
         else:
             self._counts["complete"] += 1
             self.round_trips.append(now - sent_at)
+            w = self._window
+            w["longest_gap"] = max(w["longest_gap"], now - max(self._state_rx, w["start"]))
         self._counts["hand_missed"] += int(close["MissedTargets"])
         merged: dict[str, float] = {}
         for signals in frames:
@@ -606,11 +776,23 @@ class ShadowCanHand(HandInterface):
                 alpha = 1.0 - np.exp(-dt / self.velocity_tau)
                 self._velocity += alpha * ((positions - self._prev[1]) / dt - self._velocity)
         self._prev = (echo, positions)
+        names = self.spec.actuator_names
         if "MotorId" in s and 0 <= int(s["MotorId"]) < 20:
             m = int(s["MotorId"])
             self._motor_flags[m] = int(s["MotorFlags"])
             self._efforts[self._slot_actuator[m]] = s["MotorTorque"]
+            faults = set(flag_names(self._motor_flags[m])) - _INFO_FLAGS
+            if faults:
+                self._flags_seen.setdefault(names[self._slot_actuator[m]], set()).update(faults)
         self._halted = int(s["HaltedMask"])
+        risen = self._halted & ~self._halted_prev
+        self._halted_prev = self._halted
+        if risen and self._wanted:
+            # A motor stopped while the host wanted it running: its watchdog (no demand for
+            # 20 ms), unless a fault flag holds it off (that one is in motor_flags).
+            for m in range(20):
+                if risen >> m & 1 and not set(flag_names(int(self._motor_flags[m]))) - _INFO_FLAGS:
+                    self._window["halts"] += 1
         for tip in self._tips:
             if f"{tip}_Valid" not in s:
                 continue
@@ -627,7 +809,6 @@ class ShadowCanHand(HandInterface):
                     self._tactile[self._tip_finger[tip]] = reading
         tactile = {f: self._tactile.get(f, TactileReading(level=0, pressure=0.0)) for f in self._tip_finger}
         flags = [f"{tip}:taring" for tip, contact in self._contact.items() if not contact.tared]
-        names = self.spec.actuator_names
         for m in range(20):
             actuator = names[self._slot_actuator[m]]
             flags += [f"{actuator}:{n}" for n in flag_names(int(self._motor_flags[m]))]

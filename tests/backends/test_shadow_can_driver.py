@@ -100,7 +100,7 @@ def test_a_silent_hand_times_out_within_100_ms(rig):
     before = hand.link.timeouts  # a loaded machine may already have had a short outage
     virtual.firmware.faults.silent = True
     began = time.perf_counter()
-    with pytest.raises(DeviceTimeout, match="no answer from the hand"):
+    with pytest.raises(DeviceTimeout, match="no answer from the hand|hand silent"):
         while time.perf_counter() - began < 1.0:
             hand.read(timeout=0)
             time.sleep(0.002)
@@ -108,9 +108,12 @@ def test_a_silent_hand_times_out_within_100_ms(rig):
     # read() times out on the answer's age; the cycle thread flags the link at its next cycle
     assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == before + 1
     assert "comm_lost" in hand.last_state.flags
+    # While the link is lost a read fails at once, naming the cause, rather than waiting.
+    with pytest.raises(DeviceTimeout, match="link lost: hand silent for"):
+        hand.read(timeout=1.0)
     virtual.firmware.faults.silent = False
+    assert eventually(lambda: not hand.link.comm_lost)
     hand.read(timeout=1.0)
-    assert not hand.link.comm_lost
 
 
 def test_garbage_on_the_bus_is_counted_not_fatal(rig):

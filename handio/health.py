@@ -1,0 +1,135 @@
+"""Link health: what a hand behind a link (a CAN bus, a socketcand server) went through.
+
+:class:`LinkHealth` is backend-neutral: a driver with a link fills it in
+(:meth:`handio.interface.HandInterface.link_health`; None for hands without one, such as MuJoCo
+or the fake hand), :func:`handio.controller.stream_trial` returns it as ``TrialRecord.health``,
+and ``handio play`` prints :meth:`LinkHealth.table` and exits 3 on :meth:`LinkHealth.faults`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+from handio.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class LinkHealth:
+    """A link's health over a window (since the hand opened, or since ``link_health(reset=True)``).
+
+    Attributes:
+        cycles_sent: command cycles the host sent.
+        late: cycles whose complete answer came, but after ``answer_timeout``.
+        lost: cycles whose complete answer never came (missing echo or a missing frame).
+        longest_gap_s: longest time without a complete, timely answer, s (up to now when the
+            link is down).
+        watchdog_halts: motors the hand's own watchdog stopped while the host was commanding
+            them (each motor halt counts once); halts after the host stopped on purpose do not.
+        motor_flags: actuator name -> fault flag names the hand reported for it in the window
+            (``hbridge_fault``, ``over_temperature``, ...; the watchdog's ``no_demand`` is in
+            ``watchdog_halts`` instead).
+        link_losses: times nothing timely came back for ``answer_timeout`` (the host then
+            stops demanding motion).
+        max_late_s: the latest answer's delay after its command, s (0: none late).
+        answer_timeout_s: the driver's answer timeout, s.
+        cause: why the link is down now ("hand silent for 0.050 s", "server gone: connection
+            reset by peer", "bus-off", ...); None while it is up.
+    """
+
+    cycles_sent: int = 0
+    late: int = 0
+    lost: int = 0
+    longest_gap_s: float = 0.0
+    watchdog_halts: int = 0
+    motor_flags: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    link_losses: int = 0
+    max_late_s: float = 0.0
+    answer_timeout_s: float = 0.0
+    cause: str | None = None
+
+    @property
+    def untimely(self) -> int:
+        """Cycles without a timely answer: lost plus late."""
+        return self.lost + self.late
+
+    def faults(
+        self, max_lost: LossLimit | None = None, *, allow_halts: bool = False, allow_flags: bool = False
+    ) -> list[str]:
+        """What makes this link unfit for a trial, one short phrase each (empty: fit).
+
+        Args:
+            max_lost: most cycles without a timely answer (lost + late); default 0.1 %.
+            allow_halts: do not count watchdog halts as a fault.
+            allow_flags: do not count motor fault flags as a fault.
+        """
+        limit = max_lost or LossLimit.parse("0.1%")
+        found = []
+        if self.cause is not None:
+            found.append(f"link down: {self.cause}")
+        if self.link_losses:
+            found.append(f"link lost {self.link_losses} time(s)")
+        if self.untimely > limit.count(self.cycles_sent):
+            found.append(f"{self.untimely} of {self.cycles_sent} cycles lost or late (limit {limit})")
+        if self.watchdog_halts and not allow_halts:
+            found.append(f"{self.watchdog_halts} watchdog halt(s)")
+        if self.motor_flags and not allow_flags:
+            found.append(
+                "motor flags " + ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items()))
+            )
+        return found
+
+    def table(self) -> str:
+        """A short, aligned table for a terminal."""
+        pct = 100.0 * self.lost / self.cycles_sent if self.cycles_sent else 0.0
+        late = f"{self.late}" + (f" (latest {self.max_late_s * 1e3:.1f} ms after its command)" if self.late else "")
+        flags = ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items())) or "none"
+        rows = [
+            ("cycles sent", f"{self.cycles_sent}"),
+            ("lost", f"{self.lost} ({pct:.2f} %)"),
+            ("late", late),
+            ("longest gap", f"{self.longest_gap_s * 1e3:.1f} ms (answer timeout {self.answer_timeout_s * 1e3:.0f} ms)"),
+            ("link lost", f"{self.link_losses} time(s)"),
+            ("watchdog halts", f"{self.watchdog_halts}"),
+            ("motor flags", flags),
+        ]
+        if self.cause is not None:
+            rows.append(("link down", self.cause))
+        width = max(len(k) for k, _ in rows)
+        return "link health:\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+@dataclass(frozen=True)
+class LossLimit:
+    """A limit on lost cycles: a count (``5``) or a share of the cycles sent (``0.1%``)."""
+
+    value: float
+    percent: bool
+
+    @classmethod
+    def parse(cls, text: str) -> LossLimit:
+        """``"0.1%"`` or ``"5"``.
+
+        Raises:
+            ConfigError: neither a non-negative count nor a percentage in [0, 100].
+        """
+        raw = text.strip()
+        try:
+            if raw.endswith("%"):
+                value = float(raw[:-1])
+                if not 0.0 <= value <= 100.0:
+                    raise ValueError
+                return cls(value, True)
+            count = int(raw)
+            if count < 0:
+                raise ValueError
+            return cls(float(count), False)
+        except ValueError:
+            raise ConfigError(f"{text!r}: give a count of cycles (5) or a percentage (0.1%)") from None
+
+    def count(self, cycles_sent: int) -> float:
+        """The most cycles allowed out of ``cycles_sent``."""
+        return self.value / 100.0 * cycles_sent if self.percent else self.value
+
+    def __str__(self) -> str:
+        return f"{self.value:g} %" if self.percent else f"{int(self.value)} cycles"
