@@ -74,9 +74,7 @@ class LinkHealth:
         if self.watchdog_halts and not allow_halts:
             found.append(f"{self.watchdog_halts} watchdog halt(s)")
         if self.motor_flags and not allow_flags:
-            found.append(
-                "motor flags " + ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items()))
-            )
+            found.append("motor flags " + ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items())))
         return found
 
     def table(self) -> str:

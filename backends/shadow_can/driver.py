@@ -43,6 +43,7 @@ from dataclasses import dataclass, replace
 
 import can
 import numpy as np
+from can.interfaces.socketcand.socketcand import convert_can_message_to_ascii_message
 from pydantic import Field
 
 from backends.biotac.palm import TYPE_PDC, VALID_OTHER0, PalmTipAssembler, PalmWords, rotation
@@ -654,8 +655,31 @@ class ShadowCanHand(HandInterface):
             tactile_type = self._rotation[cycle % len(self._rotation)]
             self._inflight[cycle] = now
             self._counts["sent"] += 1
-        for frame in self.codec.encode_command(cycle, tactile_type, targets):
-            self._send(frame)
+        frames = self.codec.encode_command(cycle, tactile_type, targets)
+        if self._socket is not None:
+            self._send_image(frames)
+        else:
+            for frame in frames:
+                self._send(frame)
+
+    def _send_image(self, frames: list[can.Message]) -> None:
+        """socketcand: the whole command image in one TCP write.
+
+        python-can writes every frame on its own (one segment each with TCP_NODELAY); one write
+        costs one system call instead of six and reaches the hand as one piece, so the hand
+        sees the image complete at once.
+        """
+        text = "".join(convert_can_message_to_ascii_message(frame) for frame in frames)
+        try:
+            assert self._socket is not None
+            self._socket.sendall(text.encode("ascii"))
+        except OSError as exc:
+            cause = _fatal_cause(exc)
+            with self._cv:
+                self._counts["bus"] += 1
+                if cause is not None and not self._stop.is_set():
+                    self._set_fatal(cause)
+            self.last_exception = exc
 
     def _read_loop(self) -> None:
         while not self._stop.is_set():
