@@ -33,6 +33,8 @@ class LinkHealth:
             stops demanding motion).
         max_late_s: the latest answer's delay after its command, s (0: none late).
         answer_timeout_s: the driver's answer timeout, s.
+        deferred: cycle ticks the host held back because the previous image was still
+            unanswered (the achieved rate is below the nominal one by these).
         cause: why the link is down now ("hand silent for 0.050 s", "server gone: connection
             reset by peer", "bus-off", ...); None while it is up.
     """
@@ -46,6 +48,7 @@ class LinkHealth:
     link_losses: int = 0
     max_late_s: float = 0.0
     answer_timeout_s: float = 0.0
+    deferred: int = 0
     cause: str | None = None
 
     @property
@@ -83,7 +86,7 @@ class LinkHealth:
         late = f"{self.late}" + (f" (latest {self.max_late_s * 1e3:.1f} ms after its command)" if self.late else "")
         flags = ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items())) or "none"
         rows = [
-            ("cycles sent", f"{self.cycles_sent}"),
+            ("cycles sent", f"{self.cycles_sent}" + (f" ({self.deferred} ticks deferred)" if self.deferred else "")),
             ("lost", f"{self.lost} ({pct:.2f} %)"),
             ("late", late),
             ("longest gap", f"{self.longest_gap_s * 1e3:.1f} ms (answer timeout {self.answer_timeout_s * 1e3:.0f} ms)"),

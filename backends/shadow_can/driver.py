@@ -159,6 +159,8 @@ class LinkStatus:
         answer_age: seconds since the last complete status image (inf: none yet).
         hand_state: the hand's last heartbeat state (0 boot, 4 stopped, 5 operational; None:
             no heartbeat yet).
+        deferred_cycles: cycle ticks held back while the previous image was unanswered and
+            younger than 1.5 periods (the hand was behind).
     """
 
     cycles_sent: int
@@ -173,6 +175,7 @@ class LinkStatus:
     comm_lost: bool
     answer_age: float
     hand_state: int | None
+    deferred_cycles: int = 0
 
     @property
     def errors(self) -> int:
@@ -279,7 +282,7 @@ class ShadowCanHand(HandInterface):
         self._heartbeat_state: int | None = None
         self._counts = dict.fromkeys(
             ("sent", "complete", "lost", "lost_frames", "late", "late_answered", "hand_missed", "bus", "protocol",
-             "timeouts"), 0
+             "timeouts", "deferred"), 0
         )
         self._comm_lost = False
         # Link health (handio.health.LinkHealth): causes, late answers, halts, flags.
@@ -386,7 +389,7 @@ class ShadowCanHand(HandInterface):
                 lost_frames=c["lost_frames"], late_echoes=c["late"], hand_missed_targets=c["hand_missed"],
                 bus_errors=c["bus"], protocol_errors=c["protocol"], timeouts=c["timeouts"],
                 comm_lost=self._comm_lost, answer_age=time.perf_counter() - self._state_rx,
-                hand_state=self._heartbeat_state,
+                hand_state=self._heartbeat_state, deferred_cycles=c["deferred"],
             )
 
     def link_health(self, reset: bool = False) -> LinkHealth:
@@ -410,6 +413,7 @@ class ShadowCanHand(HandInterface):
                 link_losses=c["timeouts"] - base["timeouts"],
                 max_late_s=w["max_late"],
                 answer_timeout_s=self.answer_timeout,
+                deferred=c["deferred"] - base["deferred"],
                 cause=self._cause(now) if self._comm_lost or self._fatal else None,
             )
             if reset:
@@ -633,7 +637,6 @@ class ShadowCanHand(HandInterface):
 
     def _one_cycle(self, now: float) -> None:
         with self._cv:
-            cycle = self._cycle = (self._cycle + 1) & 0xFFFF
             # Cycles whose echo is overdue are lost.
             while self._inflight:
                 oldest, sent_at = next(iter(self._inflight.items()))
@@ -651,6 +654,14 @@ class ShadowCanHand(HandInterface):
                     self._demand = False  # halt, as Shadow's loop does on a communication error
                     _log.info("shadow-can: link lost: %s", self._cause(now))
                 self._cv.notify_all()
+            if self._inflight and now - next(reversed(self._inflight.values())) < 1.5 / self.rate_hz:
+                # The previous image is still unanswered and only one period old: the hand is
+                # behind (a loaded machine, a slow link). A second image now would only make it
+                # skip the older one (a palm answers the newest), so this tick is deferred; the
+                # next goes out regardless, well inside the motors' 20 ms watchdog.
+                self._counts["deferred"] += 1
+                return
+            cycle = self._cycle = (self._cycle + 1) & 0xFFFF
             targets = self._targets if self._demand else None
             tactile_type = self._rotation[cycle % len(self._rotation)]
             self._inflight[cycle] = now

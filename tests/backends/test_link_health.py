@@ -300,16 +300,15 @@ def _lost(stdout: str) -> tuple[int, int]:
 
 @pytest.mark.slow
 def test_the_readme_url_loses_few_cycles_across_processes(bench):
-    # Counted, not timed. The bound is the one a shared two-core test machine meets with
-    # other jobs running (measured 0-5 % there with TCP_NODELAY); without TCP_NODELAY the
-    # same URL lost 50-76 %.
+    # Counted, not timed. Loaded: a shared two-core machine at load average 6 lost 2-4 % (24-54 %
+    # before the host deferred ticks while the hand was behind; 50-76 % without TCP_NODELAY).
     port, _, _ = bench()
     result = _play(port, "--max-lost", "100%", "--allow-halts")
     assert result.returncode in (0, 3), result.stderr
     assert "link health:" in result.stdout
     lost, sent = _lost(result.stdout)
     assert sent > 1000  # 5 s at 250 Hz
-    limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.3  # an idle machine: the default --max-lost
+    limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.1  # an idle machine: the default --max-lost
     assert lost <= limit * sent, result.stdout
 
 
