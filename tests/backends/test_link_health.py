@@ -307,7 +307,7 @@ def test_the_readme_url_loses_few_cycles_across_processes(bench):
     assert result.returncode in (0, 3), result.stderr
     assert "link health:" in result.stdout
     lost, sent = _lost(result.stdout)
-    assert sent > 1000  # 5 s at 250 Hz
+    assert sent > 400  # 5 s at 250 Hz, less the ticks deferred while the hand was behind
     limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.1  # an idle machine: the default --max-lost
     assert lost <= limit * sent, result.stdout
 
@@ -339,11 +339,11 @@ def test_play_exits_3_when_the_hand_is_killed_mid_trial(bench):
 
         # The trial has started once the host demands positions (the close frame's Demand).
         def demanding() -> bool:
-            msg = sniffer.recv(0.05)
-            return (
-                msg is not None and msg.arbitration_id == codec.command_close_id
-                and int(codec.decode(msg)[1]["Demand"]) == 1
-            )  # fmt: skip
+            seen = False  # every frame that came, not one per poll: the bus carries ~1,500 a second
+            while (msg := sniffer.recv(0)) is not None:
+                if msg.arbitration_id == codec.command_close_id:
+                    seen = int(codec.decode(msg)[1]["Demand"]) == 1
+            return seen
 
         assert eventually(demanding, timeout=60)
         hand.proc.kill()
