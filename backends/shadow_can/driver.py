@@ -433,9 +433,10 @@ class ShadowCanHand(HandInterface):
                 f"hand answers late: {self._late_delay * 1e3:.0f} ms after the command "
                 f"(answer_timeout {self.answer_timeout} s)"
             )
-        silent = now - max(self._last_frame_rx, self._opened_at)
-        if silent <= self.answer_timeout:
-            return "hand not answering its cycles (other frames still arrive)"
+        silent = now - max(self._state_rx, self._opened_at)
+        # Frames well after the last status image, and lately: the hand talks but skips cycles.
+        if self._last_frame_rx - self._state_rx > self.answer_timeout / 2 and now - self._last_frame_rx < silent / 2:
+            return f"hand not answering its cycles for {silent:.3f} s (other frames still arrive)"
         return f"hand silent for {silent:.3f} s"
 
     @property
@@ -693,7 +694,7 @@ class ShadowCanHand(HandInterface):
             self.last_exception = exc
 
     def _read_loop(self) -> None:
-        while not self._stop.is_set():
+        while not self._stop.is_set() and self._fatal is None:
             asked = time.perf_counter()
             try:
                 msg = self.bus.recv(0.05)
