@@ -300,15 +300,15 @@ def _lost(stdout: str) -> tuple[int, int]:
 
 @pytest.mark.slow
 def test_the_readme_url_loses_few_cycles_across_processes(bench):
-    # Counted, not timed. Loaded: a shared two-core machine at load average 6 lost 2-4 % (24-54 %
-    # before the host deferred ticks while the hand was behind; 50-76 % without TCP_NODELAY).
+    # Counted, not timed. On a shared two-core machine this URL lost 0.3 % at load average 7 and
+    # 11-20 % at 9-10 (the code before issue 30: 60 % and all but none).
     port, _, _ = bench()
     result = _play(port, "--max-lost", "100%", "--allow-halts")
     assert result.returncode in (0, 3), result.stderr
     assert "link health:" in result.stdout
     lost, sent = _lost(result.stdout)
     assert sent > 400  # 5 s at 250 Hz, less the ticks deferred while the hand was behind
-    limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.1  # an idle machine: the default --max-lost
+    limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.25  # idle: the default --max-lost
     assert lost <= limit * sent, result.stdout
 
 
