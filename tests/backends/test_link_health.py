@@ -215,6 +215,29 @@ def test_a_dead_connection_is_named_and_the_reader_stops(rig):
     assert hand.link_health().cause == "server gone: connection reset by peer"
 
 
+def test_bus_off_is_named(rig):
+    hand, virtual = rig()
+    hand.command(np.zeros(20))
+    hand.read()
+    # A controller that went bus-off reports it in an error frame (SocketCAN's CAN_ERR_BUSOFF)
+    # and carries nothing more.
+    noise = can.Bus(interface="virtual", channel=virtual.bus.channel_info.rsplit(" ", 1)[-1])
+    try:
+        virtual.firmware.faults.silent = True
+
+        def says_bus_off() -> bool:
+            noise.send(can.Message(arbitration_id=0x40, is_error_frame=True, data=bytes(8)))
+            try:
+                hand.read(0.0)
+            except DeviceTimeout as exc:
+                return "link lost: bus-off" in str(exc)
+            return False
+
+        assert eventually(says_bus_off)
+    finally:
+        noise.shutdown()
+
+
 @pytest.mark.parametrize(
     ("text", "allowed"), [("0.1%", 1.0), ("5", 5.0), ("0", 0.0), ("100%", 1000.0), (" 2.5% ", 25.0)]
 )
@@ -307,7 +330,8 @@ def test_the_readme_url_loses_few_cycles_across_processes(bench):
     assert result.returncode in (0, 3), result.stderr
     assert "link health:" in result.stdout
     lost, sent = _lost(result.stdout)
-    assert sent > 400  # 5 s at 250 Hz, less the ticks deferred while the hand was behind
+    deferred = re.search(r"\((\d+) ticks deferred\)", result.stdout)
+    assert sent + (int(deferred.group(1)) if deferred else 0) > 1000  # 5 s at 250 Hz: every tick
     limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.25  # idle: the default --max-lost
     assert lost <= limit * sent, result.stdout
 
