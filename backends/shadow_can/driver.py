@@ -561,8 +561,8 @@ class ShadowCanHand(HandInterface):
                     # Lost once up: an error now (answer_timeout plus at most one cycle after
                     # the last answer), not after the caller's whole timeout.
                     raise DeviceTimeout(
-                        f"shadow-can: link lost: {self._cause(now)} (last status image {age:.3f} s ago; "
-                        f"answer_timeout {self.answer_timeout} s, {self._counts['lost']} cycles lost)"
+                        f"shadow-can: no answer from the hand: {self._cause(now)} (link lost; last status image "
+                        f"{age:.3f} s ago; answer_timeout {self.answer_timeout} s, {self._counts['lost']} cycles lost)"
                     )
                 if deadline is not None and now >= deadline:
                     what = "no status image yet" if self._state is None else f"last status image {age:.3f} s ago"

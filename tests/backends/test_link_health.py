@@ -184,7 +184,7 @@ def test_late_answers_are_reported_late_with_their_delay(rig):
     with pytest.raises(DeviceTimeout, match=r"hand silent for|hand answers late"):
         _read_for(hand, 2.0)
     assert eventually(lambda: hand.link_health().late > 0)
-    with pytest.raises(DeviceTimeout, match=r"link lost: hand answers late: \d+ ms after the command"):
+    with pytest.raises(DeviceTimeout, match=r"no answer from the hand: hand answers late: \d+ ms after the command"):
         hand.read(1.0)
     health = hand.link_health()
     assert health.max_late_s >= 0.08 and health.cause.startswith("hand answers late")
@@ -230,7 +230,7 @@ def test_bus_off_is_named(rig):
             try:
                 hand.read(0.0)
             except DeviceTimeout as exc:
-                return "link lost: bus-off" in str(exc)
+                return "no answer from the hand: bus-off" in str(exc)
             return False
 
         assert eventually(says_bus_off)
@@ -378,8 +378,8 @@ def test_play_exits_3_when_the_hand_is_killed_mid_trial(bench):
             play.kill()
             play.communicate()
     assert play.returncode == 3, (stdout, stderr)
-    assert "link health:" in stdout and "hand silent for" in stdout
-    assert "link lost: hand silent for" in stderr and "Traceback" not in stderr
+    assert "link health:" in stdout and re.search(r"link down +hand silent for", stdout), (stdout, stderr)
+    assert "no answer from the hand: hand silent for" in stderr and "Traceback" not in stderr, stderr
 
 
 def _host(port: int) -> ShadowCanHand:
@@ -405,7 +405,9 @@ def test_a_killed_hand_and_a_killed_server_each_name_their_cause_within_the_time
     port, hand, server = bench()
     host = _host(port)
     try:
-        took = _time_to_error(host, hand.proc.kill, DeviceTimeout, r"link lost: hand silent for 0\.0\d+ s")
+        took = _time_to_error(
+            host, hand.proc.kill, DeviceTimeout, r"no answer from the hand: hand silent for 0\.0\d+ s"
+        )
         period = 1.0 / host.rate_hz
         # answer_timeout plus a cycle, plus what a loaded machine adds to a thread's wake-up.
         assert took <= host.answer_timeout + period + 0.15, took

@@ -109,7 +109,7 @@ def test_a_silent_hand_times_out_within_100_ms(rig):
     assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == before + 1
     assert "comm_lost" in hand.last_state.flags
     # While the link is lost a read fails at once, naming the cause, rather than waiting.
-    with pytest.raises(DeviceTimeout, match="link lost: hand silent for"):
+    with pytest.raises(DeviceTimeout, match="no answer from the hand: hand silent for"):
         hand.read(timeout=1.0)
     virtual.firmware.faults.silent = False
     assert eventually(lambda: not hand.link.comm_lost)

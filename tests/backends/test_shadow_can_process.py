@@ -183,7 +183,7 @@ def test_killed_hand_times_out_within_100_ms(bench):
     before = host.link.timeouts
     hand_process.proc.kill()
     killed = time.perf_counter()
-    with pytest.raises(DeviceTimeout, match="no answer from the hand|link lost: hand silent"):
+    with pytest.raises(DeviceTimeout, match="no answer from the hand"):
         while time.perf_counter() - killed < 1.0:
             host.read(timeout=0)
             time.sleep(0.002)
