@@ -174,10 +174,22 @@ def can_log(path: str | Path | None, target: Any) -> Iterator[BusLog | None]:
         return
     bus = _bus_of(target)
     log = BusLog(open_writer(path))
+    # A driver that sends some frames around bus.send (the shadow-can hand writes a socketcand
+    # command image in one piece) names a hook for them.
+    observers = getattr(target, "sent_observers", None)
+    channel = getattr(bus, "channel", None)
+
+    def sent(msg: Any) -> None:
+        log.log_sent(msg, channel)
+
+    if isinstance(observers, list):
+        observers.append(sent)
     try:
         with tap(bus, log):
             yield log
     finally:
+        if isinstance(observers, list):
+            observers.remove(sent)
         log.stop()
 
 

@@ -38,7 +38,7 @@ import socket
 import threading
 import time
 from collections import OrderedDict, deque
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
 import can
@@ -325,6 +325,8 @@ class ShadowCanHand(HandInterface):
         self._window = {"start": self._opened_at, "longest_gap": 0.0, "max_late": 0.0, "halts": 0}
         self._socket = getattr(bus, "_SocketCanDaemonBus__socket", None)
         """socketcand's TCP socket (python-can hides it): recv() cannot tell its EOF from a timeout."""
+        self.sent_observers: list[Callable[[can.Message], None]] = []
+        """Called with each frame the host sends around ``bus.send`` (socketcand's one-write images)."""
         self._stop = threading.Event()
         self._reader = threading.Thread(target=self._read_loop, name="ShadowCanHand-reader", daemon=True)
         self._cycler = threading.Thread(target=self._cycle_loop, name="ShadowCanHand-cycle", daemon=True)
@@ -685,6 +687,11 @@ class ShadowCanHand(HandInterface):
         try:
             assert self._socket is not None
             self._socket.sendall(text.encode("ascii"))
+            # These frames went around bus.send: whoever watches what the hand sends (a bus
+            # log, handio.canlog) is told here.
+            for observer in self.sent_observers:
+                for frame in frames:
+                    observer(frame)
         except OSError as exc:
             cause = _fatal_cause(exc)
             with self._cv:
