@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from handio.errors import BackendNotAvailableError
+from gist.optional import require_cv2
 
 
 @dataclass(frozen=True)
@@ -35,13 +35,7 @@ class CameraTrack:
 
 
 def _cv2():  # noqa: ANN202 - returns the cv2 module
-    try:
-        import cv2
-    except ImportError as exc:
-        raise BackendNotAvailableError(
-            "camera tracking needs OpenCV: pip install 'handio[camera]' (opencv-python-headless)"
-        ) from exc
-    return cv2
+    return require_cv2()
 
 
 def track_camshift(
@@ -67,7 +61,7 @@ def track_camshift(
         epsilon: CAMShift's convergence threshold, pixels.
 
     Raises:
-        BackendNotAvailableError: OpenCV is not installed.
+        MissingDependency: OpenCV is not installed.
         ValueError: no frames, frames of different sizes, or a window outside the image.
     """
     cv2 = _cv2()

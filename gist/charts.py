@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from gist.action import FINGERS, IDLE, ActionGist
-from handio.plots import require_matplotlib
+from gist.optional import require_matplotlib
 
 # Cool (blue) series for opening 1-4, warm (red) series for closing 5-8, grey for idle.
 LABEL_COLOURS: dict[int, str] = {

@@ -15,8 +15,8 @@ from typing import Any
 
 from gist.action import FINGERS
 from gist.charts import LABEL_COLOURS
+from gist.optional import require_matplotlib
 from gist.state import Contact, ContactChange, ContactForce, StateActionGist
-from handio.plots import require_matplotlib
 
 _FINGER_KINDS = (Contact, ContactChange, ContactForce)
 

@@ -33,6 +33,7 @@ from typing import NoReturn
 
 import numpy as np
 
+from gist.optional import MissingDependency
 from handio.canlog import can_log
 from handio.canlog import log_path as can_log_path
 from handio.cli_args import non_negative_int
@@ -74,7 +75,7 @@ def one_line(text: str, limit: int = MAX_MESSAGE) -> str:
 
 def exit_code(exc: BaseException) -> int:
     """The exit code for an error reaching :func:`main` (module docstring)."""
-    if isinstance(exc, (ConfigError, BackendNotAvailableError)):
+    if isinstance(exc, (ConfigError, BackendNotAvailableError, MissingDependency)):
         return EXIT_BAD_INPUT
     if isinstance(exc, (HandInitializationError, HandOperationError, DeviceTimeout)):
         return EXIT_FAULT
@@ -229,7 +230,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
         from handio.plots import plot_trial
 
         print(f"plot: {plot_trial(record, spec, out / 'screw_cap_trial.png', 'screw cap: scripted turn')}")
-    except HandIOError as exc:
+    except MissingDependency as exc:
         print(f"(no plot: {exc})")
     from handio.cli_gist import run_gist_demo
 
@@ -360,7 +361,7 @@ def main(argv: list[str] | None = None) -> int:
         # Point stdout at /dev/null so that the interpreter's last flush does not fail again.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_BROKEN_PIPE
-    except HandIOError as exc:
+    except (HandIOError, MissingDependency) as exc:
         if debug:
             traceback.print_exc()
         print(one_line(f"handio: error: {exc}"), file=sys.stderr)

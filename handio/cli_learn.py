@@ -18,11 +18,12 @@ import numpy as np
 
 from gist.action import ActionGist, GistParams, extract_action_gist
 from gist.learn import make_optimizer
+from gist.optional import MissingDependency
 from gist.popularity import rank_gists
 from gist.synth import generate
 from handio.cli_args import positive_float, positive_int
 from handio.controller import load_trial_plan
-from handio.errors import BackendNotAvailableError, ConfigError
+from handio.errors import ConfigError
 from handio.gist_files import load_action_gist
 from handio.gloves import load_glove_layout
 from handio.learn_checkpoint import check_run_folder
@@ -185,7 +186,7 @@ def _cmd_learn(args: argparse.Namespace) -> int:
     try:
         chart = plot_learning_curves({args.algo: read_log(out)}, out / "learning_curves.png", args.task)
         print(f"curves: {chart}")
-    except BackendNotAvailableError as exc:
+    except MissingDependency as exc:
         print(f"(no curves: {exc})")
     print(f"replay: handio sim {setup.task.scene} --play {out / 'best_plan.yaml'}")
     return 0
@@ -270,7 +271,7 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
     try:
         chart = plot_learning_curves(curves, out / "learning_curves.png", "cylinder rotation (Fig. 6.10)")
         lines.append(f"  curves: {chart}")
-    except BackendNotAvailableError as exc:
+    except MissingDependency as exc:
         lines.append(f"  curves skipped: {exc}")
     lines.append(f"  ({time.perf_counter() - began:.0f} s)")
     return "\n".join(lines)

@@ -659,9 +659,9 @@ def plot_learning_curves(runs: dict[str, Sequence[dict[str, Any]]], path: Path |
         title: figure title.
 
     Raises:
-        BackendNotAvailableError: matplotlib is not installed.
+        MissingDependency: matplotlib is not installed.
     """
-    from handio.plots import require_matplotlib
+    from gist.optional import require_matplotlib
 
     plt = require_matplotlib()
     fig, (ax_t, ax_a, ax_n) = plt.subplots(1, 3, figsize=(16, 4))

@@ -10,23 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from gist.optional import require_matplotlib
 from handio.controller import TrialRecord
-from handio.errors import BackendNotAvailableError
 from handio.spec import HandSpec
-
-
-def require_matplotlib():  # noqa: ANN201 - returns the pyplot module
-    """Import matplotlib headless (Agg unless a backend was chosen), or name the extra."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-    except ImportError as exc:
-        raise BackendNotAvailableError(
-            "plots need matplotlib: pip install 'handio[viz]'"
-        ) from exc
-    return plt
 
 
 def plot_trial(record: TrialRecord, spec: HandSpec, path: Path, title: str = "") -> Path:
