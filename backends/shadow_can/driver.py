@@ -32,24 +32,30 @@ rotating motor torques (a coupled J0's on both J1 and J2, as Shadow's transmissi
 
 from __future__ import annotations
 
-import errno
 import logging
 import socket
 import threading
 import time
 from collections import OrderedDict, deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import can
 import numpy as np
 from can.interfaces.socketcand.socketcand import convert_can_message_to_ascii_message
-from pydantic import Field
 
 from backends.biotac.palm import TYPE_PDC, VALID_OTHER0, PalmTipAssembler, PalmWords, rotation
 from backends.biotac.spi import BiotacValues
 from backends.biotac.tactile import BiotacContact
 from backends.shadow_can.calibration import JointCalibration
+from backends.shadow_can.link import (
+    _BUS_OPTIONS,
+    _CAN_ERR_BUSOFF,
+    _INFO_FLAGS,
+    LinkStatus,
+    ShadowCanOptions,
+    _fatal_cause,
+)
 from backends.shadow_can.protocol import (
     CLASSIC_ONLY,
     BusConfig,
@@ -68,119 +74,12 @@ from handio.errors import (
 )
 from handio.health import LinkHealth
 from handio.interface import HandInterface
-from handio.registry import BackendURL, URLOptions, check_options
+from handio.registry import BackendURL, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
 from handio.types import HandState, TactileReading
 
-
-class ShadowCanOptions(URLOptions):
-    """``shadow-can://?...`` options with their bounds (the constructor's rate and timeout meet them too)."""
-
-    interface: str = Field(default="virtual", min_length=1, description="python-can interface")
-    channel: str = Field(default="hand0", min_length=1, description="python-can channel")
-    bus: str | None = Field(default=None, description="bus configuration: classic or fd")
-    rate: float | None = Field(default=None, ge=1.0, le=10_000.0, description="host cycle rate, Hz")
-    hand: str = Field(default="shadow_e_right", min_length=1, description="hand spec name")
-    calibration: str | None = Field(default=None, min_length=1, description="calibration table name")
-    answer_timeout: float = Field(default=0.05, ge=1e-4, le=10.0, description="s")
-    # Passed to can.Bus (interface-specific):
-    host: str | None = Field(default=None, min_length=1)
-    port: int | None = Field(default=None, ge=1, le=65535)
-    tcp_tune: bool | None = None
-    bitrate: int | None = Field(default=None, gt=0, le=10_000_000, description="bit/s")
-    data_bitrate: int | None = Field(default=None, gt=0, le=10_000_000, description="bit/s")
-    receive_own_messages: bool | None = None
-
-
-_BUS_OPTIONS = ("host", "port", "tcp_tune", "bitrate", "data_bitrate", "receive_own_messages")
-"""URL options passed through to ``can.Bus`` (interface-specific)."""
-
 _log = logging.getLogger(__name__)
-
-
-class _SplitSegmentFilter(logging.Filter):
-    """python-can's socketcand client warns whenever a TCP segment ends inside a frame, which is
-    normal TCP behaviour and would print thousands of lines a second at 1 kHz.
-    """
-
-    def filter(self, record: logging.LogRecord) -> bool:
-        message = record.getMessage()
-        # "Failed to receive" comes with a raw traceback; the driver names the cause itself.
-        return "incomplete message" not in message and "Failed to receive" not in message
-
-
-logging.getLogger("can.interfaces.socketcand.socketcand").addFilter(_SplitSegmentFilter())
-
-_INFO_FLAGS = frozenset({"no_demand", "eeprom_writing", "gauge_rezero"})
-"""Motor flags that are no fault: the watchdog's own (counted as halts) and housekeeping."""
-_CAN_ERR_BUSOFF = 0x40
-"""SocketCAN error class bit of a bus-off error frame (linux/can/error.h)."""
-_FATAL_ERRNO = {errno.ENETDOWN: "bus down", errno.ENODEV: "bus gone", errno.ENXIO: "bus gone"}
-
-
-def _fatal_cause(exc: BaseException) -> str | None:
-    """The cause a bus exception names when the link cannot recover by itself, else None.
-
-    python-can wraps socket errors in ``CanError`` (``__cause__`` holds the ``OSError``).
-    """
-    root: BaseException | None = exc
-    while root is not None and not isinstance(root, OSError):
-        root = root.__cause__
-    if isinstance(root, BrokenPipeError):
-        return "server gone: broken pipe"
-    if isinstance(root, ConnectionResetError):
-        return "server gone: connection reset by peer"
-    if isinstance(root, ConnectionError):
-        return f"server gone: {root.strerror or root}"
-    if isinstance(root, OSError) and root.errno in _FATAL_ERRNO:
-        return f"{_FATAL_ERRNO[root.errno]}: {root.strerror or root}"
-    if "bus-off" in str(exc).lower() or "bus off" in str(exc).lower():
-        return "bus-off"
-    return None
-
-
-@dataclass(frozen=True)
-class LinkStatus:
-    """What the host knows about the link to the hand.
-
-    Attributes:
-        cycles_sent: command images sent.
-        cycles_complete: status images that came back complete.
-        lost_cycles: cycles whose complete status image never came (missing echo, or a frame
-            of the image missing).
-        lost_frames: status frames missing from images whose echo did come.
-        late_echoes: echoes that came after their cycle was already counted lost.
-        hand_missed_targets: Targets frames the hand reported missing from its command images.
-        bus_errors: exceptions from the bus (send or receive).
-        protocol_errors: frames that did not decode, or ids this configuration does not use.
-        timeouts: times the link was lost (nothing for ``answer_timeout``).
-        comm_lost: the link is lost now.
-        answer_age: seconds since the last complete status image (inf: none yet).
-        hand_state: the hand's last heartbeat state (0 boot, 4 stopped, 5 operational; None:
-            no heartbeat yet).
-        deferred_cycles: cycle ticks held back while the previous image was unanswered and
-            younger than 1.5 periods (the hand was behind).
-    """
-
-    cycles_sent: int
-    cycles_complete: int
-    lost_cycles: int
-    lost_frames: int
-    late_echoes: int
-    hand_missed_targets: int
-    bus_errors: int
-    protocol_errors: int
-    timeouts: int
-    comm_lost: bool
-    answer_age: float
-    hand_state: int | None
-    deferred_cycles: int = 0
-
-    @property
-    def errors(self) -> int:
-        """Bus errors, protocol errors and link timeouts together (``HandState.errors``)."""
-        return self.bus_errors + self.protocol_errors + self.timeouts
 
 
 class ShadowCanHand(HandInterface):
@@ -603,12 +502,16 @@ class ShadowCanHand(HandInterface):
         try:
             self.bus.send(frame)
         except (can.CanError, OSError) as exc:
-            cause = _fatal_cause(exc)
-            with self._cv:
-                self._counts["bus"] += 1
-                if cause is not None and not self._stop.is_set():
-                    self._set_fatal(cause)
-            self.last_exception = exc
+            self._send_failed(exc)
+
+    def _send_failed(self, exc: Exception) -> None:
+        """Count a failed send; one that means the link is gone (a reset, a closed server) ends it."""
+        cause = _fatal_cause(exc)
+        with self._cv:
+            self._counts["bus"] += 1
+            if cause is not None and not self._stop.is_set():
+                self._set_fatal(cause)
+        self.last_exception = exc
 
     def _set_fatal(self, cause: str) -> None:
         """The link is gone for good (called under the lock): stop the threads, wake readers."""
@@ -693,12 +596,7 @@ class ShadowCanHand(HandInterface):
                 for frame in frames:
                     observer(frame)
         except OSError as exc:
-            cause = _fatal_cause(exc)
-            with self._cv:
-                self._counts["bus"] += 1
-                if cause is not None and not self._stop.is_set():
-                    self._set_fatal(cause)
-            self.last_exception = exc
+            self._send_failed(exc)
 
     def _read_loop(self) -> None:
         while not self._stop.is_set() and self._fatal is None:
