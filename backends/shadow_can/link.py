@@ -38,7 +38,6 @@ _BUS_OPTIONS = ("host", "port", "tcp_tune", "bitrate", "data_bitrate", "receive_
 """URL options passed through to ``can.Bus`` (interface-specific)."""
 
 
-
 class _SplitSegmentFilter(logging.Filter):
     """python-can's socketcand client warns whenever a TCP segment ends inside a frame, which is
     normal TCP behaviour and would print thousands of lines a second at 1 kHz.
