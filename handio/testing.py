@@ -213,3 +213,59 @@ class FakeHand(HandInterface):
     def _go_limp(self) -> None:
         self._advance()
         self.limp = True
+
+
+class ReadyProcess:
+    """A ``handio`` command in a subprocess that announced itself with a ``ready ...`` line.
+
+    ``handio vcan-server`` and ``handio virtual-hand`` print that line once they serve; tests
+    across processes start them with this and read the port from :attr:`ready`.
+
+    Args:
+        *args: the command's arguments after ``handio`` (``"vcan-server", "--port", "0"``).
+        timeout: seconds to wait for the line.
+        cwd: the working folder of the subprocess.
+
+    Raises:
+        AssertionError: no line within ``timeout``, or a line that is not ``ready ...``.
+    """
+
+    def __init__(self, *args: str, timeout: float = 60.0, cwd: str | None = None) -> None:
+        import os
+        import selectors
+        import subprocess
+        import sys
+        from pathlib import Path
+
+        handio = str(Path(sys.executable).parent / "handio")  # the installed console script
+        self.proc = subprocess.Popen(
+            [handio, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )  # fmt: skip
+        selector = selectors.DefaultSelector()
+        selector.register(self.proc.stdout, selectors.EVENT_READ)
+        if not selector.select(timeout):
+            self.stop()
+            raise AssertionError(f"{args[0]} did not start within {timeout} s")
+        assert self.proc.stdout is not None and self.proc.stderr is not None
+        self.ready = self.proc.stdout.readline().strip()
+        if not self.ready.startswith("ready"):
+            self.stop()
+            raise AssertionError(f"{args[0]} failed: {self.ready!r} {self.proc.stderr.read()}")
+
+    def stop(self) -> int:
+        """SIGTERM (SIGKILL after 10 s); returns the exit status."""
+        import signal
+        import subprocess
+
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(5)
+        for stream in (self.proc.stdout, self.proc.stderr):
+            if stream is not None:
+                stream.close()
+        return self.proc.returncode

@@ -14,8 +14,6 @@ from __future__ import annotations
 import itertools
 import os
 import re
-import selectors
-import signal
 import subprocess
 import sys
 import time
@@ -32,7 +30,7 @@ from handio.controller import MotionCommand, TrialPlan, stream_trial
 from handio.errors import ConfigError, DeviceTimeout, HandInitializationError, HandOperationError
 from handio.health import LinkHealth, LossLimit
 from handio.registry import open_hand
-from handio.testing import eventually
+from handio.testing import ReadyProcess, eventually
 
 HANDIO = str(Path(sys.executable).parent / "handio")
 ROOT = Path(__file__).resolve().parents[2]
@@ -260,41 +258,15 @@ def test_faults_follow_the_thresholds():
 
 
 # -- across processes ---------------------------------------------------------------------------
-class _Process:
-    """A CLI subprocess that announced itself with a ``ready ...`` line."""
 
-    def __init__(self, *args: str, timeout: float = 60.0) -> None:
-        self.proc = subprocess.Popen(
-            [HANDIO, *args], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        )  # fmt: skip
-        selector = selectors.DefaultSelector()
-        selector.register(self.proc.stdout, selectors.EVENT_READ)
-        if not selector.select(timeout):
-            self.stop()
-            raise AssertionError(f"{args[0]} did not start within {timeout} s")
-        self.ready = self.proc.stdout.readline().strip()
-        if not self.ready.startswith("ready"):
-            self.stop()
-            raise AssertionError(f"{args[0]} failed: {self.ready!r} {self.proc.stderr.read()}")
-
-    def stop(self) -> int:
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(5)
-        for stream in (self.proc.stdout, self.proc.stderr):
-            stream.close()
-        return self.proc.returncode
+def _Process(*args: str, timeout: float = 60.0) -> ReadyProcess:  # noqa: N802 - reads as the class it was
+    return ReadyProcess(*args, timeout=timeout, cwd=str(ROOT))
 
 
 @pytest.fixture
 def bench():
     """start(*virtual-hand args) -> (port, hand process, server process), all stopped after."""
-    started: list[_Process] = []
+    started: list[ReadyProcess] = []
 
     def start(*extra: str):
         server = _Process("vcan-server", "--port", "0")

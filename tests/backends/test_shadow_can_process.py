@@ -16,9 +16,6 @@ own socketcand client.
 from __future__ import annotations
 
 import json
-import os
-import selectors
-import signal
 import subprocess
 import sys
 import time
@@ -31,7 +28,7 @@ import pytest
 from backends.shadow_can import ShadowCanHand
 from handio.errors import DeviceTimeout
 from handio.safety import SafetyConfig
-from handio.testing import eventually
+from handio.testing import ReadyProcess, eventually
 from handio.types import WatchdogState
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
@@ -41,36 +38,9 @@ GOAL = np.array([0, 0, 0.3, 0.3, 0, 0, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.
 """An open hand, clear of the cylinder the MuJoCo scene starts grasping (actuator order, rad)."""
 
 
-class _Process:
-    """A CLI subprocess that announced itself with a ``ready ...`` line."""
 
-    def __init__(self, *args: str, timeout: float = 30.0) -> None:
-        self.proc = subprocess.Popen(
-            [HANDIO, *args],
-            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        )
-        selector = selectors.DefaultSelector()
-        selector.register(self.proc.stdout, selectors.EVENT_READ)
-        if not selector.select(timeout):
-            self.stop()
-            raise AssertionError(f"{args[0]} did not start within {timeout} s: {self.proc.stderr.read()}")
-        self.ready = self.proc.stdout.readline().strip()
-        if not self.ready.startswith("ready"):
-            self.stop()
-            raise AssertionError(f"{args[0]} failed: {self.ready!r} {self.proc.stderr.read()}")
-
-    def stop(self) -> int:
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(5)
-        for stream in (self.proc.stdout, self.proc.stderr):
-            stream.close()
-        return self.proc.returncode
+def _Process(*args: str, timeout: float = 30.0) -> ReadyProcess:  # noqa: N802 - reads as the class it was
+    return ReadyProcess(*args, timeout=timeout, cwd=str(ROOT))
 
 
 @pytest.fixture
@@ -78,7 +48,7 @@ def bench(tmp_path):
     """start_hand(*extra args) -> (host hand, hand process, report path), on a fresh server."""
     server = _Process("vcan-server", "--port", "0")
     port = int(server.ready.rsplit(":", 1)[1])
-    started: list[_Process] = []
+    started: list[ReadyProcess] = []
     hosts: list[ShadowCanHand] = []
 
     def start_hand(*extra: str, safety: SafetyConfig | None = None):
