@@ -92,9 +92,13 @@ class SocketPairBus(can.BusABC):
             raise can.CanOperationError("socket pair: the other end closed")
         frame_id, flags = _HEADER.unpack_from(data)
         msg = can.Message(
-            timestamp=time.time(), arbitration_id=frame_id, is_extended_id=bool(flags & 1),
-            is_fd=bool(flags & 2), bitrate_switch=bool(flags & 4), data=data[_HEADER.size:],
-        )  # fmt: skip
+            timestamp=time.time(),
+            arbitration_id=frame_id,
+            is_extended_id=bool(flags & 1),
+            is_fd=bool(flags & 2),
+            bitrate_switch=bool(flags & 4),
+            data=data[_HEADER.size :],
+        )
         return msg, False
 
     def shutdown(self) -> None:
@@ -322,9 +326,13 @@ def _run(config: str, loop: str, seconds: float) -> dict:
         hand_proc, _ = _start("virtual-hand", "--interface", "socketcand", "--port", port, "--bus", "classic")
         try:
             with ProbedHand(
-                interface="socketcand", channel="can0", bus_config="classic", rate_hz=250.0, loop=loop,
+                interface="socketcand",
+                channel="can0",
+                bus_config="classic",
+                rate_hz=250.0,
+                loop=loop,
                 bus_options={"host": "127.0.0.1", "port": int(port), "tcp_tune": True},
-            ) as hand:  # fmt: skip
+            ) as hand:
                 return _measure(hand, seconds, hand_proc.pid)
         finally:
             _stop(hand_proc)
@@ -332,8 +340,11 @@ def _run(config: str, loop: str, seconds: float) -> dict:
     ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     hand_proc = subprocess.Popen(
         [sys.executable, __file__, "--serve-hand", str(theirs.fileno())],
-        cwd=ROOT, pass_fds=[theirs.fileno()], stdout=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        cwd=ROOT,
+        pass_fds=[theirs.fileno()],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     assert hand_proc.stdout is not None
     hand_proc.stdout.readline()  # "ready": its imports can take seconds on a loaded machine
     theirs.close()
@@ -378,9 +389,12 @@ def main() -> None:
     parser.add_argument("--loop", choices=LOOPS, action="append", help="host loops (default: both)")
     parser.add_argument("--load", choices=("none", "busy"), action="append", help="CPU loads (default: both)")
     parser.add_argument(
-        "--switch-interval", type=float, default=None, metavar="SECONDS",
+        "--switch-interval",
+        type=float,
+        default=None,
+        metavar="SECONDS",
         help="sys.setswitchinterval in every benchmark process (default: Python's 0.005 s)",
-    )  # fmt: skip
+    )
     parser.add_argument("--serve-hand", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.switch_interval is not None:
@@ -404,18 +418,31 @@ def main() -> None:
                     figures = _with_load(load == "busy", lambda c=config, lp=loop: _run(c, lp, args.seconds))
                 except Exception as exc:  # noqa: BLE001 - a failed run is a figure too
                     figures = {"error": f"{type(exc).__name__}: {exc}"}
-                runs.append({
-                    "config": config, "loop": loop, "load": load, "rate_hz": rate,
-                    "bus": None if config == "sleep-floor" else bus,
-                    "seconds": args.seconds, **figures,
-                    "bus_load": None if config == "sleep-floor" else round(bus_load(db, cfg, rate), 4),
-                    "loadavg_1min_before_after": [round(before, 2), round(os.getloadavg()[0], 2)],
-                })  # fmt: skip
+                runs.append(
+                    {
+                        "config": config,
+                        "loop": loop,
+                        "load": load,
+                        "rate_hz": rate,
+                        "bus": None if config == "sleep-floor" else bus,
+                        "seconds": args.seconds,
+                        **figures,
+                        "bus_load": None if config == "sleep-floor" else round(bus_load(db, cfg, rate), 4),
+                        "loadavg_1min_before_after": [round(before, 2), round(os.getloadavg()[0], 2)],
+                    }
+                )
                 print(json.dumps(runs[-1]), file=sys.stderr, flush=True)
-    print(json.dumps({
-        "machine_cpus": os.cpu_count(), "python": sys.version.split()[0],
-        "switch_interval_s": sys.getswitchinterval(), "runs": runs,
-    }, indent=2))  # fmt: skip
+    print(
+        json.dumps(
+            {
+                "machine_cpus": os.cpu_count(),
+                "python": sys.version.split()[0],
+                "switch_interval_s": sys.getswitchinterval(),
+                "runs": runs,
+            },
+            indent=2,
+        )
+    )
 
 
 if __name__ == "__main__":

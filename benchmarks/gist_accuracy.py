@@ -69,17 +69,23 @@ def agreement(demos, cm, settings: GistSettings) -> dict:
         e, t = frame_agreement(g, d.truth_for(report["frames"]["idle_min_length"]))
         exact.append(e)
         tol.append(t)
-    return {"exact": round(float(np.concatenate(exact).mean()), 4),
-            "tolerance_2_frames": round(float(np.concatenate(tol).mean()), 4)}  # fmt: skip
+    return {
+        "exact": round(float(np.concatenate(exact).mean()), 4),
+        "tolerance_2_frames": round(float(np.concatenate(tol).mean()), 4),
+    }
 
 
 def _summary(scores) -> dict:
     cycles = sum(s.cycles for s in scores)
     miss, exceed = sum(s.miss for s in scores), sum(s.exceed for s in scores)
     errors = [e for s in scores for e in s.errors_s if np.isfinite(e)]
-    return {"cycles": cycles, "miss": miss, "exceed": exceed,
-            "miss_plus_exceed_fraction": round((miss + exceed) / max(cycles, 1), 4),
-            "median_error_s": round(float(np.median(errors)), 4) if errors else None}  # fmt: skip
+    return {
+        "cycles": cycles,
+        "miss": miss,
+        "exceed": exceed,
+        "miss_plus_exceed_fraction": round((miss + exceed) / max(cycles, 1), 4),
+        "median_error_s": round(float(np.median(errors)), 4) if errors else None,
+    }
 
 
 def segmentation(demos, cm, settings: GistSettings) -> dict:
@@ -114,16 +120,19 @@ def main() -> None:
             demos, cm = gist_set(gen, rate)
             pdemos, pcm = periodic_set(gen, rate)
             per_rate[f"{rate:g}Hz"] = {
-                "agreement": {"defaults": agreement(demos, cm, GistSettings()),
-                              "best": agreement(demos, cm, GistSettings.best())},
-                "segmentation": {"defaults": segmentation(pdemos, pcm, GistSettings()),
-                                 "best": segmentation(pdemos, pcm, GistSettings.best())},
-                # §3.3.3's three idle methods under the otherwise default settings
-                "idle_methods": {
-                    str(m): agreement(demos, cm, GistSettings(idle_method=m))["exact"] for m in (1, 2, 3)
+                "agreement": {
+                    "defaults": agreement(demos, cm, GistSettings()),
+                    "best": agreement(demos, cm, GistSettings.best()),
                 },
-                "demonstrations": len(demos), "periodic_demonstrations": len(pdemos),
-            }  # fmt: skip
+                "segmentation": {
+                    "defaults": segmentation(pdemos, pcm, GistSettings()),
+                    "best": segmentation(pdemos, pcm, GistSettings.best()),
+                },
+                # §3.3.3's three idle methods under the otherwise default settings
+                "idle_methods": {str(m): agreement(demos, cm, GistSettings(idle_method=m))["exact"] for m in (1, 2, 3)},
+                "demonstrations": len(demos),
+                "periodic_demonstrations": len(pdemos),
+            }
         out["generators"][gen] = {"used_for_tuning": gen == "synth", "rates": per_rate}
     out["seconds"] = round(time.perf_counter() - t0, 1)
     print(json.dumps(out, indent=1, default=list))

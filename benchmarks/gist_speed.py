@@ -84,12 +84,18 @@ def cli_run(csv_path: Path, out: Path) -> dict:
     t0 = time.perf_counter()
     res = subprocess.run(
         [sys.executable, "-c", code, "gist", "extract", str(csv_path), "--json", str(out)],
-        capture_output=True, text=True, check=True,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     wall = time.perf_counter() - t0
     rc, inside, rss_kb = res.stdout.strip().splitlines()[-1].split()
-    return {"exit": int(rc), "wall_seconds_with_interpreter_start": wall,
-            "seconds_inside_main": float(inside), "peak_rss_mb": int(rss_kb) / 1024}  # fmt: skip
+    return {
+        "exit": int(rc),
+        "wall_seconds_with_interpreter_start": wall,
+        "seconds_inside_main": float(inside),
+        "peak_rss_mb": int(rss_kb) / 1024,
+    }
 
 
 def main():
@@ -103,13 +109,19 @@ def main():
     out = {
         "generate_1h_100Hz_seconds": t_generate,
         "extract_1h_100Hz_22_sensors": {
-            "frames": int(raw.shape[0]), "sigma_frames": params.sigma,
-            "median_seconds": med, "best_seconds": best,
-            "frames_per_second_median": raw.shape[0] / med, "frames_per_second_best": raw.shape[0] / best,
-            "meta_motions": sum(len(m) for m in g.motions.values())},
+            "frames": int(raw.shape[0]),
+            "sigma_frames": params.sigma,
+            "median_seconds": med,
+            "best_seconds": best,
+            "frames_per_second_median": raw.shape[0] / med,
+            "frames_per_second_best": raw.shape[0] / best,
+            "meta_motions": sum(len(m) for m in g.motions.values()),
+        },
         "extract_1h_old_default_sigma_5_frames": {
-            "median_seconds": old_med, "frames_per_second_median": raw.shape[0] / old_med},
-    }  # fmt: skip
+            "median_seconds": old_med,
+            "frames_per_second_median": raw.shape[0] / old_med,
+        },
+    }
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "hour.csv"
         write_csv(path, times, raw)
@@ -117,15 +129,20 @@ def main():
         r_med, r_best, rec = median_time(lambda: load_glove_recording(path, LAYOUT))
         assert np.array_equal(rec.raw, raw) and np.allclose(rec.times, times, atol=1e-6)
         o_med, _, _ = median_time(lambda: old_row_reader(path), repeats=1)
-        out["read_csv_1h"] = {"vectorised_median_seconds": r_med, "vectorised_best_seconds": r_best,
-                              "row_loop_seconds": o_med}  # fmt: skip
+        out["read_csv_1h"] = {
+            "vectorised_median_seconds": r_med,
+            "vectorised_best_seconds": r_best,
+            "row_loop_seconds": o_med,
+        }
         out["cli_extract_1h_csv_to_json"] = [cli_run(path, Path(tmp) / f"g{i}.json") for i in range(2)]
     ten = periodic(np.random.default_rng(1), "screwdriver", rate=15.0, duration=600.0)
     n10 = 600 * 15
     s_med, _, seg = median_time(lambda: segment_self_scaling(ten.raw[:n10], ten.times[:n10], CM), repeats=1)
     out["segment_10min_15Hz_self_scaling"] = {
-        "seconds": s_med, "segments_found": len(seg.boundaries),
-        "cycles_true": int((ten.cycle_starts < 600).sum())}  # fmt: skip
+        "seconds": s_med,
+        "segments_found": len(seg.boundaries),
+        "cycles_true": int((ten.cycle_starts < 600).sum()),
+    }
     out["load_average"] = os.getloadavg()
     out["peak_rss_mb_this_process"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(json.dumps(out, indent=1))

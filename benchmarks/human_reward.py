@@ -41,12 +41,20 @@ def learning_stage_dims() -> list[int]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--plan", default="cylinder_rotation_learned.yaml",
-                        help="parameter file, or a name under configs/trials (default: the learned one)")
-    parser.add_argument("--max-trials", type=int, default=None,
-                        help="trials per error rate (default: until every bound is narrow, at most 7 d_m)")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2],
-                        help="learner and teacher seeds, one run each per error rate")
+    parser.add_argument(
+        "--plan",
+        default="cylinder_rotation_learned.yaml",
+        help="parameter file, or a name under configs/trials (default: the learned one)",
+    )
+    parser.add_argument(
+        "--max-trials",
+        type=int,
+        default=None,
+        help="trials per error rate (default: until every bound is narrow, at most 7 d_m)",
+    )
+    parser.add_argument(
+        "--seeds", type=int, nargs="+", default=[0, 1, 2], help="learner and teacher seeds, one run each per error rate"
+    )
     parser.add_argument("--error-rates", type=float, nargs="+", default=[0.0, 0.1, 0.2])
     args = parser.parse_args()
 
@@ -65,29 +73,51 @@ def main() -> None:
         for rate in args.error_rates:
             for seed in args.seeds:
                 learner = HumanRewardLearner(
-                    params=params.values, lower=params.lower, upper=params.upper,
-                    min_width=np.radians(MIN_WIDTH_DEG), score=0.0, seed=seed,
-                )  # fmt: skip
+                    params=params.values,
+                    lower=params.lower,
+                    upper=params.upper,
+                    min_width=np.radians(MIN_WIDTH_DEG),
+                    score=0.0,
+                    seed=seed,
+                )
                 teacher = ScriptedTeacher(rate, seed=seed)
                 runner = PlanTrials(hand, plan, params, TASK, 0, dims)
                 began = time.perf_counter()
                 with tempfile.TemporaryDirectory() as folder:
-                    learner = run_session(learner, runner, teacher, Path(folder),
-                                          max_trials=budget, out=io.StringIO())  # fmt: skip
+                    learner = run_session(learner, runner, teacher, Path(folder), max_trials=budget, out=io.StringIO())
                 wall = time.perf_counter() - began
                 after = runner(learner.best_params).hidden
-                results.append({
-                    "error_rate": rate, "seed": seed, "S_t_before": before, "S_t_after": after,
-                    "improvement": after - before, "trials": len(learner.history),
-                    "answers_used": learner.answers_used, "wrong_answers": teacher.wrong,
-                    "converged": learner.done, "bound_7_d_m": 7 * d, "wall_s": round(wall, 1),
-                    "trials_per_s": round(len(learner.history) / wall, 2),
-                })  # fmt: skip
-    print(json.dumps({
-        "task": TASK, "plan": args.plan, "changed_scene": CHANGED,
-        "d_m_angles": d, "max_S_t": sum(dims) + 1, "stage_dims": dims,
-        "S_t_on_default_scene": on_default, "runs": results,
-    }, indent=1))  # fmt: skip
+                results.append(
+                    {
+                        "error_rate": rate,
+                        "seed": seed,
+                        "S_t_before": before,
+                        "S_t_after": after,
+                        "improvement": after - before,
+                        "trials": len(learner.history),
+                        "answers_used": learner.answers_used,
+                        "wrong_answers": teacher.wrong,
+                        "converged": learner.done,
+                        "bound_7_d_m": 7 * d,
+                        "wall_s": round(wall, 1),
+                        "trials_per_s": round(len(learner.history) / wall, 2),
+                    }
+                )
+    print(
+        json.dumps(
+            {
+                "task": TASK,
+                "plan": args.plan,
+                "changed_scene": CHANGED,
+                "d_m_angles": d,
+                "max_S_t": sum(dims) + 1,
+                "stage_dims": dims,
+                "S_t_on_default_scene": on_default,
+                "runs": results,
+            },
+            indent=1,
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -30,17 +30,31 @@ def main() -> None:
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="one run per seed and method")
     p.add_argument("--budget", type=int, default=4000, help="trials per run (the thesis's 4,000)")
     p.add_argument("--workers", type=int, default=2, help="processes that run trials")
-    p.add_argument("--algos", nargs="+", default=["pso", "pso-local", "lsrs", "cma", "pso-conventional"],
-                   help="methods of handio learn --algo; suffix -conventional: two-sided bounds, all dimensions active")
-    p.add_argument("--lsrs-particles", type=int, default=METHODS["lsrs"].settings["n_particles"],
-                   help="LSRS's particle count (default: the thesis's 200)")
-    p.add_argument("--out", default="bench_runs",
-                   help="run folders go to OUT/TASK/ALGO_seedN (started over), the chart to OUT/TASK")
+    p.add_argument(
+        "--algos",
+        nargs="+",
+        default=["pso", "pso-local", "lsrs", "cma", "pso-conventional"],
+        help="methods of handio learn --algo; suffix -conventional: two-sided bounds, all dimensions active",
+    )
+    p.add_argument(
+        "--lsrs-particles",
+        type=int,
+        default=METHODS["lsrs"].settings["n_particles"],
+        help="LSRS's particle count (default: the thesis's 200)",
+    )
+    p.add_argument(
+        "--out",
+        default="bench_runs",
+        help="run folders go to OUT/TASK/ALGO_seedN (started over), the chart to OUT/TASK",
+    )
     p.add_argument(
         "--stop-when-passed", action="store_true", help="end a run at the first trial that passes every stage"
     )
-    p.add_argument("--start", metavar="PLAN.yaml",
-                   help="start every run from this plan, learned with the same gist (handio learn --start)")
+    p.add_argument(
+        "--start",
+        metavar="PLAN.yaml",
+        help="start every run from this plan, learned with the same gist (handio learn --start)",
+    )
     args = p.parse_args()
     setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
     runs, curves = [], {}
@@ -52,31 +66,60 @@ def main() -> None:
             settings["n_particles"] = args.lsrs_particles
         for seed in args.seeds:
             out = Path(args.out) / args.task / f"{algo}_seed{seed}"
-            runs.append(learn(setup, name, out, conventional=conventional, workers=args.workers,
-                              budget=args.budget, seed=seed, settings=settings, force=True,
-                              stop_when_passed=args.stop_when_passed, start=args.start))  # fmt: skip
+            runs.append(
+                learn(
+                    setup,
+                    name,
+                    out,
+                    conventional=conventional,
+                    workers=args.workers,
+                    budget=args.budget,
+                    seed=seed,
+                    settings=settings,
+                    force=True,
+                    stop_when_passed=args.stop_when_passed,
+                    start=args.start,
+                )
+            )
             curves[f"{algo} s{seed}"] = read_log(out)
             runs[-1].update(stalls(curves[f"{algo} s{seed}"]))
     summary = {}
     for algo in args.algos:
-        mine = [r for r in runs if (r["method"], r["conventional"])
-                == (algo.removesuffix("-conventional"), algo.endswith("-conventional"))]  # fmt: skip
+        mine = [
+            r
+            for r in runs
+            if (r["method"], r["conventional"]) == (algo.removesuffix("-conventional"), algo.endswith("-conventional"))
+        ]
         passing = [r for r in mine if r["first_pass_trials"] is not None]
         summary[algo] = {
             "best_total_mean": float(np.mean([r["best_total"] for r in mine])),
             "best_total_max": float(np.max([r["best_total"] for r in mine])),
-            "max_score": setup.space.dim + 1, "runs_passing_all": f"{len(passing)}/{len(mine)}",
+            "max_score": setup.space.dim + 1,
+            "runs_passing_all": f"{len(passing)}/{len(mine)}",
             "trials_to_pass_mean": float(np.mean([r["first_pass_trials"] for r in passing])) if passing else None,
             "trials_per_s_mean": float(np.mean([r["trials_per_s"] for r in mine])),
             "longest_stall_of_passing_runs": max((r["longest_stall_trials"] for r in passing), default=None),
-        }  # fmt: skip
+        }
     try:
         plot_learning_curves(curves, Path(args.out) / args.task / "learning_curves.png", args.task)
     except Exception as exc:  # noqa: BLE001 - the chart is optional, the JSON is the result
         summary["chart_error"] = str(exc)
-    print(json.dumps({"task": args.task, "d_m": setup.space.dim, "workers": args.workers, "budget": args.budget,
-                      "start": args.start, "versions": software_versions(),
-                      "wall_s": time.perf_counter() - began, "summary": summary, "runs": runs}, indent=1))  # fmt: skip
+    print(
+        json.dumps(
+            {
+                "task": args.task,
+                "d_m": setup.space.dim,
+                "workers": args.workers,
+                "budget": args.budget,
+                "start": args.start,
+                "versions": software_versions(),
+                "wall_s": time.perf_counter() - began,
+                "summary": summary,
+                "runs": runs,
+            },
+            indent=1,
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -51,10 +51,10 @@ def main() -> None:
         out = tmp / "soak.mcap"
         t = time.monotonic()
         proc = subprocess.run(
-            [HANDIO, "record", "--glove", url, "--out", str(out),
-             "--duration", str(args.duration), "--quiet"],
-            capture_output=True, text=True,
-        )  # fmt: skip
+            [HANDIO, "record", "--glove", url, "--out", str(out), "--duration", str(args.duration), "--quiet"],
+            capture_output=True,
+            text=True,
+        )
         wall = time.monotonic() - t
         sent = [v for _, v in emu.sent]
         rec = read_mcap(out)

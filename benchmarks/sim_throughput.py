@@ -69,9 +69,7 @@ def main() -> None:
     args = parser.parse_args()
     makers: dict[str, Callable[[], MujocoHand]] = {
         "default_scene": lambda: MujocoHand("screw_cap"),
-        "gymnasium_robotics_manipulate_block": lambda: MujocoHand(
-            name_map="gymnasium_robotics_shadow"
-        ),
+        "gymnasium_robotics_manipulate_block": lambda: MujocoHand(name_map="gymnasium_robotics_shadow"),
         "star_prism": lambda: MujocoHand("star_prism"),
         "star_prism_without_gaps": lambda: _NoGaps("star_prism"),
     }

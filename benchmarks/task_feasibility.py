@@ -55,10 +55,12 @@ def summarise(results: list[tuple[float, bool, list[str]]]) -> dict[str, object]
     """Pass count and failure modes of one probe set."""
     totals = np.array([r[0] for r in results])
     return {
-        "trials": len(results), "passed_all": int(sum(r[1] for r in results)),
-        "best_total": float(totals.max()), "mean_total": float(totals.mean()),
+        "trials": len(results),
+        "passed_all": int(sum(r[1] for r in results)),
+        "best_total": float(totals.max()),
+        "mean_total": float(totals.mean()),
         "failed_criteria": dict(Counter(c for r in results for c in r[2]).most_common()),
-    }  # fmt: skip
+    }
 
 
 def main() -> None:
@@ -92,8 +94,13 @@ def main() -> None:
             xs[:, dims] = rng.uniform(lower[dims], upper[dims], (args.random, int(dims.sum())))
             sets[f"stage {stage} uniform ({int(dims.sum())} dims)"] = list(xs)
     began = time.perf_counter()
-    out: dict[str, object] = {"task": args.task, "reference": str(reference), "d_m": space.dim,
-                              "max_score": space.dim + 1, "workers": args.workers}  # fmt: skip
+    out: dict[str, object] = {
+        "task": args.task,
+        "reference": str(reference),
+        "d_m": space.dim,
+        "max_score": space.dim + 1,
+        "workers": args.workers,
+    }
     with ProcessPoolExecutor(args.workers) as pool:
         for name, xs in sets.items():
             out[name] = summarise(list(pool.map(partial(probe, evaluator), xs, chunksize=8)))

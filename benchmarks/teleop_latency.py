@@ -40,9 +40,12 @@ P99_TARGET_MS = 20.0
 
 def _start(*args: str) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen(
-        [HANDIO, *args], cwd=ROOT, stdout=subprocess.PIPE, text=True,
+        [HANDIO, *args],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
-    )  # fmt: skip
+    )
     return proc, proc.stdout.readline().strip()
 
 
@@ -131,23 +134,32 @@ def run(seconds: float, rate: float, can_rate: float) -> dict:
     frames_file = Path(tempfile.mkdtemp()) / "frames.json"
     listener = subprocess.Popen(
         [sys.executable, __file__, "--listen", str(port), "--out", str(frames_file)],
-        stdout=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     listener.stdout.readline()
     try:
         hand = ShadowCanHand(
-            interface="socketcand", channel="can0", bus_config="classic", rate_hz=can_rate,
+            interface="socketcand",
+            channel="can0",
+            bus_config="classic",
+            rate_hz=can_rate,
             bus_options={"host": "127.0.0.1", "port": port, "tcp_tune": True},
-        )  # fmt: skip
+        )
         slot_actuator = np.asarray(hand._slot_actuator)
         codec = hand.codec
         emulator.start()
         glove = open_glove(f"cyberglove://{emulator.port}?rate={rate:g}&sensors=22")
         try:
             summary = run_teleop(
-                glove, hand, load_calibration("nominal"), load_hand_map(), duration=seconds, hold_s=0.2,
+                glove,
+                hand,
+                load_calibration("nominal"),
+                load_hand_map(),
+                duration=seconds,
+                hold_s=0.2,
                 on_command=lambda s, t: commands.append((int(s.seq), time.perf_counter(), t[slot_actuator])),
-            )  # fmt: skip
+            )
             stats = glove.stats
         finally:
             glove.close()

@@ -55,10 +55,14 @@ _V3_SIGN = np.array([+1, -1, -1, +1, +1, -1, -1, +1])
 _V4_SIGN = np.array([+1, +1, -1, -1, +1, +1, -1, -1])
 _CLOSING = np.array([-1, -1, -1, -1, +1, +1, +1, +1])
 _SIGNS = np.array([-1, 0, 1])
-_CONDITION_TABLE = np.array([
-    (c == _CLOSING) & ((a == 0) | (a == _V3_SIGN)) & ((b == 0) | (b == _V4_SIGN))
-    for c in _SIGNS for a in _SIGNS for b in _SIGNS
-])  # fmt: skip
+_CONDITION_TABLE = np.array(
+    [
+        (c == _CLOSING) & ((a == 0) | (a == _V3_SIGN)) & ((b == 0) | (b == _V4_SIGN))
+        for c in _SIGNS
+        for a in _SIGNS
+        for b in _SIGNS
+    ]
+)
 """``C^j`` for each (open/close, v3, v4) sign triple, indexed ``9 (c+1) + 3 (s3+1) + (s4+1)``."""
 
 
@@ -143,8 +147,7 @@ class GistParams:
             "zero_tolerance": self.zero_tolerance >= 0,
             "still_window": self.still_window >= 1,
             "still_smooth": self.still_smooth >= 0,
-            "idle_channels": len(self.idle_channels) > 0
-            and set(self.idle_channels) <= {1, 2, 3, 4},
+            "idle_channels": len(self.idle_channels) > 0 and set(self.idle_channels) <= {1, 2, 3, 4},
         }
         for name, ok in checks.items():
             if not ok:
@@ -158,8 +161,7 @@ class GistParams:
         keep a finger from idling (``idle_channels`` v1, v2, v4). The thesis-literal settings
         stay the defaults of :class:`GistParams`.
         """
-        return cls(sigma=sigma, idle_method=idle_method, zero_tolerance=1.0, still_window=3,
-                   idle_channels=(1, 2, 4))  # fmt: skip
+        return cls(sigma=sigma, idle_method=idle_method, zero_tolerance=1.0, still_window=3, idle_channels=(1, 2, 4))
 
     def counts_per_degree_for(self, raw_bits: int) -> float:
         """Raw counts per degree for a bit depth (8 or 12), unless given explicitly."""
@@ -279,8 +281,10 @@ class ActionGist:
                 motions[f] = tuple(_meta_motion(f, k, m, n_frames) for k, m in enumerate(ms))
                 for k in range(1, len(ms)):
                     if motions[f][k].start <= motions[f][k - 1].end:
-                        raise ValueError(f"ActionGist.motions.{f}[{k}]: starts at frame {motions[f][k].start}, "
-                                         f"before the motion before it ends ({motions[f][k - 1].end})")  # fmt: skip
+                        raise ValueError(
+                            f"ActionGist.motions.{f}[{k}]: starts at frame {motions[f][k].start}, "
+                            f"before the motion before it ends ({motions[f][k - 1].end})"
+                        )
             return cls(motions, n_frames, GistParams(**data.get("params", {})))
         except (KeyError, TypeError, AttributeError) as exc:
             raise ValueError(f"ActionGist.from_dict: bad or missing field: {exc}") from exc
@@ -295,9 +299,7 @@ class ActionGist:
         return cls.from_dict(json.loads(text))
 
 
-def finger_differences(
-    raw: np.ndarray, channels: Sequence[tuple[int, int] | None]
-) -> tuple[np.ndarray, np.ndarray]:
+def finger_differences(raw: np.ndarray, channels: Sequence[tuple[int, int] | None]) -> tuple[np.ndarray, np.ndarray]:
     """The four signed channel values and their frame differences of one finger.
 
     Args:
@@ -481,9 +483,7 @@ def label_finger(
     return small_amplitude_to_idle(labels, x, threshold3)
 
 
-def motions_from_labels(
-    finger: str, labels: np.ndarray, x: np.ndarray, times: np.ndarray
-) -> tuple[MetaMotion, ...]:
+def motions_from_labels(finger: str, labels: np.ndarray, x: np.ndarray, times: np.ndarray) -> tuple[MetaMotion, ...]:
     """Turn a label array into meta motions with times and channel changes."""
     starts, ends = _runs(labels)
     out = []
@@ -492,7 +492,12 @@ def motions_from_labels(
         d = x[e] - before
         out.append(
             MetaMotion(
-                finger, int(labels[s]), s, e, float(times[s]), float(times[e]),
+                finger,
+                int(labels[s]),
+                s,
+                e,
+                float(times[s]),
+                float(times[e]),
                 (float(d[0]), float(d[1]), float(d[2]), float(d[3])),
             )
         )
@@ -527,8 +532,7 @@ def extract_action_gist(
     times = np.asarray(times, dtype=float)
     if raw.ndim != 2 or times.shape != (raw.shape[0],):
         raise ValueError(
-            f"raw must be frames x sensors and times one per frame; got raw {raw.shape}, "
-            f"times {times.shape}"
+            f"raw must be frames x sensors and times one per frame; got raw {raw.shape}, times {times.shape}"
         )
     if not np.all(np.isfinite(raw)):
         bad = np.argwhere(~np.isfinite(raw))[0]
@@ -539,8 +543,7 @@ def extract_action_gist(
         for k, chan in enumerate(chans):
             if chan is not None and not 0 <= chan[0] < raw.shape[1]:
                 raise ValueError(
-                    f"channels[{finger!r}].v{k + 1}: column {chan[0]} out of range for "
-                    f"{raw.shape[1]} sensors"
+                    f"channels[{finger!r}].v{k + 1}: column {chan[0]} out of range for {raw.shape[1]} sensors"
                 )
     # one finger at a time: the temporaries (x, v, I, P: frames x 4 or 8) of one finger
     # only, so an hour at 100 Hz stays well under the memory of the raw array itself

@@ -81,13 +81,9 @@ def track_camshift(
     centres, windows = [], []
     for i, frame in enumerate(frames):
         if frame.shape[:2] != (h, w):
-            raise ValueError(
-                f"frames[{i}]: size {frame.shape[1]} x {frame.shape[0]}, first frame {w} x {h}"
-            )
+            raise ValueError(f"frames[{i}]: size {frame.shape[1]} x {frame.shape[0]}, first frame {w} x {h}")
         hsv = cv2.cvtColor(frame, cv2.COLOR_BGR2HSV)
-        valid = cv2.inRange(
-            hsv, np.array((0, min_saturation, min_value)), np.array((180, 255, 255))
-        )
+        valid = cv2.inRange(hsv, np.array((0, min_saturation, min_value)), np.array((180, 255, 255)))
         back = cv2.calcBackProject([hsv], [0], hist, [0, 180], 1) & valid
         box, track = cv2.CamShift(back, track, criteria)
         (cx, cy), _, _ = box

@@ -16,10 +16,16 @@ from gist.optional import require_matplotlib
 
 # Cool (blue) series for opening 1-4, warm (red) series for closing 5-8, grey for idle.
 LABEL_COLOURS: dict[int, str] = {
-    1: "#9ecae1", 2: "#6baed6", 3: "#3182bd", 4: "#08519c",
-    5: "#fcae91", 6: "#fb6a4a", 7: "#de2d26", 8: "#a50f15",
+    1: "#9ecae1",
+    2: "#6baed6",
+    3: "#3182bd",
+    4: "#08519c",
+    5: "#fcae91",
+    6: "#fb6a4a",
+    7: "#de2d26",
+    8: "#a50f15",
     IDLE: "#d9d9d9",
-}  # fmt: skip
+}
 
 
 def action_gist_chart(
@@ -45,8 +51,9 @@ def action_gist_chart(
     for row, finger in enumerate(fingers):
         y = len(fingers) - 1 - row
         for m in gist.motions[finger]:
-            ax.barh(y, m.length, left=m.start, height=0.8, color=LABEL_COLOURS[m.label],
-                    edgecolor="white", linewidth=0.3)  # fmt: skip
+            ax.barh(
+                y, m.length, left=m.start, height=0.8, color=LABEL_COLOURS[m.label], edgecolor="white", linewidth=0.3
+            )
             if m.length >= min_label_frames:
                 ax.text(m.start + m.length / 2, y, str(m.label), ha="center", va="center", fontsize=7)
     for b in boundaries:

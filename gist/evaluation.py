@@ -70,6 +70,8 @@ def boundary_score(found_s: Sequence[float], true_s: Sequence[float], window_s: 
     dist = np.abs(found[:, None] - true[None, :])
     errors = dist.min(axis=0)
     return BoundaryScore(
-        int(true.size), int((errors > window_s).sum()), int((dist.min(axis=1) > window_s).sum()),
+        int(true.size),
+        int((errors > window_s).sum()),
+        int((dist.min(axis=1) > window_s).sum()),
         tuple(float(e) for e in errors),
-    )  # fmt: skip
+    )

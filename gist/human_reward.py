@@ -76,9 +76,7 @@ def reward(p_old: float, p_new: float, s_old: float, s_new: float) -> float:
     return (p_new - p_old) * (s_new - s_old)
 
 
-def cut_bounds(
-    lower: float, upper: float, p_old: float, p_new: float, answer: Answer | None
-) -> tuple[float, float]:
+def cut_bounds(lower: float, upper: float, p_old: float, p_new: float, answer: Answer | None) -> tuple[float, float]:
     """Eq. 7.5 (better) and Eq. 7.6 (worse): the new ``[L, U]`` of the moved parameter.
 
     ``better``: the previous value was the worse one, so the range beyond it, seen from the
@@ -271,8 +269,10 @@ class HumanRewardLearner:
         rng = np.random.default_rng()
         rng.bit_generator.state = data["rng"]
         history = [Step(**(s | {"bounds": tuple(s["bounds"])})) for s in data["history"]]
-        fields = {k: data[k] for k in ("params", "lower", "upper", "min_width", "score", "delta",
-                                        "selection", "seed", "best_score")}
+        fields = {
+            k: data[k]
+            for k in ("params", "lower", "upper", "min_width", "score", "delta", "selection", "seed", "best_score")
+        }
         return cls(
             **fields,
             rewards=np.array(data["rewards"]),

@@ -70,9 +70,7 @@ def idle_mask_sliding_window(
     return mask
 
 
-def idle_mask_neighbourhood(
-    still: np.ndarray, min_length: int, threshold2: float, trim: bool = False
-) -> np.ndarray:
+def idle_mask_neighbourhood(still: np.ndarray, min_length: int, threshold2: float, trim: bool = False) -> np.ndarray:
     """Method 2 (Eq. 3.5): a frame is idle when some neighbourhood of ``min_length`` frames
     containing it has a non-idle fraction ``1 - r_idle`` of at most ``threshold2``.
 
@@ -124,5 +122,3 @@ def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray
     hi = maximum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2)
     lo = minimum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2)
     return np.all(hi - lo <= tolerance, axis=1)
-
-

@@ -297,9 +297,7 @@ class ParameterSpace:
         return x
 
 
-def select_motions(
-    gist: ActionGist, fingers: Sequence[str], window: tuple[int, int]
-) -> list[MetaMotion]:
+def select_motions(gist: ActionGist, fingers: Sequence[str], window: tuple[int, int]) -> list[MetaMotion]:
     """The meta motions a task learns: the task's fingers, completed inside the window.
 
     Interpretation: a motion counts when it starts at or after ``f0`` and completes by the

@@ -122,8 +122,7 @@ def popularity_score(
         k = len(labels)
         if k > a_cells:
             raise ValueError(
-                f"finger {FINGERS[r]}: {k} motions but only {a_cells} histogram cells; "
-                "raise the resolution"
+                f"finger {FINGERS[r]}: {k} motions but only {a_cells} histogram cells; raise the resolution"
             )
         prefix = np.concatenate((np.zeros((1, 9)), np.cumsum(histogram[:, r, :], axis=0)))
         # best[b] = best score with the first i motions covering cells [0, b)

@@ -104,9 +104,7 @@ class TactileSolution:
     boundaries: tuple[int, ...]
 
 
-def tactile_segmentations(
-    contact: Mapping[str, np.ndarray], min_run: int = 2
-) -> list[TactileSolution]:
+def tactile_segmentations(contact: Mapping[str, np.ndarray], min_run: int = 2) -> list[TactileSolution]:
     """Tactile segmentation solutions from per-finger binary contact (Fig. 5.8).
 
     The contact stream is first cleaned: runs shorter than ``min_run`` frames (sensor
@@ -202,9 +200,8 @@ def evaluate_segmentation(
     if tolerance_s is None:
         tolerance_s = 0.5 * float(np.min(np.diff(true))) if true.size > 1 else np.inf
     pairs = sorted(
-        ((abs(f - t), i, j) for i, f in enumerate(found) for j, t in enumerate(true)
-         if abs(f - t) <= tolerance_s)
-    )  # fmt: skip
+        ((abs(f - t), i, j) for i, f in enumerate(found) for j, t in enumerate(true) if abs(f - t) <= tolerance_s)
+    )
     used_f, used_t, errors = set(), set(), []
     for err, i, j in pairs:
         if i not in used_f and j not in used_t:

@@ -235,6 +235,14 @@ def segment_self_scaling(
     mass = np.array([c[min(b + span, speed.size)] - c[b] for b in cuts])
     cuts = [b for b, m in zip(cuts, mass) if m >= 0.35 * np.median(mass)]
     return ScaledSegmentation(
-        tuple(cuts), tuple(float(times[b]) for b in cuts), period, strength, float(sigma),
-        cand.finger, cand.label, cost, gist, report,
-    )  # fmt: skip
+        tuple(cuts),
+        tuple(float(times[b]) for b in cuts),
+        period,
+        strength,
+        float(sigma),
+        cand.finger,
+        cand.label,
+        cost,
+        gist,
+        report,
+    )

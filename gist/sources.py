@@ -125,9 +125,7 @@ def _conj(q: np.ndarray) -> np.ndarray:
 def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotate vector(s) ``v`` by unit quaternion(s) ``q`` (w, x, y, z)."""
     q = np.asarray(q, dtype=float)
-    vq = np.concatenate(
-        [np.zeros(q.shape[:-1] + (1,)), np.broadcast_to(v, q.shape[:-1] + (3,))], axis=-1
-    )
+    vq = np.concatenate([np.zeros(q.shape[:-1] + (1,)), np.broadcast_to(v, q.shape[:-1] + (3,))], axis=-1)
     return _qmul(_qmul(q, vq), _conj(q))[..., 1:]
 
 
@@ -181,9 +179,7 @@ class TactileFilter:
 
     def __post_init__(self) -> None:
         if self.median_width < 1 or self.median_width % 2 == 0:
-            raise ValueError(
-                f"TactileFilter.median_width: {self.median_width!r} must be odd and positive"
-            )
+            raise ValueError(f"TactileFilter.median_width: {self.median_width!r} must be odd and positive")
         if not 0 < self.min_fraction <= 1:
             raise ValueError(f"TactileFilter.min_fraction: {self.min_fraction!r} must be in (0, 1]")
         if not np.isfinite(self.threshold):

@@ -64,9 +64,7 @@ from gist.action import FINGERS, IDLE, ActionGist, mrf_influence
 
 Temporal = Literal["instantaneous", "continuous"]
 
-SignalKind = Literal[
-    "distance", "position", "image_position", "angle", "rotation", "contact", "force", "level"
-]
+SignalKind = Literal["distance", "position", "image_position", "angle", "rotation", "contact", "force", "level"]
 """What a signal measures, which decides what a criterion may read and what extraction tries:
 
 * ``distance``: a scalar distance of interest, m (wrist-object, Fig. 4.9);
@@ -126,18 +124,13 @@ class StateSamples:
         n = len(self.times)
         if np.shape(self.progress) != (n,):
             raise ValueError(f"progress: {np.shape(self.progress)} samples, times has {n}")
-        if n and (
-            np.any(np.diff(self.progress) < 0) or self.progress[0] < 0 or self.progress[-1] > 1
-        ):
+        if n and (np.any(np.diff(self.progress) < 0) or self.progress[0] < 0 or self.progress[-1] > 1):
             raise ValueError(
-                "progress must be non-decreasing in [0, 1]; "
-                f"got {self.progress[0]!r}..{self.progress[-1]!r}"
+                f"progress must be non-decreasing in [0, 1]; got {self.progress[0]!r}..{self.progress[-1]!r}"
             )
         if np.any(np.diff(self.times) < 0):
             i = int(np.flatnonzero(np.diff(self.times) < 0)[0]) + 1
-            raise ValueError(
-                f"times[{i}] = {self.times[i]!r} is before times[{i - 1}] = {self.times[i - 1]!r}"
-            )
+            raise ValueError(f"times[{i}] = {self.times[i]!r} is before times[{i - 1}] = {self.times[i - 1]!r}")
         for name, sig in self.signals.items():
             if len(sig.values) != n:
                 raise ValueError(f"signals[{name!r}]: {len(sig.values)} samples, times has {n}")
@@ -154,9 +147,7 @@ class StateSamples:
         try:
             return self.signals[name]
         except KeyError:
-            raise KeyError(
-                f"signal {name!r} is not among the samples' signals {sorted(self.signals)}"
-            ) from None
+            raise KeyError(f"signal {name!r} is not among the samples' signals {sorted(self.signals)}") from None
 
     def head(self, n: int) -> StateSamples:
         """The first ``n`` samples (what an incremental check has seen so far)."""
@@ -206,9 +197,7 @@ def _smoothed(values: np.ndarray, sigma: float) -> np.ndarray:
     return gaussian_filter1d(np.asarray(values, dtype=float), sigma, axis=0, mode="nearest")
 
 
-def direction_labels(
-    values: np.ndarray, sigma: float = 5.0, eps: float = 0.0, truncate: float = 8.0
-) -> np.ndarray:
+def direction_labels(values: np.ndarray, sigma: float = 5.0, eps: float = 0.0, truncate: float = 8.0) -> np.ndarray:
     """The 1-D Gaussian MRF of thesis §3.3 on a scalar signal (Fig. 4.10): 1 down, 2 up, 0 flat.
 
     The single similarity of sample ``i`` to pattern 1 is ``|v_i| + eps`` where
@@ -314,9 +303,7 @@ class _Criterion(BaseModel):
         closeness = np.where(satisfied, 1.0, 0.0 if near is None else np.clip(near, 0.0, 1.0 - 1e-9))
         return CriterionResult(self, bool(passed), satisfied, value, sig.sensor, closeness)  # type: ignore[arg-type]
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         raise NotImplementedError
 
     def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
@@ -358,9 +345,7 @@ class PositionKept(_Criterion):
     threshold: float = Field(gt=0)
     smooth_sigma: float = Field(default=0.0, ge=0)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         b = _base(lo)
         d = _smoothed(values[:hi], self.smooth_sigma)[b:hi]
         run = accumulated_variation(d)[lo - b :]
@@ -390,9 +375,7 @@ class OrientationKept(_Criterion):
     threshold_deg: float = Field(gt=0)
     smooth_sigma: float = Field(default=0.0, ge=0)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         b = _base(lo)
         a = _smoothed(np.unwrap(np.asarray(values[:hi], dtype=float)), self.smooth_sigma)[b:hi]
         run = np.degrees(accumulated_variation(a))[lo - b :]
@@ -438,9 +421,7 @@ class PositionWithin(_Criterion):
         dev = v[lo:hi] - ref
         return np.abs(dev).max(axis=1) if self.norm == "max" else np.linalg.norm(dev, axis=1)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         dist = self._distance(values, lo, hi)
         ok = dist <= self.radius
         return bool(ok.all()), ok, float(dist.max()) if dist.size else 0.0
@@ -484,34 +465,23 @@ class PositionVaries(_Criterion):
     eps: float = Field(default=0.0, ge=0)
     min_fraction: float = Field(default=0.5, gt=0, le=1)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         v = np.asarray(values[:hi], dtype=float)
         if self.component is not None:
             if v.ndim != 2 or self.component >= v.shape[1]:
                 raise ValueError(
-                    f"position_varies: component {self.component} of signal {self.signal!r} "
-                    f"with shape {v.shape}"
+                    f"position_varies: component {self.component} of signal {self.signal!r} with shape {v.shape}"
                 )
             v = v[:, self.component]
         elif v.ndim != 1:
-            raise ValueError(
-                f"position_varies: signal {self.signal!r} has shape {v.shape}; give a component"
-            )
+            raise ValueError(f"position_varies: signal {self.signal!r} has shape {v.shape}; give a component")
         ok = direction_labels(v, self.sigma, self.eps)[lo:hi] == self.pattern
         frac = float(ok.mean()) if ok.size else 1.0
         return frac >= self.min_fraction, ok, frac
 
     def describe(self) -> str:
         """A short label for charts and reports."""
-        axis = (
-            ""
-            if self.component is None
-            else "xyz"[self.component]
-            if self.component < 3
-            else str(self.component)
-        )
+        axis = "" if self.component is None else "xyz"[self.component] if self.component < 3 else str(self.component)
         return f"{self.signal}{'.' + axis if axis else ''} {'down' if self.pattern == 1 else 'up'}"
 
 
@@ -558,9 +528,7 @@ class Rotation(_Criterion):
         pace = self.min_angle_deg * np.arange(1, so_far.size + 1) / max(so_far.size, 1)
         return sign * so_far, pace, amount
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         turned, pace, amount = self._turn(values, lo, hi)
         satisfied = (turned > 0) & (turned >= pace)
         last = float(turned[-1]) if turned.size else 0.0
@@ -632,9 +600,7 @@ class Contact(_FingerCriterion):
     touching: bool = True
     min_value: float = Field(default=0.0, ge=0)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         ok = _touching(values[lo:hi], self.min_value) == self.touching
         return bool(ok.all()), ok, float(ok.mean()) if ok.size else 1.0
 
@@ -669,14 +635,10 @@ class ContactForce(_FingerCriterion):
     @model_validator(mode="after")
     def _ordered(self) -> ContactForce:
         if not self.lower < self.upper:
-            raise ValueError(
-                f"contact_force: lower {self.lower!r} N must be below upper {self.upper!r} N"
-            )
+            raise ValueError(f"contact_force: lower {self.lower!r} N must be below upper {self.upper!r} N")
         return self
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         f = np.asarray(values[lo:hi], dtype=float)
         ok = (f >= self.lower) & (f <= self.upper)
         return bool(ok.all()), ok, float(f.max()) if f.size else None
@@ -719,9 +681,7 @@ class ContactChange(_FingerCriterion):
     to: Literal["touch", "leave"]
     min_value: float = Field(default=0.0, ge=0)
 
-    def _evaluate(
-        self, values: np.ndarray, lo: int, hi: int
-    ) -> tuple[bool, np.ndarray, float | None]:
+    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         b = _base(lo)
         c = _touching(values[b:hi], self.min_value)
         if self.to == "leave":
@@ -837,9 +797,7 @@ class Stage(BaseModel):
 
     @field_validator("criteria")
     @classmethod
-    def _known_signals(
-        cls, criteria: tuple[Criterion, ...], info: ValidationInfo
-    ) -> tuple[Criterion, ...]:
+    def _known_signals(cls, criteria: tuple[Criterion, ...], info: ValidationInfo) -> tuple[Criterion, ...]:
         # Only when the loader says which signals exist (validation context ``signals``:
         # name -> kind); a script read on its own may name any signal of its recording.
         known = (info.context or {}).get("signals")
@@ -851,8 +809,7 @@ class Stage(BaseModel):
                 close = difflib.get_close_matches(name, list(known), n=1)
                 hint = f"; did you mean {close[0]!r}?" if close else ""
                 raise ValueError(
-                    f"criterion {k} ({c.kind}): signal {name!r} is unknown{hint} "
-                    f"(known: {describe_signals(known)})"
+                    f"criterion {k} ({c.kind}): signal {name!r} is unknown{hint} (known: {describe_signals(known)})"
                 )
             if known[name] not in c.reads:
                 raise ValueError(
@@ -896,8 +853,7 @@ class StateActionGist(BaseModel):
         for k in range(1, len(stages)):
             if not stages[k].end > stages[k - 1].end:
                 raise ValueError(
-                    f"stages[{k}].end: {stages[k].end!r} must be after "
-                    f"stages[{k - 1}].end {stages[k - 1].end!r}"
+                    f"stages[{k}].end: {stages[k].end!r} must be after stages[{k - 1}].end {stages[k - 1].end!r}"
                 )
         return stages
 
@@ -1063,9 +1019,7 @@ class TrialCheck:
             ValueError: not one count per stage.
         """
         if len(stage_parameters) != self.n_stages:
-            raise ValueError(
-                f"stage_parameters: {len(stage_parameters)} counts for {self.n_stages} stages"
-            )
+            raise ValueError(f"stage_parameters: {len(stage_parameters)} counts for {self.n_stages} stages")
         return float(sum(stage_parameters[: self.n_passed])) + self.achievement
 
 
@@ -1156,10 +1110,7 @@ class StageChecker:
             lo, hi = bounds[k]
             if hi <= lo:
                 prev = self.gist.stages[k - 1].end if k else 0.0
-                raise ValueError(
-                    f"stages[{k}] ({prev:g}, {stage.end:g}] holds no sample; "
-                    "the trial needs more frames"
-                )
+                raise ValueError(f"stages[{k}] ({prev:g}, {stage.end:g}] holds no sample; the trial needs more frames")
             result = check_stage(self.gist, k, samples, lo, hi)
             self._results.append(result)
             new.append(result)
@@ -1180,9 +1131,7 @@ class StageChecker:
         return TrialCheck(tuple(results), len(self.gist.stages))
 
 
-def check_trial(
-    gist: StateActionGist, samples: StateSamples, stop_at_failure: bool = True
-) -> TrialCheck:
+def check_trial(gist: StateActionGist, samples: StateSamples, stop_at_failure: bool = True) -> TrialCheck:
     """Check a whole (possibly early-stopped) trial against a state-action gist.
 
     Args:
@@ -1254,9 +1203,7 @@ def frame_times(action: ActionGist) -> np.ndarray:
     return np.interp(np.arange(action.n_frames), frames, times)
 
 
-def stage_ends(
-    action: ActionGist, fingers: Iterable[str] | None = None, min_frames: int = 1
-) -> np.ndarray:
+def stage_ends(action: ActionGist, fingers: Iterable[str] | None = None, min_frames: int = 1) -> np.ndarray:
     """The checking moments of an action gist: every meta motion boundary, normalised.
 
     A boundary is the frame where a finger's next meta motion begins (Fig. 4.1), and the end
@@ -1268,10 +1215,7 @@ def stage_ends(
         min_frames: shortest stage, frames.
     """
     chosen = list(action.motions) if fingers is None else list(fingers)
-    frames = sorted(
-        {m.start for f in chosen for m in action.motions.get(f, ()) if m.start > 0}
-        | {action.n_frames}
-    )
+    frames = sorted({m.start for f in chosen for m in action.motions.get(f, ()) if m.start > 0} | {action.n_frames})
     kept: list[int] = []
     for b in frames:
         if not kept and b < min_frames:
@@ -1303,17 +1247,11 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
                 labels = direction_labels(v[:hi], rules.sigma)[lo:hi]
                 for pattern in (1, 2):
                     if labels.size and np.mean(labels == pattern) >= rules.min_pattern_fraction:
-                        out.append(
-                            PositionVaries(
-                                signal=name, pattern=pattern, sigma=rules.sigma, **common
-                            )
-                        )
+                        out.append(PositionVaries(signal=name, pattern=pattern, sigma=rules.sigma, **common))
         elif sig.kind in ("image_position", "position"):
             radius = rules.image_radius if sig.kind == "image_position" else rules.position_radius_m
             norm = "max" if sig.kind == "image_position" else "euclidean"
-            within = PositionWithin(
-                signal=name, radius=radius, reference="stage_start", norm=norm, **common
-            )
+            within = PositionWithin(signal=name, radius=radius, reference="stage_start", norm=norm, **common)
             if within._evaluate(v, lo, hi)[0]:
                 out.append(within)
         elif sig.kind == "angle":
@@ -1397,9 +1335,7 @@ def extract_state_gist(
                 criteria=tuple(_stage_criteria(framed, lo, hi, rules)),
             )
         )
-    return StateActionGist(
-        name=name, description=description, stages=tuple(stages), action=action.to_dict()
-    )
+    return StateActionGist(name=name, description=description, stages=tuple(stages), action=action.to_dict())
 
 
 def motions_while(

@@ -80,29 +80,21 @@ def state_action_gist_chart(gist: StateActionGist, title: str = "") -> Any:
             )
     ax.set_xlim(0, 1)
     ax.set_ylim(-0.8 - 0.3 * _text_rows(gist), len(fingers) - 0.4)
-    ax.set_xlabel(
-        "normalised time (stage boundaries dotted; strips: contact criteria, black = touching)"
-    )
+    ax.set_xlabel("normalised time (stage boundaries dotted; strips: contact criteria, black = touching)")
     ax.set_title(title or gist.name)
     fig.tight_layout()
     return fig
 
 
 def _text_rows(gist: StateActionGist) -> int:
-    return max(
-        (sum(not isinstance(c, _FINGER_KINDS) for c in s.criteria) for s in gist.stages), default=0
-    )
+    return max((sum(not isinstance(c, _FINGER_KINDS) for c in s.criteria) for s in gist.stages), default=0)
 
 
-def _contact_cell(
-    ax: Any, start: float, stop: float, y: float, c: Contact | ContactChange | ContactForce
-) -> None:
+def _contact_cell(ax: Any, start: float, stop: float, y: float, c: Contact | ContactChange | ContactForce) -> None:
     height = 0.18
     if isinstance(c, ContactChange):
         # half filled: the second half for "touches", the first for "leaves"
-        ax.barh(
-            y, stop - start, left=start, height=height, color="white", edgecolor="k", linewidth=0.4
-        )
+        ax.barh(y, stop - start, left=start, height=height, color="white", edgecolor="k", linewidth=0.4)
         mid = (start + stop) / 2
         left = mid if c.to == "touch" else start
         ax.barh(y, (stop - start) / 2, left=left, height=height, color="k")

@@ -57,9 +57,7 @@ class Stream:
         if v.dtype.kind not in "biuf" or (v.dtype.kind == "f" and np.any(np.isinf(v))):
             raise ValueError(f"Stream({self.sensor}): values must be finite numbers (NaN for a lost sample)")
         if len(self.times) != len(self.values):
-            raise ValueError(
-                f"Stream({self.sensor}): {len(self.values)} values for {len(self.times)} times"
-            )
+            raise ValueError(f"Stream({self.sensor}): {len(self.values)} values for {len(self.times)} times")
         bad = np.flatnonzero(np.diff(self.times) <= 0)
         if bad.size:
             i = int(bad[0]) + 1
@@ -103,10 +101,7 @@ def common_span(streams: Mapping[str, Stream]) -> tuple[float, float]:
     start = max(float(s.times[0]) for s in streams.values())
     stop = min(float(s.times[-1]) for s in streams.values())
     if stop <= start:
-        raise ValueError(
-            f"streams do not overlap in time (latest start {start:.3f} s, "
-            f"earliest end {stop:.3f} s)"
-        )
+        raise ValueError(f"streams do not overlap in time (latest start {start:.3f} s, earliest end {stop:.3f} s)")
     return start, stop
 
 
@@ -118,9 +113,7 @@ def time_base(streams: Mapping[str, Stream], n: int) -> np.ndarray:
     return np.linspace(start, stop, n)
 
 
-def synchronise(
-    streams: Mapping[str, Stream], times: np.ndarray, progress: np.ndarray | None = None
-) -> StateSamples:
+def synchronise(streams: Mapping[str, Stream], times: np.ndarray, progress: np.ndarray | None = None) -> StateSamples:
     """Resample every stream onto ``times`` (e.g. the glove's frame times, or :func:`time_base`).
 
     Args:

@@ -35,20 +35,42 @@ import numpy as np
 from gist.action import FINGERS, IDLE, REVERSE_PAIRS
 
 SENSORS_22: tuple[str, ...] = (
-    "G_ThumbRotate", "G_ThumbMPJ", "G_ThumbIJ", "G_ThumbAb",
-    "G_IndexMPJ", "G_IndexPIJ", "G_IndexDIJ",
-    "G_MiddleMPJ", "G_MiddlePIJ", "G_MiddleDIJ", "G_MiddleIndexAb",
-    "G_RingMPJ", "G_RingPIJ", "G_RingDIJ", "G_RingMiddleAb",
-    "G_PinkieMPJ", "G_PinkiePIJ", "G_PinkieDIJ", "G_PinkieRingAb",
-    "G_PalmArch", "G_WristPitch", "G_WristYaw",
-)  # fmt: skip
+    "G_ThumbRotate",
+    "G_ThumbMPJ",
+    "G_ThumbIJ",
+    "G_ThumbAb",
+    "G_IndexMPJ",
+    "G_IndexPIJ",
+    "G_IndexDIJ",
+    "G_MiddleMPJ",
+    "G_MiddlePIJ",
+    "G_MiddleDIJ",
+    "G_MiddleIndexAb",
+    "G_RingMPJ",
+    "G_RingPIJ",
+    "G_RingDIJ",
+    "G_RingMiddleAb",
+    "G_PinkieMPJ",
+    "G_PinkiePIJ",
+    "G_PinkieDIJ",
+    "G_PinkieRingAb",
+    "G_PalmArch",
+    "G_WristPitch",
+    "G_WristYaw",
+)
 """The CyberGlove 22-sensor wire order (PROTOCOLS.md Part 2 §A6), as in cyberglove_22.yaml."""
 
 # Label -> direction of (v1 DIP, v2 PIP, v3 abduction, v4 MCP) in the thesis frame.
 _DIRECTIONS: dict[int, tuple[int, int, int, int]] = {
-    1: (-1, -1, +1, +1), 2: (-1, -1, -1, +1), 3: (-1, -1, -1, -1), 4: (-1, -1, +1, -1),
-    5: (+1, +1, +1, +1), 6: (+1, +1, -1, +1), 7: (+1, +1, -1, -1), 8: (+1, +1, +1, -1),
-}  # fmt: skip
+    1: (-1, -1, +1, +1),
+    2: (-1, -1, -1, +1),
+    3: (-1, -1, -1, -1),
+    4: (-1, -1, +1, -1),
+    5: (+1, +1, +1, +1),
+    6: (+1, +1, -1, +1),
+    7: (+1, +1, -1, -1),
+    8: (+1, +1, +1, -1),
+}
 
 # Typical stroke amplitude per thesis channel (v1..v4), degrees: thumb, then the fingers.
 _AMPLITUDE_DEG = {"TH": (14.0, 18.0, 10.0, 9.0), "other": (16.0, 22.0, 6.0, 15.0)}
@@ -318,8 +340,7 @@ def render(
     th = joints["TH"]
     angle = np.zeros((n, 22))
     angle[:, 0], angle[:, 1], angle[:, 2], angle[:, 3] = th[:, 2], th[:, 1], th[:, 0], -th[:, 3]
-    for f, (mpj, pij, dij) in {"FF": (4, 5, 6), "MF": (7, 8, 9), "RF": (11, 12, 13),
-                               "LF": (15, 16, 17)}.items():  # fmt: skip
+    for f, (mpj, pij, dij) in {"FF": (4, 5, 6), "MF": (7, 8, 9), "RF": (11, 12, 13), "LF": (15, 16, 17)}.items():
         angle[:, mpj], angle[:, pij], angle[:, dij] = joints[f][:, 3], joints[f][:, 1], joints[f][:, 0]
     angle[:, 10] = own_abd["FF"] - own_abd["MF"]
     angle[:, 14] = own_abd["MF"] - own_abd["RF"]
@@ -345,9 +366,14 @@ def render(
         flicker = rng.random(n) < model.tactile_flicker
         contact[f] = contact_true[f] ^ flicker
     return SyntheticDemo(
-        name, t, raw, truth, tuple(strokes),
+        name,
+        t,
+        raw,
+        truth,
+        tuple(strokes),
         np.asarray(cycle_starts if cycle_starts is not None else [], dtype=float),
-        contact, model.raw_bits,
+        contact,
+        model.raw_bits,
     )
 
 
@@ -356,8 +382,14 @@ def _dur(rng: np.random.Generator, base: float, model: HumanModel) -> float:
 
 
 def _phase(
-    rng: np.random.Generator, model: HumanModel, t0: float, moves: dict[str, int], base: float,
-    contact: bool = False, jitter: float = 0.05, scale: float = 1.0,
+    rng: np.random.Generator,
+    model: HumanModel,
+    t0: float,
+    moves: dict[str, int],
+    base: float,
+    contact: bool = False,
+    jitter: float = 0.05,
+    scale: float = 1.0,
 ) -> tuple[list[Stroke], float]:
     """Several fingers making one move together (start jitter per finger); returns the end."""
     out, end = [], t0
@@ -391,11 +423,13 @@ def screw_cap(
     size = 1.0 - 0.12 * cap
     t = rng.uniform(0.6, 1.2)
     strokes, end = _phase(rng, model, t, {"TH": 6, "FF": 6, "MF": 5, "RF": 5}, 0.7, scale=size)
-    twist, end = _phase(rng, model, end + rng.uniform(0.3, 0.6), SCREW_CAP_COMMON,
-                        1.1 + 0.15 * cap, contact=True, scale=size)  # fmt: skip
+    twist, end = _phase(
+        rng, model, end + rng.uniform(0.3, 0.6), SCREW_CAP_COMMON, 1.1 + 0.15 * cap, contact=True, scale=size
+    )
     strokes += twist
-    release, end = _phase(rng, model, end + rng.uniform(0.3, 0.6), {"TH": 2, "FF": 3, "MF": 4, "RF": 4},
-                          0.7, scale=size)  # fmt: skip
+    release, end = _phase(
+        rng, model, end + rng.uniform(0.3, 0.6), {"TH": 2, "FF": 3, "MF": 4, "RF": 4}, 0.7, scale=size
+    )
     strokes += release
     if rng.random() < 1 / 3:
         f = str(rng.choice(["FF", "MF"]))
@@ -471,8 +505,7 @@ def ladle(rng: np.random.Generator, variant: int, rate: float = 20.0, model: Hum
         strokes.append(Stroke(finger, label, start, d, rng.uniform(0.8, 1.2), finger != "MF"))
         last_end[finger] = start + d
         t = start + 0.7 * d
-    return render(strokes, max(last_end.values()) + rng.uniform(0.8, 1.5), rate, rng, model,
-                  f"ladle_variant_{variant}")  # fmt: skip
+    return render(strokes, max(last_end.values()) + rng.uniform(0.8, 1.5), rate, rng, model, f"ladle_variant_{variant}")
 
 
 @dataclass(frozen=True)
@@ -501,31 +534,50 @@ PERIODIC_SCENARIOS: dict[str, PeriodicScenario] = {
     "screwdriver": PeriodicScenario(
         "screwdriver",
         (({"TH": 7, "FF": 5, "MF": 6}, 0.8, True), ({"TH": 1, "FF": 3, "MF": 4}, 0.6, False)),
-        (4, 5), 10.0, (0.3, 0.6),
+        (4, 5),
+        10.0,
+        (0.3, 0.6),
     ),
     "cover_opening": PeriodicScenario(
         "cover_opening",
         (({"TH": 7, "FF": 6, "MF": 6, "RF": 5}, 0.6, True), ({"TH": 1, "FF": 4, "MF": 4, "RF": 3}, 0.45, False)),
-        (6, 7), 10.0, (0.15, 0.35),
+        (6, 7),
+        10.0,
+        (0.15, 0.35),
     ),
     "star_rotation": PeriodicScenario(
         "star_rotation",
-        (({"TH": 8, "FF": 5, "MF": 5, "RF": 6}, 0.55, True), ({"TH": 6, "FF": 2, "MF": 3}, 0.45, True),
-         ({"TH": 2, "FF": 3, "MF": 1, "RF": 4}, 0.45, False)),
-        (6, 6), 10.0, (0.1, 0.3), 0.25,
+        (
+            ({"TH": 8, "FF": 5, "MF": 5, "RF": 6}, 0.55, True),
+            ({"TH": 6, "FF": 2, "MF": 3}, 0.45, True),
+            ({"TH": 2, "FF": 3, "MF": 1, "RF": 4}, 0.45, False),
+        ),
+        (6, 6),
+        10.0,
+        (0.1, 0.3),
+        0.25,
     ),
     "page_turning": PeriodicScenario(
         "page_turning",
-        (({"TH": 5, "FF": 7}, 0.7, True), ({"TH": 8, "FF": 2, "MF": 1}, 0.8, False),
-         ({"TH": 3, "FF": 3, "MF": 5}, 0.6, False)),
-        (5, 8), 20.0, (0.5, 1.2), 0.2,
+        (
+            ({"TH": 5, "FF": 7}, 0.7, True),
+            ({"TH": 8, "FF": 2, "MF": 1}, 0.8, False),
+            ({"TH": 3, "FF": 3, "MF": 5}, 0.6, False),
+        ),
+        (5, 8),
+        20.0,
+        (0.5, 1.2),
+        0.2,
     ),
-}  # fmt: skip
+}
 
 
 def periodic(
-    rng: np.random.Generator, scenario: str | PeriodicScenario, rate: float = 15.0,
-    model: HumanModel | None = None, duration: float | None = None,
+    rng: np.random.Generator,
+    scenario: str | PeriodicScenario,
+    rate: float = 15.0,
+    model: HumanModel | None = None,
+    duration: float | None = None,
 ) -> SyntheticDemo:
     """A periodic demonstration (Tab. 5.1) at 15 fps by default, with the true cycle starts.
 
@@ -565,9 +617,8 @@ SCENARIOS: dict[str, Callable[..., list[SyntheticDemo]]] = {
     "screw_cap_reverse": lambda rng, **kw: [screw_cap_reverse(rng, c, **kw) for c in (False, True)],
     "star_prism": lambda rng, **kw: [star_prism(rng, **kw)],
     "ladle": lambda rng, **kw: [ladle(rng, v, **kw) for v in LADLE_TRIAL_VARIANTS],
-    **{name: (lambda rng, _n=name, **kw: [periodic(rng, _n, **kw) for _ in range(3)])
-       for name in PERIODIC_SCENARIOS},
-}  # fmt: skip
+    **{name: (lambda rng, _n=name, **kw: [periodic(rng, _n, **kw) for _ in range(3)]) for name in PERIODIC_SCENARIOS},
+}
 """Scenario name -> generator of its demonstration set (``rng``, then ``rate=``, ``model=``)."""
 
 

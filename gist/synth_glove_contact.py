@@ -32,19 +32,42 @@ from gist.synth import SyntheticDemo
 
 _OTHERS = ("FF", "MF", "RF", "LF")
 SENSORS_J22: tuple[str, ...] = (
-    *(f"mcp_{f}" for f in _OTHERS), *(f"pip_{f}" for f in _OTHERS), *(f"dip_{f}" for f in _OTHERS),
-    "gap_FF_MF", "gap_MF_RF", "gap_RF_LF",
-    "th_rot", "th_mcp", "th_ip", "th_abd", "palm", "wrist_flex", "wrist_dev",
-)  # fmt: skip
+    *(f"mcp_{f}" for f in _OTHERS),
+    *(f"pip_{f}" for f in _OTHERS),
+    *(f"dip_{f}" for f in _OTHERS),
+    "gap_FF_MF",
+    "gap_MF_RF",
+    "gap_RF_LF",
+    "th_rot",
+    "th_mcp",
+    "th_ip",
+    "th_abd",
+    "palm",
+    "wrist_flex",
+    "wrist_dev",
+)
 """Sensor names in this glove's wire order."""
 
-_LABEL_DIR = {1: (-1, 1, 1), 2: (-1, -1, 1), 3: (-1, -1, -1), 4: (-1, 1, -1),
-              5: (1, 1, 1), 6: (1, -1, 1), 7: (1, -1, -1), 8: (1, 1, -1)}  # fmt: skip
+_LABEL_DIR = {
+    1: (-1, 1, 1),
+    2: (-1, -1, 1),
+    3: (-1, -1, -1),
+    4: (-1, 1, -1),
+    5: (1, 1, 1),
+    6: (1, -1, 1),
+    7: (1, -1, -1),
+    8: (1, 1, -1),
+}
 """label -> sign of (flexion, abduction towards the thumb, MCP), thesis frame."""
 
 # v3 of each finger: (gap sensor, sign); v3 > 0 = towards the thumb side
-_V3 = {"TH": ("th_rot", 1), "FF": ("gap_FF_MF", 1), "MF": ("gap_FF_MF", -1),
-       "RF": ("gap_MF_RF", -1), "LF": ("gap_RF_LF", -1)}  # fmt: skip
+_V3 = {
+    "TH": ("th_rot", 1),
+    "FF": ("gap_FF_MF", 1),
+    "MF": ("gap_FF_MF", -1),
+    "RF": ("gap_MF_RF", -1),
+    "LF": ("gap_RF_LF", -1),
+}
 
 
 def _chan(f: str) -> tuple[tuple[str, int], ...]:
@@ -66,7 +89,7 @@ def layout_dict() -> dict[str, object]:
         "sensors": list(SENSORS_J22),
         "fingers": {
             f: {f"v{k + 1}": {"sensor": s, "sign": sign} for k, (s, sign) in enumerate(_chan(f))} for f in FINGERS
-        },  # fmt: skip
+        },
     }
 
 
@@ -132,8 +155,9 @@ def _script(rng: np.random.Generator, periodic: bool, n_moves: int):
     return motions, starts, t + rng.uniform(0.8, 1.5)
 
 
-def demo(rng: np.random.Generator, rate: float = 60.0, periodic: bool = False, n_moves: int = 6,
-         name: str = "contact_glove") -> SyntheticDemo:  # fmt: skip
+def demo(
+    rng: np.random.Generator, rate: float = 60.0, periodic: bool = False, n_moves: int = 6, name: str = "contact_glove"
+) -> SyntheticDemo:
     """One demonstration at ``rate`` Hz."""
     motions, starts, duration = _script(rng, periodic, n_moves)
     n = int(round(duration * rate))
@@ -143,8 +167,9 @@ def demo(rng: np.random.Generator, rate: float = 60.0, periodic: bool = False, n
     jumps = np.zeros((n, len(SENSORS_J22)))
     for f, lab, s, d, touch in motions:
         flex, abd, mcp = _LABEL_DIR[lab]
-        amp = np.array([flex * rng.uniform(6, 18), flex * rng.uniform(10, 24),
-                        abd * rng.uniform(5, 12), mcp * rng.uniform(8, 20)])  # fmt: skip
+        amp = np.array(
+            [flex * rng.uniform(6, 18), flex * rng.uniform(10, 24), abd * rng.uniform(5, 12), mcp * rng.uniform(8, 20)]
+        )
         i0, i1 = np.searchsorted(t, (s, s + d))
         prof = np.ones(n)
         prof[:i0] = 0.0
@@ -169,8 +194,11 @@ def demo(rng: np.random.Generator, rate: float = 60.0, periodic: bool = False, n
     angle[:, col["th_ip"]], angle[:, col["th_mcp"]] = th[:, 0], th[:, 1]
     angle[:, col["th_rot"]], angle[:, col["th_abd"]] = th[:, 2], -th[:, 3]
     own = {f: joint[f][:, 2] for f in FINGERS}
-    clean_gap = {"gap_FF_MF": own["FF"] - own["MF"], "gap_MF_RF": own["MF"] - own["RF"],
-                 "gap_RF_LF": own["RF"] - own["LF"]}  # fmt: skip
+    clean_gap = {
+        "gap_FF_MF": own["FF"] - own["MF"],
+        "gap_MF_RF": own["MF"] - own["RF"],
+        "gap_RF_LF": own["RF"] - own["LF"],
+    }
     for g, v in clean_gap.items():
         angle[:, col[g]] = v
     truth = {f: np.full(n, IDLE, dtype=np.int8) for f in FINGERS}

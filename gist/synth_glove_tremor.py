@@ -38,8 +38,16 @@ SENSORS_20: tuple[str, ...] = tuple(
 _REVERSED = frozenset({"RF_pip", "MF_mcp", "FF_abd", "TH_dip", "LF_dip"})
 
 # label -> sign of (flexion DIP+PIP, abduction, MCP) in the thesis frame (Fig. 3.1, 3.4)
-_LABEL_DIR = {1: (-1, 1, 1), 2: (-1, -1, 1), 3: (-1, -1, -1), 4: (-1, 1, -1),
-              5: (1, 1, 1), 6: (1, -1, 1), 7: (1, -1, -1), 8: (1, 1, -1)}  # fmt: skip
+_LABEL_DIR = {
+    1: (-1, 1, 1),
+    2: (-1, -1, 1),
+    3: (-1, -1, -1),
+    4: (-1, 1, -1),
+    5: (1, 1, 1),
+    6: (1, -1, 1),
+    7: (1, -1, -1),
+    8: (1, 1, -1),
+}
 
 
 def channel_map() -> dict[str, tuple[tuple[int, int], ...]]:
@@ -126,8 +134,9 @@ def _script(
     return motions, starts, t + rng.uniform(0.8, 1.5)
 
 
-def demo(rng: np.random.Generator, rate: float = 30.0, periodic: bool = False, n_phases: int = 6,
-         name: str = "tremor_glove") -> SyntheticDemo:  # fmt: skip
+def demo(
+    rng: np.random.Generator, rate: float = 30.0, periodic: bool = False, n_phases: int = 6, name: str = "tremor_glove"
+) -> SyntheticDemo:
     """One demonstration at ``rate`` Hz (any rate; 15-150 Hz is what gloves send)."""
     motions, starts, duration = _script(rng, periodic, n_phases)
     n = int(round(duration * rate))
@@ -137,8 +146,9 @@ def demo(rng: np.random.Generator, rate: float = 30.0, periodic: bool = False, n
     truth = {f: np.full(n, IDLE, dtype=np.int8) for f in FINGERS}
     for f, lab, s, d in motions:
         flex, abd, mcp = _LABEL_DIR[lab]
-        amp = np.array([flex * rng.uniform(8, 20), flex * rng.uniform(12, 25),
-                        abd * rng.uniform(4, 10), mcp * rng.uniform(8, 18)])  # fmt: skip
+        amp = np.array(
+            [flex * rng.uniform(8, 20), flex * rng.uniform(12, 25), abd * rng.uniform(4, 10), mcp * rng.uniform(8, 18)]
+        )
         a = rng.uniform(1.6, 2.6)
         b = a * rng.uniform(1.2, 2.0)  # skewed: accelerate fast, brake slowly
         i0, i1 = np.searchsorted(t, (s, s + d))
@@ -168,8 +178,9 @@ def demo(rng: np.random.Generator, rate: float = 30.0, periodic: bool = False, n
     counts = rng.uniform(90, 165, angle.shape[1]) + gain * read + drift + rng.normal(0, 0.3, angle.shape)
     raw = np.clip(np.round(counts), 1, 255)
     contact = {f: np.zeros(n, dtype=bool) for f in FINGERS}
-    return SyntheticDemo(name, t, raw, truth, (), np.asarray(starts if periodic else [], dtype=float),
-                         contact, 8, SENSORS_20)  # fmt: skip
+    return SyntheticDemo(
+        name, t, raw, truth, (), np.asarray(starts if periodic else [], dtype=float), contact, 8, SENSORS_20
+    )
 
 
 def generate(seed: int = 0, rate: float = 30.0, periodic: bool = False, count: int = 6) -> list[SyntheticDemo]:

@@ -66,9 +66,7 @@ class TrackerDemo:
         pitch = np.radians(self.streams["bottle.euler"].values[:, 1])
         rotation = accumulated_rotation(rel, min_step=min_step, smooth_sigma=smooth_sigma)
         return {
-            "wrist_bottle.distance": Stream(
-                t, distance(wrist.values, bottle.values), "polhemus", "distance"
-            ),
+            "wrist_bottle.distance": Stream(t, distance(wrist.values, bottle.values), "polhemus", "distance"),
             "wrist_bottle.difference": Stream(t, rel, "polhemus", "position"),
             "bottle.rotation": Stream(t, rotation, "polhemus", "rotation"),
             "bottle.pitch": Stream(t, pitch, "polhemus", "angle"),
@@ -111,16 +109,12 @@ def bottle_rotation(
     for _ in range(cycles):
         d_turn = rng.uniform(0.9, 1.3)
         for f, label in {"TH": 7, "FF": 5, "MF": 6, "RF": 5}.items():
-            strokes.append(
-                Stroke(f, label, t + abs(rng.normal(0, 0.03)), d_turn, rng.uniform(0.8, 1.2), True)
-            )
+            strokes.append(Stroke(f, label, t + abs(rng.normal(0, 0.03)), d_turn, rng.uniform(0.8, 1.2), True))
         turns.append((t, t + d_turn, np.radians(turn_deg * rng.uniform(0.8, 1.2))))
         t += d_turn + rng.uniform(0.25, 0.4)
         d_back = rng.uniform(0.6, 0.8)
         for f, label in {"TH": 1, "FF": 3, "MF": 4, "RF": 3}.items():
-            strokes.append(
-                Stroke(f, label, t + abs(rng.normal(0, 0.03)), d_back, rng.uniform(0.8, 1.2), False)
-            )
+            strokes.append(Stroke(f, label, t + abs(rng.normal(0, 0.03)), d_back, rng.uniform(0.8, 1.2), False))
         t += d_back + rng.uniform(0.25, 0.4)
     duration = t + 0.6
     glove = render(strokes, duration, glove_rate, rng, model, "bottle_rotation")
@@ -135,21 +129,15 @@ def bottle_rotation(
     r = 0.11 + drift_m * ts
     phi0 = rng.uniform(0, 2 * np.pi)
     wrist = np.array([0.30, 0.05, 0.20]) + np.cumsum(rng.normal(0, 0.0002, (len(ts), 3)), axis=0)
-    rel = np.stack(
-        [r * np.cos(phi0 + angle), r * np.sin(phi0 + angle), np.full_like(ts, -0.03)], axis=1
-    )
+    rel = np.stack([r * np.cos(phi0 + angle), r * np.sin(phi0 + angle), np.full_like(ts, -0.03)], axis=1)
     bottle = wrist + rel
     pitch = 8.0 + rng.normal(0, 0.3, len(ts))
     azimuth = np.degrees(phi0 + angle) + rng.normal(0, 0.5, len(ts))
     azimuth = (azimuth + 180) % 360 - 180  # the tracker reports -180..180
     euler = np.stack([azimuth, pitch, rng.normal(0, 0.3, len(ts))], axis=1)
     streams = {
-        "wrist.position": Stream(
-            ts, wrist + rng.normal(0, noise_m, wrist.shape), "polhemus", "position"
-        ),
-        "bottle.position": Stream(
-            ts, bottle + rng.normal(0, noise_m, bottle.shape), "polhemus", "position"
-        ),
+        "wrist.position": Stream(ts, wrist + rng.normal(0, noise_m, wrist.shape), "polhemus", "position"),
+        "bottle.position": Stream(ts, bottle + rng.normal(0, noise_m, bottle.shape), "polhemus", "position"),
         "bottle.euler": Stream(ts, euler, "polhemus", "angle"),
     }
     true_distance = np.linalg.norm(rel, axis=1)
@@ -291,9 +279,7 @@ def _thumb_contact_spans(strokes: tuple[Stroke, ...]) -> list[tuple[float, float
     spans = []
     for i, s in enumerate(th):
         if s.label == 7:
-            end = next(
-                (n.start + n.duration for n in th[i + 1 :] if n.label == 4), s.start + s.duration
-            )
+            end = next((n.start + n.duration for n in th[i + 1 :] if n.label == 4), s.start + s.duration)
             spans.append((s.start, end))
     return spans
 
@@ -343,9 +329,7 @@ def star_prism_tactile(
         for start, stop in spans[f]:
             ramp = rng.uniform(0.02, 0.04)
             rise = np.clip((t - start) / ramp, 0, 1) * np.clip((stop - t) / ramp, 0, 1)
-            level = rng.uniform(0.6, 1.0) * (
-                1 + 0.3 * np.sin(2 * np.pi * rng.uniform(0.5, 2) * (t - start))
-            )
+            level = rng.uniform(0.6, 1.0) * (1 + 0.3 * np.sin(2 * np.pi * rng.uniform(0.5, 2) * (t - start)))
             pressure = np.maximum(pressure, rise * level)
             contact |= (t >= start) & (t < stop)
         cy, cx = rng.uniform(1, rows - 2), rng.uniform(1, cols - 2)
@@ -353,9 +337,7 @@ def star_prism_tactile(
         frames = 40.0 * sensitivity[f] * pressure[:, None] * blob[None, :]
         frames += np.abs(rng.normal(0, 1.5, frames.shape))
         spikes = rng.random(len(t)) < spike_rate
-        frames[spikes] += (rng.random((int(spikes.sum()), rows * cols)) < 0.4) * rng.uniform(
-            80, 200
-        )
+        frames[spikes] += (rng.random((int(spikes.sum()), rows * cols)) < 0.4) * rng.uniform(80, 200)
         lost = np.zeros(len(t), dtype=bool)
         for start in np.flatnonzero(rng.random(len(t)) < lost_rate / 5):
             lost[start : start + int(rng.integers(1, 10))] = True

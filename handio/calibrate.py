@@ -322,9 +322,10 @@ def fit_calibration(
         angles = np.array([p.angle(name) for p in poses])
         noise = float(np.median([c.std() for c in columns]))
         saturated = tuple(
-            p.name for p, c in zip(poses, columns, strict=True)
+            p.name
+            for p, c in zip(poses, columns, strict=True)
             if np.mean((c <= 1) | (c >= raw_max)) > SATURATED_FRACTION
-        )  # fmt: skip
+        )
         dead = float(np.ptp(every)) < DEAD_COUNTS
         fit = None if dead else fit_line(angles, (means - 1.0) / span)
         warning = ""

@@ -251,8 +251,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="In-hand manipulation learning from human demonstration, on simulated "
         "and real Shadow hands (one typed hand interface; MuJoCo, CAN, CyberGlove backends).",
     )
-    parser.add_argument("--debug", action="store_true",
-                        help="print the traceback of an error (also: environment HANDIO_DEBUG=1)")
+    parser.add_argument(
+        "--debug", action="store_true", help="print the traceback of an error (also: environment HANDIO_DEBUG=1)"
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("hands", help="list hand specs and backends found")
@@ -274,10 +275,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_view_options(p)
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--adaptive", dest="adaptive", action="store_true", default=None,
-                       help="force adaptive grasping control on")
-    group.add_argument("--no-adaptive", dest="adaptive", action="store_false",
-                       help="force adaptive grasping control off")
+    group.add_argument(
+        "--adaptive", dest="adaptive", action="store_true", default=None, help="force adaptive grasping control on"
+    )
+    group.add_argument(
+        "--no-adaptive", dest="adaptive", action="store_false", help="force adaptive grasping control off"
+    )
     p.set_defaults(func=_cmd_sim)
 
     p = sub.add_parser(
@@ -289,18 +292,35 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("file", help="parameter file (YAML/JSON), e.g. a learned one")
     p.add_argument("--hand", required=True, metavar="URL", help="hand URL (see 'handio hands')")
-    p.add_argument("--can-log", type=can_log_path, metavar="FILE",
-                   help="log the hand's CAN frames (.log candump, .asc, .blf; shadow-can hands)")
-    p.add_argument("--max-lost", type=_loss_limit, default=LossLimit.parse("0.1%"), metavar="N|P%",
-                   help="exit 3 when more cycles than this were lost or late: a count (5) or a share "
-                   "of the cycles sent (default 0.1%%); a hand with a link only")
-    p.add_argument("--allow-halts", action="store_true",
-                   help="do not exit 3 on watchdog halts (motors the hand stopped while commanded)")
-    p.add_argument("--allow-flags", action="store_true",
-                   help="do not exit 3 on motor fault flags (H-bridge fault, over temperature, ...)")
-    p.epilog = ("After the summary a hand with a link (shadow-can) prints its link health. Exit 3: "
-                "the link was lost, more than --max-lost cycles lost or late, a watchdog halt or a "
-                "motor flag (unless allowed).")
+    p.add_argument(
+        "--can-log",
+        type=can_log_path,
+        metavar="FILE",
+        help="log the hand's CAN frames (.log candump, .asc, .blf; shadow-can hands)",
+    )
+    p.add_argument(
+        "--max-lost",
+        type=_loss_limit,
+        default=LossLimit.parse("0.1%"),
+        metavar="N|P%",
+        help="exit 3 when more cycles than this were lost or late: a count (5) or a share "
+        "of the cycles sent (default 0.1%%); a hand with a link only",
+    )
+    p.add_argument(
+        "--allow-halts",
+        action="store_true",
+        help="do not exit 3 on watchdog halts (motors the hand stopped while commanded)",
+    )
+    p.add_argument(
+        "--allow-flags",
+        action="store_true",
+        help="do not exit 3 on motor fault flags (H-bridge fault, over temperature, ...)",
+    )
+    p.epilog = (
+        "After the summary a hand with a link (shadow-can) prints its link health. Exit 3: "
+        "the link was lost, more than --max-lost cycles lost or late, a watchdog halt or a "
+        "motor flag (unless allowed)."
+    )
     p.set_defaults(func=_cmd_play)
 
     p = sub.add_parser(
@@ -312,9 +332,12 @@ def build_parser() -> argparse.ArgumentParser:
         "CMA-ES learn a cylinder rotation from that gist in MuJoCo. Charts go to --out when matplotlib is installed.",
     )
     p.add_argument("--out", default="handio_demo", help="folder for charts (default ./handio_demo)")
-    p.add_argument("--quick", action="store_true",
-                   help="smaller learning budgets (the thesis's PSO 5 x 40 trials instead of 20 x 200, "
-                   "the local PSO and CMA-ES 200 instead of up to 4,000)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="smaller learning budgets (the thesis's PSO 5 x 40 trials instead of 20 x 200, "
+        "the local PSO and CMA-ES 200 instead of up to 4,000)",
+    )
     p.set_defaults(func=_cmd_demo)
 
     from backends.cyberglove.cli import add_parsers as add_glove_parsers
@@ -368,8 +391,13 @@ def main(argv: list[str] | None = None) -> int:
         return exit_code(exc)
     except Exception as exc:  # a bug: every bad input should have been a HandIOError
         traceback.print_exc()
-        print(one_line(f"handio: internal error ({type(exc).__name__}): this is a bug in handio; please "
-                       "report it with the command line and the traceback above"), file=sys.stderr)  # fmt: skip
+        print(
+            one_line(
+                f"handio: internal error ({type(exc).__name__}): this is a bug in handio; please "
+                "report it with the command line and the traceback above"
+            ),
+            file=sys.stderr,
+        )
         return EXIT_BUG
 
 

@@ -96,9 +96,7 @@ def check_figure(path: str, option: str, inputs: Iterable[str]) -> Path:
     """:func:`handio.files.check_output` for a chart, whose suffix must be an image format."""
     out = check_output(path, option, inputs=inputs)
     if out.suffix.lower() not in FIGURE_FORMATS:
-        raise ConfigError(
-            f"{option} {path!r}: unknown image format {out.suffix!r}; use .png, .pdf or .svg"
-        )
+        raise ConfigError(f"{option} {path!r}: unknown image format {out.suffix!r}; use .png, .pdf or .svg")
     return out
 
 
@@ -191,8 +189,7 @@ def _contact_from_csv(path: str, n_frames: int) -> dict[str, np.ndarray]:
     unknown = [f for f in header if f != "time" and f not in FINGERS]
     if unknown or len(set(header)) != len(header):
         raise ConfigError(
-            f"{path}: row 1: unknown or repeated columns {short_repr(unknown or header)}; "
-            f"use time and {list(FINGERS)}"
+            f"{path}: row 1: unknown or repeated columns {short_repr(unknown or header)}; use time and {list(FINGERS)}"
         )
     body = rows[1:]
     if len(body) != n_frames:
@@ -208,9 +205,7 @@ def _contact_from_csv(path: str, n_frames: int) -> dict[str, np.ndarray]:
                 except ValueError:
                     value = math.nan
                 if not math.isfinite(value):
-                    raise ConfigError(
-                        f"{path}: row {i + 2}, column {name!r}: not a finite number: {short_repr(cell)}"
-                    )
+                    raise ConfigError(f"{path}: row {i + 2}, column {name!r}: not a finite number: {short_repr(cell)}")
                 out[name].append(value > 0.5)
     return {f: np.array(v, dtype=bool) for f, v in out.items()}
 
@@ -230,9 +225,13 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     scales = (args.sigma,) if args.sigma is not None else None
     try:
         auto = segment_self_scaling(
-            rec.raw, rec.times, layout.channel_map(), _settings(args), layout.raw_bits,
+            rec.raw,
+            rec.times,
+            layout.channel_map(),
+            _settings(args),
+            layout.raw_bits,
             **({"scales_s": scales} if scales else {}),
-        )  # fmt: skip
+        )
     except NoRepetition as exc:
         raise ConfigError(f"{args.rec}: no periodic segmentation: {exc}") from None
     gist = auto.gist
@@ -241,8 +240,10 @@ def _cmd_segment(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise ConfigError(f"{args.rec}: {exc}") from None
     boundaries = auto.boundaries
-    print(f"winner: finger {auto.finger}, meta motion {auto.label}, {len(boundaries)} segments, "
-          f"period {auto.period_s:.2f} s, sigma {auto.sigma_s:.2f} s")  # fmt: skip
+    print(
+        f"winner: finger {auto.finger}, meta motion {auto.label}, {len(boundaries)} segments, "
+        f"period {auto.period_s:.2f} s, sigma {auto.sigma_s:.2f} s"
+    )
     if contact is not None:
         fused = fuse_with_tactile(seg.candidates, tactile_segmentations(contact))
         boundaries = fused.boundaries
@@ -276,13 +277,22 @@ def _write_demos(out: Path, demos: list[SyntheticDemo]) -> None:
     for i, d in enumerate(demos):
         stem = out / f"{d.name}_{i:02d}"
         save_glove_recording_csv(f"{stem}.csv", GloveRecording(d.times, d.raw, SENSORS_22, d.name))
-        truth = {"labels": {f: d.truth[f].tolist() for f in FINGERS},
-                 "cycle_starts_s": d.cycle_starts.tolist(), "rate_hz": d.rate}  # fmt: skip
+        truth = {
+            "labels": {f: d.truth[f].tolist() for f in FINGERS},
+            "cycle_starts_s": d.cycle_starts.tolist(),
+            "rate_hz": d.rate,
+        }
         atomic_write(f"{stem}.truth.json", json.dumps(truth))
         contact = np.column_stack([d.times] + [d.contact[f].astype(int) for f in FINGERS])
         table = io.StringIO()
-        np.savetxt(table, contact, delimiter=",", header="time," + ",".join(FINGERS),
-                   comments="", fmt=["%.6f"] + ["%d"] * len(FINGERS))  # fmt: skip
+        np.savetxt(
+            table,
+            contact,
+            delimiter=",",
+            header="time," + ",".join(FINGERS),
+            comments="",
+            fmt=["%.6f"] + ["%d"] * len(FINGERS),
+        )
         atomic_write(f"{stem}.tactile.csv", table.getvalue())
 
 
@@ -296,23 +306,40 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
     sub = gist.add_subparsers(dest="gist_command", required=True)
 
     def common(p: argparse.ArgumentParser) -> None:
-        p.add_argument("--glove", default="cyberglove_22",
-                       help="glove layout: built-in name (cyberglove_18, cyberglove_22, "
-                            "cyberglove3_22) or a YAML file (default: %(default)s)")  # fmt: skip
-        p.add_argument("--sigma", type=finite_float(0.0, MAX_SIGMA_S, low_open=True), default=None,
-                       help="Gaussian MRF sigma in SECONDS, the shortest motion (Eq. 3.2; default "
-                            f"{GistSettings().sigma_s} s at any frame rate; 'gist segment' chooses "
-                            "its own scale unless this is given)")  # fmt: skip
-        p.add_argument("--idle", type=int, choices=(1, 2, 3), default=2,
-                       help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small "
-                            "amplitude (thesis §3.3.3; default 2)")  # fmt: skip
-        p.add_argument("--best", action="store_true",
-                       help="method 3 at 1.5 degrees instead of 0.5 (GistSettings.best): "
-                            "never worse than the defaults on the generators of "
-                            "benchmarks/gist_accuracy.py")  # fmt: skip
+        p.add_argument(
+            "--glove",
+            default="cyberglove_22",
+            help="glove layout: built-in name (cyberglove_18, cyberglove_22, "
+            "cyberglove3_22) or a YAML file (default: %(default)s)",
+        )
+        p.add_argument(
+            "--sigma",
+            type=finite_float(0.0, MAX_SIGMA_S, low_open=True),
+            default=None,
+            help="Gaussian MRF sigma in SECONDS, the shortest motion (Eq. 3.2; default "
+            f"{GistSettings().sigma_s} s at any frame rate; 'gist segment' chooses "
+            "its own scale unless this is given)",
+        )
+        p.add_argument(
+            "--idle",
+            type=int,
+            choices=(1, 2, 3),
+            default=2,
+            help="idle method: 1 sliding window, 2 neighbourhood ratio, 3 small amplitude (thesis §3.3.3; default 2)",
+        )
+        p.add_argument(
+            "--best",
+            action="store_true",
+            help="method 3 at 1.5 degrees instead of 0.5 (GistSettings.best): "
+            "never worse than the defaults on the generators of "
+            "benchmarks/gist_accuracy.py",
+        )
 
-    p = sub.add_parser("extract", help="extract the action gist of one recording",
-                       description="REC: CSV with a 'time' column (s) and one column per glove sensor.")
+    p = sub.add_parser(
+        "extract",
+        help="extract the action gist of one recording",
+        description="REC: CSV with a 'time' column (s) and one column per glove sensor.",
+    )
     p.add_argument("rec", help="recording (CSV of raw glove values)")
     common(p)
     p.add_argument("--json", help="write the action gist as JSON here")
@@ -327,18 +354,25 @@ def add_gist_parser(subparsers: argparse._SubParsersAction) -> argparse.Argument
     p = sub.add_parser("segment", help="segment a periodic demonstration (Algorithm 1, 2)")
     p.add_argument("rec", help="recording of a periodic manipulation")
     common(p)
-    p.add_argument("--tactile", help="CSV of contact per finger (time,TH,FF,MF,RF,LF; 0/1), one row "
-                                     "per glove frame, to fuse with (Algorithm 2)")  # fmt: skip
+    p.add_argument(
+        "--tactile",
+        help="CSV of contact per finger (time,TH,FF,MF,RF,LF; 0/1), one row "
+        "per glove frame, to fuse with (Algorithm 2)",
+    )
     p.add_argument("--plot", help="write the chart with segment lines (PNG) here")
-    p.add_argument("--json", help="write the segmentation as JSON here: every boundary in frames "
-                                  "and seconds, the period, the scale and the winning pattern")  # fmt: skip
+    p.add_argument(
+        "--json",
+        help="write the segmentation as JSON here: every boundary in frames "
+        "and seconds, the period, the scale and the winning pattern",
+    )
     p.set_defaults(func=_cmd_segment)
 
     p = sub.add_parser("synth", help="write synthetic demonstrations with ground truth")
     p.add_argument("scenario", choices=sorted(SCENARIOS), help="thesis scenario")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--seed", type=non_negative_int(2**32 - 1), default=0,
-                   help="random seed, 0 to 2**32 - 1 (default 0)")  # fmt: skip
+    p.add_argument(
+        "--seed", type=non_negative_int(2**32 - 1), default=0, help="random seed, 0 to 2**32 - 1 (default 0)"
+    )
     p.set_defaults(func=_cmd_synth)
     return gist
 

@@ -54,9 +54,18 @@ class Method:
     title: str
 
 
-_LOCAL: dict[str, object] = {"n_particles": 50, "n_iter": None, "w": 0.7298, "phi_p": 1.4962, "phi_c": 1.4962,
-                             "cluster_size": 5, "demo_particles": 0, "start_spread": 0.05, "batch": 2,
-                             "rejoin": 0.05}  # fmt: skip
+_LOCAL: dict[str, object] = {
+    "n_particles": 50,
+    "n_iter": None,
+    "w": 0.7298,
+    "phi_p": 1.4962,
+    "phi_c": 1.4962,
+    "cluster_size": 5,
+    "demo_particles": 0,
+    "start_spread": 0.05,
+    "batch": 2,
+    "rejoin": 0.05,
+}
 
 METHODS: dict[str, Method] = {
     # The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line
@@ -153,20 +162,38 @@ def learn(
     label = algo if start is None else f"{algo}, started from {start}"
     check_run_folder(out_dir, resume=resume, force=force)  # before any worker starts
     with make_executor(workers) as executor:
-        state = run_learning(setup, opt, executor, out_dir, budget=budget, workers=workers, resume=resume,
-                             force=force, stop_when_passed=stop_when_passed, method=label)  # fmt: skip
+        state = run_learning(
+            setup,
+            opt,
+            executor,
+            out_dir,
+            budget=budget,
+            workers=workers,
+            resume=resume,
+            force=force,
+            stop_when_passed=stop_when_passed,
+            method=label,
+        )
     best = state.optimizer.best_score
     if best is None:
         raise ConfigError(f"{algo}: the search ended before its first trial")
     return {
-        "algo": algo + (" conventional" if conventional else " incremental"), "method": algo,
-        "conventional": conventional, "seed": seed, "start": None if start is None else str(start),
-        "d_m": setup.space.dim, "best_total": best.total, "max_score": setup.space.dim + 1,
-        "best_achievement": best.achievement, "passed": f"{best.passed}/{best.n_stages}",
-        "trials": state.optimizer.trials, "wall_s": state.wall_s,
-        "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
+        "algo": algo + (" conventional" if conventional else " incremental"),
+        "method": algo,
+        "conventional": conventional,
+        "seed": seed,
+        "start": None if start is None else str(start),
+        "d_m": setup.space.dim,
+        "best_total": best.total,
+        "max_score": setup.space.dim + 1,
+        "best_achievement": best.achievement,
+        "passed": f"{best.passed}/{best.n_stages}",
+        "trials": state.optimizer.trials,
+        "wall_s": state.wall_s,
+        "first_pass_trials": state.first_pass_trials,
+        "first_pass_wall_s": state.first_pass_wall_s,
         "trials_per_s": state.optimizer.trials / state.wall_s if state.wall_s else None,
-    }  # fmt: skip
+    }
 
 
 def _cmd_learn(args: argparse.Namespace) -> int:
@@ -175,14 +202,27 @@ def _cmd_learn(args: argparse.Namespace) -> int:
     gist = _action_gist(args)
     setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive)
     out = Path(args.out)
-    print(f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
-          f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}")  # fmt: skip
-    summary = learn(setup, args.algo, out, conventional=args.conventional, workers=args.workers,
-                    budget=args.budget, seed=args.seed, resume=args.resume, force=args.force,
-                    start=args.start)  # fmt: skip
-    print(f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "
-          f"{summary['best_achievement']:.2f}, stages {summary['passed']}) after {summary['trials']} trials, "
-          f"{summary['wall_s']:.1f} s")  # fmt: skip
+    print(
+        f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
+        f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}"
+    )
+    summary = learn(
+        setup,
+        args.algo,
+        out,
+        conventional=args.conventional,
+        workers=args.workers,
+        budget=args.budget,
+        seed=args.seed,
+        resume=args.resume,
+        force=args.force,
+        start=args.start,
+    )
+    print(
+        f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "
+        f"{summary['best_achievement']:.2f}, stages {summary['passed']}) after {summary['trials']} trials, "
+        f"{summary['wall_s']:.1f} s"
+    )
     try:
         chart = plot_learning_curves({args.algo: read_log(out)}, out / "learning_curves.png", args.task)
         print(f"curves: {chart}")
@@ -207,28 +247,56 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     src.add_argument("--gist", metavar="GIST.json", help="an action gist (handio gist extract --json)")
     p.add_argument("--glove", default="cyberglove_22", help="glove layout for --demo (default %(default)s)")
     p.add_argument("--sigma", type=positive_float(), default=5.0, help="GMRF sigma for --demo, frames (default 5)")
-    p.add_argument("--algo", choices=list(METHODS), default="pso",
-                   help="method: " + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items()) + " (default pso)")
-    p.add_argument("--conventional", action="store_true",
-                   help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*")
+    p.add_argument(
+        "--algo",
+        choices=list(METHODS),
+        default="pso",
+        help="method: " + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items()) + " (default pso)",
+    )
+    p.add_argument(
+        "--conventional",
+        action="store_true",
+        help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*",
+    )
     p.add_argument("--workers", type=positive_int(), default=2, help="trial processes (default 2)")
-    p.add_argument("--budget", type=positive_int(), default=4000,
-                   help="most trials (default 4000, the thesis's); PSO and CMA-ES search until it is spent")
-    p.add_argument("--start", metavar="PLAN.yaml",
-                   help="start from a plan learned with the same gist for another object (e.g. the cylinder's "
-                   "for the thinner cylinder) instead of the demonstration: the local PSO and CMA-ES search around "
-                   "it in every stage; pso and lsrs start one particle there, as they do at the demonstration")
+    p.add_argument(
+        "--budget",
+        type=positive_int(),
+        default=4000,
+        help="most trials (default 4000, the thesis's); PSO and CMA-ES search until it is spent",
+    )
+    p.add_argument(
+        "--start",
+        metavar="PLAN.yaml",
+        help="start from a plan learned with the same gist for another object (e.g. the cylinder's "
+        "for the thinner cylinder) instead of the demonstration: the local PSO and CMA-ES search around "
+        "it in every stage; pso and lsrs start one particle there, as they do at the demonstration",
+    )
     p.add_argument("--frames", type=positive_int(), help="frames per trial (default: the task's)")
-    p.add_argument("--no-adaptive", dest="adaptive", action="store_false",
-                   help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)")
-    p.add_argument("--seed", type=int, default=0,
-                   help="the search's random seed (default 0); the synthetic demonstrations keep theirs, so a "
-                   "seed's run is benchmarks/learning.py's run of that seed")
+    p.add_argument(
+        "--no-adaptive",
+        dest="adaptive",
+        action="store_false",
+        help="switch adaptive grasping control (§6.2) off (on by default, as the thesis's first attempts)",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="the search's random seed (default 0); the synthetic demonstrations keep theirs, so a "
+        "seed's run is benchmarks/learning.py's run of that seed",
+    )
     again = p.add_mutually_exclusive_group()
-    again.add_argument("--resume", action="store_true",
-                       help="continue the run in RUN_DIR from its checkpoint.json (to the result it would have had)")
-    again.add_argument("--force", action="store_true",
-                       help="start over in a RUN_DIR that holds a run (its log, checkpoint and results are removed)")
+    again.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in RUN_DIR from its checkpoint.json (to the result it would have had)",
+    )
+    again.add_argument(
+        "--force",
+        action="store_true",
+        help="start over in a RUN_DIR that holds a run (its log, checkpoint and results are removed)",
+    )
     p.add_argument("--out", required=True, metavar="RUN_DIR", help="run folder (log, checkpoint, best plan)")
     p.set_defaults(func=_cmd_learn)
     return p
@@ -257,8 +325,16 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
     for algo in ("pso", "pso-local", "cma"):
         title = f"{METHODS[algo].title}, incremental"
         # The demo's run folders are its own output: a second demo starts them over.
-        summary = learn(setup, algo, out / algo, workers=2, budget=200 if quick else 4000, force=True,
-                        settings=quick_settings.get(algo), stop_when_passed=algo != "pso")  # fmt: skip
+        summary = learn(
+            setup,
+            algo,
+            out / algo,
+            workers=2,
+            budget=200 if quick else 4000,
+            force=True,
+            settings=quick_settings.get(algo),
+            stop_when_passed=algo != "pso",
+        )
         lines += [
             f"  {title}: best S_t {summary['best_total']:.2f} of {summary['max_score']}  "
             f"S_a {summary['best_achievement']:.2f}  stages passed {summary['passed']}",

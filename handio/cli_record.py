@@ -57,9 +57,7 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         help="rewrite a recording cut short (its last segment) with summary and footer; "
         "the original is kept as FILE.bak",
     )
-    p.add_argument(
-        "--duration", type=positive_float(), help="seconds to record (default: until Ctrl-C)"
-    )
+    p.add_argument("--duration", type=positive_float(), help="seconds to record (default: until Ctrl-C)")
     p.add_argument(
         "--chunk-interval",
         type=positive_float(60.0),
@@ -112,9 +110,7 @@ def _cmd_repair(args: argparse.Namespace) -> int:
         sys.stderr.write(f"{done[0]} held no whole chunk (killed as it began); moved to {done[0]}.bak\n")
     else:
         path, count = done
-        sys.stderr.write(
-            f"repaired {path}: {count} messages, with summary and footer; the original is {path}.bak\n"
-        )
+        sys.stderr.write(f"repaired {path}: {count} messages, with summary and footer; the original is {path}.bak\n")
     return 0
 
 
@@ -188,7 +184,5 @@ def cmd_export(args: argparse.Namespace) -> int:
     with writing("--out", args.out):
         export_csv(table, args.out)
     note = "" if recording.complete else " (file ends early: read up to its last whole chunk)"
-    sys.stderr.write(
-        f"wrote {args.out}: {len(table.times)} rows x {len(table.columns)} columns{note}\n"
-    )
+    sys.stderr.write(f"wrote {args.out}: {len(table.times)} rows x {len(table.columns)} columns{note}\n")
     return 0

@@ -68,9 +68,9 @@ class PlanParameters:
         motions = [dict(m.delta) for m in plan.motions]
         for (i, name), value in zip(self.keys, x):
             motions[i][name] = float(value)
-        return plan.model_copy(update={"motions": tuple(
-            m.model_copy(update={"delta": d}) for m, d in zip(plan.motions, motions)
-        )})  # fmt: skip
+        return plan.model_copy(
+            update={"motions": tuple(m.model_copy(update={"delta": d}) for m, d in zip(plan.motions, motions))}
+        )
 
 
 def plan_parameters(plan: TrialPlan, spec: HandSpec, start: np.ndarray) -> PlanParameters:
@@ -130,8 +130,15 @@ class PlanTrials:
             to score exactly as it did.
     """
 
-    def __init__(self, hand: HandInterface, plan: TrialPlan, parameters: PlanParameters,
-                 task: str | None, seed: int = 0, dims: list[int] | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        hand: HandInterface,
+        plan: TrialPlan,
+        parameters: PlanParameters,
+        task: str | None,
+        seed: int = 0,
+        dims: list[int] | None = None,
+    ) -> None:
         self.hand, self.plan, self.parameters, self.seed = hand, plan, parameters, seed
         self.observer = hand if isinstance(hand, WorldObserver) else None
         self.task = None
@@ -173,8 +180,7 @@ def _cmd_refine(args: argparse.Namespace) -> int:
     if args.out:
         check_output(out, "--out", inputs=[args.params])
     elif out.exists() and out.resolve() == Path(args.params).resolve():
-        raise ConfigError(f"--session {str(session)!r}: its refined_plan.yaml is the input {args.params!r}; "
-                          "give --out")  # fmt: skip
+        raise ConfigError(f"--session {str(session)!r}: its refined_plan.yaml is the input {args.params!r}; give --out")
     check_output(session, "--session", folder=True)
     with open_hand(args.hand) as hand:
         hand.wait_ready()  # with the fingertips free: BioTacs tare here
@@ -184,25 +190,48 @@ def _cmd_refine(args: argparse.Namespace) -> int:
         plan_frames(hand.spec, plan.motions, plan.frames, start)
         params = plan_parameters(plan, hand.spec, start)
         learner = HumanRewardLearner(
-            params=params.values, lower=params.lower, upper=params.upper,
-            min_width=np.radians(args.min_width_deg), score=0.0, delta=args.delta,
-            selection=args.selection, seed=args.seed,
-        )  # fmt: skip
-        teacher = (TerminalTeacher() if args.teacher == "human"
-                   else ScriptedTeacher(args.error_rate, seed=args.seed))  # fmt: skip
+            params=params.values,
+            lower=params.lower,
+            upper=params.upper,
+            min_width=np.radians(args.min_width_deg),
+            score=0.0,
+            delta=args.delta,
+            selection=args.selection,
+            seed=args.seed,
+        )
+        teacher = TerminalTeacher() if args.teacher == "human" else ScriptedTeacher(args.error_rate, seed=args.seed)
         runner = PlanTrials(hand, plan, params, args.task, seed=args.seed)
-        identity = SessionIdentity.of(args.params, args.hand, args.task, len(params.names),
-                                      min_width_deg=args.min_width_deg, delta=args.delta,
-                                      selection=args.selection, seed=args.seed)  # fmt: skip
-        learner = run_session(learner, runner, teacher, session, names=params.names,
-                              angle=[True] * len(params.names), max_trials=args.max_trials,
-                              identity=identity, force=args.force)  # fmt: skip
+        identity = SessionIdentity.of(
+            args.params,
+            args.hand,
+            args.task,
+            len(params.names),
+            min_width_deg=args.min_width_deg,
+            delta=args.delta,
+            selection=args.selection,
+            seed=args.seed,
+        )
+        learner = run_session(
+            learner,
+            runner,
+            teacher,
+            session,
+            names=params.names,
+            angle=[True] * len(params.names),
+            max_trials=args.max_trials,
+            identity=identity,
+            force=args.force,
+        )
     refined = params.apply(plan, learner.best_params)
-    header = (f"# Refined by handio refine ({len(learner.history)} trials, "
-              f"{learner.answers_used} answers): score {learner.best_score:.1f}\n")  # fmt: skip
+    header = (
+        f"# Refined by handio refine ({len(learner.history)} trials, "
+        f"{learner.answers_used} answers): score {learner.best_score:.1f}\n"
+    )
     atomic_write(out, header + yaml.safe_dump(refined.model_dump(mode="json"), sort_keys=False))
-    print(f"refined parameters: {out} ({len(learner.history)} trials, {learner.answers_used} answers, "
-          f"{len(params.names)} parameters: the thesis's bound is about 7 d_m = {7 * len(params.names)})")
+    print(
+        f"refined parameters: {out} ({len(learner.history)} trials, {learner.answers_used} answers, "
+        f"{len(params.names)} parameters: the thesis's bound is about 7 d_m = {7 * len(params.names)})"
+    )
     return 0
 
 
@@ -216,22 +245,35 @@ def add_refine_parser(subparsers: argparse._SubParsersAction) -> None:  # type: 
         "q stop (run the same command again to resume). Eq. 7.1-7.6.",
     )
     p.add_argument("params", help="parameter file (e.g. a learned best_plan.yaml)")
-    p.add_argument("--hand", required=True, metavar="URL",
-                   help="hand URL: mujoco://cylinder?friction=0.6, shadow-can://?..., ...")
+    p.add_argument(
+        "--hand", required=True, metavar="URL", help="hand URL: mujoco://cylinder?friction=0.6, shadow-can://?..., ..."
+    )
     p.add_argument("--task", help="task whose state-action gist scores trials (needed by --teacher oracle)")
-    p.add_argument("--teacher", choices=("human", "oracle"), default="human",
-                   help="who answers: the person at the terminal (default) or a scripted oracle")
+    p.add_argument(
+        "--teacher",
+        choices=("human", "oracle"),
+        default="human",
+        help="who answers: the person at the terminal (default) or a scripted oracle",
+    )
     p.add_argument("--error-rate", type=fraction(), default=0.0, help="oracle: share of wrong answers (0..1)")
     p.add_argument("--session", required=True, metavar="DIR", help="folder for the log and resume state")
-    p.add_argument("--force", action="store_true",
-                   help="start the session in DIR over (its saved state and log are discarded)")
+    p.add_argument(
+        "--force", action="store_true", help="start the session in DIR over (its saved state and log are discarded)"
+    )
     p.add_argument("--out", metavar="FILE", help="refined parameter file (default DIR/refined_plan.yaml)")
     p.add_argument("--max-trials", type=positive_int(), help="stop after this many trials (resume later)")
-    p.add_argument("--min-width-deg", type=positive_float(), default=MIN_WIDTH_DEG,
-                   help="move a parameter while its bounds are wider than this (default 2)")
+    p.add_argument(
+        "--min-width-deg",
+        type=positive_float(),
+        default=MIN_WIDTH_DEG,
+        help="move a parameter while its bounds are wider than this (default 2)",
+    )
     p.add_argument("--delta", type=positive_float(), default=1.0, help="Delta of Eq. 7.3 (default 1)")
-    p.add_argument("--selection", choices=("random", "wide"), default="random",
-                   help="which parameter moves: any movable (default) or the wider than average")
+    p.add_argument(
+        "--selection",
+        choices=("random", "wide"),
+        default="random",
+        help="which parameter moves: any movable (default) or the wider than average",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the random choices")
     p.set_defaults(func=_cmd_refine)
-

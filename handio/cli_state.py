@@ -63,16 +63,12 @@ def _cmd_state(args: argparse.Namespace) -> int:
     rec = load_state_recording(args.rec)
     times = frame_times(action)
     try:
-        samples = (
-            synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
-        )
+        samples = synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
         signals = dict(samples.signals)
         settings = TactileFilter(threshold=args.tactile_threshold)
         for finger, frames in rec.tactile.items():
             contact = tactile_contact(rec.tactile_times, frames, times, settings=settings)
-            signals[f"contact.{finger}"] = Signal(
-                contact, rec.tactile_sensor, "contact", rec.tactile_times, frames
-            )
+            signals[f"contact.{finger}"] = Signal(contact, rec.tactile_sensor, "contact", rec.tactile_times, frames)
     except ValueError as exc:
         raise ConfigError(f"{args.rec} with {args.action}: {exc}") from None
     samples = StateSamples(times, samples.progress, signals)
@@ -93,9 +89,7 @@ def _cmd_state(args: argparse.Namespace) -> int:
     with writing("--out", args.out):
         save_gist(args.out, gist)
     n = sum(len(s.criteria) for s in gist.stages)
-    print(
-        f"{len(gist.stages)} stages, {n} criteria from signals {sorted(signals)}; wrote {args.out}"
-    )
+    print(f"{len(gist.stages)} stages, {n} criteria from signals {sorted(signals)}; wrote {args.out}")
     if args.plot:
         from gist.state_charts import state_action_gist_chart
 
@@ -131,9 +125,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     trial = load_trial(args.trial)
     task = load_task(args.task)
     try:
-        check = check_trial(
-            task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all
-        )
+        check = check_trial(task, trial_samples(trial.record, trial.n_frames), stop_at_failure=not args.all)
     except (KeyError, ValueError) as exc:
         reason = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
         raise ConfigError(f"{args.trial} checked against {args.task}: {reason}") from None
@@ -185,12 +177,8 @@ def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # t
     p.add_argument("--out", required=True, help="write the state-action gist here (.yaml or .json)")
     p.add_argument("--plot", help="write the state-action gist chart (PNG) here (needs matplotlib)")
     p.add_argument("--name", help="the script's name (default: the recording's)")
-    p.add_argument(
-        "--fingers", help="fingers whose motion boundaries make stages, e.g. TH,FF (default all)"
-    )
-    p.add_argument(
-        "--min-stage-frames", type=positive_int(), default=1, help="shortest stage, frames (default 1)"
-    )
+    p.add_argument("--fingers", help="fingers whose motion boundaries make stages, e.g. TH,FF (default all)")
+    p.add_argument("--min-stage-frames", type=positive_int(), default=1, help="shortest stage, frames (default 1)")
     p.add_argument(
         "--kept-threshold",
         type=positive_float(),
@@ -219,8 +207,6 @@ def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # t
     )
     p.add_argument("trial", help="trial file (.npz)")
     p.add_argument("--task", required=True, help="task name or state-action gist file")
-    p.add_argument(
-        "--all", action="store_true", help="check every stage, not only up to the first failure"
-    )
+    p.add_argument("--all", action="store_true", help="check every stage, not only up to the first failure")
     p.add_argument("--json", help="write the result as JSON here")
     p.set_defaults(func=_cmd_check)

@@ -96,9 +96,14 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
     try:
         result = run_calibrate(
-            args.glove, args.out, poses_path=args.poses, settle_s=args.settle, hold_s=args.hold,
-            fallback=args.fallback, status=None if args.quiet else sys.stderr,
-        )  # fmt: skip
+            args.glove,
+            args.out,
+            poses_path=args.poses,
+            settle_s=args.settle,
+            hold_s=args.hold,
+            fallback=args.fallback,
+            status=None if args.quiet else sys.stderr,
+        )
     except HandIOError as exc:
         sys.stderr.write(f"\nhandio calibrate: {exc}\n")
         return _exit_code(exc)
@@ -119,10 +124,18 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         summary = open_and_run(
-            args.glove, args.hand, cal=args.cal, map_name=args.map, duration=args.duration,
-            stop=stop, record=args.record, status=None if args.quiet else sys.stderr,
-            glove_timeout=args.glove_timeout, hold_s=args.hold, view=args.view,
-        )  # fmt: skip
+            args.glove,
+            args.hand,
+            cal=args.cal,
+            map_name=args.map,
+            duration=args.duration,
+            stop=stop,
+            record=args.record,
+            status=None if args.quiet else sys.stderr,
+            glove_timeout=args.glove_timeout,
+            hold_s=args.hold,
+            view=args.view,
+        )
     except HandIOError as exc:
         sys.stderr.write(f"\nhandio teleop: {exc}\n")
         return _exit_code(exc)

@@ -259,9 +259,7 @@ def load_model(model: type[BaseModel], path: Path | str, *, context: Mapping[str
     return validate_model(model, data, str(path), context=context)
 
 
-def validate_model(
-    model: type[BaseModel], data: Any, source: str, *, context: Mapping[str, Any] | None = None
-) -> Any:
+def validate_model(model: type[BaseModel], data: Any, source: str, *, context: Mapping[str, Any] | None = None) -> Any:
     """Validate plain data read from ``source`` into ``model``.
 
     Raises:

@@ -175,9 +175,7 @@ def _finger_schedule(motions: Sequence[MotionCommand]) -> dict[str, list[tuple[f
     return schedule
 
 
-def plan_frames(
-    spec: HandSpec, motions: Sequence[MotionCommand], n_frames: int, start: np.ndarray
-) -> np.ndarray:
+def plan_frames(spec: HandSpec, motions: Sequence[MotionCommand], n_frames: int, start: np.ndarray) -> np.ndarray:
     """Targets of frames ``j = 1..n_frames`` by Eq. 6.1 (pure; no hand needed).
 
     Args:
@@ -212,9 +210,7 @@ def plan_frames(
     return frames
 
 
-def _active_contact(
-    schedule: dict[str, list[tuple[float, float, MotionCommand]]], t: float
-) -> dict[str, bool]:
+def _active_contact(schedule: dict[str, list[tuple[float, float, MotionCommand]]], t: float) -> dict[str, bool]:
     wanted = {}
     for finger, entries in schedule.items():
         for t_start, t_end, motion in entries:
@@ -258,11 +254,7 @@ def stream_trial(
     start_state = hand.read(read_timeout)
     # A position-controlled grasp is held by targets squeezed beyond the contact pose; starting
     # Eq. 6.1 from the measured pose would relax the grip on the first frame.
-    start = (
-        start_state.targets
-        if start_state.targets is not None
-        else spec.actuator_positions(start_state.positions)
-    )
+    start = start_state.targets if start_state.targets is not None else spec.actuator_positions(start_state.positions)
     planned = plan_frames(spec, plan.motions, plan.frames, start)
     schedule = _finger_schedule(plan.motions)
     settings = (adaptive or AdaptiveGrasping()) if plan.adaptive else None

@@ -55,9 +55,7 @@ class ActionGistFile(BaseModel):
                 if m.finger != finger:
                     raise ValueError(f"{where}.finger: {m.finger!r} under finger {finger!r}")
                 if m.start != frame or m.end < m.start:
-                    raise ValueError(
-                        f"{where}: frames {m.start}..{m.end}, expected to start at frame {frame}"
-                    )
+                    raise ValueError(f"{where}: frames {m.start}..{m.end}, expected to start at frame {frame}")
                 if m.end_time < m.start_time:
                     raise ValueError(f"{where}: end_time {m.end_time!r} before start_time {m.start_time!r}")
                 for f, t in ((m.start, m.start_time), (m.end, m.end_time)):

@@ -93,8 +93,7 @@ class GloveLayout(BaseModel):
             if chans is None:
                 continue
             out[finger] = tuple(
-                None if c is None else (index[c.sensor], c.sign)
-                for c in (chans.v1, chans.v2, chans.v3, chans.v4)
+                None if c is None else (index[c.sensor], c.sign) for c in (chans.v1, chans.v2, chans.v3, chans.v4)
             )
         return out
 

@@ -79,9 +79,14 @@ class BabblingEnv(gym.Env):
         if score.total > self._best:
             self._best, self._best_passed = score.total, score.passed
         info = {
-            "S_t": score.total, "S_a": score.achievement, "S_b": score.basic, "passed": score.passed,
-            "n_stages": score.n_stages, "frames": score.frames, "active": self.problem.active(score),
-        }  # fmt: skip
+            "S_t": score.total,
+            "S_a": score.achievement,
+            "S_b": score.basic,
+            "passed": score.passed,
+            "n_stages": score.n_stages,
+            "frames": score.frames,
+            "active": self.problem.active(score),
+        }
         terminated = score.total >= self.problem.max_score - 1e-9
         return self._obs(), float(score.total), terminated, self._steps >= self.max_trials, info
 

@@ -153,9 +153,7 @@ class HandInterface(_Closable, ABC):
             self._poll_watchdog()
             self._last_tactile = state.tactile
             last = self.safety.last_targets
-            return replace(
-                state, targets=None if last is None else last.copy(), watchdog=self._watchdog
-            )
+            return replace(state, targets=None if last is None else last.copy(), watchdog=self._watchdog)
 
     def command(self, targets: Mapping[str, float] | ArrayLike) -> np.ndarray:
         """Send actuator targets through the safety filter; return what was sent.

@@ -102,13 +102,23 @@ class Checkpoint(BaseModel):
 
     def identity(self) -> dict[str, Any]:
         """What makes the checkpoint's run that run (see :func:`check_same_run`)."""
-        return {"method": self.method, "incremental": self.incremental, "dimensions": len(self.lower),
-                **self.settings, **self.trial}  # fmt: skip
+        return {
+            "method": self.method,
+            "incremental": self.incremental,
+            "dimensions": len(self.lower),
+            **self.settings,
+            **self.trial,
+        }
 
 
 def _identity(opt: Optimizer, trial: dict[str, Any]) -> dict[str, Any]:
-    ident = {"method": opt.name, "incremental": opt.problem.incremental, "dimensions": opt.problem.dim,
-             **opt.settings, **trial}  # fmt: skip
+    ident = {
+        "method": opt.name,
+        "incremental": opt.problem.incremental,
+        "dimensions": opt.problem.dim,
+        **opt.settings,
+        **trial,
+    }
     return json.loads(json.dumps(ident))  # as a checkpoint reads it back (tuples become lists)
 
 
@@ -127,8 +137,7 @@ def check_run_folder(out: Path | str, *, resume: bool, force: bool, option: str 
     """
     out = Path(out)
     if resume and force:
-        raise ConfigError(f"{option} {str(out)!r}: --resume continues the run there, --force starts it over; "
-                          "give one")  # fmt: skip
+        raise ConfigError(f"{option} {str(out)!r}: --resume continues the run there, --force starts it over; give one")
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{option} {str(out)!r}: is a file, not a folder")
     present = [name for name in RUN_FILES if (out / name).exists()]
@@ -140,11 +149,15 @@ def check_run_folder(out: Path | str, *, resume: bool, force: bool, option: str 
                 f"{out / OLD_CHECKPOINT}: an older handio's pickled checkpoint, which is no longer read (loading a "
                 "pickle can run any code); start the run over with --force, or give another --out"
             )
-        raise ConfigError(f"{option} {str(out)!r}: no {CHECKPOINT} to resume from; leave out --resume to start a "
-                          f"run{' (with --force: the folder holds one)' if present else ''}")  # fmt: skip
+        raise ConfigError(
+            f"{option} {str(out)!r}: no {CHECKPOINT} to resume from; leave out --resume to start a "
+            f"run{' (with --force: the folder holds one)' if present else ''}"
+        )
     if present and not force:
-        raise ConfigError(f"{option} {str(out)!r}: holds a learning run ({', '.join(present)}); give --resume to "
-                          "continue it, --force to start it over, or another folder")  # fmt: skip
+        raise ConfigError(
+            f"{option} {str(out)!r}: holds a learning run ({', '.join(present)}); give --resume to "
+            "continue it, --force to start it over, or another folder"
+        )
 
 
 def remove_run_files(out: Path) -> None:
@@ -159,12 +172,22 @@ def checkpoint_data(state: RunState) -> dict[str, Any]:
     """
     opt, p = state.optimizer, state.optimizer.problem
     data = {
-        "format": FORMAT, "version": VERSION, "method": opt.name, "incremental": p.incremental,
-        "settings": opt.settings, "trial": state.trial, "lower": p.lower.tolist(), "upper": p.upper.tolist(),
-        "x0": p.x0.tolist(), "batches": len(state.log), "wall_s": state.wall_s,
-        "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
-        "versions": dict(state.versions), "optimizer": opt.state_dict(),
-    }  # fmt: skip
+        "format": FORMAT,
+        "version": VERSION,
+        "method": opt.name,
+        "incremental": p.incremental,
+        "settings": opt.settings,
+        "trial": state.trial,
+        "lower": p.lower.tolist(),
+        "upper": p.upper.tolist(),
+        "x0": p.x0.tolist(),
+        "batches": len(state.log),
+        "wall_s": state.wall_s,
+        "first_pass_trials": state.first_pass_trials,
+        "first_pass_wall_s": state.first_pass_wall_s,
+        "versions": dict(state.versions),
+        "optimizer": opt.state_dict(),
+    }
     return data
 
 
@@ -207,16 +230,24 @@ def check_same_run(saved: Checkpoint, asked: Optimizer, trial: dict[str, Any], p
     asked, or score its trials differently from the ones before.
     """
     old, new = saved.identity(), _identity(asked, trial)
-    differ = [f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked"
-              for k in dict.fromkeys([*new, *old]) if old.get(k, "(none)") != new.get(k, "(none)")]  # fmt: skip
+    differ = [
+        f"{k} {old.get(k, '(none)')!r} there, {new.get(k, '(none)')!r} asked"
+        for k in dict.fromkeys([*new, *old])
+        if old.get(k, "(none)") != new.get(k, "(none)")
+    ]
     if not differ:
         q = asked.problem
-        differ = [f"the parameters' {what} differ (another gist?)"
-                  for a, what in (("lower", "lower bounds"), ("upper", "upper bounds"), ("x0", "start values"))
-                  if not np.array_equal(np.array(getattr(saved, a)), getattr(q, a))]  # fmt: skip
+        differ = [
+            f"the parameters' {what} differ (another gist?)"
+            for a, what in (("lower", "lower bounds"), ("upper", "upper bounds"), ("x0", "start values"))
+            if not np.array_equal(np.array(getattr(saved, a)), getattr(q, a))
+        ]
     if differ:
-        raise ConfigError(f"{path}: the checkpoint is of another run: " + "; ".join(differ)
-                          + "; give another --out, or --force to start this folder over")  # fmt: skip
+        raise ConfigError(
+            f"{path}: the checkpoint is of another run: "
+            + "; ".join(differ)
+            + "; give another --out, or --force to start this folder over"
+        )
 
 
 def warn_other_software(saved: Checkpoint, path: Path) -> None:
@@ -226,8 +257,12 @@ def warn_other_software(saved: Checkpoint, path: Path) -> None:
     then, now = saved.versions, software_versions()
     differ = [f"{k} {then.get(k, '(none)')} there, {now[k]} here" for k in now if then.get(k) != now[k]]
     if differ:
-        warnings.warn(f"{path}: the run started under other software ({'; '.join(differ)}); it goes on, "
-                      "but not as it would have under the first", RuntimeWarning, stacklevel=3)  # fmt: skip
+        warnings.warn(
+            f"{path}: the run started under other software ({'; '.join(differ)}); it goes on, "
+            "but not as it would have under the first",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 def agreeing_log(out: Path, batches: int) -> tuple[bytes, list[dict[str, Any]]]:
@@ -249,10 +284,13 @@ def agreeing_log(out: Path, batches: int) -> tuple[bytes, list[dict[str, Any]]]:
         except (json.JSONDecodeError, UnicodeDecodeError):
             entry = None
         if not isinstance(entry, dict) or entry.get("batch") != n:
-            raise ConfigError(f"{path}: line {n} is not batch {n} of the run, which its checkpoint has "
-                              f"{batches} of; --force starts the run over")  # fmt: skip
+            raise ConfigError(
+                f"{path}: line {n} is not batch {n} of the run, which its checkpoint has "
+                f"{batches} of; --force starts the run over"
+            )
         entries.append(entry)
     if len(kept) < batches:
-        raise ConfigError(f"{path}: {len(kept)} batches, its checkpoint {batches}; the log was cut short, "
-                          "--force starts the run over")  # fmt: skip
+        raise ConfigError(
+            f"{path}: {len(kept)} batches, its checkpoint {batches}; the log was cut short, --force starts the run over"
+        )
     return b"".join(kept), entries

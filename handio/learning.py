@@ -169,12 +169,17 @@ def plan_from_params(
     grasping follows when ``settings.adaptive`` is on.
     """
     motions = tuple(
-        MotionCommand(finger=m.finger, start=m.start, delta=m.delta,  # type: ignore[arg-type]
-                      contact=wanted_contact(script, m.finger, m.start))
+        MotionCommand(
+            finger=m.finger,
+            start=m.start,
+            delta=m.delta,  # type: ignore[arg-type]
+            contact=wanted_contact(script, m.finger, m.start),
+        )
         for m in space.decode(x)
-    )  # fmt: skip
-    return TrialPlan(scene=scene, frames=settings.frames, rate_hz=settings.rate_hz,
-                     adaptive=settings.adaptive, motions=motions)  # fmt: skip
+    )
+    return TrialPlan(
+        scene=scene, frames=settings.frames, rate_hz=settings.rate_hz, adaptive=settings.adaptive, motions=motions
+    )
 
 
 _HANDS: dict[str, HandInterface] = {}
@@ -238,10 +243,12 @@ class TrialEvaluator:
             checker.update(frame_samples(states, world, n))
         check = checker.result()
         score = staged_score(
-            [r.passed for r in check.stages], [r.fraction for r in check.stages],
-            self.space.stage_dims().tolist(), frames=record.n_frames,
+            [r.passed for r in check.stages],
+            [r.fraction for r in check.stages],
+            self.space.stage_dims().tolist(),
+            frames=record.n_frames,
             closeness=[r.closeness for r in check.stages],
-        )  # fmt: skip
+        )
         return score, record
 
     def held_score(self, x: np.ndarray) -> float:
@@ -284,13 +291,21 @@ class LearningTask:
 
 
 TASKS: dict[str, LearningTask] = {
-    "cylinder_rotation": LearningTask("cylinder_rotation", "cylinder", "cylinder_rotation.yaml",
-                                      ("TH", "FF", "MF", "RF"), "screw_cap"),
-    "thin_cylinder_rotation": LearningTask("thin_cylinder_rotation", "thin_cylinder", "thin_cylinder_rotation.yaml",
-                                           ("TH", "FF", "MF", "RF"), "screw_cap"),
-    "star_prism_gaiting": LearningTask("star_prism_gaiting", "star_prism", "star_prism_gaiting.yaml",
-                                       ("TH", "FF", "MF", "RF", "LF"), "star_prism", frames=120),
-}  # fmt: skip
+    "cylinder_rotation": LearningTask(
+        "cylinder_rotation", "cylinder", "cylinder_rotation.yaml", ("TH", "FF", "MF", "RF"), "screw_cap"
+    ),
+    "thin_cylinder_rotation": LearningTask(
+        "thin_cylinder_rotation", "thin_cylinder", "thin_cylinder_rotation.yaml", ("TH", "FF", "MF", "RF"), "screw_cap"
+    ),
+    "star_prism_gaiting": LearningTask(
+        "star_prism_gaiting",
+        "star_prism",
+        "star_prism_gaiting.yaml",
+        ("TH", "FF", "MF", "RF", "LF"),
+        "star_prism",
+        frames=120,
+    ),
+}
 """The tasks of thesis §6.4: cylinder rotation from the screw-cap gist (Tab. 6.1), the thinner
 cylinder with the same gist (Fig. 6.14), star prism gaiting with all fingers (Fig. 6.21)."""
 
@@ -359,10 +374,21 @@ class LearningSetup:
             outside = np.flatnonzero((x0 < lo) | (x0 > up))
             if len(outside):
                 d = int(outside[0])
-                raise ConfigError(f"start plan: {s.names[d]} = {x0[d]:.4g} is outside its bounds "
-                                  f"[{lo[d]:.4g}, {up[d]:.4g}] ({len(outside)} parameters outside)")  # fmt: skip
-        return SearchProblem(lo, up, s.searchable, s.stage, s.is_time, x0, incremental=not conventional,
-                             max_score=s.dim + 1.0, learned_start=start is not None)  # fmt: skip
+                raise ConfigError(
+                    f"start plan: {s.names[d]} = {x0[d]:.4g} is outside its bounds "
+                    f"[{lo[d]:.4g}, {up[d]:.4g}] ({len(outside)} parameters outside)"
+                )
+        return SearchProblem(
+            lo,
+            up,
+            s.searchable,
+            s.stage,
+            s.is_time,
+            x0,
+            incremental=not conventional,
+            max_score=s.dim + 1.0,
+            learned_start=start is not None,
+        )
 
 
 def setup_task(
@@ -402,8 +428,13 @@ def setup_task(
     try:
         trial, window = trial_script(script or load_task(task.script), action)
         motions = select_motions(action, task.fingers, window)
-        space = build_parameter_space(motions, glove_map or load_glove_map(), robot_joints(hand.spec, start),
-                                      window, trial.ends[:-1].tolist() + [1.0])  # fmt: skip
+        space = build_parameter_space(
+            motions,
+            glove_map or load_glove_map(),
+            robot_joints(hand.spec, start),
+            window,
+            trial.ends[:-1].tolist() + [1.0],
+        )
     except ValueError as exc:
         raise ConfigError(f"task {task.name}: {exc}") from exc
     return LearningSetup(task, space, TrialEvaluator(space, trial, settings, task.scene))
@@ -455,8 +486,9 @@ def _resume(setup: LearningSetup, optimizer: Optimizer, out: Path) -> tuple[RunS
         optimizer.load_state(saved.optimizer)
     except ValueError as exc:
         raise ConfigError(f"{path}: not a learning checkpoint: {exc}") from None
-    state = RunState(optimizer, trial, entries, saved.wall_s, saved.first_pass_trials, saved.first_pass_wall_s,
-                     dict(saved.versions))  # fmt: skip
+    state = RunState(
+        optimizer, trial, entries, saved.wall_s, saved.first_pass_trials, saved.first_pass_wall_s, dict(saved.versions)
+    )
     return state, kept
 
 
@@ -549,15 +581,23 @@ def run_learning(
             if state.first_pass_trials is None and best.all_passed:
                 state.first_pass_trials, state.first_pass_wall_s = opt.trials, state.wall_s
             entry = {
-                "algo": opt.name, "batch": len(state.log) + 1, "iteration": opt.iteration,
-                "trials": opt.trials, "batch_size": len(xs), "wall_s": round(state.wall_s, 3),
+                "algo": opt.name,
+                "batch": len(state.log) + 1,
+                "iteration": opt.iteration,
+                "trials": opt.trials,
+                "batch_size": len(xs),
+                "wall_s": round(state.wall_s, 3),
                 "trials_per_s": len(xs) / took if took > 0 else float("inf"),
-                "best_total": best.total, "best_achievement": best.achievement, "best_passed": best.passed,
-                "n_stages": best.n_stages, "max_score": problem.max_score,
+                "best_total": best.total,
+                "best_achievement": best.achievement,
+                "best_passed": best.passed,
+                "n_stages": best.n_stages,
+                "max_score": problem.max_score,
                 "mean_total": float(np.mean([s.total for s in scores])),
                 "mean_achievement": float(np.mean([s.achievement for s in scores])),
-                "active_dims": int(problem.active(best).sum()), "workers": workers,
-            }  # fmt: skip
+                "active_dims": int(problem.active(best).sum()),
+                "workers": workers,
+            }
             state.log.append(entry)
             # The log first, then the checkpoint: a kill between them leaves the log ahead, which
             # a resume cuts back to the checkpoint (agreeing_log).
@@ -584,17 +624,26 @@ def write_result(setup: LearningSetup, state: RunState, out: Path, method: str |
         return
     ev = setup.evaluator
     plan = plan_from_params(setup.space, opt.best_x, ev.settings, ev.scene, ev.script)
-    header = (f"# Learned by handio learn {setup.task.name} ({method or opt.name}): S_t "
-              f"{opt.best_score.total:.3f} of {setup.space.dim + 1}\n")  # fmt: skip
+    header = (
+        f"# Learned by handio learn {setup.task.name} ({method or opt.name}): S_t "
+        f"{opt.best_score.total:.3f} of {setup.space.dim + 1}\n"
+    )
     atomic_write(out / "best_plan.yaml", header + yaml.safe_dump(plan.model_dump(mode="json"), sort_keys=False))
     result = {
-        "task": setup.task.name, "algo": opt.describe(), "trials": opt.trials, "wall_s": state.wall_s,
-        "d_m": setup.space.dim, "max_score": setup.space.dim + 1,
+        "task": setup.task.name,
+        "algo": opt.describe(),
+        "trials": opt.trials,
+        "wall_s": state.wall_s,
+        "d_m": setup.space.dim,
+        "max_score": setup.space.dim + 1,
         "best_score": asdict(opt.best_score),
-        "first_pass_trials": state.first_pass_trials, "first_pass_wall_s": state.first_pass_wall_s,
-        "names": list(setup.space.names), "best_x": opt.best_x.tolist(), "x0": setup.space.x0.tolist(),
+        "first_pass_trials": state.first_pass_trials,
+        "first_pass_wall_s": state.first_pass_wall_s,
+        "names": list(setup.space.names),
+        "best_x": opt.best_x.tolist(),
+        "x0": setup.space.x0.tolist(),
         "versions": software_versions(),
-    }  # fmt: skip
+    }
     atomic_write(out / "best.json", json.dumps(result, indent=1))
 
 

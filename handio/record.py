@@ -135,9 +135,7 @@ class McapRecorder:
         ConfigError: a bad ``chunk_interval`` or ``compression``.
     """
 
-    def __init__(
-        self, path: str | Path, *, chunk_interval: float = 0.25, compression: str = "zstd"
-    ) -> None:
+    def __init__(self, path: str | Path, *, chunk_interval: float = 0.25, compression: str = "zstd") -> None:
         from mcap.writer import CompressionType, Writer
 
         kinds = {
@@ -208,9 +206,7 @@ class McapRecorder:
                 topic=STATS_TOPIC, message_encoding="json", schema_id=self._schema(_STATS_SCHEMA)
             )
 
-    def write(
-        self, channel: int, host_time: float, message: dict[str, Any], sequence: int = 0
-    ) -> None:
+    def write(self, channel: int, host_time: float, message: dict[str, Any], sequence: int = 0) -> None:
         """Add one message stamped ``host_time`` (s since the epoch); flush a due chunk."""
         data = json.dumps(message, separators=(",", ":")).encode()
         stamp = _ns(host_time)
@@ -240,9 +236,7 @@ class McapRecorder:
             sequence=seq % (1 << 32),
         )
 
-    def write_tactile(
-        self, channel: int, host_time: float, readings: dict[str, TactileReading]
-    ) -> None:
+    def write_tactile(self, channel: int, host_time: float, readings: dict[str, TactileReading]) -> None:
         """Add one set of fingertip readings."""
         fingers = {
             name: {
@@ -370,9 +364,7 @@ def record(
     else:
         from handio.record_segments import SegmentedRecorder
 
-        recorder = SegmentedRecorder(
-            out, split, lambda path: McapRecorder(path, chunk_interval=chunk_interval)
-        )
+        recorder = SegmentedRecorder(out, split, lambda path: McapRecorder(path, chunk_interval=chunk_interval))
     warn = status if warn is None else warn
     failure: list[BaseException] = []
     tactile_count = [0]
@@ -422,9 +414,15 @@ def record(
             lost = int(stats.lost) if stats is not None else 0
             files = tuple(getattr(recorder, "paths", [Path(out)]))
             return RecordingSummary(
-                Path(out), records, lost, errors, tactile_count[0], time.monotonic() - start,
-                stalls, files,
-            )  # fmt: skip
+                Path(out),
+                records,
+                lost,
+                errors,
+                tactile_count[0],
+                time.monotonic() - start,
+                stalls,
+                files,
+            )
 
         def say(line: str) -> None:
             if warn is not None:

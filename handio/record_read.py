@@ -128,9 +128,7 @@ class McapRecording:
             ConfigError: the file has none.
         """
         if GLOVE_TOPIC not in self.streams:
-            raise ConfigError(
-                one_line(f"{self.path}: no {GLOVE_TOPIC!r} stream; streams: {sorted(self.streams)}")
-            )
+            raise ConfigError(one_line(f"{self.path}: no {GLOVE_TOPIC!r} stream; streams: {sorted(self.streams)}"))
         return self.streams[GLOVE_TOPIC]
 
 
@@ -157,9 +155,7 @@ def _records(path: Path, data: bytes) -> tuple[Iterator[Any], bool]:
     from mcap.stream_reader import StreamReader
 
     if not data.startswith(MCAP_MAGIC):
-        raise ConfigError(
-            f"{path}: not an MCAP file (it begins {short_repr(data[:8])}, not MCAP's magic bytes)"
-        )
+        raise ConfigError(f"{path}: not an MCAP file (it begins {short_repr(data[:8])}, not MCAP's magic bytes)")
     whole, complete = _whole_records(data)
     # The whole records only, closed by the end magic where a footer was found: what the
     # reader then cannot parse is corruption, not a file that ends early.
@@ -259,9 +255,7 @@ def _read_file(path: Path) -> tuple[dict[str, Any], dict[str, list[Any]], bool]:
     except ConfigError:
         raise
     except Exception as exc:  # noqa: BLE001 - zstd, lz4, struct, CRC, UTF-8: all mean corrupt
-        raise ConfigError(
-            one_line(f"{path}: corrupt MCAP file: {type(exc).__name__}: {exc}")
-        ) from None
+        raise ConfigError(one_line(f"{path}: corrupt MCAP file: {type(exc).__name__}: {exc}")) from None
     handio = {cid: c for cid, c in channels.items() if _is_handio(c)}
     if not channels and not complete:
         raise ConfigError(
@@ -291,9 +285,7 @@ def _validated(adapter: TypeAdapter[Any], msgs: list[Any], topic: str, path: Pat
     try:
         return adapter.validate_python(msgs)  # type: ignore[no-any-return]
     except ValidationError as exc:
-        raise ConfigError(
-            one_line(f"{path}: topic {topic!r}: message {format_validation_error(exc)}")
-        ) from None
+        raise ConfigError(one_line(f"{path}: topic {topic!r}: message {format_validation_error(exc)}")) from None
 
 
 def _check_times(host: np.ndarray, topic: str, path: Path) -> None:

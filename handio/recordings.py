@@ -122,8 +122,7 @@ def load_glove_recording(path: str | Path, layout: GloveLayout) -> GloveRecordin
     reader = RECORDING_READERS.get(path.suffix.lower())
     if reader is None:
         raise ConfigError(
-            f"{path}: unsupported recording format {path.suffix!r}; "
-            f"supported: {sorted(RECORDING_READERS)}"
+            f"{path}: unsupported recording format {path.suffix!r}; supported: {sorted(RECORDING_READERS)}"
         )
     return reader(path, layout)
 
@@ -213,7 +212,7 @@ def _parse_numbers(chunk: bytes, n_cols: int) -> np.ndarray | None:
 
 def _not_utf8(source: str, data: bytes, offset: int) -> ConfigError:
     # worded as handio.config.read_text words it, for every other text file
-    return ConfigError(f"{source}: not UTF-8 text (byte {offset}: {data[offset:offset + 1]!r})")
+    return ConfigError(f"{source}: not UTF-8 text (byte {offset}: {data[offset : offset + 1]!r})")
 
 
 def parse_glove_csv(text: str | bytes, layout: GloveLayout, source: str = "<csv>") -> GloveRecording:
@@ -301,8 +300,7 @@ def parse_glove_csv(text: str | bytes, layout: GloveLayout, source: str = "<csv>
     if steps.size:
         i = int(steps[0]) + 1
         raise ConfigError(
-            f"{source}: row {i + 2}, column 'time': {times[i]!r} does not increase "
-            f"(previous {times[i - 1]!r})"
+            f"{source}: row {i + 2}, column 'time': {times[i]!r} does not increase (previous {times[i - 1]!r})"
         )
     out_of_range = np.argwhere((raw < 0) | (raw > layout.raw_max))
     if out_of_range.size:
@@ -327,9 +325,7 @@ def _parse_rows(text: str, header: list[str], source: str, row0: int) -> np.ndar
             try:
                 data[i, j] = float(cell)
             except ValueError:
-                raise ConfigError(
-                    f"{source}: row {i + row0}, column {header[j]!r}: not a number: {cell!r}"
-                ) from None
+                raise ConfigError(f"{source}: row {i + row0}, column {header[j]!r}: not a number: {cell!r}") from None
     bad = np.argwhere(~np.isfinite(data))
     if bad.size:
         i, j = bad[0]

@@ -213,15 +213,16 @@ class SessionIdentity(BaseModel):
         import hashlib
 
         digest = hashlib.sha256(read_bytes(plan, "parameter file")).hexdigest()
-        return cls(plan=str(plan), plan_sha256=digest, hand=hand, task=task, parameters=parameters,
-                   settings=settings)  # fmt: skip
+        return cls(plan=str(plan), plan_sha256=digest, hand=hand, task=task, parameters=parameters, settings=settings)
 
     def differences(self, asked: SessionIdentity) -> list[str]:
         """What differs from ``asked``, one phrase each ("hand 'a' there, 'b' asked")."""
         out = []
         if self.plan_sha256 != asked.plan_sha256:
-            out.append(f"plan {self.plan!r} (sha256 {self.plan_sha256[:12]}) there, {asked.plan!r} "
-                       f"(sha256 {asked.plan_sha256[:12]}) asked")  # fmt: skip
+            out.append(
+                f"plan {self.plan!r} (sha256 {self.plan_sha256[:12]}) there, {asked.plan!r} "
+                f"(sha256 {asked.plan_sha256[:12]}) asked"
+            )
         for name in ("hand", "task", "parameters"):
             if getattr(self, name) != getattr(asked, name):
                 out.append(f"{name} {getattr(self, name)!r} there, {getattr(asked, name)!r} asked")
@@ -285,8 +286,10 @@ def _load_state(path: Path) -> tuple[SessionIdentity | None, HumanRewardLearner]
     """
     data = load_json(path, "session state")
     if isinstance(data, dict) and "format" not in data and "params" in data:
-        raise ConfigError(f"{path}: a session of an older handio, which did not record the plan, hand and task "
-                          "it refines; give another --session, or --force to start this one over")  # fmt: skip
+        raise ConfigError(
+            f"{path}: a session of an older handio, which did not record the plan, hand and task "
+            "it refines; give another --session, or --force to start this one over"
+        )
     try:
         state = RefineState.model_validate(data)
     except ValidationError as exc:
@@ -298,13 +301,16 @@ def _load_state(path: Path) -> tuple[SessionIdentity | None, HumanRewardLearner]
     d = len(learner.params)
     for name in ("lower", "upper", "min_width", "rewards", "best_params"):
         if len(getattr(learner, name)) != d:
-            raise ConfigError(f"{path}: not a refinement state: learner.{name} has {len(getattr(learner, name))} "
-                              f"values for {d} parameters")  # fmt: skip
+            raise ConfigError(
+                f"{path}: not a refinement state: learner.{name} has {len(getattr(learner, name))} "
+                f"values for {d} parameters"
+            )
     if any(not 0 <= s.index < d for s in learner.history):
         raise ConfigError(f"{path}: not a refinement state: a step of its history moves no parameter of {d}")
     if state.identity is not None and state.identity.parameters != d:
-        raise ConfigError(f"{path}: not a refinement state: {d} values for the {state.identity.parameters} "
-                          "parameters it names")  # fmt: skip
+        raise ConfigError(
+            f"{path}: not a refinement state: {d} values for the {state.identity.parameters} parameters it names"
+        )
     try:
         return state.identity, HumanRewardLearner.from_dict(learner.model_dump())
     except (ValueError, TypeError, KeyError) as exc:
@@ -312,8 +318,12 @@ def _load_state(path: Path) -> tuple[SessionIdentity | None, HumanRewardLearner]
 
 
 def _state_text(identity: SessionIdentity | None, learner: HumanRewardLearner) -> str:
-    data = {"format": "handio-refine-state", "version": 1,
-            "identity": None if identity is None else identity.model_dump(), "learner": learner.to_dict()}  # fmt: skip
+    data = {
+        "format": "handio-refine-state",
+        "version": 1,
+        "identity": None if identity is None else identity.model_dump(),
+        "learner": learner.to_dict(),
+    }
     return json.dumps(data, allow_nan=False)
 
 
@@ -380,16 +390,20 @@ def run_session(
         if identity is not None:
             differ = ["the saved state records no plan, hand or task"] if saved is None else saved.differences(identity)
             if differ:
-                raise ConfigError(f"{files.state}: the session refines another run: {'; '.join(differ)}; give "
-                                  "another --session, or --force to start this one over")  # fmt: skip
+                raise ConfigError(
+                    f"{files.state}: the session refines another run: {'; '.join(differ)}; give "
+                    "another --session, or --force to start this one over"
+                )
         identity = saved if identity is None else identity
         _cut_log(files.log, len(learner.history))
         out.write(f"resuming after {len(learner.history)} trials (score S = {learner.score:.1f})\n")
         teacher.baseline(run_trial(learner.params))
     else:
         if files.log.exists():  # the state is saved before the first trial is logged
-            raise ConfigError(f"{files.log}: a session log without its state ({files.state.name}); give another "
-                              "--session, or --force to start this one over")  # fmt: skip
+            raise ConfigError(
+                f"{files.log}: a session log without its state ({files.state.name}); give another "
+                "--session, or --force to start this one over"
+            )
         start = run_trial(learner.params)
         learner.score = learner.best_score = start.tactile
         teacher.baseline(start)

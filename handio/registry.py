@@ -171,9 +171,7 @@ def backend_class(scheme: str) -> type:
     if scheme not in backends:
         close = difflib.get_close_matches(scheme, backends, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise BackendNotAvailableError(
-            f"no backend {scheme!r}{hint} (available: {', '.join(backends) or 'none'})"
-        )
+        raise BackendNotAvailableError(f"no backend {scheme!r}{hint} (available: {', '.join(backends) or 'none'})")
     module_name, _, class_name = backends[scheme].partition(":")
     try:
         module = importlib.import_module(module_name)

@@ -163,9 +163,7 @@ class SafetyFilter:
         """``values`` as a float array in actuator order, or SafetyViolation naming the value."""
         return real_array(values, self.spec.actuator_names, what)
 
-    def _apply_force_ceiling(
-        self, safe: np.ndarray, tactile: Mapping[str, TactileReading]
-    ) -> np.ndarray:
+    def _apply_force_ceiling(self, safe: np.ndarray, tactile: Mapping[str, TactileReading]) -> np.ndarray:
         assert self.last_targets is not None
         closing = self.spec.actuator_closing
         for finger, reading in tactile.items():
@@ -242,8 +240,9 @@ def real_array(values: object, names: tuple[str, ...], what: str = "target") -> 
     if raw.dtype.kind in "iuf":
         array = raw.astype(float)
     else:  # object, complex, bool, string arrays: judge element by element
-        array = np.array([real_value(n, v.item() if isinstance(v, np.generic) else v, what)
-                          for n, v in zip(names, raw)], dtype=float)  # fmt: skip
+        array = np.array(
+            [real_value(n, v.item() if isinstance(v, np.generic) else v, what) for n, v in zip(names, raw)], dtype=float
+        )
     bad = ~np.isfinite(array)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])

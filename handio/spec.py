@@ -50,9 +50,7 @@ class JointSpec(BaseModel):
     @model_validator(mode="after")
     def _limits_ordered(self) -> JointSpec:
         if not self.lower < self.upper:
-            raise ValueError(
-                f"joint {self.name}: lower limit {self.lower} must be below upper {self.upper}"
-            )
+            raise ValueError(f"joint {self.name}: lower limit {self.lower} must be below upper {self.upper}")
         return self
 
 
@@ -150,9 +148,7 @@ class HandSpec(BaseModel):
         for i, act in enumerate(self.actuators):
             if act.name == bare:
                 return i
-        raise ConfigError(
-            f"actuator {name!r} is not on hand {self.name!r}; known: {list(self.actuator_names)}"
-        )
+        raise ConfigError(f"actuator {name!r} is not on hand {self.name!r}; known: {list(self.actuator_names)}")
 
     def joint_index(self, name: str) -> int:
         """Index of a joint in state arrays; accepts names with or without the prefix.
@@ -169,9 +165,7 @@ class HandSpec(BaseModel):
     def finger_actuators(self, finger: str) -> tuple[int, ...]:
         """Target-array indices of a finger's actuators (e.g. FF: J4, J3, J0)."""
         by_joint = {j.name: j.finger for j in self.joints}
-        return tuple(
-            i for i, a in enumerate(self.actuators) if by_joint[a.joints[0]] == finger
-        )
+        return tuple(i for i, a in enumerate(self.actuators) if by_joint[a.joints[0]] == finger)
 
     # -- limits ------------------------------------------------------------------------------
     @cached_property

@@ -239,9 +239,13 @@ class ReadyProcess:
 
         handio = str(Path(sys.executable).parent / "handio")  # the installed console script
         self.proc = subprocess.Popen(
-            [handio, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            [handio, *args],
+            cwd=cwd,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
             env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        )  # fmt: skip
+        )
         selector = selectors.DefaultSelector()
         selector.register(self.proc.stdout, selectors.EVENT_READ)
         if not selector.select(timeout):

@@ -116,17 +116,11 @@ def save_trial(
         "state.velocities": np.array([s.velocities for s in states]),
         "state.efforts": np.array([s.efforts for s in states]),
         "state.level": np.array(
-            [
-                [s.tactile[f].level if f in s.tactile else -1 for f in tactile_fingers]
-                for s in states
-            ],
+            [[s.tactile[f].level if f in s.tactile else -1 for f in tactile_fingers] for s in states],
             dtype=int,
         ).reshape(len(states), len(tactile_fingers)),
         "state.pressure": np.array(
-            [
-                [s.tactile[f].pressure if f in s.tactile else np.nan for f in tactile_fingers]
-                for s in states
-            ],
+            [[s.tactile[f].pressure if f in s.tactile else np.nan for f in tactile_fingers] for s in states],
             dtype=float,
         ).reshape(len(states), len(tactile_fingers)),
         "state.targets": np.array(
@@ -143,12 +137,10 @@ def save_trial(
         "world.force": np.array(
             [[w.contact_forces.get(f, np.nan) for f in world_fingers] for w in record.world]
         ).reshape(len(record.world), len(world_fingers)),
-        "world.angle": np.array(
-            [np.nan if w.object_angle is None else w.object_angle for w in record.world]
+        "world.angle": np.array([np.nan if w.object_angle is None else w.object_angle for w in record.world]),
+        "world.gap": np.array([[w.fingertip_gaps.get(f, np.nan) for f in gap_fingers] for w in record.world]).reshape(
+            len(record.world), len(gap_fingers)
         ),
-        "world.gap": np.array(
-            [[w.fingertip_gaps.get(f, np.nan) for f in gap_fingers] for w in record.world]
-        ).reshape(len(record.world), len(gap_fingers)),
     }
     header = {
         "format": TRIAL_FORMAT,
@@ -198,9 +190,7 @@ def load_trial(path: str | Path) -> SavedTrial:
     angle = array(data, "world.angle", path, (n_world,))
     gaps = data.get("world.gap", np.zeros((n_world, 0)))
     if gaps.shape != (n_world, len(gf)):
-        raise ConfigError(
-            f"{path}: array 'world.gap' has shape {gaps.shape}, expected {n_world}x{len(gf)}"
-        )
+        raise ConfigError(f"{path}: array 'world.gap' has shape {gaps.shape}, expected {n_world}x{len(gf)}")
     header_lists: dict[str, Sequence[Any]] = {
         "watchdog": h.watchdog,
         "flags": h.flags,
@@ -209,9 +199,7 @@ def load_trial(path: str | Path) -> SavedTrial:
     }
     for name, items in header_lists.items():
         if len(items) != n_states:
-            raise ConfigError(
-                f"{path}: header {name!r} has {len(items)} entries for {n_states} states"
-            )
+            raise ConfigError(f"{path}: header {name!r} has {len(items)} entries for {n_states} states")
     expected_states = n + int(h.has_start_state)
     if n_states != expected_states or n_world not in (0, n):
         raise ConfigError(
@@ -223,9 +211,7 @@ def load_trial(path: str | Path) -> SavedTrial:
     states = []
     for i in range(n_states):
         tactile = {
-            f: TactileReading(int(level[i, k]), float(pressure[i, k]))
-            for k, f in enumerate(tf)
-            if level[i, k] >= 0
+            f: TactileReading(int(level[i, k]), float(pressure[i, k])) for k, f in enumerate(tf) if level[i, k] >= 0
         }
         targets = targets_all[i] if targets_all.size else None
         states.append(
@@ -247,13 +233,9 @@ def load_trial(path: str | Path) -> SavedTrial:
             time=float(t),
             object_position=position[i],
             object_quaternion=quaternion[i],
-            contact_forces={
-                f: float(force[i, k]) for k, f in enumerate(wf) if not np.isnan(force[i, k])
-            },
+            contact_forces={f: float(force[i, k]) for k, f in enumerate(wf) if not np.isnan(force[i, k])},
             object_angle=None if np.isnan(angle[i]) else float(angle[i]),
-            fingertip_gaps={
-                f: float(gaps[i, k]) for k, f in enumerate(gf) if not np.isnan(gaps[i, k])
-            },
+            fingertip_gaps={f: float(gaps[i, k]) for k, f in enumerate(gf) if not np.isnan(gaps[i, k])},
         )
         for i, t in enumerate(data["world.time"])
     ]
@@ -327,9 +309,7 @@ def trial_samples(record: TrialRecord, n_frames: int | None = None, **kwargs: An
 
     Keyword arguments go to :func:`frame_samples`.
     """
-    return frame_samples(
-        record.states, record.world, record.n_frames if n_frames is None else n_frames, **kwargs
-    )
+    return frame_samples(record.states, record.world, record.n_frames if n_frames is None else n_frames, **kwargs)
 
 
 class TrialMonitor:
@@ -348,9 +328,7 @@ class TrialMonitor:
         **kwargs: passed to :func:`frame_samples` (``axis``, ``sensor``).
     """
 
-    def __init__(
-        self, gist: StateActionGist, n_frames: int, stop_at_failure: bool = True, **kwargs: Any
-    ) -> None:
+    def __init__(self, gist: StateActionGist, n_frames: int, stop_at_failure: bool = True, **kwargs: Any) -> None:
         self.checker = StageChecker(gist, stop_at_failure)
         self.n_frames = n_frames
         self._kwargs = kwargs
@@ -404,9 +382,7 @@ def save_state_recording(path: str | Path, recording: StateRecording) -> Path:
     arrays["tactile.times"] = recording.tactile_times
     header = {
         "format": STATE_FORMAT,
-        "streams": [
-            {"name": n, "sensor": s.sensor, "kind": s.kind} for n, s in recording.streams.items()
-        ],
+        "streams": [{"name": n, "sensor": s.sensor, "kind": s.kind} for n, s in recording.streams.items()],
         "tactile": sorted(recording.tactile),
         "tactile_sensor": recording.tactile_sensor,
         "meta": recording.meta,
@@ -431,16 +407,13 @@ def load_state_recording(path: str | Path) -> StateRecording:
         values = data.get(f"stream{k}.values")
         if values is None or values.ndim not in (1, 2) or len(values) != len(times):
             raise ConfigError(
-                f"{path}: stream {entry.name!r}: array 'stream{k}.values' is missing or not "
-                "one row per time"
+                f"{path}: stream {entry.name!r}: array 'stream{k}.values' is missing or not one row per time"
             )
         try:
             streams[entry.name] = Stream(times, values, entry.sensor, entry.kind)
         except ValueError as exc:
             raise ConfigError(one_line(f"{path}: stream {entry.name!r}: {exc}")) from None
-    tactile_times = finite_times(
-        array(data, "tactile.times", path, (None,)), "tactile.times", path
-    )
+    tactile_times = finite_times(array(data, "tactile.times", path, (None,)), "tactile.times", path)
     tactile = {f: array(data, f"tactile.{f}", path, (len(tactile_times), None)) for f in h.tactile}
     if tactile and np.any(np.diff(tactile_times) <= 0):
         raise ConfigError(f"{path}: tactile.times does not increase")
@@ -455,15 +428,16 @@ TRIAL_SIGNALS: dict[str, str] = {
     "object.position": "position",
     "object.rotation": "rotation",
     "object.tilt": "angle",
-    **{f"{prefix}.{f}": kind for prefix, kind in (("force", "force"), ("contact", "contact"),
-       ("gap", "distance"), ("level", "level")) for f in FINGERS},
-}  # fmt: skip
+    **{
+        f"{prefix}.{f}": kind
+        for prefix, kind in (("force", "force"), ("contact", "contact"), ("gap", "distance"), ("level", "level"))
+        for f in FINGERS
+    },
+}
 """The signals a trial has (the table of the module docstring), name -> kind."""
 
 
-def load_task(
-    name_or_path: str | Path, *, signals: Mapping[str, str] | None = TRIAL_SIGNALS
-) -> StateActionGist:
+def load_task(name_or_path: str | Path, *, signals: Mapping[str, str] | None = TRIAL_SIGNALS) -> StateActionGist:
     """Load a state-action gist: a built-in task name (``cylinder_rotation``) or a file.
 
     A task is checked against trials, so a criterion on a signal no trial has (a typo such as
@@ -483,9 +457,7 @@ def load_task(
     if p.suffix in (".yaml", ".yml", ".json") and (p.is_absolute() or p.exists()):
         path = config_path(text)
     else:
-        path = config_path(
-            "tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml"
-        )
+        path = config_path("tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml")
     context = None if signals is None else {"signals": dict(signals)}
     return load_model(StateActionGist, path, context=context)
 
@@ -502,8 +474,6 @@ def save_gist(path: str | Path, gist: StateActionGist) -> Path:
     elif path.suffix == ".json":
         text = gist.to_json()
     else:
-        raise ConfigError(
-            f"{path}: unknown script format {path.suffix!r}; use .yaml, .yml or .json"
-        )
+        raise ConfigError(f"{path}: unknown script format {path.suffix!r}; use .yaml, .yml or .json")
     atomic_write(path, text.encode("utf-8"))
     return path

@@ -249,9 +249,15 @@ def render_video(
 
     path = check_output(out, "--video")
     request = {
-        "scene": scene, "plan": str(plan_path), "out": str(path), "seed": seed,
-        "adaptive": adaptive, "fps": fps, "width": width, "height": height,
-    }  # fmt: skip
+        "scene": scene,
+        "plan": str(plan_path),
+        "out": str(path),
+        "seed": seed,
+        "adaptive": adaptive,
+        "fps": fps,
+        "width": width,
+        "height": height,
+    }
     reasons = []
     for gl in GL_BACKENDS:
         env = {**os.environ, "MUJOCO_GL": gl, "PYOPENGL_PLATFORM": gl}
@@ -259,8 +265,11 @@ def render_video(
             # -I: not the current folder on sys.path (a source checkout there would shadow the
             # installed package and its configs)
             [sys.executable, "-I", "-m", "handio.view", json.dumps(request)],
-            env=env, capture_output=True, text=True, timeout=timeout,
-        )  # fmt: skip
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
         last = (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
         if proc.returncode == 0:
             return {**json.loads(proc.stdout.strip().splitlines()[-1]), "gl": gl}
@@ -342,14 +351,16 @@ def _render_child(request: dict[str, Any]) -> int:
 def add_view_options(parser: argparse.ArgumentParser, *, video: bool = True) -> None:
     """Add ``--view`` (and ``--video FILE``) to a subcommand's parser."""
     parser.add_argument(
-        "--view", action="store_true",
+        "--view",
+        action="store_true",
         help="open MuJoCo's interactive viewer (needs a display; exits 3 without one)",
-    )  # fmt: skip
+    )
     if video:
         parser.add_argument(
-            "--video", metavar="MP4",
+            "--video",
+            metavar="MP4",
             help="render the trial offscreen to an MP4 (EGL or OSMesa; needs handio[video])",
-        )  # fmt: skip
+        )
 
 
 def sim_view_or_video(args: argparse.Namespace) -> int | None:

@@ -37,10 +37,7 @@ def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
 
 def test_sim_plays_a_parameter_file_and_plots(tmp_path):
     plan = tmp_path / "open.yaml"
-    plan.write_text(
-        "frames: 20\nrate_hz: 20\nmotions:\n"
-        "  - {finger: FF, start: 0.0, delta: {FFJ3: -0.3}}\n"
-    )
+    plan.write_text("frames: 20\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: -0.3}}\n")
     result = run("sim", "cylinder", "--play", str(plan), "--plot", "trial.png", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert "frames streamed: 20" in result.stdout
@@ -75,8 +72,7 @@ def test_hands_lists_the_built_in_backends_as_usable(tmp_path, backend):
 
 def _start(args, cwd):
     """Start a handio service and return (process, its 'ready ...' line)."""
-    proc = subprocess.Popen([str(HANDIO), *args], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([str(HANDIO), *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
     assert line.startswith("ready"), (line, proc.poll())
     return proc, line
@@ -88,8 +84,10 @@ def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
     procs = [server]
     try:
         port = ready.split(":")[-1].strip()
-        hand, _ = _start(["virtual-hand", "--interface", "socketcand", "--host", "127.0.0.1",
-                          "--port", port, "--channel", "can0"], tmp_path)
+        hand, _ = _start(
+            ["virtual-hand", "--interface", "socketcand", "--host", "127.0.0.1", "--port", port, "--channel", "can0"],
+            tmp_path,
+        )
         procs.append(hand)
         plan = tmp_path / "p.yaml"
         plan.write_text("frames: 10\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: 0.4}}\n")

@@ -14,17 +14,20 @@ def test_integers_are_plain_ascii_digits(text):
         positive_int()(text)
 
 
-@pytest.mark.parametrize(("factory", "text", "why"), [
-    (positive_int, "0", "must be >= 1"),
-    (positive_int, "-5", "must be >= 1"),
-    (positive_float, "0", "must be > 0"),
-    (positive_float, "nan", "finite"),
-    (positive_float, "inf", "finite"),
-    (positive_float, "-1e-300", "must be > 0"),
-    (fraction, "5", "must be <= 1"),
-    (port, "70000", "must be <= 65535"),
-    (port, "-1", "must be >= 0"),
-])
+@pytest.mark.parametrize(
+    ("factory", "text", "why"),
+    [
+        (positive_int, "0", "must be >= 1"),
+        (positive_int, "-5", "must be >= 1"),
+        (positive_float, "0", "must be > 0"),
+        (positive_float, "nan", "finite"),
+        (positive_float, "inf", "finite"),
+        (positive_float, "-1e-300", "must be > 0"),
+        (fraction, "5", "must be <= 1"),
+        (port, "70000", "must be <= 65535"),
+        (port, "-1", "must be >= 0"),
+    ],
+)
 def test_bad_values_name_the_bound_and_quote_the_value(factory, text, why):
     with pytest.raises(argparse.ArgumentTypeError, match=why) as info:
         factory()(text)

@@ -49,8 +49,11 @@ PLAN = TrialPlan(
 )
 
 
-@pytest.mark.parametrize("make", [FakeHand, sim_clock_fake, lambda: open_hand("mujoco://tea_caddy")],
-                         ids=["wall-clock fake", "sim-clock fake", "mujoco"])
+@pytest.mark.parametrize(
+    "make",
+    [FakeHand, sim_clock_fake, lambda: open_hand("mujoco://tea_caddy")],
+    ids=["wall-clock fake", "sim-clock fake", "mujoco"],
+)
 def test_the_same_controller_code_drives_every_backend(make):
     with make() as hand:
         record = stream_trial(hand, PLAN, observer=hand if hasattr(hand, "observe") else None)
@@ -106,8 +109,9 @@ class TouchingFake(FakeHand):
 
 @pytest.mark.parametrize("level, wanted, direction", [(0, True, +1), (5, True, -1), (2, False, -1), (2, True, 0)])
 def test_adaptive_grasping_follows_the_three_rules(level, wanted, direction):
-    plan = TrialPlan(frames=10, adaptive=True,
-                     motions=(MotionCommand(finger="FF", start=0.0, delta={}, contact=wanted),))
+    plan = TrialPlan(
+        frames=10, adaptive=True, motions=(MotionCommand(finger="FF", start=0.0, delta={}, contact=wanted),)
+    )
     hand = TouchingFake.simulated(0.002)
     hand.level = level
     with hand:

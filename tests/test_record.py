@@ -54,10 +54,7 @@ class FakeTactile(TactileInterface):
             raise DeviceTimeout("fake tactile: nothing yet")
         time.sleep(max(0.0, delay))
         touch = int(time.time()) % 2
-        return {
-            f: TactileReading(level=touch if f == "FF" else 0, pressure=0.5 * touch)
-            for f in ("TH", "FF")
-        }
+        return {f: TactileReading(level=touch if f == "FF" else 0, pressure=0.5 * touch) for f in ("TH", "FF")}
 
 
 register_backend("fake-tactile", f"{__name__}:FakeTactile")
@@ -67,9 +64,7 @@ def contiguous_tail(sent: list[tuple[int, ...]], recorded: np.ndarray) -> tuple[
     """(first, last) index of the recorded rows in the emulator's log, checked contiguous."""
     rows = [tuple(int(v) for v in r) for r in recorded]
     first = sent.index(rows[0])
-    assert sent[first : first + len(rows)] == rows, (
-        "recorded records are not the sent ones in order"
-    )
+    assert sent[first : first + len(rows)] == rows, "recorded records are not the sent ones in order"
     return first, first + len(rows) - 1
 
 
@@ -94,8 +89,11 @@ def test_record_in_process_loses_nothing(tmp_path):
     assert np.allclose(np.diff(glove.device_times), 0.01, atol=1e-4)
     assert glove.metadata["raw_bits"] == "8" and glove.columns[0] == "G_ThumbRotate"
     assert "/tactile/0" in rec.streams and rec.streams["/tactile/0"].columns == (
-        "FF.level", "FF.pressure", "TH.level", "TH.pressure",
-    )  # fmt: skip
+        "FF.level",
+        "FF.pressure",
+        "TH.level",
+        "TH.pressure",
+    )
     line = status.getvalue().rsplit("\r", 1)[-1]
     assert "Hz | records" in line and "lost 0" in line and "elapsed" in line
 
@@ -171,9 +169,7 @@ def test_resample_onto_one_time_base_keeps_original_stamps(tmp_path):
     src = table.source_times["/tactile/0"]
     assert np.all(src <= base + 1e-9) and np.all(base - src < 1 / 30 + 1e-9)
     held = resample(read_mcap(path), rate=20, method="previous")
-    assert np.all(
-        held.values[:, cols["/glove/raw/a"]] == np.floor(held.values[:, cols["/glove/raw/a"]])
-    )
+    assert np.all(held.values[:, cols["/glove/raw/a"]] == np.floor(held.values[:, cols["/glove/raw/a"]]))
 
 
 def test_export_csv_and_cli(tmp_path):
@@ -186,8 +182,10 @@ def test_export_csv_and_cli(tmp_path):
     cli = tmp_path / "cli.csv"
     proc = subprocess.run(
         [HANDIO, "export", str(path), "--out", str(cli)],
-        capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 0, proc.stderr
     assert len(list(csv.reader(cli.open()))) == 1 + 100  # default: the glove's 100 Hz over 0.998 s
 

@@ -197,10 +197,20 @@ def test_record_cli_exits_3_after_a_stall(tmp_path):
     out = tmp_path / "cli.mcap"
     with GloveEmulator() as emu:
         proc = subprocess.Popen(
-            [HANDIO, "record", "--glove", f"cyberglove://{emu.port}?rate=50", "--out", str(out),
-             "--duration", "4", "--quiet"],
-            stderr=subprocess.PIPE, text=True,
-        )  # fmt: skip
+            [
+                HANDIO,
+                "record",
+                "--glove",
+                f"cyberglove://{emu.port}?rate=50",
+                "--out",
+                str(out),
+                "--duration",
+                "4",
+                "--quiet",
+            ],
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         eventually(lambda: emu.sent_count > 25, timeout=60)
         emu.set_state("silence")  # switched off for the rest of the 4 s
         _, err = proc.communicate(timeout=60)
@@ -212,8 +222,10 @@ def test_the_emulator_stops_on_sigterm_with_its_summary_and_removes_its_link(tmp
     link = tmp_path / "glove"
     proc = subprocess.Popen(
         [HANDIO, "glove-emulator", "--stream-at-open", "--link", str(link)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     assert proc.stdout.readline().strip() == str(link)
     assert link.is_symlink()
     proc.send_signal(signal.SIGTERM)
@@ -229,7 +241,9 @@ def test_a_split_recording_refuses_the_name_of_an_earlier_one(tmp_path):
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     done = subprocess.run(
         [HANDIO, "record", "--glove", "cyberglove:///dev/null", "--out", str(out), "--split", "1s"],
-        capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert done.returncode == 2 and "s.000.mcap exists" in done.stderr, done.stderr
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before

@@ -27,9 +27,7 @@ def test_random_huge_and_nan_targets_never_leave_the_limits(sequence, mode):
         try:
             sent = safety.filter(wanted, now=0.05 * k)
         except SafetyViolation:
-            assert (not np.isfinite(wanted).all()) or (
-                mode == "reject" and not within_limits(wanted)
-            )
+            assert (not np.isfinite(wanted).all()) or (mode == "reject" and not within_limits(wanted))
             continue
         assert np.isfinite(wanted).all()
         assert within_limits(sent)

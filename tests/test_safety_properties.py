@@ -116,17 +116,27 @@ def hand_specs(draw: st.DrawFn) -> HandSpec | None:
     joints = []
     for i in range(n):
         a, b = draw(raw_number(JointSpec, "lower")), draw(raw_number(JointSpec, "upper"))
-        joints.append({
-            "name": f"J{i}", "finger": draw(st.sampled_from(["TH", "FF", "WR"])), "lower": min(a, b),
-            "upper": max(a, b), "effort": 1.0, "max_velocity": draw(raw_number(JointSpec, "max_velocity")),
-        })  # fmt: skip
+        joints.append(
+            {
+                "name": f"J{i}",
+                "finger": draw(st.sampled_from(["TH", "FF", "WR"])),
+                "lower": min(a, b),
+                "upper": max(a, b),
+                "effort": 1.0,
+                "max_velocity": draw(raw_number(JointSpec, "max_velocity")),
+            }
+        )
     coupled = n >= 2 and draw(st.booleans())
     groups = [["J0", "J1"]] + [[f"J{i}"] for i in range(2, n)] if coupled else [[f"J{i}"] for i in range(n)]
     actuators = [{"name": "A" + "".join(g), "joints": g, "closing": draw(st.sampled_from([-1, 0, 1]))} for g in groups]
     raw = {
-        "name": "random", "side": "right", "prefix": "x_", "joints": joints, "actuators": actuators,
+        "name": "random",
+        "side": "right",
+        "prefix": "x_",
+        "joints": joints,
+        "actuators": actuators,
         "fingers": [{"name": "TH", "tip": "thdistal"}, {"name": "FF", "tip": "ffdistal"}, {"name": "WR", "tip": None}],
-    }  # fmt: skip
+    }
     sound = all(in_bounds(JointSpec, j) and j["lower"] < j["upper"] for j in joints)
     try:
         spec = HandSpec.model_validate(raw)

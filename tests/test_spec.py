@@ -8,10 +8,18 @@ from handio.spec import HandSpec, load_hand_spec
 
 # PROTOCOLS.md Part 1 section 2, degrees.
 SHADOW_LIMITS_DEG = {
-    "WRJ2": (-30, 10), "WRJ1": (-40, 28),
-    "FFJ4": (-20, 20), "FFJ3": (-15, 90), "FFJ2": (0, 90), "FFJ1": (0, 90),
-    "LFJ5": (0, 45), "THJ5": (-60, 60), "THJ4": (0, 70), "THJ3": (-12, 12),
-    "THJ2": (-40, 40), "THJ1": (-15, 90),
+    "WRJ2": (-30, 10),
+    "WRJ1": (-40, 28),
+    "FFJ4": (-20, 20),
+    "FFJ3": (-15, 90),
+    "FFJ2": (0, 90),
+    "FFJ1": (0, 90),
+    "LFJ5": (0, 45),
+    "THJ5": (-60, 60),
+    "THJ4": (0, 70),
+    "THJ3": (-12, 12),
+    "THJ2": (-40, 40),
+    "THJ1": (-15, 90),
 }
 
 
@@ -25,7 +33,13 @@ def test_shadow_e_has_24_joints_20_actuators_in_menagerie_order(spec):
     assert spec.joint_names[0] == "rh_WRJ2" and spec.joint_names[-1] == "rh_THJ1"
     assert spec.joint_names[2:6] == ("rh_FFJ4", "rh_FFJ3", "rh_FFJ2", "rh_FFJ1")
     assert spec.actuator_names[:7] == (
-        "rh_WRJ2", "rh_WRJ1", "rh_THJ5", "rh_THJ4", "rh_THJ3", "rh_THJ2", "rh_THJ1",
+        "rh_WRJ2",
+        "rh_WRJ1",
+        "rh_THJ5",
+        "rh_THJ4",
+        "rh_THJ3",
+        "rh_THJ2",
+        "rh_THJ1",
     )
     assert spec.finger_names == ("TH", "FF", "MF", "RF", "LF")
 

@@ -37,8 +37,9 @@ def test_a_dropped_rod_fails_the_first_stage_with_its_fraction(tmp_path):
         MotionCommand(finger=f, start=0.0, delta={k: v for k, v in opening.items() if k.startswith(f)})
         for f in ("FF", "MF", "RF")
     )
-    plan = TrialPlan(frames=60, rate_hz=20.0, motions=motions + (
-        MotionCommand(finger="TH", start=0.0, delta={"THJ4": -0.6}),))
+    plan = TrialPlan(
+        frames=60, rate_hz=20.0, motions=motions + (MotionCommand(finger="TH", start=0.0, delta={"THJ4": -0.6}),)
+    )
     trial, saved = record(plan, tmp_path)
     check = check_trial(TASK, trial_samples(trial, plan.frames))
     assert check.first_failed_stage == 0 and not check.passed

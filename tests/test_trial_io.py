@@ -127,11 +127,7 @@ def test_task_files_load_and_round_trip(name, tmp_path):
 def test_cylinder_task_is_tab_6_1():
     task = load_task("cylinder_rotation")
     kinds = [[c.kind for c in s.criteria] for s in task.stages]
-    assert (
-        kinds[1].count("contact") == 4
-        and "rotation" in kinds[1]
-        and "rotation" not in kinds[0] + kinds[2]
-    )
+    assert kinds[1].count("contact") == 4 and "rotation" in kinds[1] and "rotation" not in kinds[0] + kinds[2]
     assert task.stages[1].criteria[-1].min_angle_deg == 90
     assert all(s.criteria[0].radius == 0.05 for s in task.stages)
 
@@ -168,9 +164,7 @@ def _cli(*argv):
 
 def test_cli_state_extracts_a_script_from_a_recording(tmp_path, capsys):
     demo = star_prism_tactile(np.random.default_rng(0))
-    action = extract_action_gist(
-        demo.glove.raw, demo.glove.times, load_glove_layout("cyberglove_22").channel_map()
-    )
+    action = extract_action_gist(demo.glove.raw, demo.glove.times, load_glove_layout("cyberglove_22").channel_map())
     (tmp_path / "gist.json").write_text(action.to_json())
     save_state_recording(tmp_path / "rec.npz", StateRecording({}, demo.times, demo.arrays))
     assert load_state_recording(tmp_path / "rec.npz").tactile.keys() == demo.arrays.keys()
@@ -249,9 +243,7 @@ def test_mujoco_cylinder_trials_against_tab_6_1(cylinder_trials, tmp_path, capsy
         == 1  # the check ran; the trial fails its task
     )
     report = json.loads((tmp_path / "r.json").read_text())
-    assert report["first_failed_stage"] == 0 and report["achievement"] == pytest.approx(
-        drop.achievement
-    )
+    assert report["first_failed_stage"] == 0 and report["achievement"] == pytest.approx(drop.achievement)
     assert "first failed stage: 0" in capsys.readouterr().out
 
 

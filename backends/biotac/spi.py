@@ -162,9 +162,7 @@ class BiotacValues:
         return np.concatenate(([pac_last, self.pdc, self.tac, self.tdc], self.electrodes)).astype(float)
 
 
-def decode_frame(
-    words: Sequence[bytes], electrodes: int = 19, previous: BiotacValues | None = None
-) -> BiotacValues:
+def decode_frame(words: Sequence[bytes], electrodes: int = 19, previous: BiotacValues | None = None) -> BiotacValues:
     """Decode one sampling frame (the words of one BioTac, in :func:`sampling_frame` order).
 
     A bad word (parity failure or error word) is skipped and its channel keeps the value from

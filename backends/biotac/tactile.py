@@ -174,9 +174,7 @@ class SpiBiotacSource:
 
     def __init__(self, transport: SpiTransport, fingers: Sequence[str], electrodes: int = 19) -> None:
         if len(fingers) != transport.n_sensors:
-            raise ConfigError(
-                f"fingers: {len(fingers)} names {list(fingers)!r} for {transport.n_sensors} BioTacs"
-            )
+            raise ConfigError(f"fingers: {len(fingers)} names {list(fingers)!r} for {transport.n_sensors} BioTacs")
         self.transport = transport
         self.fingers = tuple(fingers)
         self.electrodes = electrodes

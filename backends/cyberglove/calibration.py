@@ -80,9 +80,7 @@ class GloveCalibration:
         for i, entry in enumerate(entries):
             where = f"{source}: cyberglove_calibration[{i}]"
             if not (isinstance(entry, list) and len(entry) == 2 and isinstance(entry[0], str)):
-                raise ConfigError(
-                    f"{where}: expected [sensor name, [[raw, degrees], ...]], got {entry!r}"
-                )
+                raise ConfigError(f"{where}: expected [sensor name, [[raw, degrees], ...]], got {entry!r}")
             name, points = entry
             if name in seen:
                 raise ConfigError(f"{where}: sensor {name!r} calibrated twice")
@@ -92,9 +90,7 @@ class GloveCalibration:
             except (TypeError, ValueError):
                 raise ConfigError(f"{where} ({name}): points {points!r} are not numbers") from None
             if table.ndim != 2 or table.shape[1] != 2 or table.shape[0] < 2:
-                raise ConfigError(
-                    f"{where} ({name}): need >= 2 [raw, degrees] points, got {points!r}"
-                )
+                raise ConfigError(f"{where} ({name}): need >= 2 [raw, degrees] points, got {points!r}")
             if not np.all(np.isfinite(table)):
                 raise ConfigError(f"{where} ({name}): points {points!r} are not all finite")
             table = table[np.argsort(table[:, 0], kind="stable")]
@@ -122,9 +118,7 @@ class GloveCalibration:
         if missing:
             raise ConfigError(f"{self.source}: no calibration for sensor(s) {missing}")
 
-    def to_radians(
-        self, raw: np.ndarray, sensor_names: tuple[str, ...] | list[str], raw_bits: int = 8
-    ) -> np.ndarray:
+    def to_radians(self, raw: np.ndarray, sensor_names: tuple[str, ...] | list[str], raw_bits: int = 8) -> np.ndarray:
         """Calibrated angles, rad, of raw counts.
 
         Args:
@@ -140,9 +134,7 @@ class GloveCalibration:
             raise ConfigError(f"raw_bits: {raw_bits!r}; expected 8 or 12")
         values = np.asarray(raw, dtype=float)
         if values.shape[-1] != len(sensor_names):
-            raise ConfigError(
-                f"raw has {values.shape[-1]} columns, sensor_names has {len(sensor_names)}"
-            )
+            raise ConfigError(f"raw has {values.shape[-1]} columns, sensor_names has {len(sensor_names)}")
         self.check(sensor_names)
         normalised = (values - 1.0) / _SPAN[raw_bits]
         out = np.empty_like(normalised)

@@ -54,9 +54,12 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--split-writes", action="store_true", help="write records in random pieces")
     p.add_argument(
-        "--fault", action="append", default=[], metavar="NAME@RECORD",
+        "--fault",
+        action="append",
+        default=[],
+        metavar="NAME@RECORD",
         help="inject a fault into record RECORD, counted from 0 (repeatable)",
-    )  # fmt: skip
+    )
     p.add_argument("--state", action="append", default=[], choices=sorted(STATES))
     p.add_argument("--duration", type=positive_float(), help="stop after this many seconds")
     p.add_argument("--seed", type=non_negative_int(), default=0)

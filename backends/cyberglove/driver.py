@@ -169,10 +169,16 @@ class CyberGlove(GloveInterface):
         self._serial_module = serial
         check_options(
             CyberGloveOptions,
-            {"rate": rate, "fps": fps, "baud": baudrate, "reconnect": reconnect,
-             "reconnect_interval": reconnect_interval, "init_timeout": init_timeout},
+            {
+                "rate": rate,
+                "fps": fps,
+                "baud": baudrate,
+                "reconnect": reconnect,
+                "reconnect_interval": reconnect_interval,
+                "init_timeout": init_timeout,
+            },
             "cyberglove",
-        )  # fmt: skip
+        )
         if mode not in ("ii", "iii"):
             raise ConfigError(f"cyberglove: mode={mode!r}; expected 'ii' or 'iii'")
         if sensors not in (None, 18, 22):
@@ -205,8 +211,7 @@ class CyberGlove(GloveInterface):
                 if key not in _III_RATES:
                     rates = sorted(_III_RATES, reverse=True)
                     raise ConfigError(
-                        f"cyberglove: rate={rate!r} is not 30 x multiplier / divider; "
-                        f"CyberGlove III rates: {rates}"
+                        f"cyberglove: rate={rate!r} is not 30 x multiplier / divider; CyberGlove III rates: {rates}"
                     )
                 self._multiplier, self._divider = _III_RATES[key]
             else:
@@ -318,14 +323,11 @@ class CyberGlove(GloveInterface):
     def _load_sensor_names(self) -> tuple[str, ...]:
         from handio.gloves import load_glove_layout
 
-        name = self._layout_name or (
-            "cyberglove3_22" if self.mode == "iii" else f"cyberglove_{self.n_sensors}"
-        )
+        name = self._layout_name or ("cyberglove3_22" if self.mode == "iii" else f"cyberglove_{self.n_sensors}")
         layout = load_glove_layout(name)
         if len(layout.sensors) != self.n_sensors:
             raise ConfigError(
-                f"cyberglove: layout {name!r} has {len(layout.sensors)} sensors, the glove "
-                f"sends {self.n_sensors}"
+                f"cyberglove: layout {name!r} has {len(layout.sensors)} sensors, the glove sends {self.n_sensors}"
             )
         return tuple(layout.sensors)
 
@@ -354,9 +356,7 @@ class CyberGlove(GloveInterface):
                     self._await_first_record()
         except (serial.SerialException, OSError) as exc:
             self._serial.close()
-            raise HandInitializationError(
-                f"cyberglove {self.port_name!r}: port failed during set-up ({exc})"
-            ) from exc
+            raise HandInitializationError(f"cyberglove {self.port_name!r}: port failed during set-up ({exc})") from exc
         except HandInitializationError:
             self._serial.close()
             raise
@@ -407,9 +407,7 @@ class CyberGlove(GloveInterface):
                 f"the glove reports ?S = {glove_sensors}; fix the URL's sensors= option"
             )
         if glove_sensors not in (18, 22):
-            raise HandInitializationError(
-                f"cyberglove {self.port_name!r}: ?S = {glove_sensors}, expected 18 or 22"
-            )
+            raise HandInitializationError(f"cyberglove {self.port_name!r}: ?S = {glove_sensors}, expected 18 or 22")
         self.n_sensors = glove_sensors
         self._set(b"U" + bytes([int(self.status)]))
         self._set(b"D" + bytes([int(self.timestamp)]))
@@ -443,18 +441,14 @@ class CyberGlove(GloveInterface):
             done = buf.endswith(b"\x00") and (full is None or len(buf) >= full)
             if done or buf.endswith(UNKNOWN_COMMAND_REPLY):
                 if buf == UNKNOWN_COMMAND_REPLY or buf.endswith(UNKNOWN_COMMAND_REPLY):
-                    raise HandInitializationError(
-                        f"cyberglove {self.port_name!r}: the glove rejected {what!r} ('e?')"
-                    )
+                    raise HandInitializationError(f"cyberglove {self.port_name!r}: the glove rejected {what!r} ('e?')")
                 if not buf.startswith(prefix):
                     raise HandInitializationError(
                         f"cyberglove {self.port_name!r}: answer to {what!r} was {bytes(buf)!r}, "
                         f"expected it to start with {prefix!r}"
                     )
                 return bytes(buf[len(prefix) : -1])
-        raise DeviceTimeout(
-            f"cyberglove {self.port_name!r}: no answer to {what!r} within {self.init_timeout} s"
-        )
+        raise DeviceTimeout(f"cyberglove {self.port_name!r}: no answer to {what!r} within {self.init_timeout} s")
 
     def _query(self, command: bytes, size: int | None = None) -> bytes:
         self._send(command)

@@ -514,8 +514,15 @@ class GloveEmulator:
         if c == b"S":
             self._start_stream("S")
             return 1
-        one_byte = {b"F": "filter", b"U": "status", b"D": "timestamp", b"L": "led",
-                    b"J": "switch_controls_led", b"W": "switch", b"N": "n_send"}  # fmt: skip
+        one_byte = {
+            b"F": "filter",
+            b"U": "status",
+            b"D": "timestamp",
+            b"L": "led",
+            b"J": "switch_controls_led",
+            b"W": "switch",
+            b"N": "n_send",
+        }
         if c in one_byte:
             if len(buf) < 2:
                 return 0
@@ -659,9 +666,7 @@ class GloveEmulator:
             when = self._due if kind == "S" else time.perf_counter()
             ticks = round((when - self._t0) * TICK_HZ) if s.timestamp else None
             status = (0x01 | (s.switch << 1) | (led << 2)) if s.status else None
-            record = encode_classic(
-                values, echo=kind.encode(), ticks=ticks, status=status, error=error
-            )
+            record = encode_classic(values, echo=kind.encode(), ticks=ticks, status=status, error=error)
             if fault == "zero":
                 record = record[:3] + b"\x00" + record[4:]
         record = self._apply_fault(fault, record)

@@ -31,10 +31,27 @@ from handio.errors import ConfigError
 from handio.gloves import GloveLayout, load_glove_layout
 
 HAND_COLUMNS: tuple[str, ...] = (
-    "THJ1", "THJ2", "THJ3", "THJ4", "THJ5",
-    "FFJ0", "FFJ3", "FFJ4", "MFJ0", "MFJ3", "MFJ4", "RFJ0", "RFJ3", "RFJ4",
-    "LFJ0", "LFJ3", "LFJ4", "LFJ5", "WRJ1", "WRJ2",
-)  # fmt: skip
+    "THJ1",
+    "THJ2",
+    "THJ3",
+    "THJ4",
+    "THJ5",
+    "FFJ0",
+    "FFJ3",
+    "FFJ4",
+    "MFJ0",
+    "MFJ3",
+    "MFJ4",
+    "RFJ0",
+    "RFJ3",
+    "RFJ4",
+    "LFJ0",
+    "LFJ3",
+    "LFJ4",
+    "LFJ5",
+    "WRJ1",
+    "WRJ2",
+)
 """The 20 columns, Shadow's order; every one is an actuator of ``shadow_e_*``."""
 
 GLOVE_ROWS: tuple[str, ...] = tuple(load_glove_layout("cyberglove_22").sensors)
@@ -79,13 +96,9 @@ class GloveToHandMap:
                 try:
                     row.append(float(token))
                 except ValueError:
-                    raise ConfigError(
-                        f"{source}: line {lineno}: {token!r} is not a number"
-                    ) from None
+                    raise ConfigError(f"{source}: line {lineno}: {token!r} is not a number") from None
             if rows and len(row) != len(rows[0]):
-                raise ConfigError(
-                    f"{source}: line {lineno}: {len(row)} columns, earlier rows have {len(rows[0])}"
-                )
+                raise ConfigError(f"{source}: line {lineno}: {len(row)} columns, earlier rows have {len(rows[0])}")
             rows.append(row)
         if not rows:
             raise ConfigError(f"{source}: no matrix rows")
@@ -206,9 +219,7 @@ class GloveToHandMap:
             lines.append(" ".join(f"{v:4g}" for v in row))
         return "\n".join(lines) + "\n"
 
-    def targets(
-        self, calibrated: np.ndarray, sensor_names: tuple[str, ...] | list[str]
-    ) -> np.ndarray:
+    def targets(self, calibrated: np.ndarray, sensor_names: tuple[str, ...] | list[str]) -> np.ndarray:
         """Actuator targets, rad, in :data:`HAND_COLUMNS` order.
 
         Args:
@@ -227,9 +238,7 @@ class GloveToHandMap:
             rows.append(GLOVE_ROWS.index(name))
         return x @ self.matrix[rows]
 
-    def target_dict(
-        self, calibrated: np.ndarray, sensor_names: tuple[str, ...] | list[str]
-    ) -> dict[str, float]:
+    def target_dict(self, calibrated: np.ndarray, sensor_names: tuple[str, ...] | list[str]) -> dict[str, float]:
         """One frame's targets as ``{actuator name: rad}``, ready for ``HandInterface.command``."""
         values = self.targets(np.asarray(calibrated).reshape(-1), sensor_names)
         return dict(zip(HAND_COLUMNS, (float(v) for v in values), strict=True))
@@ -239,9 +248,7 @@ DEFAULT_MAP = "glove_to_shadow"
 """The built-in rules (``configs/maps/glove_to_shadow.yaml``), shared with the learner."""
 
 
-def load_hand_map(
-    name_or_path: str | Path = DEFAULT_MAP, layout: GloveLayout | None = None
-) -> GloveToHandMap:
+def load_hand_map(name_or_path: str | Path = DEFAULT_MAP, layout: GloveLayout | None = None) -> GloveToHandMap:
     """Load a map: a Shadow-format matrix (``*.txt``) as it is, or rules generated into one.
 
     Args:

@@ -85,9 +85,7 @@ class TimeCode:
 
     def encode(self) -> bytes:
         """The 14 ASCII bytes ``HH:MM:SS:FF:nS``."""
-        text = (
-            f"{self.hours:02d}:{self.minutes:02d}:{self.seconds:02d}:{self.frame:02d}:{self.sub:d}S"
-        )
+        text = f"{self.hours:02d}:{self.minutes:02d}:{self.seconds:02d}:{self.frame:02d}:{self.sub:d}S"
         return text.encode("ascii")
 
 

@@ -36,9 +36,7 @@ from handio.types import HandState, TactileReading, WorldSample
 try:
     import mujoco
 except ImportError as exc:  # pragma: no cover - mujoco is a core dependency today
-    raise BackendNotAvailableError(
-        "the MuJoCo backend needs the 'mujoco' package: pip install mujoco"
-    ) from exc
+    raise BackendNotAvailableError("the MuJoCo backend needs the 'mujoco' package: pip install mujoco") from exc
 
 SCENES: dict[str, str] = {
     "cylinder": "scene_cylinder.xml",
@@ -61,9 +59,7 @@ class MujocoOptions(URLOptions):
     """``mujoco://SCENE?...`` options, and the bounds the constructor's arguments meet too."""
 
     seed: int = Field(default=0, ge=0, le=2**32 - 1, description="seed of the reset perturbation")
-    joint_noise: float = Field(
-        default=0.0, ge=0.0, le=0.5, description="half-width of the reset perturbation, rad"
-    )
+    joint_noise: float = Field(default=0.0, ge=0.0, le=0.5, description="half-width of the reset perturbation, rad")
     friction: float | None = Field(
         default=None, gt=0.0, le=10.0, description="sliding friction coefficient of the object (None: the scene's)"
     )
@@ -128,8 +124,7 @@ def scene_path(scene: str) -> Path:
     if path.suffix == ".xml" and path.exists():
         return path
     raise ConfigError(
-        f"scene {scene!r} is neither a known scene ({', '.join(sorted(SCENES))}) "
-        "nor an existing .xml file"
+        f"scene {scene!r} is neither a known scene ({', '.join(sorted(SCENES))}) nor an existing .xml file"
     )
 
 
@@ -166,9 +161,7 @@ def _object_geoms(body: mujoco.MjsBody) -> list[mujoco.MjsGeom]:
     return list(body.find_all(mujoco.mjtObj.mjOBJ_GEOM))
 
 
-def apply_variant(
-    spec: mujoco.MjSpec, object_body: str, *, friction: float | None, object_scale: float
-) -> None:
+def apply_variant(spec: mujoco.MjSpec, object_body: str, *, friction: float | None, object_scale: float) -> None:
     """Edit a model spec into a sim-to-real variant (before it is compiled).
 
     Args:
@@ -190,9 +183,7 @@ def apply_variant(
         raise ConfigError(f"object_scale: {object_scale!r} must be a positive factor")
     body = spec.body(object_body)
     if body is None:
-        raise ConfigError(
-            f"friction/object_scale: the model has no object body {object_body!r} to edit"
-        )
+        raise ConfigError(f"friction/object_scale: the model has no object body {object_body!r} to edit")
     geoms = _object_geoms(body)
     if friction is not None:
         names = set()
@@ -211,8 +202,7 @@ def apply_variant(
                 mujoco.mjtGeom.mjGEOM_SDF,
             ):
                 raise ConfigError(
-                    f"object_scale: geom {geom.name!r} is a mesh/height field; only primitive "
-                    "geoms scale"
+                    f"object_scale: geom {geom.name!r} is a mesh/height field; only primitive geoms scale"
                 )
             geom.size = geom.size * s
             geom.pos = geom.pos * s
@@ -350,9 +340,7 @@ class MujocoHand(HandInterface, WorldObserver):
         joint_maps = {n: JointMap(name=n) for n in spec.joint_names}
         act_maps = {n: ActuatorMap(name=n) for n in spec.actuator_names}
         tips = {
-            f.name: [f"{spec.prefix}{f.tip.removesuffix('distal')}tip_geom"]
-            for f in spec.fingers
-            if f.tip is not None
+            f.name: [f"{spec.prefix}{f.tip.removesuffix('distal')}tip_geom"] for f in spec.fingers if f.tip is not None
         }
         object_body, object_joint, self._key = OBJECT_BODY, OBJECT_JOINT, GRASP_KEY
         if name_map is not None:
@@ -368,19 +356,13 @@ class MujocoHand(HandInterface, WorldObserver):
             object_body, object_joint = name_map.object_body, name_map.object_joint
             self._key = name_map.keyframe
 
-        jids = [
-            self._id(mujoco.mjtObj.mjOBJ_JOINT, joint_maps[n].name, "joint")
-            for n in spec.joint_names
-        ]
+        jids = [self._id(mujoco.mjtObj.mjOBJ_JOINT, joint_maps[n].name, "joint") for n in spec.joint_names]
         self._qadr = m.jnt_qposadr[jids].copy()
         self._dadr = m.jnt_dofadr[jids].copy()
         self._jsign = np.array([joint_maps[n].sign for n in spec.joint_names])
         self._joffset = np.array([joint_maps[n].offset for n in spec.joint_names])
         self._aid = np.array(
-            [
-                self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, act_maps[n].name, "actuator")
-                for n in spec.actuator_names
-            ]
+            [self._id(mujoco.mjtObj.mjOBJ_ACTUATOR, act_maps[n].name, "actuator") for n in spec.actuator_names]
         )
         self._ascale = np.array([act_maps[n].scale for n in spec.actuator_names])
         self._aoffset = np.array([act_maps[n].offset for n in spec.actuator_names])
@@ -515,9 +497,7 @@ class MujocoHand(HandInterface, WorldObserver):
         g1, g2 = d.contact.geom1, d.contact.geom2
         k1, k2 = self._tip_index[g1], self._tip_index[g2]
         wrench = np.zeros(6)
-        for i in np.flatnonzero(
-            ((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])
-        ):
+        for i in np.flatnonzero(((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])):
             mujoco.mj_contactForce(m, d, int(i), wrench)
             totals[k1[i] if k1[i] >= 0 else k2[i]] += wrench[0]
         self._forces_at, self._forces = (

@@ -55,25 +55,45 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     vh.add_argument("--plant", choices=("first-order", "mujoco"), default="first-order")
     vh.add_argument("--scene", default="cylinder", help="MuJoCo scene for --plant mujoco")
     vh.add_argument("--tau", type=positive_float(), default=0.05, help="first-order time constant, s")
-    vh.add_argument("--place-after", type=non_negative_float(), default=None, metavar="SECONDS",
-                    help="--plant mujoco: place the object in the hand this many seconds after the "
-                    f"host's first command image, the fingertips free until then for the host's "
-                    f"BioTac tare (default {DEFAULT_PLACE_AFTER_S}; 0: at once)")
+    vh.add_argument(
+        "--place-after",
+        type=non_negative_float(),
+        default=None,
+        metavar="SECONDS",
+        help="--plant mujoco: place the object in the hand this many seconds after the "
+        f"host's first command image, the fingertips free until then for the host's "
+        f"BioTac tare (default {DEFAULT_PLACE_AFTER_S}; 0: at once)",
+    )
     vh.add_argument("--drop", type=fraction(), default=0.0, help="fraction of frames lost each way")
     vh.add_argument("--delay", type=non_negative_float(), default=0.0, help="s before each status image goes out")
-    vh.add_argument("--flag", action="append", default=[], metavar="MOTOR:BITS",
-                    help="raise FLAGS bits on a motor slot, e.g. 3:0x2000 (H-bridge fault)")
+    vh.add_argument(
+        "--flag",
+        action="append",
+        default=[],
+        metavar="MOTOR:BITS",
+        help="raise FLAGS bits on a motor slot, e.g. 3:0x2000 (H-bridge fault)",
+    )
     vh.add_argument("--seed", type=non_negative_int(), default=0)
     vh.add_argument("--report", type=Path, default=None, help="write counters as JSON on exit")
-    vh.add_argument("--can-log", type=can_log_path, default=None, metavar="FILE",
-                    help="log every frame the hand sends and receives (.log candump, .asc, .blf)")
+    vh.add_argument(
+        "--can-log",
+        type=can_log_path,
+        default=None,
+        metavar="FILE",
+        help="log every frame the hand sends and receives (.log candump, .asc, .blf)",
+    )
     vh.set_defaults(func=cmd_virtual_hand)
 
     vs = subparsers.add_parser("vcan-server", help="loopback CAN bus over the socketcand protocol")
     vs.add_argument("--host", default="127.0.0.1", help="loopback address to bind (default 127.0.0.1)")
     vs.add_argument("--port", type=port(), default=29536, help="TCP port (0: pick a free one)")
-    vs.add_argument("--can-log", type=can_log_path, default=None, metavar="FILE",
-                    help="log every frame the server forwards, all channels (.log candump, .asc, .blf)")
+    vs.add_argument(
+        "--can-log",
+        type=can_log_path,
+        default=None,
+        metavar="FILE",
+        help="log every frame the server forwards, all channels (.log candump, .asc, .blf)",
+    )
     vs.set_defaults(func=cmd_vcan_server)
 
 

@@ -137,14 +137,14 @@ class ShadowCanHand(HandInterface):
         self.bus_config: BusConfig = self.protocol.bus(bus_config)
         if self.bus_config.fd and interface in CLASSIC_ONLY and bus is None:
             raise ConfigError(
-                f"bus={bus_config!r} uses CAN FD frames, which interface={interface!r} cannot carry; "
-                "use bus=classic"
+                f"bus={bus_config!r} uses CAN FD frames, which interface={interface!r} cannot carry; use bus=classic"
             )
         # The same bounds as the URL's: an infinite rate is a busy loop, a tiny one never cycles.
         checked = check_options(
-            ShadowCanOptions, {"rate": rate_hz or self.bus_config.rate_hz, "answer_timeout": answer_timeout},
+            ShadowCanOptions,
+            {"rate": rate_hz or self.bus_config.rate_hz, "answer_timeout": answer_timeout},
             "ShadowCanHand",
-        )  # fmt: skip
+        )
         self.rate_hz = float(checked.rate or self.bus_config.rate_hz)
         self.answer_timeout = answer_timeout
         self.velocity_tau = velocity_tau
@@ -180,8 +180,20 @@ class ShadowCanHand(HandInterface):
         self._slow: deque[dict[str, float]] = deque(maxlen=16)
         self._heartbeat_state: int | None = None
         self._counts = dict.fromkeys(
-            ("sent", "complete", "lost", "lost_frames", "late", "late_answered", "hand_missed", "bus", "protocol",
-             "timeouts", "deferred"), 0
+            (
+                "sent",
+                "complete",
+                "lost",
+                "lost_frames",
+                "late",
+                "late_answered",
+                "hand_missed",
+                "bus",
+                "protocol",
+                "timeouts",
+                "deferred",
+            ),
+            0,
         )
         self._comm_lost = False
         # Link health (handio.health.LinkHealth): causes, late answers, halts, flags.
@@ -286,11 +298,19 @@ class ShadowCanHand(HandInterface):
         with self._cv:
             c = self._counts
             return LinkStatus(
-                cycles_sent=c["sent"], cycles_complete=c["complete"], lost_cycles=c["lost"],
-                lost_frames=c["lost_frames"], late_echoes=c["late"], hand_missed_targets=c["hand_missed"],
-                bus_errors=c["bus"], protocol_errors=c["protocol"], timeouts=c["timeouts"],
-                comm_lost=self._comm_lost, answer_age=time.perf_counter() - self._state_rx,
-                hand_state=self._heartbeat_state, deferred_cycles=c["deferred"],
+                cycles_sent=c["sent"],
+                cycles_complete=c["complete"],
+                lost_cycles=c["lost"],
+                lost_frames=c["lost_frames"],
+                late_echoes=c["late"],
+                hand_missed_targets=c["hand_missed"],
+                bus_errors=c["bus"],
+                protocol_errors=c["protocol"],
+                timeouts=c["timeouts"],
+                comm_lost=self._comm_lost,
+                answer_age=time.perf_counter() - self._state_rx,
+                hand_state=self._heartbeat_state,
+                deferred_cycles=c["deferred"],
             )
 
     def link_health(self, reset: bool = False) -> LinkHealth:
@@ -739,8 +759,12 @@ class ShadowCanHand(HandInterface):
                 continue
             assembler = self._assembler[tip]
             words = PalmWords(
-                int(s[f"{tip}_Type"]), int(s[f"{tip}_Valid"]), int(s[f"{tip}_Pac0"]),
-                int(s[f"{tip}_Pac1"]), int(s[f"{tip}_Other0"]), int(s[f"{tip}_Other1"]),
+                int(s[f"{tip}_Type"]),
+                int(s[f"{tip}_Valid"]),
+                int(s[f"{tip}_Pac0"]),
+                int(s[f"{tip}_Pac1"]),
+                int(s[f"{tip}_Other0"]),
+                int(s[f"{tip}_Other1"]),
             )
             assembler.feed(words)
             if assembler.complete:
@@ -763,4 +787,3 @@ class ShadowCanHand(HandInterface):
             tactile=tactile,
             flags=tuple(flags),
         )
-

@@ -177,8 +177,9 @@ class HandFirmware:
         self.stats = FirmwareStats()
         self._slot_actuator = np.array([self.spec.actuator_index(n) for n in self.protocol.motor_map])
         self._channel_joint = np.array([self.spec.joint_index(n) for n in self.protocol.sensor_channels])
-        self._biotac = {tip: BiotacModel(self.rng, self.protocol.tactile_electrodes)
-                        for tip in self.protocol.tactile_tips}
+        self._biotac = {
+            tip: BiotacModel(self.rng, self.protocol.tactile_electrodes) for tip in self.protocol.tactile_tips
+        }
         # All tips sampled in one go (same values as one model after another, see BiotacBank):
         # the per-tip Python loop was most of the emulator's time per cycle.
         self._tips = tuple(self._biotac)
@@ -290,12 +291,17 @@ class HandFirmware:
             self._next_beat = now + HEARTBEAT_S
             if not self.faults.silent and not self._lost():
                 halted = bin(self.halted_mask()).count("1")
-                out.append(self.codec.encode(self.codec.message("Heartbeat"), {
-                    "HandState": 4 if halted == 20 else 5,
-                    "UptimeMs": int((now - self._start) * 1000) & 0xFFFFFFFF,
-                    "HaltedCount": halted,
-                    "FirmwareRev": FIRMWARE_REVISION,
-                }))
+                out.append(
+                    self.codec.encode(
+                        self.codec.message("Heartbeat"),
+                        {
+                            "HandState": 4 if halted == 20 else 5,
+                            "UptimeMs": int((now - self._start) * 1000) & 0xFFFFFFFF,
+                            "HaltedCount": halted,
+                            "FirmwareRev": FIRMWARE_REVISION,
+                        },
+                    )
+                )
         return out
 
     def on_frame(self, msg: can.Message, now: float) -> list[can.Message]:
@@ -381,16 +387,18 @@ class HandFirmware:
         motor = cycle % 20
         a = self._slot_actuator[motor]
         age = (now - float(np.max(self.last_demand))) * 1000.0
-        signals.update({
-            "MotorId": motor,
-            "MotorFlags": int(self.motor_flags()[motor]),
-            "MotorTorque": int(self.plant.efforts()[a]),
-            "MotorTemperature": round(float(self.temperature[a]) * 256) / 256,
-            "HaltedMask": self.halted_mask(),
-            "DemandAge": int(min(age, 255)),
-            "TipsPresent": 0x1F,
-            "MissedTargets": missed,
-        })
+        signals.update(
+            {
+                "MotorId": motor,
+                "MotorFlags": int(self.motor_flags()[motor]),
+                "MotorTorque": int(self.plant.efforts()[a]),
+                "MotorTemperature": round(float(self.temperature[a]) * 256) / 256,
+                "HaltedMask": self.halted_mask(),
+                "DemandAge": int(min(age, 255)),
+                "TipsPresent": 0x1F,
+                "MissedTargets": missed,
+            }
+        )
         return signals
 
     def _slow_data(self, motor: int, slow_id: int) -> list[can.Message]:
@@ -421,9 +429,17 @@ class HandFirmware:
             status = 2
         if self.faults.silent or self._lost():
             return []
-        return [self.codec.encode(self.codec.message("SlowData"), {
-            "SlowMotor": motor, "SlowId": slow_id, "SlowValue": value, "SlowStatus": status,
-        })]
+        return [
+            self.codec.encode(
+                self.codec.message("SlowData"),
+                {
+                    "SlowMotor": motor,
+                    "SlowId": slow_id,
+                    "SlowValue": value,
+                    "SlowStatus": status,
+                },
+            )
+        ]
 
     def overheat(self, motor: int, celsius: float = 65.0) -> None:
         """Set motor slot ``motor``'s temperature, degC (above 60 it halts with 0x8000)."""

@@ -57,17 +57,13 @@ class MotorFlag(enum.IntFlag):
     """Above 60 degC: motor off."""
 
 
-SERIOUS_FLAGS = (
-    MotorFlag.NO_DEMAND | MotorFlag.HBRIDGE_FAULT | MotorFlag.EEPROM_CRC_BAD | MotorFlag.OVER_TEMPERATURE
-)
+SERIOUS_FLAGS = MotorFlag.NO_DEMAND | MotorFlag.HBRIDGE_FAULT | MotorFlag.EEPROM_CRC_BAD | MotorFlag.OVER_TEMPERATURE
 """Flags that switch a motor off (Shadow's serious mask)."""
 
 
 def flag_names(flags: int) -> tuple[str, ...]:
     """Lower-case names of the single-bit flags set in a FLAGS word (choke bits left out)."""
-    return tuple(
-        f.name.lower() for f in MotorFlag if f is not MotorFlag.CURRENT_CHOKE and f.name and flags & f
-    )
+    return tuple(f.name.lower() for f in MotorFlag if f is not MotorFlag.CURRENT_CHOKE and f.name and flags & f)
 
 
 class Demand(enum.IntEnum):
@@ -299,9 +295,7 @@ class ShadowCanCodec:
             bitrate_switch=message.is_fd,
         )
 
-    def encode_command(
-        self, cycle: int, tactile_type: int, targets: Mapping[str, float] | None
-    ) -> list[can.Message]:
+    def encode_command(self, cycle: int, tactile_type: int, targets: Mapping[str, float] | None) -> list[can.Message]:
         """The host's command image for one cycle.
 
         Args:
@@ -326,9 +320,7 @@ class ShadowCanCodec:
             frames.append(self.encode(message, signals))
         return frames
 
-    def encode_status(
-        self, cycle: int, signals: Mapping[str, float], strict: bool = True
-    ) -> list[can.Message]:
+    def encode_status(self, cycle: int, signals: Mapping[str, float], strict: bool = True) -> list[can.Message]:
         """The hand's status image for one cycle (``Echo`` and ``Seq`` filled in from ``cycle``)."""
         full = dict(signals)
         full["Echo"] = cycle & 0xFFFF
@@ -347,8 +339,7 @@ class ShadowCanCodec:
             raise ProtocolError(f"frame 0x{msg.arbitration_id:03X}: not a frame of this bus configuration")
         if len(msg.data) != message.length:
             raise ProtocolError(
-                f"frame 0x{msg.arbitration_id:03X} ({message.name}): {len(msg.data)} bytes, "
-                f"expected {message.length}"
+                f"frame 0x{msg.arbitration_id:03X} ({message.name}): {len(msg.data)} bytes, expected {message.length}"
             )
         try:
             return message, message.decode(bytes(msg.data), decode_choices=False)  # type: ignore[return-value]

@@ -230,16 +230,12 @@ class SocketcandServer:
         loop = asyncio.new_event_loop()
         self._loop = loop
         try:
-            self._server = loop.run_until_complete(
-                asyncio.start_server(self._handle, self.host, self.port)
-            )
+            self._server = loop.run_until_complete(asyncio.start_server(self._handle, self.host, self.port))
         except (OSError, OverflowError, ValueError) as exc:
             # asyncio words a bind failure "error while attempting to bind on address ...":
             # the errno's own text says it in fewer words.
             reason = os.strerror(exc.errno) if isinstance(exc, OSError) and exc.errno else str(exc)
-            self._error = HandInitializationError(
-                f"vcan server: cannot listen on {self.host}:{self.port}: {reason}"
-            )
+            self._error = HandInitializationError(f"vcan server: cannot listen on {self.host}:{self.port}: {reason}")
             self._ready.set()
             loop.close()
             return
@@ -373,10 +369,14 @@ class SocketcandServer:
             if self.on_frame is not None:
                 self.on_frame(
                     can.Message(
-                        timestamp=stamp, arbitration_id=ident, is_extended_id=extended, data=data,
-                        channel=client.channel, is_rx=True,
+                        timestamp=stamp,
+                        arbitration_id=ident,
+                        is_extended_id=extended,
+                        data=data,
+                        channel=client.channel,
+                        is_rx=True,
                     )
-                )  # fmt: skip
+                )
             self._forward(client, format_frame(ident, extended, data, stamp).encode("ascii"))
         elif verb == "open" and body and client.channel is None:
             if len(body) > MAX_CHANNEL or not body.isprintable() or " " in body:

@@ -212,10 +212,15 @@ class Optimizer(ABC):
         if self._pending is not None:
             raise RuntimeError(f"{self.name}: state_dict() between ask() and tell()")
         return {
-            "method": self.name, "iteration": int(self.iteration), "trials": int(self.trials),
-            "best_x": floats(self.best_x), "best_score": score_data(self.best_score),
-            "cancelled": bool(self._cancelled), "rng": self.rng.bit_generator.state, **self._state(),
-        }  # fmt: skip
+            "method": self.name,
+            "iteration": int(self.iteration),
+            "trials": int(self.trials),
+            "best_x": floats(self.best_x),
+            "best_score": score_data(self.best_score),
+            "cancelled": bool(self._cancelled),
+            "rng": self.rng.bit_generator.state,
+            **self._state(),
+        }
 
     def load_state(self, data: Mapping[str, Any]) -> None:
         """Continue from a :meth:`state_dict` of an optimiser of this method, problem and settings.

@@ -90,13 +90,23 @@ class CMAES(Optimizer):
         tie_break: bool = False,
     ) -> None:
         super().__init__(problem, rng)
-        self.settings = {"popsize": popsize, "sigma0": sigma0, "max_iter": max_iter,
-                         "diagonal_above": diagonal_above, "grow_from": grow_from, "tie_break": tie_break}  # fmt: skip
-        check_settings("CMAES", self.settings, sigma0=(0 < sigma0 <= 1, "in (0, 1]"),
-                       max_iter=(max_iter is None or max_iter >= 1, "None or at least 1"),
-                       popsize=(popsize is None or popsize >= 2, "None or at least 2"),
-                       grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"),
-                       tie_break=(isinstance(tie_break, bool), "True or False"))  # fmt: skip
+        self.settings = {
+            "popsize": popsize,
+            "sigma0": sigma0,
+            "max_iter": max_iter,
+            "diagonal_above": diagonal_above,
+            "grow_from": grow_from,
+            "tie_break": tie_break,
+        }
+        check_settings(
+            "CMAES",
+            self.settings,
+            sigma0=(0 < sigma0 <= 1, "in (0, 1]"),
+            max_iter=(max_iter is None or max_iter >= 1, "None or at least 1"),
+            popsize=(popsize is None or popsize >= 2, "None or at least 2"),
+            grow_from=(grow_from in ("still", "demo"), "'still' or 'demo'"),
+            tie_break=(isinstance(tie_break, bool), "True or False"),
+        )
         self.tie_break = tie_break
         if grow_from == "still":
             self.best_x = problem.grown_start
@@ -127,9 +137,14 @@ class CMAES(Optimizer):
 
     def _strategy(self, u0: np.ndarray, dims: np.ndarray) -> cma.CMAEvolutionStrategy:
         opts: dict[str, Any] = {
-            "bounds": [0.0, 1.0], "randn": self._randn, "seed": np.nan, "verbose": -9,
-            "verb_disp": 0, "verb_log": 0, "CMA_diagonal": dims.size > self.settings["diagonal_above"],
-        }  # fmt: skip
+            "bounds": [0.0, 1.0],
+            "randn": self._randn,
+            "seed": np.nan,
+            "verbose": -9,
+            "verb_disp": 0,
+            "verb_log": 0,
+            "CMA_diagonal": dims.size > self.settings["diagonal_above"],
+        }
         popsize = self.settings["popsize"] or max(8, int(4 + 3 * np.log(max(dims.size, 1))))
         opts["popsize"] = popsize
         return cma.CMAEvolutionStrategy(u0, self.settings["sigma0"], opts)
@@ -166,8 +181,14 @@ class CMAES(Optimizer):
         return {**super().describe(), **self.settings, "restarts": self.restarts}
 
     def _state(self) -> dict[str, Any]:
-        return {"restarts": int(self.restarts), "passed": int(self._passed), "dims": self._dims.tolist(),
-                "u0": floats(self._u0), "start_rng": self._start_rng, "told": list(self._told)}  # fmt: skip
+        return {
+            "restarts": int(self.restarts),
+            "passed": int(self._passed),
+            "dims": self._dims.tolist(),
+            "u0": floats(self._u0),
+            "start_rng": self._start_rng,
+            "told": list(self._told),
+        }
 
     def _load_state(self, data: Any) -> None:
         self.restarts, self._passed = count(data, "restarts"), count(data, "passed")

@@ -77,13 +77,24 @@ class LSRS(Optimizer):
         demo_particles: int = 1,
     ) -> None:
         super().__init__(problem, rng)
-        self.settings = {"n_particles": n_particles, "n_iter": n_iter, "n_iter_ls": n_iter_ls,
-                         "angle_step_deg": angle_step_deg, "time_step": time_step,
-                         "delta_angle_deg": delta_angle_deg, "delta_time": delta_time,
-                         "demo_particles": demo_particles}  # fmt: skip
-        check_settings("LSRS", self.settings, n_particles=(n_particles >= 1, "at least 1"),
-                       n_iter=(n_iter >= 1, "at least 1"), n_iter_ls=(1 <= n_iter_ls < 6, "1..5 (thesis: below 6)"),
-                       demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"))  # fmt: skip
+        self.settings = {
+            "n_particles": n_particles,
+            "n_iter": n_iter,
+            "n_iter_ls": n_iter_ls,
+            "angle_step_deg": angle_step_deg,
+            "time_step": time_step,
+            "delta_angle_deg": delta_angle_deg,
+            "delta_time": delta_time,
+            "demo_particles": demo_particles,
+        }
+        check_settings(
+            "LSRS",
+            self.settings,
+            n_particles=(n_particles >= 1, "at least 1"),
+            n_iter=(n_iter >= 1, "at least 1"),
+            n_iter_ls=(1 <= n_iter_ls < 6, "1..5 (thesis: below 6)"),
+            demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
+        )
         t = problem.is_time
         self._step0 = np.where(t, time_step, np.radians(angle_step_deg))
         self._delta = np.where(t, delta_time, np.radians(delta_angle_deg))
@@ -181,9 +192,17 @@ class LSRS(Optimizer):
         return {**super().describe(), **self.settings, "collapsed_at": self.collapsed_at}
 
     def _state(self) -> dict[str, Any]:
-        return {"lower": floats(self.lower), "upper": floats(self.upper), "x": floats(self.x),
-                "f": [score_data(s) for s in self.f], "phase": self.phase, "k": int(self.k), "d": int(self.d),
-                "owner": self._owner.tolist(), "collapsed_at": self.collapsed_at}  # fmt: skip
+        return {
+            "lower": floats(self.lower),
+            "upper": floats(self.upper),
+            "x": floats(self.x),
+            "f": [score_data(s) for s in self.f],
+            "phase": self.phase,
+            "k": int(self.k),
+            "d": int(self.d),
+            "owner": self._owner.tolist(),
+            "collapsed_at": self.collapsed_at,
+        }
 
     def _load_state(self, data: Any) -> None:
         dim = self.problem.dim

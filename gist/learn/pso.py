@@ -118,18 +118,31 @@ class PSO(Optimizer):
         tie_break: bool = False,
     ) -> None:
         super().__init__(problem, rng)
-        self.settings = {"n_particles": n_particles, "n_iter": n_iter, "w": w, "phi_p": phi_p,
-                         "phi_c": phi_c, "cluster_size": cluster_size, "demo_particles": demo_particles,
-                         "start_spread": start_spread, "batch": batch, "rejoin": rejoin,
-                         "tie_break": tie_break}  # fmt: skip
-        check_settings("PSO", self.settings, n_particles=(n_particles >= 1, "at least 1"),
-                       n_iter=(n_iter is None or n_iter >= 1, "None or at least 1"),
-                       cluster_size=(cluster_size >= 1, "at least 1"),
-                       demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
-                       start_spread=(start_spread is None or 0 < start_spread <= 1, "None or in (0, 1]"),
-                       batch=(batch is None or batch >= 1, "None or at least 1"),
-                       rejoin=(rejoin is None or 0 < rejoin <= 1, "None or in (0, 1]"),
-                       tie_break=(isinstance(tie_break, bool), "True or False"))  # fmt: skip
+        self.settings = {
+            "n_particles": n_particles,
+            "n_iter": n_iter,
+            "w": w,
+            "phi_p": phi_p,
+            "phi_c": phi_c,
+            "cluster_size": cluster_size,
+            "demo_particles": demo_particles,
+            "start_spread": start_spread,
+            "batch": batch,
+            "rejoin": rejoin,
+            "tie_break": tie_break,
+        }
+        check_settings(
+            "PSO",
+            self.settings,
+            n_particles=(n_particles >= 1, "at least 1"),
+            n_iter=(n_iter is None or n_iter >= 1, "None or at least 1"),
+            cluster_size=(cluster_size >= 1, "at least 1"),
+            demo_particles=(0 <= demo_particles <= n_particles, "0..n_particles"),
+            start_spread=(start_spread is None or 0 < start_spread <= 1, "None or in (0, 1]"),
+            batch=(batch is None or batch >= 1, "None or at least 1"),
+            rejoin=(rejoin is None or 0 < rejoin <= 1, "None or in (0, 1]"),
+            tie_break=(isinstance(tie_break, bool), "True or False"),
+        )
         self.tie_break = tie_break
         span = np.abs(problem.upper - problem.lower)
         if start_spread is None:
@@ -162,8 +175,11 @@ class PSO(Optimizer):
             act = self.problem.active(self.p_score[i])
             r_p = self.rng.random(self.problem.dim)
             r_c = self.rng.random(self.problem.dim)
-            v = (s["w"] * self.v[i] + s["phi_p"] * r_p * (self.p[i] - self.x[i])
-                 + s["phi_c"] * r_c * (self.centre - self.x[i]))  # fmt: skip
+            v = (
+                s["w"] * self.v[i]
+                + s["phi_p"] * r_p * (self.p[i] - self.x[i])
+                + s["phi_c"] * r_c * (self.centre - self.x[i])
+            )
             self.v[i, act] = v[act]
             self.x[i, act] = np.clip(self.x[i, act] + v[act], self.problem.lower[act], self.problem.upper[act])
         return self.x[self._moving].copy()
@@ -207,9 +223,16 @@ class PSO(Optimizer):
         return {**super().describe(), **self.settings}
 
     def _state(self) -> dict[str, Any]:
-        return {"x": floats(self.x), "v": floats(self.v), "p": floats(self.p),
-                "p_score": [score_data(s) for s in self.p_score], "centre": floats(self.centre),
-                "rose": self._rose.tolist(), "moving": self._moving.tolist(), "next": int(self._next)}  # fmt: skip
+        return {
+            "x": floats(self.x),
+            "v": floats(self.v),
+            "p": floats(self.p),
+            "p_score": [score_data(s) for s in self.p_score],
+            "centre": floats(self.centre),
+            "rose": self._rose.tolist(),
+            "moving": self._moving.tolist(),
+            "next": int(self._next),
+        }
 
     def _load_state(self, data: Any) -> None:
         n, d = len(self.x), self.problem.dim

@@ -29,9 +29,7 @@ from backends.biotac.spi import PAC, PDC, TAC, TDC, command_byte, odd_parity_ok
 from handio.errors import ConfigError, ProtocolError
 
 
-@pytest.mark.parametrize(
-    ("value", "wire"), [(2048, "8001"), (2593, "a208"), (1, "0108"), (0, "0101"), (4095, "fef8")]
-)
+@pytest.mark.parametrize(("value", "wire"), [(2048, "8001"), (2593, "a208"), (1, "0108"), (0, "0101"), (4095, "fef8")])
 def test_word_vectors_from_the_protocol_notes(value, wire):
     assert encode_word(value).hex() == wire
     assert decode_word(bytes.fromhex(wire)) == value
@@ -122,8 +120,11 @@ def test_palm_rotation_covers_every_slow_channel_once(electrodes):
 def test_palm_words_reassemble_into_the_same_values(seed):
     rng = np.random.default_rng(seed)
     truth = BiotacValues(
-        pac=np.array([0]), pdc=int(rng.integers(4096)), tac=int(rng.integers(4096)),
-        tdc=int(rng.integers(4096)), electrodes=rng.integers(0, 4096, 19),
+        pac=np.array([0]),
+        pdc=int(rng.integers(4096)),
+        tac=int(rng.integers(4096)),
+        tdc=int(rng.integers(4096)),
+        electrodes=rng.integers(0, 4096, 19),
     )
     assembler = PalmTipAssembler(19)
     for k, kind in enumerate(rotation(19)):

@@ -94,9 +94,12 @@ def test_pair_columns_pick_what_palm_words_send(electrodes):
     rng = np.random.default_rng(3)
     channels = rng.integers(0, 4096, 3 + electrodes)
     values = BiotacValues(
-        pac=np.array([0]), pdc=int(channels[0]), tac=int(channels[1]), tdc=int(channels[2]),
+        pac=np.array([0]),
+        pdc=int(channels[0]),
+        tac=int(channels[1]),
+        tdc=int(channels[2]),
         electrodes=channels[3:],
-    )  # fmt: skip
+    )
     for kind in (0, *rotation(electrodes)):
         words = palm_words(values, kind, (7, 8))
         valid, columns = pair_columns(kind, electrodes)

@@ -42,18 +42,32 @@ def test_play_virtual_hand_and_server_write_logs_that_python_can_and_cantools_re
     try:
         port = ready.split(":")[-1].strip()
         hand, _ = _start(
-            ["virtual-hand", "--interface", "socketcand", "--host", "127.0.0.1", "--port", port,
-             "--channel", "can0", "--can-log", "hand.asc"],
+            [
+                "virtual-hand",
+                "--interface",
+                "socketcand",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                port,
+                "--channel",
+                "can0",
+                "--can-log",
+                "hand.asc",
+            ],
             tmp_path,
-        )  # fmt: skip
+        )
         procs.append(hand)
         plan = tmp_path / "p.yaml"
         plan.write_text("frames: 10\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: 0.4}}\n")
         url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0&answer_timeout=0.5"
         result = subprocess.run(
             [str(HANDIO), "play", str(plan), "--hand", url, "--can-log", "bus.log"],
-            cwd=tmp_path, capture_output=True, text=True, timeout=120,
-        )  # fmt: skip
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         assert result.returncode == 0, result.stderr
     finally:
         for proc in reversed(procs):
@@ -114,7 +128,10 @@ def test_a_log_replays_into_a_decoder_bus(tmp_path):
 def test_a_bad_log_file_is_refused_before_anything_opens(tmp_path, name):
     result = subprocess.run(
         [str(HANDIO), "vcan-server", "--port", "0", "--can-log", name],
-        cwd=tmp_path, capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 2 and "--can-log" in result.stderr
     assert "ready" not in result.stdout

@@ -19,9 +19,7 @@ from handio.spec import load_hand_spec
 
 
 def test_piecewise_linear_with_linear_extrapolation():
-    cal = GloveCalibration.from_data(
-        {"cyberglove_calibration": [["G_A", [[0.5, 45.0], [0.0, 0.0], [1.0, 135.0]]]]}
-    )
+    cal = GloveCalibration.from_data({"cyberglove_calibration": [["G_A", [[0.5, 45.0], [0.0, 0.0], [1.0, 135.0]]]]})
     # raw counts: 1 -> 0.0, 128 -> 0.5, 255 -> 1.0 (8-bit normalisation (v - 1) / 254)
     got = cal.to_radians(np.array([[1], [64.5], [128], [255]]), ["G_A"], raw_bits=8)
     assert np.allclose(np.degrees(got[:, 0]), [0.0, 22.5, 45.0, 135.0])
@@ -31,12 +29,8 @@ def test_piecewise_linear_with_linear_extrapolation():
 
 
 def test_12_bit_normalisation():
-    cal = GloveCalibration.from_data(
-        {"cyberglove_calibration": [["G_A", [[0.0, 0.0], [1.0, 90.0]]]]}
-    )
-    assert np.degrees(cal.to_radians(np.array([4095.0]), ["G_A"], raw_bits=12)) == pytest.approx(
-        90.0
-    )
+    cal = GloveCalibration.from_data({"cyberglove_calibration": [["G_A", [[0.0, 0.0], [1.0, 90.0]]]]})
+    assert np.degrees(cal.to_radians(np.array([4095.0]), ["G_A"], raw_bits=12)) == pytest.approx(90.0)
 
 
 @pytest.mark.parametrize(
@@ -58,9 +52,7 @@ def test_calibration_errors_name_the_entry(entries, message):
 
 
 def test_missing_sensor_is_named():
-    cal = GloveCalibration.from_data(
-        {"cyberglove_calibration": [["G_A", [[0, 0], [1, 1]]]]}, "c.yaml"
-    )
+    cal = GloveCalibration.from_data({"cyberglove_calibration": [["G_A", [[0, 0], [1, 1]]]]}, "c.yaml")
     with pytest.raises(ConfigError, match=r"no calibration for sensor\(s\) \['G_B'\]"):
         cal.to_radians(np.ones((1, 2)), ["G_A", "G_B"])
 

@@ -287,10 +287,11 @@ def test_emulator_unknown_command_and_queries(emulator):
 def test_emulator_cli_serves_a_glove(tmp_path):
     link = tmp_path / "glove"
     proc = subprocess.Popen(
-        [HANDIO, "glove-emulator", "--link", str(link),
-         "--duration", "5", "--fault", "garbage@5"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        [HANDIO, "glove-emulator", "--link", str(link), "--duration", "5", "--fault", "garbage@5"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert proc.stdout.readline().strip() == str(link)
         with CyberGlove(str(link), rate=100) as glove:
@@ -302,8 +303,12 @@ def test_emulator_cli_serves_a_glove(tmp_path):
 
 
 def test_emulator_cli_refuses_two_faults_on_one_record():
-    done = subprocess.run([HANDIO, "glove-emulator", "--duration", "1", "--fault", "noise@5", "--fault", "garbage@5"],
-                          capture_output=True, text=True, timeout=30)  # fmt: skip
+    done = subprocess.run(
+        [HANDIO, "glove-emulator", "--duration", "1", "--fault", "noise@5", "--fault", "garbage@5"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert done.returncode != 0
     assert "--fault noise@5: at: record 5 already takes fault 'garbage'" in done.stderr
 

@@ -39,8 +39,10 @@ def test_the_cli_refuses_an_existing_file_in_one_line(tmp_path):
     precious.write_text("my data\n")
     done = subprocess.run(
         [HANDIO, "glove-emulator", "--link", str(precious), "--duration", "0.5"],
-        capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert precious.read_text() == "my data\n"
     assert done.returncode == 2
     assert done.stderr.strip().splitlines() == [

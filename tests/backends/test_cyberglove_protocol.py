@@ -100,9 +100,7 @@ def test_classic_truncated_record_mid_stream_drops_only_it():
     p = ClassicPacketizer(22)
     a, b = records(2)
     out = p.feed(a[:12] + b)
-    assert (
-        len(out) == 1 and out[0].values.tolist() == ClassicPacketizer(22).feed(b)[0].values.tolist()
-    )
+    assert len(out) == 1 and out[0].values.tolist() == ClassicPacketizer(22).feed(b)[0].values.tolist()
     assert p.stats.dropped == 1 and p.stats.garbage_bytes == 0
 
 
@@ -150,9 +148,7 @@ def test_classic_18_sensors():
 
 # -- CyberGlove III ---------------------------------------------------------------------------
 def g3(k: int, divider: int = 1) -> bytes:
-    return encode_glove3(
-        [100 + 7 * i + k for i in range(22)], TimeCode.from_index(k * divider, 30, 4)
-    )
+    return encode_glove3([100 + 7 * i + k for i in range(22)], TimeCode.from_index(k * divider, 30, 4))
 
 
 def test_timecode_roundtrip():

@@ -259,6 +259,7 @@ def test_faults_follow_the_thresholds():
 
 # -- across processes ---------------------------------------------------------------------------
 
+
 def _Process(*args: str, timeout: float = 60.0) -> ReadyProcess:  # noqa: N802 - reads as the class it was
     return ReadyProcess(*args, timeout=timeout, cwd=str(ROOT))
 
@@ -284,8 +285,11 @@ def bench():
 def _play(port: int, *options: str, url_extra: str = "") -> subprocess.CompletedProcess:
     return subprocess.run(
         [HANDIO, "play", TRIAL, "--hand", README_URL.format(port=port) + url_extra, *options],
-        cwd=ROOT, capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def _lost(stdout: str) -> tuple[int, int]:
@@ -327,8 +331,11 @@ def test_play_exits_3_when_the_hand_is_killed_mid_trial(bench):
     port, hand, _ = bench()
     play = subprocess.Popen(
         [HANDIO, "play", TRIAL, "--hand", README_URL.format(port=port)],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     sniffer = can.Bus(interface="socketcand", host="127.0.0.1", port=port, channel="can0", tcp_tune=True)
     try:
         codec = ShadowCanCodec(load_protocol().bus("classic"))

@@ -128,9 +128,7 @@ def test_joint_limits_equal_the_spec() -> None:
             assert (lo, hi) == pytest.approx((spec.lower[i], spec.upper[i]), abs=1e-6), name
         for i, name in enumerate(spec.actuator_names):
             lo, hi = m.actuator(name).ctrlrange
-            assert (lo, hi) == pytest.approx(
-                (spec.actuator_lower[i], spec.actuator_upper[i]), abs=2e-4
-            ), name
+            assert (lo, hi) == pytest.approx((spec.actuator_lower[i], spec.actuator_upper[i]), abs=2e-4), name
 
 
 def test_screw_cap_reports_its_angle() -> None:
@@ -240,9 +238,7 @@ def test_demo_trial_turns_the_cap_under_control() -> None:
         _hold(hand, hand.read().targets, 1.0)
         after = np.degrees(hand.observe().object_angle)
     assert angles[-1] >= 45.0, f"cap turned {angles[-1]:.1f} deg"
-    assert abs(angles[-1] - at_stop) < 3.0, (
-        f"{at_stop:.1f} deg at the stop, {angles[-1]:.1f} at the end"
-    )
+    assert abs(angles[-1] - at_stop) < 3.0, f"{at_stop:.1f} deg at the stop, {angles[-1]:.1f} at the end"
     assert abs(after - angles[-1]) < 1.0, f"cap went on turning to {after:.1f} deg"
     assert forces.max() < 10.0, f"peak fingertip forces {forces.max(axis=0)} N"
     touching = (forces > 0.05).mean(axis=0)

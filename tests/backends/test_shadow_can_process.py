@@ -38,7 +38,6 @@ GOAL = np.array([0, 0, 0.3, 0.3, 0, 0, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.2, 0, 0.1, 0.
 """An open hand, clear of the cylinder the MuJoCo scene starts grasping (actuator order, rad)."""
 
 
-
 def _Process(*args: str, timeout: float = 30.0) -> ReadyProcess:  # noqa: N802 - reads as the class it was
     return ReadyProcess(*args, timeout=timeout, cwd=str(ROOT))
 
@@ -54,13 +53,25 @@ def bench(tmp_path):
     def start_hand(*extra: str, safety: SafetyConfig | None = None):
         report = tmp_path / f"hand{len(started)}.json"
         hand_process = _Process(
-            "virtual-hand", "--interface", "socketcand", "--port", str(port), "--channel", "can0",
-            "--report", str(report), *extra, timeout=60,
+            "virtual-hand",
+            "--interface",
+            "socketcand",
+            "--port",
+            str(port),
+            "--channel",
+            "can0",
+            "--report",
+            str(report),
+            *extra,
+            timeout=60,
         )
         started.append(hand_process)
         host = ShadowCanHand(
-            interface="socketcand", channel="can0", bus_options={"host": "127.0.0.1", "port": port, "tcp_tune": True},
-            safety=safety, answer_timeout=0.05,
+            interface="socketcand",
+            channel="can0",
+            bus_options={"host": "127.0.0.1", "port": port, "tcp_tune": True},
+            safety=safety,
+            answer_timeout=0.05,
         )
         hosts.append(host)
         return host, hand_process, report
@@ -112,7 +123,10 @@ def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
 def test_place_after_needs_a_plant_with_an_object():
     result = subprocess.run(
         [HANDIO, "virtual-hand", "--place-after", "1"],
-        cwd=ROOT, capture_output=True, text=True, timeout=30,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=30,
     )
     assert result.returncode == 2
     assert "--place-after 1.0: the first-order plant holds no object" in result.stderr

@@ -103,16 +103,25 @@ def test_a_cycle_without_demand_sends_no_targets_on_classic(name):
 def _status_strategy():
     fields = {f"JointRaw{c:02d}": st.integers(0, 4095) for c in range(24)}
     for tip in PROTOCOL.tactile_tips:
-        fields.update({
-            f"{tip}_Type": st.integers(0, 27), f"{tip}_Valid": st.integers(0, 15),
-            **{f"{tip}_{w}": st.integers(0, 4095) for w in ("Pac0", "Pac1", "Other0", "Other1")},
-        })
-    fields.update({
-        "MotorId": st.integers(0, 19), "MotorFlags": st.integers(0, 0xFFFF),
-        "MotorTorque": st.integers(-32768, 32767), "MotorTemperature": st.integers(0, 255 * 256).map(lambda v: v / 256),
-        "HaltedMask": st.integers(0, 2**20 - 1), "DemandAge": st.integers(0, 255),
-        "TipsPresent": st.integers(0, 31), "MissedTargets": st.integers(0, 255),
-    })
+        fields.update(
+            {
+                f"{tip}_Type": st.integers(0, 27),
+                f"{tip}_Valid": st.integers(0, 15),
+                **{f"{tip}_{w}": st.integers(0, 4095) for w in ("Pac0", "Pac1", "Other0", "Other1")},
+            }
+        )
+    fields.update(
+        {
+            "MotorId": st.integers(0, 19),
+            "MotorFlags": st.integers(0, 0xFFFF),
+            "MotorTorque": st.integers(-32768, 32767),
+            "MotorTemperature": st.integers(0, 255 * 256).map(lambda v: v / 256),
+            "HaltedMask": st.integers(0, 2**20 - 1),
+            "DemandAge": st.integers(0, 255),
+            "TipsPresent": st.integers(0, 31),
+            "MissedTargets": st.integers(0, 255),
+        }
+    )
     return st.fixed_dictionaries(fields)
 
 

@@ -104,8 +104,13 @@ def test_garbage_and_fd_lengths_are_refused_not_forwarded(server):
         sock.recv(64)
         time.sleep(0.05)
         before = server.stats.bad_commands
-        sock.sendall(b"noise < send zz 1 00 > < send 123 2 01 > < send 123 40 " + b"00 " * 64 + b">"
-                     + b"< send 7FF 1 ab >< " + b"x" * (MAX_COMMAND + 10))
+        sock.sendall(
+            b"noise < send zz 1 00 > < send 123 2 01 > < send 123 40 "
+            + b"00 " * 64
+            + b">"
+            + b"< send 7FF 1 ab >< "
+            + b"x" * (MAX_COMMAND + 10)
+        )
         got = _recv_until(listener, 1)
         assert [(m.arbitration_id, bytes(m.data)) for m in got] == [(0x7FF, b"\xab")]
         time.sleep(0.05)
@@ -158,13 +163,30 @@ def test_send_and_frame_text_round_trip(ident, data):
 @pytest.mark.parametrize(
     "body",
     [
-        "-7FF 0", "-1 0", "+12 0", "0x7FF 0", "0X1 0", "1_2_3 0", " 12 3 0",  # no sign, prefix, _
-        "800 0", "1234 0", "0FFF 0",  # standard (not 8 digits): at most 7FF
-        "20000000 0", "123456789 0", "FFFFFFFF 0",  # extended: 8 digits, at most 1FFFFFFF
-        "123 9", "123 -1", "123 A", "123 0x1 0",  # DLC: decimal 0..8
-        "123 1 -1", "123 1 0x1", "123 1 100", "123 1 1_0", "123 2 01",  # bytes: 1-2 hex digits, DLC of them
+        "-7FF 0",
+        "-1 0",
+        "+12 0",
+        "0x7FF 0",
+        "0X1 0",
+        "1_2_3 0",
+        " 12 3 0",  # no sign, prefix, _
+        "800 0",
+        "1234 0",
+        "0FFF 0",  # standard (not 8 digits): at most 7FF
+        "20000000 0",
+        "123456789 0",
+        "FFFFFFFF 0",  # extended: 8 digits, at most 1FFFFFFF
+        "123 9",
+        "123 -1",
+        "123 A",
+        "123 0x1 0",  # DLC: decimal 0..8
+        "123 1 -1",
+        "123 1 0x1",
+        "123 1 100",
+        "123 1 1_0",
+        "123 2 01",  # bytes: 1-2 hex digits, DLC of them
     ],
-)  # fmt: skip
+)
 def test_parse_send_refuses_what_socketcand_would_not_carry(body):
     with pytest.raises(ValueError):
         parse_send(body)

@@ -16,9 +16,7 @@ import pytest
 from backends.shadow_can import HandFirmware, ShadowCanHand, VirtualHand
 from handio.testing import check_hand
 
-pytestmark = pytest.mark.skipif(
-    not Path("/sys/class/net/vcan0").exists(), reason="no SocketCAN vcan0 on this machine"
-)
+pytestmark = pytest.mark.skipif(not Path("/sys/class/net/vcan0").exists(), reason="no SocketCAN vcan0 on this machine")
 
 
 def _fd_capable() -> bool:

@@ -48,8 +48,11 @@ def _write_mcap(path: Path, times, raw, *, one_chunk: bool = True, message=None)
     rec = McapRecorder(path, chunk_interval=1e9 if one_chunk else 1e-9)
     channel = rec.add_glove(SENSORS_22, raw_bits=8)
     for i, (t, row) in enumerate(zip(times, raw)):
-        msg = {"host_time": float(t), "device_time": None, "seq": i, "raw": [float(v) for v in row],
-               "status": None} if message is None else message  # fmt: skip
+        msg = (
+            {"host_time": float(t), "device_time": None, "seq": i, "raw": [float(v) for v in row], "status": None}
+            if message is None
+            else message
+        )
         rec.write(channel, 1_700_000_000.0 + i * 0.05, msg, sequence=i)
     rec.close()
     return path
@@ -155,8 +158,9 @@ def _make_yaml(root: Path) -> None:
     (root / "plan_rate_tiny.yaml").write_text(PLAN.replace("rate_hz: 20", "rate_hz: 1e-300"), encoding="utf-8")
     (root / "laughs.yaml").write_text(BILLION_LAUGHS, encoding="utf-8")
     task = config_path("tasks", "cylinder_rotation.yaml").read_text(encoding="utf-8")
-    (root / "task_signal.yaml").write_text(task.replace("signal: object.rotation", "signal: object.rotashun"),
-                                           encoding="utf-8")  # fmt: skip
+    (root / "task_signal.yaml").write_text(
+        task.replace("signal: object.rotation", "signal: object.rotashun"), encoding="utf-8"
+    )
     (root / "latin1_task.yaml").write_bytes(LATIN1 + task.encode())
     spec = config_path("hands", "shadow_e_right.yaml").read_text(encoding="utf-8")
     spec_inf, n = re.subn(r"max_velocity: 2\.0", "max_velocity: .inf", spec, count=1)
@@ -188,8 +192,16 @@ def _make_runs(root: Path) -> None:
 def make_files(root: Path) -> Path:
     """Write every input file of the table into ``root``; returns ``root``."""
     root.mkdir(parents=True, exist_ok=True)
-    for name in ("plan_folder.yaml", "rec_folder.csv", "gist_folder.json", "trial_folder.npz",
-                 "task_folder.yaml", "layout_folder.yaml", "mcap_folder.mcap", "out_folder"):  # fmt: skip
+    for name in (
+        "plan_folder.yaml",
+        "rec_folder.csv",
+        "gist_folder.json",
+        "trial_folder.npz",
+        "task_folder.yaml",
+        "layout_folder.yaml",
+        "mcap_folder.mcap",
+        "out_folder",
+    ):
         (root / name).mkdir()  # a folder where a file is expected
     _make_yaml(root)
     _make_recordings(root)

@@ -40,8 +40,18 @@ SLOW_TIMEOUT_S = 180
 MAX_LINE = 300
 LEARN = ("learn", "cylinder_rotation", "--budget", "2", "--workers", "1")
 """A learning run that ends within seconds if a bad value is wrongly accepted."""
-REFINE = ("refine", "{F}/plan.yaml", "--hand", "mujoco://cylinder", "--teacher", "oracle",
-          "--task", "cylinder_rotation", "--max-trials", "1")  # fmt: skip
+REFINE = (
+    "refine",
+    "{F}/plan.yaml",
+    "--hand",
+    "mujoco://cylinder",
+    "--teacher",
+    "oracle",
+    "--task",
+    "cylinder_rotation",
+    "--max-trials",
+    "1",
+)
 NO_GLOVE = "cyberglove:///nonexistent/ttyUSB9"
 UNWRITABLE = "/proc/sys"
 """A folder no one may write to, root included (a read-only mount in a container)."""
@@ -258,8 +268,9 @@ def run_row(r: Row, files: Path, tmp: Path, capsys: pytest.CaptureFixture[str]) 
     if r.sub:
         limit = SLOW_TIMEOUT_S if r.slow else SUB_TIMEOUT_S
         try:
-            done = subprocess.run([str(HANDIO), *argv], cwd=tmp, capture_output=True, text=True,
-                                  timeout=limit, stdin=subprocess.DEVNULL)  # fmt: skip
+            done = subprocess.run(
+                [str(HANDIO), *argv], cwd=tmp, capture_output=True, text=True, timeout=limit, stdin=subprocess.DEVNULL
+            )
         except subprocess.TimeoutExpired:
             pytest.fail(f"[{r.area}] still running after {limit} s: the bad value was accepted")
         return done.returncode, done.stderr
@@ -271,8 +282,9 @@ def run_row(r: Row, files: Path, tmp: Path, capsys: pytest.CaptureFixture[str]) 
 
 
 @pytest.mark.parametrize("r", [_param(r) for r in BAD])
-def test_bad_input_is_one_line_and_exit_2(r: Row, bad_files: Path, tmp_path: Path,
-                                          capsys: pytest.CaptureFixture[str]) -> None:  # fmt: skip
+def test_bad_input_is_one_line_and_exit_2(
+    r: Row, bad_files: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     for name in r.keep:
         _copy(bad_files / name, tmp_path / name)
     before = {name: _snapshot(tmp_path / name) for name in r.keep}

@@ -114,8 +114,13 @@ def test_the_console_script_exits_2_on_a_bad_plan_without_a_traceback(tmp_path: 
     """End to end, in another process: the installed script, a missing folder for --plot."""
     plan = tmp_path / "p.yaml"
     plan.write_text("frames: 5\nmotions:\n  - {finger: FF, start: 0.0}\n", encoding="utf-8")
-    done = subprocess.run([str(HANDIO), "sim", "cylinder", "--play", str(plan), "--plot", "no/such/t.png"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=120)  # fmt: skip
+    done = subprocess.run(
+        [str(HANDIO), "sim", "cylinder", "--play", str(plan), "--plot", "no/such/t.png"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert done.returncode == 2
     assert done.stderr == "handio: error: --plot 'no/such/t.png': the folder 'no/such' does not exist\n"
 
@@ -127,8 +132,9 @@ def test_a_closed_pipe_on_stdout_is_not_reported_as_a_bug(tmp_path: Path, unbuff
     Buffered (a pipe's default), the write fails only at the last flush; unbuffered, at once.
     """
     env = {**os.environ, "PYTHONUNBUFFERED": unbuffered}
-    proc = subprocess.Popen([str(HANDIO), "hands"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)  # fmt: skip
+    proc = subprocess.Popen(
+        [str(HANDIO), "hands"], cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
     assert proc.stdout is not None and proc.stderr is not None
     proc.stdout.close()  # before handio writes its first line
     err = proc.stderr.read().decode()

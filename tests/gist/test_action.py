@@ -25,8 +25,7 @@ CM = load_glove_layout("cyberglove_22").channel_map()
 
 @pytest.mark.parametrize(
     "close,s3,s4,label",
-    [(c, a, b, lab) for (c, a, b), lab in zip(
-        itertools.product((-1, 1), (1, -1), (1, -1)), (1, 4, 2, 3, 5, 8, 6, 7))],
+    [(c, a, b, lab) for (c, a, b), lab in zip(itertools.product((-1, 1), (1, -1), (1, -1)), (1, 4, 2, 3, 5, 8, 6, 7))],
 )
 def test_each_sign_pattern_gives_exactly_one_label(close, s3, s4, label):
     v = np.array([[0.0, 2.0 * close, 1.5 * s3, 0.5 * s4]])

@@ -21,8 +21,14 @@ def rec(tmp_path):
     path = tmp_path / "R.csv"
     save_glove_recording_csv(path, GloveRecording(d.times, d.raw, SENSORS_22))
     contact = np.column_stack([d.times] + [d.contact[f].astype(int) for f in ("TH", "FF", "MF", "RF", "LF")])
-    np.savetxt(tmp_path / "R.tactile.csv", contact, delimiter=",", header="time,TH,FF,MF,RF,LF", comments="",
-               fmt=["%.6f"] + ["%d"] * 5)  # fmt: skip
+    np.savetxt(
+        tmp_path / "R.tactile.csv",
+        contact,
+        delimiter=",",
+        header="time,TH,FF,MF,RF,LF",
+        comments="",
+        fmt=["%.6f"] + ["%d"] * 5,
+    )
     return path
 
 
@@ -72,7 +78,7 @@ def test_outputs_in_bad_places_are_refused_before_any_work(rec, tmp_path, capsys
             ("--image-radius", "2"),
             ("--tactile-threshold", "-inf"),
         )
-    ],  # fmt: skip
+    ],
 )
 def test_bad_numbers_are_refused_by_the_argument_parser(argv, capsys):
     with pytest.raises(SystemExit) as exc:

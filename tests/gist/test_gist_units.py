@@ -26,9 +26,13 @@ CM = LAYOUT.channel_map()
 # a two-finger demonstration in continuous time: (finger, start s, duration s, degrees of
 # DIP, PIP, abduction gap, MCP), sampled at any rate and quantised to 8 bits
 _COLS = {"FF": (6, 5, 10, 4), "MF": (9, 8, 10, 7)}
-_SCRIPT = [("FF", 0.8, 0.7, (15, 20, 6, 12)), ("MF", 1.2, 0.8, (14, 22, -6, 10)),
-           ("FF", 2.8, 0.6, (-15, -20, -6, -12)), ("MF", 3.4, 0.7, (-14, -22, 6, -10)),
-           ("FF", 4.8, 0.8, (12, 18, -5, -10))]  # fmt: skip
+_SCRIPT = [
+    ("FF", 0.8, 0.7, (15, 20, 6, 12)),
+    ("MF", 1.2, 0.8, (14, 22, -6, 10)),
+    ("FF", 2.8, 0.6, (-15, -20, -6, -12)),
+    ("MF", 3.4, 0.7, (-14, -22, 6, -10)),
+    ("FF", 4.8, 0.8, (12, 18, -5, -10)),
+]
 
 
 def _demonstration(rate, duration=6.5, script=_SCRIPT):
@@ -180,7 +184,8 @@ def test_cli_segment_without_repetition_says_so_in_one_line(tmp_path, capsys):
     t, raw = _demonstration(30, 6.5, _SCRIPT[:1])
     path = tmp_path / "once.csv"
     rows = ["time," + ",".join(LAYOUT.sensors)] + [
-        f"{ti:.6f}," + ",".join(str(int(v)) for v in r) for ti, r in zip(t, raw)]  # fmt: skip
+        f"{ti:.6f}," + ",".join(str(int(v)) for v in r) for ti, r in zip(t, raw)
+    ]
     path.write_text("\n".join(rows) + "\n", encoding="utf-8")
     assert main(["gist", "segment", str(path)]) == 2
     err = capsys.readouterr().err.strip()
@@ -193,7 +198,8 @@ def test_cli_segment_json_has_every_boundary_in_frames_and_seconds(tmp_path):
     demo = synth.periodic(np.random.default_rng(2), "screwdriver", rate=30)
     path = tmp_path / "rec.csv"
     rows = ["time," + ",".join(LAYOUT.sensors)] + [
-        f"{ti:.6f}," + ",".join(str(int(v)) for v in r) for ti, r in zip(demo.times, demo.raw)]  # fmt: skip
+        f"{ti:.6f}," + ",".join(str(int(v)) for v in r) for ti, r in zip(demo.times, demo.raw)
+    ]
     path.write_text("\n".join(rows) + "\n", encoding="utf-8")
     out = tmp_path / "seg.json"
     assert main(["gist", "segment", str(path), "--json", str(out)]) == 0
@@ -236,10 +242,15 @@ def test_vectorised_csv_reader_matches_float_of_each_cell():
 
 @pytest.mark.parametrize(
     "body,match",
-    [("0,1\n1,x", "row 3, column 'G_ThumbRotate'.*not a number"), ("0,1\n1,nan", "row 3.*not finite"),
-     ("0,1\n0,1", "row 3, column 'time'.*does not increase"), ("0,1\n1,1,1", "row 3: 3 columns"),
-     ("0,1\n1,300", "row 3.*outside 0..255"), ("", "no data rows")],
-)  # fmt: skip
+    [
+        ("0,1\n1,x", "row 3, column 'G_ThumbRotate'.*not a number"),
+        ("0,1\n1,nan", "row 3.*not finite"),
+        ("0,1\n0,1", "row 3, column 'time'.*does not increase"),
+        ("0,1\n1,1,1", "row 3: 3 columns"),
+        ("0,1\n1,300", "row 3.*outside 0..255"),
+        ("", "no data rows"),
+    ],
+)
 def test_vectorised_csv_reader_names_the_row(body, match):
     layout = replace_layout_one_sensor()
     with pytest.raises(ConfigError, match=match):

@@ -27,7 +27,7 @@ def _brute(gist, h):
         best = -np.inf
         for cuts in itertools.combinations(range(1, a), len(labels) - 1):
             edges = (0, *cuts, a)
-            best = max(best, sum(h[edges[i]:edges[i + 1], r, lab - 1].sum() for i, lab in enumerate(labels)))
+            best = max(best, sum(h[edges[i] : edges[i + 1], r, lab - 1].sum() for i, lab in enumerate(labels)))
         total += best
     return total
 
@@ -68,9 +68,13 @@ def _periodic_gist(n_cycles=6, period=20):
             motions[f].append(MetaMotion(f, a, t0, t0 + 9, t0 / 10, (t0 + 9) / 10, (0, 0, 0, 0)))
             motions[f].append(MetaMotion(f, b, t0 + 10, t0 + 19, (t0 + 10) / 10, (t0 + 19) / 10, (0, 0, 0, 0)))
     # a spurious motion in the middle finger, twice, not aligned with the cycles
-    motions["MF"] = [MetaMotion("MF", 9, 0, 32, 0, 3.2, (0,) * 4), MetaMotion("MF", 2, 33, 36, 3.3, 3.6, (0,) * 4),
-                     MetaMotion("MF", 9, 37, 80, 3.7, 8, (0,) * 4), MetaMotion("MF", 2, 81, 83, 8.1, 8.3, (0,) * 4),
-                     MetaMotion("MF", 9, 84, n_cycles * period - 1, 8.4, 12, (0,) * 4)]
+    motions["MF"] = [
+        MetaMotion("MF", 9, 0, 32, 0, 3.2, (0,) * 4),
+        MetaMotion("MF", 2, 33, 36, 3.3, 3.6, (0,) * 4),
+        MetaMotion("MF", 9, 37, 80, 3.7, 8, (0,) * 4),
+        MetaMotion("MF", 2, 81, 83, 8.1, 8.3, (0,) * 4),
+        MetaMotion("MF", 9, 84, n_cycles * period - 1, 8.4, 12, (0,) * 4),
+    ]
     return ActionGist({f: tuple(m) for f, m in motions.items()}, n_cycles * period)
 
 

@@ -32,10 +32,7 @@ from gist.state import (
 
 def samples(n=100, **signals):
     """StateSamples of n frames; signals given as name=(values, kind)."""
-    sig = {
-        name.replace("__", "."): Signal(np.asarray(v), "test", kind)
-        for name, (v, kind) in signals.items()
-    }
+    sig = {name.replace("__", "."): Signal(np.asarray(v), "test", kind) for name, (v, kind) in signals.items()}
     return StateSamples(np.arange(n) / 20.0, frame_progress(n), sig)
 
 
@@ -88,15 +85,11 @@ def test_position_within_trial_start_and_stage_start():
         stages=(
             Stage(
                 end=0.61,
-                criteria=(
-                    PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),
-                ),
+                criteria=(PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),),
             ),
             Stage(
                 end=1.0,
-                criteria=(
-                    PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),
-                ),
+                criteria=(PositionWithin(sensor="m", signal="p", radius=0.05, reference="stage_start"),),
             ),
         ),
     )
@@ -149,9 +142,7 @@ def test_rotation_direction_and_amount(direction, sign):
     other = Rotation(sensor="m", signal="r", direction="clockwise" if sign > 0 else "anticlockwise")
     too_much = Rotation(sensor="m", signal="r", direction="either", min_angle_deg=150)
     assert check_trial(one_stage(ok), s).passed
-    assert check_trial(
-        one_stage(Rotation(sensor="m", signal="r", direction="either", min_angle_deg=90)), s
-    ).passed
+    assert check_trial(one_stage(Rotation(sensor="m", signal="r", direction="either", min_angle_deg=90)), s).passed
     r = check_trial(one_stage(other), s)
     assert not r.passed and r.achievement == 0.0
     r = check_trial(one_stage(too_much), s)
@@ -166,9 +157,7 @@ def test_continuous_criteria_measure_from_the_previous_stage_end():
             Stage(end=0.5),
             Stage(
                 end=1.0,
-                criteria=(
-                    Rotation(sensor="m", signal="r", direction="anticlockwise", min_angle_deg=90),
-                ),
+                criteria=(Rotation(sensor="m", signal="r", direction="anticlockwise", min_angle_deg=90),),
             ),
         ),
     )
@@ -198,12 +187,20 @@ def test_closeness_grades_the_samples_that_miss():
 
 def test_closeness_of_forces_and_positions_outside_their_bounds():
     f = np.r_[np.full(50, 0.025), np.full(25, 2.0), np.full(25, 20.0)]
-    c = check_trial(one_stage(ContactForce(sensor="m", finger="FF", lower=0.05, upper=10.0)),
-                    samples(force__FF=(f, "force"))).stages[0].criteria[0]  # fmt: skip
+    c = (
+        check_trial(
+            one_stage(ContactForce(sensor="m", finger="FF", lower=0.05, upper=10.0)), samples(force__FF=(f, "force"))
+        )
+        .stages[0]
+        .criteria[0]
+    )
     assert c.closeness.tolist() == [0.5] * 50 + [1.0] * 25 + [0.5] * 25
     pos = np.c_[np.r_[np.zeros(50), np.full(50, 0.1)], np.zeros((100, 2))]
-    p = check_trial(one_stage(PositionWithin(sensor="m", signal="p", radius=0.05)),
-                    samples(p=(pos, "position"))).stages[0].criteria[0]  # fmt: skip
+    p = (
+        check_trial(one_stage(PositionWithin(sensor="m", signal="p", radius=0.05)), samples(p=(pos, "position")))
+        .stages[0]
+        .criteria[0]
+    )
     assert p.closeness[:50].tolist() == [1.0] * 50 and p.closeness[50:] == pytest.approx(np.full(50, 0.5))
 
 
@@ -230,8 +227,14 @@ def test_closeness_of_a_lost_contact_follows_the_fingertip_gap():
     # fingertip above a far one
     light = np.r_[np.full(50, 0.025), np.zeros(50)]
     g = np.r_[np.zeros(50), np.full(25, 0.01), np.full(25, 0.03)]
-    w = check_trial(one_stage(ContactForce(sensor="m", finger="FF", lower=0.05, upper=10.0)),
-                    samples(force__FF=(light, "force"), gap__FF=(g, "distance"))).stages[0].criteria[0]  # fmt: skip
+    w = (
+        check_trial(
+            one_stage(ContactForce(sensor="m", finger="FF", lower=0.05, upper=10.0)),
+            samples(force__FF=(light, "force"), gap__FF=(g, "distance")),
+        )
+        .stages[0]
+        .criteria[0]
+    )
     assert w.closeness.tolist() == pytest.approx([0.75] * 50 + [0.25] * 25 + [0.125] * 25)
 
 
@@ -253,9 +256,7 @@ def test_closeness_of_a_contact_change_that_never_comes(to, reading, near):
 def test_contact_from_bool_levels_and_forces():
     on = np.r_[np.ones(80, bool), np.zeros(20, bool)]
     for values, kind in ((on, "contact"), (on * 3, "level"), (on * 2.5, "force")):
-        r = check_trial(
-            one_stage(Contact(sensor="s", finger="TH", signal="x")), samples(x=(values, kind))
-        )
+        r = check_trial(one_stage(Contact(sensor="s", finger="TH", signal="x")), samples(x=(values, kind)))
         assert not r.passed and r.achievement == pytest.approx(0.8)
     off = Contact(sensor="s", finger="TH", touching=False)
     assert check_trial(one_stage(off), samples(contact__TH=(np.zeros(100, bool), "contact"))).passed
@@ -303,9 +304,7 @@ def test_a_criterion_refuses_a_signal_of_the_wrong_kind():
             samples(x=(np.zeros(100), "contact")),
         )
     with pytest.raises(KeyError, match="object.rotation"):
-        check_trial(
-            one_stage(Rotation(sensor="m", signal="object.rotation", direction="either")), samples()
-        )
+        check_trial(one_stage(Rotation(sensor="m", signal="object.rotation", direction="either")), samples())
 
 
 # -- the script and the checker ----------------------------------------------------------------
@@ -340,9 +339,7 @@ def test_first_failed_stage_achievement_and_score():
     assert [s.passed for s in res.stages] == [True, False]  # stopped at the failure
     assert res.first_failed_stage == 1 and res.achievement == pytest.approx(0.75)
     assert res.score([3, 3, 4]) == pytest.approx(3.75)  # Eq. 6.4: S_b of stage 0 + S_a
-    full = check_trial(
-        _three_stage_gist(), samples(contact__TH=(np.ones(100, bool), "contact"), r=(r, "rotation"))
-    )
+    full = check_trial(_three_stage_gist(), samples(contact__TH=(np.ones(100, bool), "contact"), r=(r, "rotation")))
     assert full.passed and full.score([3, 3, 4]) == 11  # the maximum d_m + 1
 
 
@@ -366,9 +363,7 @@ def test_incremental_checking_equals_the_whole_trial_and_stops_early():
 
 
 def test_a_trial_stopped_inside_a_stage_scores_what_it_got():
-    s = samples(
-        contact__TH=(np.ones(100, bool), "contact"), r=(-np.radians(np.arange(100.0)), "rotation")
-    )
+    s = samples(contact__TH=(np.ones(100, bool), "contact"), r=(-np.radians(np.arange(100.0)), "rotation"))
     res = check_trial(_three_stage_gist(), s.head(50))
     assert res.first_failed_stage == 1 and not res.stages[1].complete
     assert res.achievement == 1.0 and res.n_passed == 1
@@ -376,9 +371,7 @@ def test_a_trial_stopped_inside_a_stage_scores_what_it_got():
 
 def test_a_stage_without_samples_is_an_error():
     with pytest.raises(ValueError, match="no sample"):
-        check_trial(
-            StateActionGist(name="t", stages=(Stage(end=0.01), Stage(end=1.0))), samples(n=10)
-        )
+        check_trial(StateActionGist(name="t", stages=(Stage(end=0.01), Stage(end=1.0))), samples(n=10))
 
 
 def test_yaml_and_json_round_trip_and_errors_name_the_field():
@@ -388,13 +381,11 @@ def test_yaml_and_json_round_trip_and_errors_name_the_field():
     assert g.to_dict()["stages"][1]["criteria"][1]["kind"] == "rotation"
     with pytest.raises(ValidationError, match=r"stages\.0\.criteria\.0\.rotation\.direction"):
         StateActionGist.from_yaml(
-            "name: x\nstages: [{end: 1, criteria: "
-            "[{kind: rotation, sensor: s, signal: r, direction: left}]}]"
+            "name: x\nstages: [{end: 1, criteria: [{kind: rotation, sensor: s, signal: r, direction: left}]}]"
         )
     with pytest.raises(ValidationError, match="radius"):
         StateActionGist.from_yaml(
-            "name: x\nstages: [{end: 1, criteria: "
-            "[{kind: position_within, sensor: s, signal: p, radius: -1}]}]"
+            "name: x\nstages: [{end: 1, criteria: [{kind: position_within, sensor: s, signal: p, radius: -1}]}]"
         )
 
 
@@ -425,9 +416,9 @@ def test_stage_ends_anchors_and_motions_while():
     ).resolve(a)
     assert g.ends.tolist() == [0.3, 0.7, 1.0] and g.action_gist() == a
     with pytest.raises(ValueError, match="occurrence 1"):
-        StateActionGist.from_yaml(
-            "name: x\nstages: [{end: 1, anchor: {finger: TH, label: 7, occurrence: 1}}]"
-        ).resolve(a)
+        StateActionGist.from_yaml("name: x\nstages: [{end: 1, anchor: {finger: TH, label: 7, occurrence: 1}}]").resolve(
+            a
+        )
     contact = np.zeros(100, bool)
     contact[22:88] = True
     assert motions_while(a, "TH", contact) == [(7, 6, 4)]
@@ -450,9 +441,7 @@ def test_extraction_reads_the_criteria_at_the_boundaries():
         }
         for st in g.stages
     ]
-    assert ("Contact", False) in kinds[0] and ("ContactChange", "touch") in kinds[
-        1
-    ]  # frames 0-19, 20-29
+    assert ("Contact", False) in kinds[0] and ("ContactChange", "touch") in kinds[1]  # frames 0-19, 20-29
     assert ("Rotation", "clockwise") in kinds[1] and ("Rotation", "clockwise") in kinds[2]
     assert ("Contact", True) in kinds[3] and ("ContactChange", "leave") in kinds[5]
     assert all(("PositionKept", None) in k for k in kinds)

@@ -39,9 +39,7 @@ def test_eq_4_3_min_step_keeps_a_still_trackers_noise_out():
     rng = np.random.default_rng(0)
     still = rng.normal(0, 0.0008, (200, 2))
     assert abs(np.degrees(sources.accumulated_rotation(still)[-1])) > 90  # noise turns at random
-    assert (
-        np.degrees(sources.accumulated_rotation(still, min_step=0.004, smooth_sigma=2)[-1]) == 0.0
-    )
+    assert np.degrees(sources.accumulated_rotation(still, min_step=0.004, smooth_sigma=2)[-1]) == 0.0
 
 
 def test_3d_tracks_rotate_about_the_given_axis():
@@ -86,9 +84,7 @@ def test_median_filter_and_interpolation_helpers():
     x = np.array([1.0, 1.0, 50.0, 1.0, 1.0, np.nan, np.nan, 3.0])
     assert sources.median_filter(x, 3)[2] == 1.0
     assert sources.interpolate_gaps(np.array([1.0, np.nan, np.nan, 4.0])).tolist() == [1, 2, 3, 4]
-    assert sources.downsample_binary(
-        np.arange(10), np.arange(10) >= 5, np.array([1.5, 7.5])
-    ).tolist() == [False, True]
+    assert sources.downsample_binary(np.arange(10), np.arange(10) >= 5, np.array([1.5, 7.5])).tolist() == [False, True]
     with pytest.raises(ValueError, match="odd"):
         sources.TactileFilter(median_width=4)
 
@@ -133,9 +129,7 @@ def _bottle_samples(drift=0.0):
 
 
 def test_fig_4_9_the_bottle_keeps_its_distance_to_the_wrist():
-    kept = PositionKept(
-        sensor="polhemus", signal="wrist_bottle.distance", threshold=0.03, smooth_sigma=3
-    )
+    kept = PositionKept(sensor="polhemus", signal="wrist_bottle.distance", threshold=0.03, smooth_sigma=3)
     demo, s = _bottle_samples()
     res = check_trial(_whole(kept), s).stages[0].criteria[0]
     assert res.passed and res.value < 0.02
@@ -149,15 +143,11 @@ def test_fig_4_9_the_bottle_keeps_its_distance_to_the_wrist():
 
 def test_fig_4_11_the_bottle_turns_clockwise_with_a_stable_pitch():
     demo, s = _bottle_samples()
-    rot = Rotation(
-        sensor="polhemus", signal="bottle.rotation", direction="clockwise", min_angle_deg=180
-    )
+    rot = Rotation(sensor="polhemus", signal="bottle.rotation", direction="clockwise", min_angle_deg=180)
     res = check_trial(_whole(rot), s).stages[0].criteria[0]
     truth = np.degrees(demo.true_rotation[-1])
     assert res.passed and truth < 0 and res.value == pytest.approx(truth, rel=0.15)
-    pitch = OrientationKept(
-        sensor="polhemus", signal="bottle.pitch", threshold_deg=10, smooth_sigma=2
-    )
+    pitch = OrientationKept(sensor="polhemus", signal="bottle.pitch", threshold_deg=10, smooth_sigma=2)
     assert check_trial(_whole(pitch), s).passed
 
 
@@ -170,17 +160,13 @@ def test_camshift_tracks_the_prism_and_fig_4_13_it_moves_at_most_5_percent():
     assert np.abs(track.centres - demo.centres).max() < 0.03
     assert np.all(np.ptp(track.centres, axis=0) < 0.05)  # the histogram ranges of Fig. 4.13
     stream = Stream(demo.times, track.centres, "camera", "image_position")
-    within = PositionWithin(
-        sensor="camera", signal="prism.centre", radius=0.05, reference="stage_start", norm="max"
-    )
+    within = PositionWithin(sensor="camera", signal="prism.centre", radius=0.05, reference="stage_start", norm="max")
     assert check_trial(_whole(within), synchronise({"prism.centre": stream}, demo.times)).passed
     moving = prism_video(np.random.default_rng(1), n_frames=25, size=(320, 240), drift=0.2)
     track = track_camshift(moving.frames, moving.initial_window)
     assert np.abs(track.centres - moving.centres).max() < 0.03
     stream = Stream(moving.times, track.centres, "camera", "image_position")
-    assert not check_trial(
-        _whole(within), synchronise({"prism.centre": stream}, moving.times)
-    ).passed
+    assert not check_trial(_whole(within), synchronise({"prism.centre": stream}, moving.times)).passed
 
 
 def test_camshift_rejects_a_window_outside_the_image():

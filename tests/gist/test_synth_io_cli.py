@@ -18,8 +18,9 @@ def test_synth_is_seeded_and_realistic():
     assert d.raw.min() >= 1 and d.raw.max() <= 255 and np.all(d.raw == np.round(d.raw))
     assert d.rate == pytest.approx(15.0) and 4 <= d.cycle_starts.size <= 5
     assert set(np.unique(d.truth["TH"])) >= {7, 1, 9}
-    d12 = periodic(np.random.default_rng(0), "screwdriver",
-                   model=__import__("gist.synth").synth.HumanModel(raw_bits=12))
+    d12 = periodic(
+        np.random.default_rng(0), "screwdriver", model=__import__("gist.synth").synth.HumanModel(raw_bits=12)
+    )
     assert d12.raw.max() > 255 and d12.raw.max() <= 4094
     with pytest.raises(ValueError, match="known"):
         generate("juggling")

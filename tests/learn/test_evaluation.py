@@ -25,8 +25,10 @@ def test_closeness_comes_from_the_stage_that_gives_s_a_and_breaks_only_ties():
     assert staged_score([True] * 3, [1.0, 1.0, 0.9], [3, 3, 3], closeness=[1.0, 1.0, 0.95]).closeness == 0.95
     with pytest.raises(ValueError, match="closeness"):
         staged_score([True, False], [1.0, 0.25], [3, 3, 3], closeness=[1.0])
-    near, far, higher = (staged_score([True, False], [1.0, f], [3, 3, 3], closeness=[1.0, c])
-                         for f, c in ((0.25, 0.6), (0.25, 0.3), (0.5, 0.5)))  # fmt: skip
+    near, far, higher = (
+        staged_score([True, False], [1.0, f], [3, 3, 3], closeness=[1.0, c])
+        for f, c in ((0.25, 0.6), (0.25, 0.3), (0.5, 0.5))
+    )
     assert better(near, far, tie_break=True) and not better(far, near, tie_break=True)
     assert not better(near, far) and not better(far, near)  # without tie_break: equal S_t, no change
     assert better(higher, near, tie_break=True) and not better(near, higher, tie_break=True)
@@ -44,19 +46,27 @@ def test_closeness_never_reorders_different_s_t(n, near_low, near_high):
 
 def _script():
     contact = lambda f: {"kind": "contact", "sensor": "test", "finger": f, "touching": True}  # noqa: E731
-    return StateActionGist.from_dict({"name": "hand-made", "stages": [
-        {"end": 0.25, "criteria": [contact("TH")]},
-        {"end": 0.5, "criteria": [contact("TH"), contact("FF")]},
-        {"end": 1.0, "criteria": [contact("FF")]},
-    ]})  # fmt: skip
+    return StateActionGist.from_dict(
+        {
+            "name": "hand-made",
+            "stages": [
+                {"end": 0.25, "criteria": [contact("TH")]},
+                {"end": 0.5, "criteria": [contact("TH"), contact("FF")]},
+                {"end": 1.0, "criteria": [contact("FF")]},
+            ],
+        }
+    )
 
 
 def test_hand_made_trial_stops_at_the_first_failed_stage():
     n = 8
     th = np.ones(n, dtype=bool)
     ff = np.array([1, 1, 1, 0, 0, 0, 0, 0], dtype=bool)  # FF lost at frame 3: stage 2 = frames 2..3
-    samples = StateSamples(np.arange(n) * 0.05, frame_progress(n), {
-        "contact.TH": Signal(th, "test", "contact"), "contact.FF": Signal(ff, "test", "contact")})  # fmt: skip
+    samples = StateSamples(
+        np.arange(n) * 0.05,
+        frame_progress(n),
+        {"contact.TH": Signal(th, "test", "contact"), "contact.FF": Signal(ff, "test", "contact")},
+    )
     checker = StageChecker(_script())
     seen = 0
     for j in range(n):

@@ -20,8 +20,9 @@ def _start(out: Path, budget: int) -> subprocess.Popen:
     # The installed console script, as a user runs it: `python -m` from the checkout would import
     # the source tree (without its configs) instead of the installed package.
     handio = str(Path(sys.executable).parent / "handio")
-    return subprocess.Popen([handio, *CLI, "--budget", str(budget), "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    return subprocess.Popen(
+        [handio, *CLI, "--budget", str(budget), "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
 
 
 def _logged(out: Path, batches: int) -> bool:

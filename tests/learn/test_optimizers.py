@@ -9,12 +9,14 @@ from gist.learn import Score, SearchProblem, make_optimizer, staged_score
 from handio.cli_learn import METHODS
 
 # label -> (optimiser, small settings); "pso-local" is handio learn's method, on a smaller swarm
-SMALL = {"pso": ("pso", {"n_particles": 12, "n_iter": 8}),
-         "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
-         "pso-close": ("pso", {**METHODS["pso-close"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
-         "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
-         "cma": ("cma", {"max_iter": 30}),
-         "cma-close": ("cma", {"max_iter": 30, "tie_break": True})}  # fmt: skip
+SMALL = {
+    "pso": ("pso", {"n_particles": 12, "n_iter": 8}),
+    "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
+    "pso-close": ("pso", {**METHODS["pso-close"].settings, "n_particles": 12, "n_iter": 8, "batch": 5}),
+    "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
+    "cma": ("cma", {"max_iter": 30}),
+    "cma-close": ("cma", {"max_iter": 30, "tie_break": True}),
+}
 
 
 def _make(label, problem, seed):
@@ -93,8 +95,7 @@ def test_cma_holds_the_later_stages_at_their_start_until_the_first_passes(grow_f
 
 def test_local_pso_starts_around_the_demonstration_and_the_null_motion():
     problem, _ = make_problem()
-    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=400, start_spread=1e-6,
-                         demo_particles=0)  # fmt: skip
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=400, start_spread=1e-6, demo_particles=0)
     start = problem.grown_start
     later = problem.stage > 0
     assert np.array_equal(start[~later], problem.x0[~later]) and np.array_equal(start[later], problem.still[later])
@@ -118,8 +119,7 @@ def test_a_learned_start_starts_every_stage_at_the_plan_not_at_the_null_motion(a
 def test_asynchronous_pso_reorganises_the_cluster_after_each_batch():
     problem, _ = make_problem(incremental=False)
     n, batch = 6, 4
-    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=n, n_iter=3, batch=batch,
-                         cluster_size=1)  # fmt: skip
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=n, n_iter=3, batch=batch, cluster_size=1)
 
     sizes = []
     while not opt.done:
@@ -134,8 +134,9 @@ def test_asynchronous_pso_reorganises_the_cluster_after_each_batch():
 @pytest.mark.parametrize("rejoin", [None, 0.05])
 def test_pso_laggards_that_stopped_rising_rejoin_the_leading_stage(rejoin):
     problem, _ = make_problem()
-    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=6, start_spread=0.05,
-                         demo_particles=0, rejoin=rejoin)  # fmt: skip
+    opt = make_optimizer(
+        "pso", problem, np.random.default_rng(0), n_particles=6, start_spread=0.05, demo_particles=0, rejoin=rejoin
+    )
     lead = Score(4.5, 0.5, 4, 1, 3)  # particle 0 passes the first stage
     first = opt.ask()
     opt.tell(first, [lead] + [Score(0.5, 0.5, 0, 0, 3)] * 5)
@@ -160,8 +161,7 @@ def test_pso_laggards_that_stopped_rising_rejoin_the_leading_stage(rejoin):
 @pytest.mark.parametrize("tie_break", [False, True])
 def test_pso_tie_break_moves_bests_across_a_plateau_of_s_t(tie_break):
     problem, _ = make_problem()
-    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=4, cluster_size=1,
-                         tie_break=tie_break)  # fmt: skip
+    opt = make_optimizer("pso", problem, np.random.default_rng(0), n_particles=4, cluster_size=1, tie_break=tie_break)
     plateau = lambda near: Score(0.5, 0.5, 0, 0, 3, closeness=near)  # noqa: E731
     first = opt.ask()
     opt.tell(first, [plateau(0.6), plateau(0.5), plateau(0.5), plateau(0.5)])
@@ -195,8 +195,9 @@ def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     stage = np.array([0, 0, 0, 1, 1, 1, 2])  # the last stage: one dummy, nothing to search
     searchable = np.array([True] * 6 + [False])
     lower, upper = np.zeros(7), np.r_[np.ones(6), 0.0]
-    problem = SearchProblem(lower, upper, searchable, stage, np.zeros(7, dtype=bool), np.r_[np.full(6, 0.5), 0.0],
-                            max_score=8.0)  # fmt: skip
+    problem = SearchProblem(
+        lower, upper, searchable, stage, np.zeros(7, dtype=bool), np.r_[np.full(6, 0.5), 0.0], max_score=8.0
+    )
     target = np.array([0.3, 0.6, 0.7, 0.2, 0.4, 0.8, 0.0])
 
     def f(x):  # the last stage asks the second's dimensions for more precision

@@ -155,22 +155,34 @@ def test_synthetic_screw_cap_gist_gives_40_parameters():
     setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
     assert setup.space.dim == 40
     assert [f"{m.finger}{m.label}" for m in setup.space.motions] == [
-        "MF5", "TH6", "FF6", "RF5", "RF9", "RF1", "TH7", "MF2", "FF5"
-    ]  # fmt: skip
+        "MF5",
+        "TH6",
+        "FF6",
+        "RF5",
+        "RF9",
+        "RF1",
+        "TH7",
+        "MF2",
+        "FF5",
+    ]
     assert setup.evaluator.script.ends[-1] == 1.0 and setup.space.stage_dims().sum() == 40
 
 
 def test_an_anchor_of_several_motions_ends_with_the_last_and_keeps_the_order():
     from gist.state import StateActionGist
 
-    script = StateActionGist.from_dict({"name": "t", "stages": [
-        {"end": 0.5, "anchor": {"finger": "MF", "label": 2, "edge": "end"}},
-        {"end": 1.0, "anchor": [{"finger": "TH", "label": 7}, {"finger": "FF", "label": 5}]},
-    ]})  # fmt: skip
+    script = StateActionGist.from_dict(
+        {
+            "name": "t",
+            "stages": [
+                {"end": 0.5, "anchor": {"finger": "MF", "label": 2, "edge": "end"}},
+                {"end": 1.0, "anchor": [{"finger": "TH", "label": 7}, {"finger": "FF", "label": 5}]},
+            ],
+        }
+    )
 
     def ends(th7_end: int, ff5_end: int, mf2_end: int) -> list[float]:
-        motions = {"TH": (_m("TH", 7, 0, th7_end),), "FF": (_m("FF", 5, 0, ff5_end),),
-                   "MF": (_m("MF", 2, 0, mf2_end),)}  # fmt: skip
+        motions = {"TH": (_m("TH", 7, 0, th7_end),), "FF": (_m("FF", 5, 0, ff5_end),), "MF": (_m("MF", 2, 0, mf2_end),)}
         return script.resolve(ActionGist(motions, 100)).ends.tolist()
 
     assert ends(70, 79, 59) == pytest.approx([0.6, 0.8])  # the later of TH 7 and FF 5
@@ -191,4 +203,3 @@ def test_rotation_samples_keep_pace_with_the_required_turn():
     late = check(np.minimum(np.arange(11) * 20.0, 40))
     assert steady.passed and not early.passed and not late.passed
     assert 0 < late.fraction < early.fraction < 1
-

@@ -52,9 +52,11 @@ def _synthetic(setup, kill_at=None):
     return dataclasses.replace(setup, evaluator=SyntheticTrials(**fields, objective=objective, kill_at=kill_at))
 
 
-SMALL = {"pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 6}),
-         "cma": ("cma", {"popsize": 4}),
-         "lsrs": ("lsrs", {"n_particles": 3, "n_iter": 20, "n_iter_ls": 1})}  # fmt: skip
+SMALL = {
+    "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 6}),
+    "cma": ("cma", {"popsize": 4}),
+    "lsrs": ("lsrs", {"n_particles": 3, "n_iter": 20, "n_iter_ls": 1}),
+}
 BUDGET = 40
 
 
@@ -141,13 +143,15 @@ def test_a_bad_checkpoint_is_refused_in_one_line(real_setup, tmp_path):
         ckpt.read_text()[:100]: r"checkpoint.json: not valid JSON",
         "{}": r"not a learning checkpoint: format: Field required",
         json.dumps({**good, "batches": -1}): r"not a learning checkpoint: batches: Input should be greater",
-        json.dumps({**good, "optimizer": {**good["optimizer"], "best_x": [1.0]}}):
-            r"not a learning checkpoint: cma state: best_x: shape 1, expected \d+",
-        json.dumps({**good, "optimizer": {**good["optimizer"], "told": [[0.5]]}}):
-            r"not a learning checkpoint: cma state: told\[0\]: 1 values for a generation of \d+",
+        json.dumps(
+            {**good, "optimizer": {**good["optimizer"], "best_x": [1.0]}}
+        ): r"not a learning checkpoint: cma state: best_x: shape 1, expected \d+",
+        json.dumps(
+            {**good, "optimizer": {**good["optimizer"], "told": [[0.5]]}}
+        ): r"not a learning checkpoint: cma state: told\[0\]: 1 values for a generation of \d+",
         json.dumps({**good, "version": 3}): r"checkpoint version 3; this handio reads 2",
         json.dumps({**good, "batches": good["batches"] + 1}): r"log.jsonl: \d+ batches, its checkpoint \d+",
-    }  # fmt: skip
+    }
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.name != "checkpoint.json"}
     for text, message in cases.items():
         ckpt.write_text(text)
@@ -176,17 +180,20 @@ def test_refused_runs_leave_the_folder_byte_identical(tmp_path, capsys):
     before = _hashes(run)
     assert set(before) == {"log.jsonl", "checkpoint.json", "best_plan.yaml", "best.json", "learning_curves.png"}
     code, err = _cli(capsys, "--budget", "20", "--out", run)  # no --resume: once emptied the log
-    assert code == 2 and err == [f"handio: error: --out {str(run)!r}: holds a learning run (log.jsonl, "
-                                 "checkpoint.json, best_plan.yaml, best.json, learning_curves.png); give --resume "
-                                 "to continue it, --force to start it over, or another folder"]  # fmt: skip
+    assert code == 2 and err == [
+        f"handio: error: --out {str(run)!r}: holds a learning run (log.jsonl, "
+        "checkpoint.json, best_plan.yaml, best.json, learning_curves.png); give --resume "
+        "to continue it, --force to start it over, or another folder"
+    ]
     with pytest.raises(SystemExit) as exit_:  # --budget 0: once wrote "S_t nan" over the plan
         main([*CLI, "--budget", "0", "--out", str(run)])
     assert exit_.value.code == 2 and "--budget: must be >= 1: '0'" in capsys.readouterr().err
     assert _hashes(run) == before
     empty = tmp_path / "empty"
     code, err = _cli(capsys, "--resume", "--budget", "20", "--out", empty)  # once started afresh
-    assert code == 2 and err == [f"handio: error: --out {str(empty)!r}: no checkpoint.json to resume from; "
-                                 "leave out --resume to start a run"]  # fmt: skip
+    assert code == 2 and err == [
+        f"handio: error: --out {str(empty)!r}: no checkpoint.json to resume from; leave out --resume to start a run"
+    ]
     assert not empty.exists()
     (run / "checkpoint.json").unlink()
     code, err = _cli(capsys, "--resume", "--budget", "20", "--out", run)
@@ -207,9 +214,11 @@ def test_a_crafted_pickled_checkpoint_has_no_effect(tmp_path, capsys):
     (run / "checkpoint.pkl").write_bytes(_crafted_pickle(marker))
     before = _hashes(run)
     code, err = _cli(capsys, "--resume", "--budget", "10", "--out", run)
-    assert code == 2 and err == [f"handio: error: {run / 'checkpoint.pkl'}: an older handio's pickled checkpoint, "
-                                 "which is no longer read (loading a pickle can run any code); start the run over "
-                                 "with --force, or give another --out"]  # fmt: skip
+    assert code == 2 and err == [
+        f"handio: error: {run / 'checkpoint.pkl'}: an older handio's pickled checkpoint, "
+        "which is no longer read (loading a pickle can run any code); start the run over "
+        "with --force, or give another --out"
+    ]
     code, err = _cli(capsys, "--budget", "10", "--out", run)
     assert code == 2 and "holds a learning run (checkpoint.pkl)" in err[0]
     assert _hashes(run) == before and not marker.exists()
@@ -229,8 +238,9 @@ def test_out_must_be_a_writable_folder(tmp_path, capsys):
     assert code == 2 and err == [f"handio: error: --out {str(a_file)!r}: is a file, not a folder"]
     assert a_file.read_text() == "x"
     code, err = _cli(capsys, "--budget", "1", "--out", a_file / "run")
-    assert code == 2 and err == [f"handio: error: --out {str(a_file / 'run')!r}: cannot create the folder (Not a "
-                                 "directory)"]  # fmt: skip
+    assert code == 2 and err == [
+        f"handio: error: --out {str(a_file / 'run')!r}: cannot create the folder (Not a directory)"
+    ]
 
 
 def _gist_text():
@@ -268,9 +278,19 @@ def test_a_bad_gist_file_is_refused_in_one_line(tmp_path, capsys, edit, message)
 
 @pytest.mark.parametrize(
     ("option", "value"),
-    [("--budget", "0"), ("--budget", "-5"), ("--workers", "0"), ("--workers", "-2"), ("--frames", "-5"),
-     ("--frames", "0"), ("--sigma", "0"), ("--sigma", "-1"), ("--sigma", "nan"), ("--sigma", "inf")],
-)  # fmt: skip
+    [
+        ("--budget", "0"),
+        ("--budget", "-5"),
+        ("--workers", "0"),
+        ("--workers", "-2"),
+        ("--frames", "-5"),
+        ("--frames", "0"),
+        ("--sigma", "0"),
+        ("--sigma", "-1"),
+        ("--sigma", "nan"),
+        ("--sigma", "inf"),
+    ],
+)
 def test_bad_numbers_are_refused_at_the_door(tmp_path, capsys, option, value):
     with pytest.raises(SystemExit) as exit_:
         main([*CLI, option, value, "--out", str(tmp_path / "run")])

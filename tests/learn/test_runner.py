@@ -75,8 +75,9 @@ def _software_warnings(run):
 
 def test_resuming_under_other_software_warns_and_goes_on(setup, tmp_path):
     def resume(budget):
-        return lambda: run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=budget, resume=True,
-                                    progress=None)  # fmt: skip
+        return lambda: run_learning(
+            setup, _opt(setup), SerialExecutor(), tmp_path, budget=budget, resume=True, progress=None
+        )
 
     run_learning(setup, _opt(setup), SerialExecutor(), tmp_path, budget=4, progress=None)
     assert _software_warnings(resume(8))[1] == []  # the same software: nothing to say
@@ -85,16 +86,19 @@ def test_resuming_under_other_software_warns_and_goes_on(setup, tmp_path):
     state["versions"]["mujoco"] = "3.1.0"  # as started under an older MuJoCo
     ckpt.write_text(json.dumps(state))
     resumed, said = _software_warnings(resume(12))
-    assert said == [f"{ckpt}: the run started under other software (mujoco 3.1.0 there, {mujoco.__version__} "
-                    "here); it goes on, but not as it would have under the first"]  # fmt: skip
+    assert said == [
+        f"{ckpt}: the run started under other software (mujoco 3.1.0 there, {mujoco.__version__} "
+        "here); it goes on, but not as it would have under the first"
+    ]
     assert resumed.optimizer.trials == 12
 
 
 def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
     whole = run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "whole", budget=12, progress=None)
     run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "part", budget=8, progress=None)
-    resumed = run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "part", budget=12,
-                           resume=True, progress=None)  # fmt: skip
+    resumed = run_learning(
+        setup, _opt(setup), SerialExecutor(), tmp_path / "part", budget=12, resume=True, progress=None
+    )
     assert resumed.optimizer.trials == whole.optimizer.trials == 12
     assert np.array_equal(resumed.optimizer.best_x, whole.optimizer.best_x)
     assert [e["best_total"] for e in read_log(tmp_path / "part")] == [e["best_total"] for e in whole.log]
@@ -103,8 +107,12 @@ def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
     best = json.loads((tmp_path / "whole" / "best.json").read_text())
     assert best["d_m"] == setup.space.dim and len(best["best_x"]) == setup.space.dim
     # the software the trials depend on: a rerun under other versions is another run
-    assert best["versions"] == {"python": platform.python_version(), "numpy": np.__version__,
-                                "mujoco": mujoco.__version__, "cma": cma.__version__}  # fmt: skip
+    assert best["versions"] == {
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "mujoco": mujoco.__version__,
+        "cma": cma.__version__,
+    }
 
 
 def test_a_start_plan_of_the_same_gist_starts_the_search_and_others_are_refused(tmp_path):
@@ -119,8 +127,9 @@ def test_a_start_plan_of_the_same_gist_starts_the_search_and_others_are_refused(
     first = plan.motions[0]
     joint = next(iter(first.delta))
     sign = -1 if first.delta[joint] > 0 else 1  # against the meta motion's one-sided bound
-    flipped = plan.model_copy(update={"motions": (
-        first.model_copy(update={"delta": {**first.delta, joint: sign * 0.5}}), *plan.motions[1:])})
+    flipped = plan.model_copy(
+        update={"motions": (first.model_copy(update={"delta": {**first.delta, joint: sign * 0.5}}), *plan.motions[1:])}
+    )
     with pytest.raises(ConfigError, match=rf"start plan: 0:{first.finger}\w*\.{joint} = {sign * 0.5:g} is outside"):
         thin.problem(start=flipped)
     learn(thin, "cma", tmp_path, workers=1, budget=2, start=learned)
@@ -139,8 +148,7 @@ def test_stalls_measure_the_trials_between_rises_up_to_the_first_pass():
     # a run that passes ends its record there: the later entries of a run going on are not stalls
     passing = [*rising[:4], _entry(2900, 41.0, 3), _entry(5000, 41.0, 3)]
     assert stalls(passing) == {"last_gain_trials": 2900, "longest_stall_trials": 2000, "stall_at_end_trials": 0}
-    assert stalls([_entry(50, 0.9, 0)]) == {"last_gain_trials": 50, "longest_stall_trials": 0,
-                                            "stall_at_end_trials": 0}  # fmt: skip
+    assert stalls([_entry(50, 0.9, 0)]) == {"last_gain_trials": 50, "longest_stall_trials": 0, "stall_at_end_trials": 0}
 
 
 def test_dask_gives_the_same_scores(setup):

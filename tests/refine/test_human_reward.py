@@ -9,14 +9,14 @@ from gist.human_reward import HumanRewardLearner, cut_bounds, new_score, reward,
 @pytest.mark.parametrize(
     "previous, tactile, answer, expected",
     [
-        (10.0, 12.0, "better", 12.0),   # better, S_c > S: S_c
-        (10.0, 8.0, "better", 10.5),    # better, S_c <= S: S + Delta
+        (10.0, 12.0, "better", 12.0),  # better, S_c > S: S_c
+        (10.0, 8.0, "better", 10.5),  # better, S_c <= S: S + Delta
         (10.0, 10.0, "better", 10.5),
-        (10.0, 8.0, "worse", 8.0),      # worse, S_c < S: S_c
-        (10.0, 12.0, "worse", 9.5),     # worse, S_c >= S: S - Delta
+        (10.0, 8.0, "worse", 8.0),  # worse, S_c < S: S_c
+        (10.0, 12.0, "worse", 9.5),  # worse, S_c >= S: S - Delta
         (10.0, 10.0, "worse", 9.5),
-        (10.0, 3.0, "equal", 10.0),     # equal: S
-        (10.0, 3.0, None, 3.0),         # nobody answered: S_c
+        (10.0, 3.0, "equal", 10.0),  # equal: S
+        (10.0, 3.0, None, 3.0),  # nobody answered: S_c
     ],
 )
 def test_eq_7_3_every_case(previous, tactile, answer, expected):
@@ -38,8 +38,8 @@ def test_eq_7_4_reward():
     [
         (0.4, 0.6, "better", (0.4, 1.0)),  # Eq. 7.5, p' > p: [p, U]
         (0.4, 0.2, "better", (0.0, 0.4)),  # Eq. 7.5, p' < p: [L, p]
-        (0.4, 0.2, "worse", (0.2, 1.0)),   # Eq. 7.6, p' < p: [p', U]
-        (0.4, 0.6, "worse", (0.0, 0.6)),   # Eq. 7.6, p' > p: [L, p']
+        (0.4, 0.2, "worse", (0.2, 1.0)),  # Eq. 7.6, p' < p: [p', U]
+        (0.4, 0.6, "worse", (0.0, 0.6)),  # Eq. 7.6, p' > p: [L, p']
         (0.4, 0.6, "equal", (0.0, 1.0)),
         (0.4, 0.6, None, (0.0, 1.0)),
     ],
@@ -60,8 +60,15 @@ def test_eq_7_2_step_direction_follows_the_reward_sign():
 
 def make_learner(**kw):
     d = 6
-    defaults = dict(params=np.full(d, 0.5), lower=np.zeros(d), upper=np.ones(d),
-                    min_width=np.radians(2.0), score=0.0, delta=1.0, seed=3)
+    defaults = dict(
+        params=np.full(d, 0.5),
+        lower=np.zeros(d),
+        upper=np.ones(d),
+        min_width=np.radians(2.0),
+        score=0.0,
+        delta=1.0,
+        seed=3,
+    )
     return HumanRewardLearner(**(defaults | kw))
 
 

@@ -29,8 +29,19 @@ def _hashes(folder: Path):
 
 def _refine(capsys, monkeypatch, plan, session, *extra, answers="b\nw\n"):
     monkeypatch.setattr(sys, "stdin", io.StringIO(answers))
-    code = main(["refine", str(plan), "--hand", "mujoco://cylinder?friction=0.7", "--session", str(session),
-                 "--max-trials", "2", *map(str, extra)])  # fmt: skip
+    code = main(
+        [
+            "refine",
+            str(plan),
+            "--hand",
+            "mujoco://cylinder?friction=0.7",
+            "--session",
+            str(session),
+            "--max-trials",
+            "2",
+            *map(str, extra),
+        ]
+    )
     return code, capsys.readouterr().err.strip().splitlines()
 
 
@@ -52,8 +63,18 @@ def test_a_session_resumed_with_another_plan_hand_or_task_is_refused_and_nothing
         )
     ]
     monkeypatch.setattr(sys, "stdin", io.StringIO(""))
-    code = main(["refine", str(tmp_path / "plan.yaml"), "--hand", "mujoco://cylinder?friction=0.5", "--session",
-                 str(session), "--seed", "3"])  # fmt: skip
+    code = main(
+        [
+            "refine",
+            str(tmp_path / "plan.yaml"),
+            "--hand",
+            "mujoco://cylinder?friction=0.5",
+            "--session",
+            str(session),
+            "--seed",
+            "3",
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2 and "hand 'mujoco://cylinder?friction=0.7' there, 'mujoco://cylinder?friction=0.5' asked" in err
     assert "seed 0 there, 3 asked" in err
@@ -72,8 +93,9 @@ def _session(tmp_path, max_trials=3):
         score = -float(np.sum((x - 0.3) ** 2))
         return TrialOutcome(tactile=10 + score, hidden=score)
 
-    learner = HumanRewardLearner(params=np.zeros(3), lower=-np.ones(3), upper=np.ones(3),
-                                 min_width=np.radians(2.0), score=0.0, seed=4)  # fmt: skip
+    learner = HumanRewardLearner(
+        params=np.zeros(3), lower=-np.ones(3), upper=np.ones(3), min_width=np.radians(2.0), score=0.0, seed=4
+    )
     return run_session(learner, run, ScriptedTeacher(seed=4), tmp_path, out=io.StringIO(), max_trials=max_trials)
 
 
@@ -88,11 +110,12 @@ def test_a_bad_state_is_refused_in_one_line(tmp_path):
         "{}": r"not a refinement state: identity: Field required \(and 1 more\)",
         json.dumps(learner): r"a session of an older handio, which did not record the plan, hand and task",
         json.dumps({**good, "learner": {**learner, "lower": [0.0]}}): r"learner.lower has 1 values for 3 parameters",
-        json.dumps({**good, "learner": {**learner, "score": 12.5}}).replace("12.5", "1e999"):
-            r"learner.score: Input should be a finite",
+        json.dumps({**good, "learner": {**learner, "score": 12.5}}).replace(
+            "12.5", "1e999"
+        ): r"learner.score: Input should be a finite",
         json.dumps({**good, "learner": {**learner, "rng": {"bit_generator": "MT19937"}}}): r"not a refinement state",
         json.dumps({**good, "learner": {**learner, "history": [{"index": 7}]}}): r"learner.history.0.old: Field",
-    }  # fmt: skip
+    }
     for text, message in cases.items():
         state.write_text(text)
         with pytest.raises(ConfigError, match=message) as err:
@@ -116,8 +139,9 @@ def test_a_kill_between_the_log_and_the_state_logs_no_trial_twice(tmp_path, monk
 
 
 def test_identity_names_each_difference():
-    a = SessionIdentity(plan="a.yaml", plan_sha256="0" * 64, hand="mujoco://cylinder", task=None, parameters=4,
-                        settings={"delta": 1.0})  # fmt: skip
+    a = SessionIdentity(
+        plan="a.yaml", plan_sha256="0" * 64, hand="mujoco://cylinder", task=None, parameters=4, settings={"delta": 1.0}
+    )
     b = a.model_copy(update={"task": "cylinder_rotation", "settings": {"delta": 2.0}})
     assert a.differences(a) == []
     assert a.differences(b) == ["task None there, 'cylinder_rotation' asked", "delta 1.0 there, 2.0 asked"]
@@ -125,14 +149,29 @@ def test_identity_names_each_difference():
 
 @pytest.mark.parametrize(
     ("option", "value"),
-    [("--error-rate", "5"), ("--error-rate", "-0.1"), ("--max-trials", "0"), ("--delta", "nan"),
-     ("--min-width-deg", "0")],
-)  # fmt: skip
+    [
+        ("--error-rate", "5"),
+        ("--error-rate", "-0.1"),
+        ("--max-trials", "0"),
+        ("--delta", "nan"),
+        ("--min-width-deg", "0"),
+    ],
+)
 def test_bad_numbers_are_refused_at_the_door(tmp_path, capsys, option, value):
     (tmp_path / "plan.yaml").write_text(PLAN)
     with pytest.raises(SystemExit) as exit_:
-        main(["refine", str(tmp_path / "plan.yaml"), "--hand", "mujoco://cylinder", "--session",
-              str(tmp_path / "s"), option, value])  # fmt: skip
+        main(
+            [
+                "refine",
+                str(tmp_path / "plan.yaml"),
+                "--hand",
+                "mujoco://cylinder",
+                "--session",
+                str(tmp_path / "s"),
+                option,
+                value,
+            ]
+        )
     assert exit_.value.code == 2 and f"argument {option}: " in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
 
@@ -141,8 +180,9 @@ def test_out_and_session_must_be_writable_places(tmp_path, capsys, monkeypatch):
     plan = tmp_path / "plan.yaml"
     plan.write_text(PLAN)
     code, err = _refine(capsys, monkeypatch, plan, tmp_path / "s", "--out", plan)
-    assert code == 2 and err == [f"handio: error: --out {str(plan)!r}: is the input {str(plan)!r}; it would be "
-                                 "overwritten"]  # fmt: skip
+    assert code == 2 and err == [
+        f"handio: error: --out {str(plan)!r}: is the input {str(plan)!r}; it would be overwritten"
+    ]
     code, err = _refine(capsys, monkeypatch, plan, tmp_path / "s", "--out", tmp_path / "no" / "x.yaml")
     assert code == 2 and "the folder" in err[0] and "does not exist" in err[0]
     code, err = _refine(capsys, monkeypatch, plan, plan)

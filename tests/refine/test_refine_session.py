@@ -80,8 +80,17 @@ def log_lines(session):
 
 def test_terminal_session_completes_logs_and_resumes(tmp_path):
     (tmp_path / "plan.yaml").write_text(PLAN)
-    args = [str(HANDIO), "refine", "plan.yaml", "--hand", "mujoco://cylinder?friction=0.7",
-            "--session", "s", "--seed", "1"]
+    args = [
+        str(HANDIO),
+        "refine",
+        "plan.yaml",
+        "--hand",
+        "mujoco://cylinder?friction=0.7",
+        "--session",
+        "s",
+        "--seed",
+        "1",
+    ]
     term = Terminal(args, tmp_path)
     term.expect("start: tactile score")
     screen = term.expect(PROMPT)
@@ -115,10 +124,13 @@ def test_terminal_session_completes_logs_and_resumes(tmp_path):
 
 def test_bounds_follow_each_motions_direction():
     spec = load_hand_spec()
-    plan = TrialPlan(frames=10, motions=(
-        MotionCommand(finger="FF", start=0.0, delta={"FFJ3": 0.2}),
-        MotionCommand(finger="FF", start=0.5, delta={"FFJ3": -0.1, "FFJ4": 0.0}),
-    ))
+    plan = TrialPlan(
+        frames=10,
+        motions=(
+            MotionCommand(finger="FF", start=0.0, delta={"FFJ3": 0.2}),
+            MotionCommand(finger="FF", start=0.5, delta={"FFJ3": -0.1, "FFJ4": 0.0}),
+        ),
+    )
     start = np.zeros(spec.n_actuators)
     p = plan_parameters(plan, spec, start)
     j3 = spec.actuator_index("FFJ3")
@@ -140,8 +152,9 @@ def test_scripted_teacher_errs_at_its_rate_and_the_session_runs_without_a_termin
         score = -float(np.sum((x - hidden) ** 2))
         return TrialOutcome(tactile=10 + score, hidden=score)
 
-    learner = HumanRewardLearner(params=np.zeros(3), lower=-np.ones(3), upper=np.ones(3),
-                                 min_width=np.radians(2.0), score=0.0, seed=4)
+    learner = HumanRewardLearner(
+        params=np.zeros(3), lower=-np.ones(3), upper=np.ones(3), min_width=np.radians(2.0), score=0.0, seed=4
+    )
     teacher = ScriptedTeacher(error_rate=0.2, seed=4)
     import io
 
@@ -165,8 +178,7 @@ def test_piped_answers_work_without_a_terminal():
 
 
 def _service(args, cwd):
-    proc = subprocess.Popen([str(HANDIO), *args], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([str(HANDIO), *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     line = proc.stdout.readline()
     assert line.startswith("ready"), (line, proc.poll(), proc.stderr.read() if proc.poll() is not None else "")
     return proc, line
@@ -179,15 +191,34 @@ def test_session_on_the_virtual_hand_over_can_scores_biotac_levels(tmp_path):
     procs = [server]
     try:
         port = ready.split(":")[-1].strip()
-        hand, _ = _service(["virtual-hand", "--interface", "socketcand", "--host", "127.0.0.1",
-                            "--port", port, "--channel", "can0", "--plant", "mujoco",
-                            "--scene", "cylinder"], tmp_path)
+        hand, _ = _service(
+            [
+                "virtual-hand",
+                "--interface",
+                "socketcand",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                port,
+                "--channel",
+                "can0",
+                "--plant",
+                "mujoco",
+                "--scene",
+                "cylinder",
+            ],
+            tmp_path,
+        )
         procs.append(hand)
         # A generous answer timeout: this checks the session, not the link latency.
         url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0&answer_timeout=0.5"
         result = subprocess.run(
             [str(HANDIO), "refine", "plan.yaml", "--hand", url, "--session", "s", "--max-trials", "2"],
-            cwd=tmp_path, input="b\nw\n", capture_output=True, text=True, timeout=120,
+            cwd=tmp_path,
+            input="b\nw\n",
+            capture_output=True,
+            text=True,
+            timeout=120,
         )
         assert result.returncode == 0, result.stdout + result.stderr
     finally:

@@ -30,10 +30,19 @@ def calibrated(tmp_path_factory):
         contextlib.redirect_stdout(stdout),
         contextlib.redirect_stderr(stderr),
     ):
-        code = main([
-            "calibrate", "--glove", f"cyberglove://{glove.port}?rate=100", "--out", str(out),
-            "--settle", str(SETTLE), "--hold", str(HOLD),
-        ])  # fmt: skip
+        code = main(
+            [
+                "calibrate",
+                "--glove",
+                f"cyberglove://{glove.port}?rate=100",
+                "--out",
+                str(out),
+                "--settle",
+                str(SETTLE),
+                "--hold",
+                str(HOLD),
+            ]
+        )
     return truth, out, stdout.getvalue(), stderr.getvalue(), code
 
 

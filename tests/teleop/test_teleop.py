@@ -66,9 +66,13 @@ def test_teleop_reproduces_the_mapped_pose_within_the_safety_limits(virtual_hand
     sent: list[np.ndarray] = []
     with GloveEmulator(source=source) as glove:
         summary = open_and_run(
-            f"cyberglove://{glove.port}?rate=100", url, duration=2.5, hold_s=0.2,
-            record=tmp_path / "fist.mcap", on_command=lambda s, t: sent.append(t),
-        )  # fmt: skip
+            f"cyberglove://{glove.port}?rate=100",
+            url,
+            duration=2.5,
+            hold_s=0.2,
+            record=tmp_path / "fist.mcap",
+            on_command=lambda s, t: sent.append(t),
+        )
     assert summary.stop_reason == "duration" and summary.commanded == summary.records > 150
     assert np.allclose(summary.last_sent[columns], np.clip(mapped, lower, upper), atol=1e-9)
     assert all(np.all((t >= spec.actuator_lower) & (t <= spec.actuator_upper)) for t in sent)
@@ -93,10 +97,18 @@ def test_glove_unplugged_mid_teleop_holds_the_hand_and_exits_with_a_clear_error(
 
         threading.Thread(target=unplug, daemon=True).start()
         with contextlib.redirect_stderr(stderr):
-            code = main([
-                "teleop", "--glove", f"cyberglove://{glove.port}?rate=100&reconnect=0", "--hand", url,
-                "--hold", "0.5", "--quiet",
-            ])  # fmt: skip
+            code = main(
+                [
+                    "teleop",
+                    "--glove",
+                    f"cyberglove://{glove.port}?rate=100&reconnect=0",
+                    "--hand",
+                    url,
+                    "--hold",
+                    "0.5",
+                    "--quiet",
+                ]
+            )
     assert done.is_set()
     assert code == 3
     message = stderr.getvalue().strip().splitlines()[-1]
@@ -184,8 +196,10 @@ def test_ctrl_c_stops_teleop_cleanly_after_the_hold(tmp_path):
     with GloveEmulator() as glove:
         proc = subprocess.Popen(
             [handio, "teleop", "--glove", f"cyberglove://{glove.port}?rate=100", "--hand", "fake://", "--hold", "0.2"],
-            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"},
-        )  # fmt: skip
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "PYTHONUNBUFFERED": "1"},
+        )
         assert eventually(lambda: glove.sent_count > 100, timeout=30.0)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=30)

@@ -107,9 +107,24 @@ def test_teleop_view_mirrors_a_hand_that_is_not_simulated(xvfb):
 
     with GloveEmulator() as glove:
         proc = subprocess.run(
-            [HANDIO, "teleop", "--glove", f"cyberglove://{glove.port}?rate=100", "--hand", "fake://",
-             "--duration", "2", "--hold", "0.1", "--view", "--quiet"],
-            env=xvfb, capture_output=True, text=True, timeout=120,
-        )  # fmt: skip
+            [
+                HANDIO,
+                "teleop",
+                "--glove",
+                f"cyberglove://{glove.port}?rate=100",
+                "--hand",
+                "fake://",
+                "--duration",
+                "2",
+                "--hold",
+                "0.1",
+                "--view",
+                "--quiet",
+            ],
+            env=xvfb,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
     assert proc.returncode == 0, proc.stderr
     assert "stopped: duration" in proc.stderr
