@@ -2,7 +2,7 @@
 
 * extraction of one hour of 22-sensor data at 100 Hz with the defaults (``GistSettings``:
   sigma 0.2 s = 20 frames here) and with the old frame-counted default (sigma 5 frames);
-* reading the hour as CSV (33 MB): the vectorised reader (``handio.recordings``) and, as the
+* reading the hour as CSV (33 MB): the vectorised reader (``handio.recording.glove_files``) and, as the
   baseline, the row-by-row loop it replaced;
 * ``handio gist extract HOUR.csv --json OUT`` in a fresh process: wall time and peak memory
   (the child's maximum resident set size);
@@ -35,7 +35,7 @@ from gist.segmentation_scale import segment_self_scaling  # noqa: E402
 from gist.synth import SENSORS_22, periodic  # noqa: E402
 from gist.units import GistSettings, resolve  # noqa: E402
 from handio.gloves import load_glove_layout  # noqa: E402
-from handio.recordings import load_glove_recording  # noqa: E402
+from handio.recording.glove_files import load_glove_recording  # noqa: E402
 
 LAYOUT = load_glove_layout("cyberglove_22")
 CM = LAYOUT.channel_map()
@@ -52,7 +52,7 @@ def median_time(fn, repeats=3):
 
 
 def write_csv(path: Path, times: np.ndarray, raw: np.ndarray) -> None:
-    """The CSV of ``handio.recordings`` (time with 6 decimals, whole counts), written fast."""
+    """The CSV of ``handio.recording.glove_files`` (time with 6 decimals, whole counts), written fast."""
     cells = np.column_stack([times, raw])
     fmt = ",".join(["%.6f"] + ["%d"] * raw.shape[1])
     with path.open("w", encoding="utf-8") as f:

@@ -22,10 +22,10 @@ import numpy as np
 
 from backends.mujoco import MujocoHand
 from gist.human_reward import HumanRewardLearner
-from handio.cli_refine import MIN_WIDTH_DEG, PlanTrials, plan_parameters
+from handio.cli.refine import MIN_WIDTH_DEG, PlanTrials, plan_parameters
 from handio.config import config_path
 from handio.controller import load_trial_plan
-from handio.refine import ScriptedTeacher, run_session
+from handio.learning.refine import ScriptedTeacher, run_session
 
 TASK = "cylinder_rotation"
 CHANGED = {"friction": 0.6, "object_scale": 1.1}
@@ -33,7 +33,7 @@ CHANGED = {"friction": 0.6, "object_scale": 1.1}
 
 def learning_stage_dims() -> list[int]:
     """Parameters per stage as the learning run counted them (Eq. 6.4's S_b)."""
-    from handio.cli_learn import most_popular_gist
+    from handio.cli.learn import most_popular_gist
     from handio.learning import setup_task
 
     return setup_task(TASK, most_popular_gist("screw_cap")).space.stage_dims().tolist()

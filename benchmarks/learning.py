@@ -4,7 +4,7 @@
         [--workers 2] [--algos pso pso-local lsrs cma pso-conventional] [--out bench_runs]
         [--stop-when-passed] [--start PLAN.yaml]
 
-Prints one JSON object: per run (algorithm, seed) the summary of handio.cli_learn.learn with
+Prints one JSON object: per run (algorithm, seed) the summary of handio.cli.learn.learn with
 where its best S_t stalled (handio.learning.stalls), and per algorithm the mean best S_t against
 its maximum d_m + 1 and the longest stall a passing run sat through. Timings depend on the
 machine's load; the JSON records the worker count. A run's trials depend on the versions of
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from handio.cli_learn import METHODS, learn, most_popular_gist
+from handio.cli.learn import METHODS, learn, most_popular_gist
 from handio.learning import TASKS, plot_learning_curves, read_log, setup_task, software_versions, stalls
 
 

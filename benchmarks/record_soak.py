@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from backends.cyberglove import GloveEmulator
-from handio.record import read_mcap
+from handio.recording.record import read_mcap
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 

@@ -32,11 +32,11 @@ from functools import partial
 import numpy as np
 
 from gist.state import check_trial
-from handio.cli_learn import most_popular_gist
+from handio.cli.learn import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan
 from handio.learning import TASKS, TrialEvaluator, setup_task
-from handio.trial_io import trial_samples
+from handio.recording.trials import trial_samples
 
 
 def probe(evaluator: TrialEvaluator, x: np.ndarray) -> tuple[float, bool, list[str]]:

@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/teleop_latency.py [--seconds 60] [--rate 120] [--can-rate 250]
 
 The chain, as a lab runs it: the CyberGlove emulator on a pty streaming at ``--rate`` (a thread of
-this process) -> the CyberGlove driver -> ``handio.teleop.run_teleop`` (nominal calibration, the
+this process) -> the CyberGlove driver -> ``handio.teleop.loop.run_teleop`` (nominal calibration, the
 thesis map, the safety filter) -> the shadow-can driver -> the loopback socketcand server
 (``handio vcan-server``, its own process) -> the virtual hand (``handio virtual-hand``, its own
 process). A second socketcand client in this process listens to the bus and assembles every
@@ -111,7 +111,7 @@ def run(seconds: float, rate: float, can_rate: float) -> dict:
     from backends.cyberglove.handmap import load_hand_map
     from backends.shadow_can import ShadowCanHand
     from handio.registry import open_glove
-    from handio.teleop import run_teleop
+    from handio.teleop.loop import run_teleop
 
     load_before = os.getloadavg()[0]
     server, ready = _start("vcan-server", "--port", "0")

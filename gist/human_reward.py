@@ -32,7 +32,7 @@ Interpretations (the thesis leaves these open):
   the bound cut keeps it out of the range already judged worse.
 - "The best solution" is the one with the highest score ``S'`` seen; it is kept and returned.
 
-Pure: the caller runs the trials and asks the person (see :mod:`handio.refine`).
+Pure: the caller runs the trials and asks the person (see :mod:`handio.learning.refine`).
 """
 
 from __future__ import annotations

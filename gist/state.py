@@ -1136,7 +1136,7 @@ def check_trial(gist: StateActionGist, samples: StateSamples, stop_at_failure: b
 
     Args:
         gist: the script (a task file, or an extracted gist).
-        samples: the trial's signals with progress; see :func:`handio.trial_io.trial_samples`
+        samples: the trial's signals with progress; see :func:`handio.recording.trials.trial_samples`
             for a :class:`~handio.controller.TrialRecord`.
         stop_at_failure: stop at the first failed stage, as the trial does.
 

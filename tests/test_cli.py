@@ -105,7 +105,7 @@ def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
 def test_a_recording_from_the_glove_goes_straight_into_the_gist_tools(tmp_path):
     """record (MCAP, through a real pty) -> handio gist extract, the demonstration path."""
     from backends.cyberglove.emulator import FrameSource, GloveEmulator
-    from handio.record import record
+    from handio.recording.record import record
 
     out = tmp_path / "demo.mcap"
     with GloveEmulator(source=FrameSource.load("synth:screw_cap")) as emu:

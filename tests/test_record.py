@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 from backends.cyberglove import GloveEmulator
 from handio.errors import ConfigError, DeviceTimeout
 from handio.interface import TactileInterface
-from handio.record import (
+from handio.recording.record import (
     GLOVE_TOPIC,
     McapRecorder,
     export_csv,
@@ -244,7 +244,7 @@ def test_a_bad_glove_message_is_refused_with_topic_and_index(tmp_path, messages,
 
 def test_the_gist_reader_refuses_what_the_csv_reader_refuses(tmp_path):
     from handio.gloves import load_glove_layout
-    from handio.recordings import load_glove_recording
+    from handio.recording.glove_files import load_glove_recording
 
     layout = load_glove_layout("cyberglove_22")
     names = layout.sensors

@@ -22,8 +22,8 @@ from mcap.reader import NonSeekingReader, make_reader
 
 from backends.cyberglove import GloveEmulator
 from handio.errors import ConfigError
-from handio.record import McapRecorder, read_glove_mcap, read_mcap, record
-from handio.record_segments import SegmentedRecorder, repair, segment_path, segments_of
+from handio.recording.record import McapRecorder, read_glove_mcap, read_mcap, record
+from handio.recording.segments import SegmentedRecorder, repair, segment_path, segments_of
 from handio.testing import eventually
 from handio.types import GloveSample
 

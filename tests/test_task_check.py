@@ -6,11 +6,11 @@ import pytest
 
 from backends.mujoco import MujocoHand
 from gist.state import check_trial, stage_bounds
-from handio.cli_learn import most_popular_gist
+from handio.cli.learn import most_popular_gist
 from handio.config import config_path
 from handio.controller import MotionCommand, TrialPlan, load_trial_plan, stream_trial
 from handio.learning import TASKS, trial_script
-from handio.trial_io import load_task, load_trial, save_trial, trial_samples
+from handio.recording.trials import load_task, load_trial, save_trial, trial_samples
 
 TASK = load_task("cylinder_rotation")
 

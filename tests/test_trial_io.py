@@ -10,11 +10,11 @@ import pytest
 from gist.action import extract_action_gist
 from gist.state import StateActionGist, check_trial
 from gist.synth_state import star_prism_tactile
-from handio.cli_state import add_state_parsers
+from handio.cli.state import add_state_parsers
 from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_trial
 from handio.errors import ConfigError
 from handio.gloves import load_glove_layout
-from handio.trial_io import (
+from handio.recording.trials import (
     StateRecording,
     TrialMonitor,
     load_state_recording,
@@ -387,7 +387,7 @@ def test_check_never_writes_over_its_inputs(tmp_path):
     ],
 )
 def test_bad_action_gist_files_are_one_line(tmp_path, edit, match):
-    from handio.gist_files import load_action_gist
+    from handio.recording.gist_files import load_action_gist
 
     demo = star_prism_tactile(np.random.default_rng(0))
     action = extract_action_gist(demo.glove.raw, demo.glove.times, load_glove_layout("cyberglove_22").channel_map())

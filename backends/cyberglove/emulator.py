@@ -135,7 +135,7 @@ class FrameSource:
         (the calibration sequence of ``handio calibrate`` at its default timing and 100 Hz, with
         gains and offsets drawn from SEED, and the named sensors dead) or a recording path.
 
-        A recording is read with :func:`handio.recordings.load_glove_recording` using the
+        A recording is read with :func:`handio.recording.glove_files.load_glove_recording` using the
         22-sensor layout, or the 18-sensor one when the file has 18 value columns.
 
         Raises:
@@ -145,7 +145,7 @@ class FrameSource:
         if spec == "ramp":
             return cls.ramp()
         if spec == "poses" or spec.startswith("poses:"):
-            from handio.calibrate import emulated_poses
+            from handio.teleop.calibrate import emulated_poses
 
             parts = spec.split(":")
             seed = int(parts[1]) if len(parts) > 1 and parts[1] else 0
@@ -160,7 +160,7 @@ class FrameSource:
             return cls.from_counts(demo.raw, demo.sensor_names, demo.raw_bits, spec)
         from handio.errors import ConfigError
         from handio.gloves import load_glove_layout
-        from handio.recordings import load_glove_recording
+        from handio.recording.glove_files import load_glove_recording
 
         last: ConfigError | None = None
         for layout_name in ("cyberglove_22", "cyberglove_18", "cyberglove3_22"):

@@ -3,7 +3,7 @@
 # The action gist is the popular screw-cap demonstration (Fig. 6.8); the three checking moments are
 # anchored to its meta motions, and `end` holds their normalised times on the synthetic screw-cap
 # timeline (grasp, twist, release) until `StateActionGist.resolve(action_gist)` places them on the
-# chosen gist. Signals: see handio/trial_io.py (object pose and fingertip forces from the simulator).
+# chosen gist. Signals: see handio/recording/trials.py (object pose and fingertip forces from the simulator).
 name: cylinder_rotation
 description: >-
   Rotate a cylinder held by the thumb, first, middle and ring fingers by 90 degrees without

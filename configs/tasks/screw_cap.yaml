@@ -1,7 +1,7 @@
 # Screw-cap unscrewing (thesis Fig. 3.9-3.10, the demonstration behind Tab. 6.1): grasp, twist with
 # the common motions thumb 7, first 5, middle 2, ring 1 while all four touch the cap, release.
 # Written by hand in the manner of Tab. 6.1. The cap turns on a hinge, so object.rotation is its
-# joint angle (handio/trial_io.py); unscrewing is anticlockwise seen from above the cap (+z).
+# joint angle (handio/recording/trials.py); unscrewing is anticlockwise seen from above the cap (+z).
 name: screw_cap
 description: >-
   Unscrew a bottle cap by at least 45 degrees with the thumb, first, middle and ring fingers,

@@ -18,7 +18,7 @@ from gist.action import extract_action_gist
 from gist.synth import SENSORS_22, generate
 from handio.config import config_path
 from handio.gloves import load_glove_layout
-from handio.recordings import GloveRecording, save_glove_recording_csv
+from handio.recording.glove_files import GloveRecording, save_glove_recording_csv
 
 PLAN = "frames: 5\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: -0.3}}\n"
 """A parameter file that streams in a fraction of a second."""
@@ -43,7 +43,7 @@ motions: *i
 
 def _write_mcap(path: Path, times, raw, *, one_chunk: bool = True, message=None) -> Path:
     """A glove MCAP as ``handio record`` writes it (one chunk unless told otherwise)."""
-    from handio.record import McapRecorder
+    from handio.recording.record import McapRecorder
 
     rec = McapRecorder(path, chunk_interval=1e9 if one_chunk else 1e-9)
     channel = rec.add_glove(SENSORS_22, raw_bits=8)
@@ -127,8 +127,8 @@ def _foreign_mcap() -> bytes:
 def _make_trials(root: Path) -> None:
     from gist.sync import Stream
     from handio.controller import load_trial_plan, stream_trial
+    from handio.recording.trials import StateRecording, save_state_recording, save_trial
     from handio.testing import FakeHand
-    from handio.trial_io import StateRecording, save_state_recording, save_trial
 
     plan = load_trial_plan(root / "plan.yaml")
     with FakeHand() as hand:

@@ -11,7 +11,7 @@ from handio.cli import main
 from handio.config import config_path
 from handio.errors import ConfigError
 from handio.gloves import load_glove_layout
-from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
+from handio.recording.glove_files import GloveRecording, load_glove_recording, save_glove_recording_csv
 
 
 @pytest.fixture

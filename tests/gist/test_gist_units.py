@@ -18,7 +18,7 @@ from gist.segmentation_scale import NoRepetition, estimate_period, segment_self_
 from gist.units import GistSettings, extract, measure_noise, resolve
 from handio.errors import ConfigError
 from handio.gloves import load_glove_layout
-from handio.recordings import parse_glove_csv
+from handio.recording.glove_files import parse_glove_csv
 
 LAYOUT = load_glove_layout("cyberglove_22")
 CM = LAYOUT.channel_map()
@@ -226,7 +226,7 @@ def test_vectorised_csv_reader_matches_float_of_each_cell():
     lines = ["time," + ",".join(LAYOUT.sensors)]
     lines += [f"{ti:.6f}," + ",".join(f"{v:g}" for v in r) for ti, r in zip(times, raw)]
     text = "\ufeff" + "\r\n".join(lines[:200]) + "\r\n\r\n" + "\n".join(lines[200:]) + "\n"
-    from handio.recordings import _parse_numbers
+    from handio.recording.glove_files import _parse_numbers
 
     body = text.split("\n", 1)[1].encode()
     assert _parse_numbers(body, 23) is not None  # the array path, not the row-by-row one

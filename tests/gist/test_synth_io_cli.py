@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from gist.synth import SENSORS_22, generate, periodic
-from handio.cli_gist import add_gist_parser, run_gist_demo
+from handio.cli.gist import add_gist_parser, run_gist_demo
 from handio.errors import ConfigError
 from handio.gloves import load_glove_layout
-from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
+from handio.recording.glove_files import GloveRecording, load_glove_recording, save_glove_recording_csv
 
 
 def test_synth_is_seeded_and_realistic():

@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from gist.state import check_trial
-from handio.cli_learn import most_popular_gist
+from handio.cli.learn import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan, stream_trial
 from handio.learning import setup_task
+from handio.recording.trials import frame_samples
 from handio.registry import open_hand
-from handio.trial_io import frame_samples
 
 
 def _replay(task, demo, plan_file):

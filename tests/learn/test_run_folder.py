@@ -14,7 +14,7 @@ from staged import StagedObjective
 import handio.learning as learning
 from gist.learn import make_optimizer
 from handio.cli import main
-from handio.cli_learn import METHODS, most_popular_gist
+from handio.cli.learn import METHODS, most_popular_gist
 from handio.errors import ConfigError
 from handio.learning import SerialExecutor, TrialEvaluator, read_log, run_learning, setup_task
 

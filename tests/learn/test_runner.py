@@ -12,7 +12,7 @@ import pytest
 
 from gist.learn import make_optimizer
 from handio.cli import main
-from handio.cli_learn import add_learn_parser, learn, most_popular_gist
+from handio.cli.learn import add_learn_parser, learn, most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan
 from handio.errors import ConfigError
@@ -184,7 +184,7 @@ def test_learn_seed_seeds_the_search_and_not_the_demonstrations(tmp_path, capsys
 
 
 def test_gymnasium_environment(setup):
-    from handio.gym_env import BabblingEnv
+    from handio.learning.gym_env import BabblingEnv
 
     env = BabblingEnv(setup=setup, max_trials=2)
     obs, info = env.reset(seed=0)

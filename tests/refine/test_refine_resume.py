@@ -12,7 +12,7 @@ import pytest
 from gist.human_reward import HumanRewardLearner
 from handio.cli import main, one_line
 from handio.errors import ConfigError
-from handio.refine import ScriptedTeacher, SessionIdentity, TrialOutcome, run_session
+from handio.learning.refine import ScriptedTeacher, SessionIdentity, TrialOutcome, run_session
 
 PLAN = """frames: 20
 rate_hz: 20

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from gist.human_reward import HumanRewardLearner
-from handio.cli_refine import plan_parameters
+from handio.cli.refine import plan_parameters
 from handio.controller import MotionCommand, TrialPlan
-from handio.refine import PROMPT, ScriptedTeacher, TrialOutcome, run_session
+from handio.learning.refine import PROMPT, ScriptedTeacher, TrialOutcome, run_session
 from handio.spec import load_hand_spec
 
 HANDIO = Path(sys.executable).parent / "handio"
@@ -168,7 +168,7 @@ def test_scripted_teacher_errs_at_its_rate_and_the_session_runs_without_a_termin
 def test_piped_answers_work_without_a_terminal():
     import io
 
-    from handio.refine import TerminalTeacher
+    from handio.learning.refine import TerminalTeacher
 
     out = io.StringIO()
     teacher = TerminalTeacher(stdin=io.StringIO("x\n\nworse\n"), stdout=out)

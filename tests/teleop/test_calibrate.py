@@ -11,9 +11,9 @@ import pytest
 
 from backends.cyberglove.calibration import GloveCalibration, fit_line
 from backends.cyberglove.emulator import GloveEmulator
-from handio.calibrate import emulated_poses, fit_calibration, load_poses
 from handio.cli import main
 from handio.gloves import load_glove_layout
+from handio.teleop.calibrate import emulated_poses, fit_calibration, load_poses
 
 SETTLE, HOLD = 0.2, 0.3
 DEAD = "G_RingPIJ"

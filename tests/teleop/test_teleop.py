@@ -27,7 +27,7 @@ from handio.cli import main
 from handio.errors import HandOperationError
 from handio.gloves import load_glove_layout
 from handio.spec import load_hand_spec
-from handio.teleop import STATE_TOPIC, TARGETS_TOPIC, open_and_run
+from handio.teleop.loop import STATE_TOPIC, TARGETS_TOPIC, open_and_run
 from handio.testing import eventually
 
 _channels = itertools.count()

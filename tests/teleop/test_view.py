@@ -14,7 +14,7 @@ import pytest
 
 from handio.cli import main
 from handio.config import config_path
-from handio.view import NoOffscreenGLError, render_video
+from handio.teleop.view import NoOffscreenGLError, render_video
 
 PLAN = config_path("trials", "screw_cap_turn.yaml")
 

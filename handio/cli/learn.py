@@ -24,9 +24,7 @@ from gist.synth import generate
 from handio.cli_args import positive_float, positive_int
 from handio.controller import load_trial_plan
 from handio.errors import ConfigError
-from handio.gist_files import load_action_gist
 from handio.gloves import load_glove_layout
-from handio.learn_checkpoint import check_run_folder
 from handio.learning import (
     TASKS,
     LearningSetup,
@@ -36,7 +34,9 @@ from handio.learning import (
     run_learning,
     setup_task,
 )
-from handio.recordings import load_glove_recording
+from handio.learning.checkpoint import check_run_folder
+from handio.recording.gist_files import load_action_gist
+from handio.recording.glove_files import load_glove_recording
 
 
 @dataclass(frozen=True)
@@ -148,7 +148,7 @@ def learn(
 
     Raises:
         ConfigError: unknown algorithm, a start plan that does not fit the gist, or a run folder
-            that may not be started or resumed (:func:`~handio.learn_checkpoint.check_run_folder`).
+            that may not be started or resumed (:func:`~handio.learning.checkpoint.check_run_folder`).
     """
     if algo not in METHODS:
         raise ConfigError(f"algo: unknown {algo!r}; known: {list(METHODS)}")

@@ -3,7 +3,7 @@
 :func:`resample` puts streams of different rates onto one uniform time base (the thesis's
 third synchronisation solution, THESIS_GUIDE §2) and keeps, per stream and per base time, the
 original time stamp of the sample used; :func:`export_csv` writes that table.
-:mod:`handio.record_read` and :mod:`handio.record` re-export both.
+:mod:`handio.recording.read` and :mod:`handio.recording.record` re-export both.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from handio.files import atomic_write
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from handio.record_read import McapRecording
+    from handio.recording.read import McapRecording
 
-GLOVE_TOPIC = "/glove/raw"  # handio.record_read.GLOVE_TOPIC; imported from there it would be circular
+GLOVE_TOPIC = "/glove/raw"  # handio.recording.read.GLOVE_TOPIC; imported from there it would be circular
 MAX_ROWS = 10_000_000
 """Most rows :func:`resample` makes (a 100 Hz glove over 27 hours): a mistyped rate is refused
 before it fills the memory."""

@@ -9,7 +9,7 @@ every segment but the last as a standard file (``mcap``'s ``make_reader`` opens 
 one cut short, but made of whole chunks up to the last ``chunk_interval``, which ``mcap``'s
 non-seeking reader reads in file order (``iter_messages(log_time_order=False)``) up to its end.
 
-:func:`segments_of` finds the segments of a name; :func:`handio.record_read.read_mcap` reads
+:func:`segments_of` finds the segments of a name; :func:`handio.recording.read.read_mcap` reads
 them as one recording; :func:`repair` rewrites a cut segment with its summary and footer.
 """
 
@@ -86,7 +86,7 @@ def check_new_recording(base: str | Path) -> None:
 
 
 class SegmentedRecorder:
-    """:class:`~handio.record.McapRecorder`'s interface over segments of ``split`` seconds.
+    """:class:`~handio.recording.record.McapRecorder`'s interface over segments of ``split`` seconds.
 
     The channel ids it returns are its own and stay valid across segments; every segment
     registers the same channels again (same topics, schemas and metadata), so each one is a
@@ -196,7 +196,7 @@ def repair(path: str | Path) -> tuple[Path, int] | None:
 
     from handio.config import read_bytes
     from handio.files import atomic_write
-    from handio.record_read import _header_only, _records
+    from handio.recording.read import _header_only, _records
 
     path = Path(path)
     if not path.exists():

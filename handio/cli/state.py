@@ -6,7 +6,7 @@
     handio gist check TRIAL --task TASK [--all] [--json OUT]
 
 ``add_state_parsers(gist_subparsers)`` adds both under the ``gist`` group that
-:func:`handio.cli_gist.add_gist_parser` creates; each sets ``func(args) -> exit code``.
+:func:`handio.cli.gist.add_gist_parser` creates; each sets ``func(args) -> exit code``.
 """
 
 from __future__ import annotations
@@ -27,12 +27,12 @@ from gist.state import (
     frame_times,
 )
 from gist.sync import synchronise
+from handio.cli.gist import check_figure, save_figure, writing
 from handio.cli_args import finite_float, positive_float, positive_int
-from handio.cli_gist import check_figure, save_figure, writing
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
-from handio.gist_files import load_action_gist
-from handio.trial_io import load_state_recording, load_task, load_trial, save_gist, trial_samples
+from handio.recording.gist_files import load_action_gist
+from handio.recording.trials import load_state_recording, load_task, load_trial, save_gist, trial_samples
 
 SCRIPT_SUFFIXES = (".yaml", ".yml", ".json")
 
@@ -202,7 +202,7 @@ def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # t
     p = gist_subparsers.add_parser(
         "check",
         help="check a recorded trial against a task's state-action gist (Eq. 6.3)",
-        description="TRIAL: a trial file (.npz, handio.trial_io.save_trial); TASK: a built-in task "
+        description="TRIAL: a trial file (.npz, handio.recording.trials.save_trial); TASK: a built-in task "
         "(cylinder_rotation, thin_cylinder_rotation, screw_cap, star_prism_gaiting) or a file.",
     )
     p.add_argument("trial", help="trial file (.npz)")

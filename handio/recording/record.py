@@ -21,7 +21,7 @@ clock. Chunks are closed and handed to the operating system every ``chunk_interv
 readable: it loses at most the last ``chunk_interval`` plus one chunk write. Such a file has no
 summary section; :func:`read_mcap` reads it sequentially and reports ``complete=False``.
 
-**Reading** lives in :mod:`handio.record_read` and is re-exported here: :func:`read_mcap`
+**Reading** lives in :mod:`handio.recording.read` and is re-exported here: :func:`read_mcap`
 gives every stream with its original time stamps; :func:`resample` puts streams of different
 rates onto one uniform time base; :func:`export_csv` writes that table;
 :func:`read_glove_mcap` is the shape the gist tools read.
@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from handio.errors import ConfigError
-from handio.record_read import (
+from handio.recording.read import (
     GLOVE_TOPIC,
     STATS_TOPIC,
     TACTILE_TOPIC,
@@ -342,7 +342,7 @@ def record(
         stop: an event that ends the recording (a signal handler sets it).
         read_timeout: seconds one glove read waits before it counts as a timeout.
         split: seconds per segment: write ``out`` as segments ``<stem>.000.mcap`` ... (see
-            :mod:`handio.record_segments`), each closed whole when the next begins; None:
+            :mod:`handio.recording.segments`), each closed whole when the next begins; None:
             one file.
         warn: a text stream for warnings (the glove stalled, and back), or None: ``status``.
 
@@ -362,7 +362,7 @@ def record(
     if split is None:
         recorder = McapRecorder(out, chunk_interval=chunk_interval)
     else:
-        from handio.record_segments import SegmentedRecorder
+        from handio.recording.segments import SegmentedRecorder
 
         recorder = SegmentedRecorder(out, split, lambda path: McapRecorder(path, chunk_interval=chunk_interval))
     warn = status if warn is None else warn

@@ -4,7 +4,7 @@
 streams of different rates onto one uniform time base (the thesis's third synchronisation
 solution, THESIS_GUIDE §2) and keeps, per stream and per base time, the original time stamp of
 the sample used; :func:`export_csv` writes that table. :func:`read_glove_mcap` is the shape the
-gist tools read. :mod:`handio.record` re-exports all of them.
+gist tools read. :mod:`handio.recording.record` re-exports all of them.
 
 Every way a file can be bad ends in one :class:`~handio.errors.ConfigError` line naming the
 file: not MCAP, a corrupt chunk, no handio streams, a message that is not the recorder's JSON,
@@ -169,7 +169,7 @@ def read_mcap(path: str | Path) -> McapRecording:
 
     ``path`` is one MCAP file or, where no such file exists, the name of a recording split
     into segments (``demo.mcap`` -> ``demo.000.mcap``, ``demo.001.mcap`` ...; see
-    :mod:`handio.record_segments`), read as one recording: its streams run on through the
+    :mod:`handio.recording.segments`), read as one recording: its streams run on through the
     segments, and ``complete`` is False where any segment (normally the last, after a
     SIGKILL) ends early.
 
@@ -183,7 +183,7 @@ def read_mcap(path: str | Path) -> McapRecording:
             names the topic and the message's index); for a segmented recording also a
             segment missing between the first and the last.
     """
-    from handio.record_segments import segments_of
+    from handio.recording.segments import segments_of
 
     path = Path(path)
     files = [path]
@@ -423,7 +423,7 @@ def read_glove_mcap(path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str
 
 
 # Resampling lives in its own module; re-exported here, where it always was.
-from handio.record_resample import MAX_ROWS, Resampled, export_csv, resample  # noqa: E402
+from handio.recording.resample import MAX_ROWS, Resampled, export_csv, resample  # noqa: E402
 
 __all__ = [
     "GLOVE_TOPIC",

@@ -80,7 +80,7 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
         help="s without a glove record that count as a glove fault (default 0.5)",
     )
     p.add_argument("--quiet", action="store_true", help="no status line")
-    from handio.view import add_view_options
+    from handio.teleop.view import add_view_options
 
     add_view_options(p, video=False)
     p.set_defaults(func=cmd_teleop)
@@ -92,7 +92,7 @@ def _exit_code(exc: HandIOError) -> int:
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Run ``handio calibrate``; returns the exit status."""
-    from handio.calibrate import format_report, run_calibrate
+    from handio.teleop.calibrate import format_report, run_calibrate
 
     try:
         result = run_calibrate(
@@ -114,7 +114,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 def cmd_teleop(args: argparse.Namespace) -> int:
     """Run ``handio teleop``; returns the exit status."""
-    from handio.teleop import open_and_run
+    from handio.teleop.loop import open_and_run
 
     stop = threading.Event()
 

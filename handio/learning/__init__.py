@@ -17,7 +17,7 @@ by default, or a Dask cluster's executor for labs that outgrow one machine::
 Every worker opens its own hand once (a process-level cache), so a trial costs only a reset.
 A run writes to its folder: ``log.jsonl`` (one JSON object per batch of trials),
 ``checkpoint.json`` (the optimiser's state as plain data, at most every few seconds and after the
-last batch; a run resumes from it to the same result, :mod:`handio.learn_checkpoint`),
+last batch; a run resumes from it to the same result, :mod:`handio.learning.checkpoint`),
 ``best_plan.yaml`` (the learned parameters, playable with ``handio sim SCENE --play``) and
 ``best.json`` (the vector, its score and the parameter names).
 """
@@ -53,7 +53,7 @@ from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_tria
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
 from handio.interface import HandInterface, WorldObserver
-from handio.learn_checkpoint import (
+from handio.learning.checkpoint import (
     CHECKPOINT,
     LEARNING_PACKAGES,  # noqa: F401 - re-exported: handio.learning's public names
     LOG,
@@ -68,10 +68,10 @@ from handio.learn_checkpoint import (
     software_versions,
     warn_other_software,
 )
-from handio.learn_pool import SerialExecutor, make_executor  # noqa: F401 - handio.learning's public names
+from handio.learning.pool import SerialExecutor, make_executor  # noqa: F401 - handio.learning's public names
+from handio.recording.trials import frame_samples, load_task
 from handio.registry import open_hand
 from handio.spec import HandSpec
-from handio.trial_io import frame_samples, load_task
 from handio.types import HandState, WorldSample
 
 
@@ -466,7 +466,7 @@ def _trial_identity(setup: LearningSetup) -> dict[str, Any]:
 CHECKPOINT_S = 5.0
 """The least time between two checkpoints, s: a 20-dimension batch of fast trials takes well
 under a second, and rewriting the whole state after each would cost more than the trials. A
-killed run loses at most this much; its resumed run is the same (:mod:`handio.learn_checkpoint`)."""
+killed run loses at most this much; its resumed run is the same (:mod:`handio.learning.checkpoint`)."""
 
 
 def _resume(setup: LearningSetup, optimizer: Optimizer, out: Path) -> tuple[RunState, bytes]:
@@ -510,7 +510,7 @@ def run_learning(
     """Learn: ask the optimiser, run the trials on the executor, tell the scores, log, checkpoint.
 
     Every check is made before anything in ``out_dir`` is written
-    (:func:`~handio.learn_checkpoint.check_run_folder`): a folder that holds a run is started
+    (:func:`~handio.learning.checkpoint.check_run_folder`): a folder that holds a run is started
     over only with ``force``, and ``resume`` needs its checkpoint.
 
     Args:

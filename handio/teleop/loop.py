@@ -45,7 +45,7 @@ from backends.cyberglove.handmap import GLOVE_ROWS, HAND_COLUMNS, GloveToHandMap
 from handio.clock import SimClock
 from handio.errors import ConfigError, DeviceTimeout, HandIOError, HandOperationError, ProtocolError
 from handio.interface import GloveInterface, HandInterface
-from handio.record import McapRecorder
+from handio.recording.record import McapRecorder
 from handio.types import HandState
 
 TARGETS_TOPIC = "/hand/targets"
@@ -83,7 +83,7 @@ _STATE_SCHEMA = {
 
 
 class TeleopRecorder(McapRecorder):
-    """:class:`~handio.record.McapRecorder` with the hand's two channels added."""
+    """:class:`~handio.recording.record.McapRecorder` with the hand's two channels added."""
 
     def add_hand(self, actuator_names: list[str], joint_names: list[str], url: str = "") -> tuple[int, int]:
         """Register ``/hand/targets`` and ``/hand/state``; returns their ids."""
@@ -389,7 +389,7 @@ def open_and_run(
         hand_url: hand URL.
         cal: calibration name or file (default ``nominal``).
         map_name: map rules name/file or Shadow matrix ``.txt`` (default the thesis's rules).
-        view: show the hand in MuJoCo's viewer (:func:`handio.view.teleop_viewer`).
+        view: show the hand in MuJoCo's viewer (:func:`handio.teleop.view.teleop_viewer`).
         **options: passed to :func:`run_teleop`.
 
     Raises:
@@ -408,7 +408,7 @@ def open_and_run(
 
         check_output(options["record"], "--record", inputs=[p for p in (cal, map_name) if p])
     if view:
-        from handio.view import _require_display
+        from handio.teleop.view import _require_display
 
         _require_display()  # before anything opens
     # The hand first: a glove streams from its open on, and records queued while a hand
@@ -419,7 +419,7 @@ def open_and_run(
     try:
         hand.wait_ready()
         if view:
-            from handio.view import teleop_viewer
+            from handio.teleop.view import teleop_viewer
 
             viewer = teleop_viewer(hand)
             options["on_step"] = viewer.step

@@ -50,7 +50,7 @@ from handio.config import config_path, load_model, one_line
 from handio.controller import TrialRecord
 from handio.errors import ConfigError
 from handio.files import atomic_write
-from handio.npz_files import (
+from handio.recording.npz_files import (
     STATE_FORMAT,
     TRIAL_FORMAT,
     array,

@@ -9,7 +9,7 @@ The CSV format (one row per frame):
 * ``time`` in seconds, strictly increasing; values are raw glove counts.
 
 Other formats plug in through :data:`RECORDING_READERS`, keyed by file suffix: ``.mcap`` files
-written by ``handio record`` (:mod:`handio.record`) are read there too.
+written by ``handio record`` (:mod:`handio.recording.record`) are read there too.
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ def check_glove_values(
 
 
 def _read_mcap(path: Path, layout: GloveLayout) -> GloveRecording:
-    from handio.record import read_glove_mcap
+    from handio.recording.record import read_glove_mcap
 
     times, raw, names = read_glove_mcap(path)
     if tuple(names) != tuple(layout.sensors):

@@ -31,7 +31,7 @@ from handio.controller import MotionCommand, TrialPlan, load_trial_plan, plan_fr
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
 from handio.interface import HandInterface, WorldObserver
-from handio.refine import (
+from handio.learning.refine import (
     ScriptedTeacher,
     SessionIdentity,
     TerminalTeacher,
@@ -115,7 +115,7 @@ def stage_dims(plan: TrialPlan, ends: np.ndarray, spec: HandSpec) -> list[int]:
 
 
 class PlanTrials:
-    """Runs a parameter vector on a hand: a :data:`handio.refine.TrialRunner`.
+    """Runs a parameter vector on a hand: a :data:`handio.learning.refine.TrialRunner`.
 
     Args:
         hand: any backend.
@@ -144,7 +144,7 @@ class PlanTrials:
         self.task = None
         self.dims = dims
         if task is not None:
-            from handio.trial_io import load_task
+            from handio.recording.trials import load_task
 
             self.task = load_task(task)
             if self.dims is None:
@@ -160,7 +160,7 @@ class PlanTrials:
         hidden, details = None, {}
         if self.task is not None and record.world:
             from gist.state import check_trial
-            from handio.trial_io import trial_samples
+            from handio.recording.trials import trial_samples
 
             check = check_trial(self.task, trial_samples(record, plan.frames))
             assert self.dims is not None

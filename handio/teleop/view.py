@@ -264,7 +264,7 @@ def render_video(
         proc = subprocess.run(
             # -I: not the current folder on sys.path (a source checkout there would shadow the
             # installed package and its configs)
-            [sys.executable, "-I", "-m", "handio.view", json.dumps(request)],
+            [sys.executable, "-I", "-m", "handio.teleop.view", json.dumps(request)],
             env=env,
             capture_output=True,
             text=True,

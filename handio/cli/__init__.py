@@ -139,7 +139,7 @@ def _play(
     with open_hand("mujoco://", scene=scene, seed=seed) as hand:
         record = stream_trial(hand, plan, observer=hand)  # the MuJoCo hand observes its world
     if save:
-        from handio.trial_io import save_trial
+        from handio.recording.trials import save_trial
 
         save_trial(save, record, plan.frames, meta={"scene": scene, "plan": str(plan_path), "seed": seed})
     return record, hand.spec
@@ -171,7 +171,7 @@ def _check_sim_outputs(args: argparse.Namespace) -> None:
 
 def _cmd_sim(args: argparse.Namespace) -> int:
     _check_sim_outputs(args)
-    from handio.view import sim_view_or_video
+    from handio.teleop.view import sim_view_or_video
 
     if (code := sim_view_or_video(args)) is not None:  # --view / --video, before the plain run
         return code
@@ -180,7 +180,7 @@ def _cmd_sim(args: argparse.Namespace) -> int:
     if args.save:
         print(f"trial: {args.save} (check it with: handio gist check {args.save} --task TASK)")
     if args.plot:
-        from handio.plots import plot_trial
+        from handio.recording.plots import plot_trial
 
         print(f"plot: {plot_trial(record, spec, Path(args.plot), f'{args.scene}: {args.play}')}")
     return 0
@@ -227,16 +227,16 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     record, spec = _play(DEFAULT_SCENE, config_path("trials", DEMO_TRIAL), seed=0, adaptive=None)
     print(summarize(record, spec))
     try:
-        from handio.plots import plot_trial
+        from handio.recording.plots import plot_trial
 
         print(f"plot: {plot_trial(record, spec, out / 'screw_cap_trial.png', 'screw cap: scripted turn')}")
     except MissingDependency as exc:
         print(f"(no plot: {exc})")
-    from handio.cli_gist import run_gist_demo
+    from handio.cli.gist import run_gist_demo
 
     print("\n== action gist: synthetic screw-cap demonstrations ==")
     print(run_gist_demo(out))
-    from handio.cli_learn import run_learning_demo
+    from handio.cli.learn import run_learning_demo
 
     print("\n== learning: cylinder rotation from the most popular screw-cap gist (MuJoCo) ==")
     print(run_learning_demo(out, quick=args.quick))
@@ -271,7 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=non_negative_int(), default=0, help="simulation seed (default 0)")
     p.add_argument("--plot", metavar="PNG", help="write a chart of the trial (needs handio[viz])")
     p.add_argument("--save", metavar="TRIAL", help="write the trial record (.npz) for 'handio gist check'")
-    from handio.view import add_view_options
+    from handio.teleop.view import add_view_options
 
     add_view_options(p)
     group = p.add_mutually_exclusive_group()
@@ -342,18 +342,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     from backends.cyberglove.cli import add_parsers as add_glove_parsers
     from backends.shadow_can.cli import add_parsers as add_can_parsers
-    from handio.cli_gist import add_gist_parser
-    from handio.cli_learn import add_learn_parser
-    from handio.cli_record import add_parsers as add_record_parsers
-    from handio.cli_refine import add_refine_parser
-    from handio.cli_state import add_state_parsers
+    from handio.cli.gist import add_gist_parser
+    from handio.cli.learn import add_learn_parser
+    from handio.cli.record import add_parsers as add_record_parsers
+    from handio.cli.refine import add_refine_parser
+    from handio.cli.state import add_state_parsers
 
     add_learn_parser(sub)
     add_refine_parser(sub)
     add_record_parsers(sub)
     add_can_parsers(sub)
     add_glove_parsers(sub)
-    from handio.cli_teleop import add_parsers as add_teleop_parsers
+    from handio.cli.teleop import add_parsers as add_teleop_parsers
 
     add_teleop_parsers(sub)
 

@@ -24,11 +24,11 @@ import signal
 import sys
 import threading
 
+from handio.cli.gist import writing
 from handio.cli_args import finite_float, positive_float
-from handio.cli_gist import writing
 from handio.errors import ConfigError, HandIOError
 from handio.files import check_output
-from handio.record import export_csv, read_mcap, record, resample
+from handio.recording.record import export_csv, read_mcap, record, resample
 
 MAX_RATE_HZ = 10_000.0
 """Largest ``export --rate``: ten times the fastest glove or tactile stream handio reads."""
@@ -99,7 +99,7 @@ def _split_interval(text: str) -> float:
 
 
 def _cmd_repair(args: argparse.Namespace) -> int:
-    from handio.record_segments import repair
+    from handio.recording.segments import repair
 
     if args.glove or args.out:
         raise ConfigError("--repair rewrites a recording; it takes no --glove or --out")
@@ -127,7 +127,7 @@ def cmd_record(args: argparse.Namespace) -> int:
         raise ConfigError("handio record needs --glove URL and --out FILE (or --repair RECORDING)")
     check_output(args.out, "--out")
     if args.split is not None:
-        from handio.record_segments import check_new_recording, segment_path
+        from handio.recording.segments import check_new_recording, segment_path
 
         check_output(segment_path(args.out, 0), "--out")
         check_new_recording(args.out)

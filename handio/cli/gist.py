@@ -1,7 +1,7 @@
 """The ``handio gist`` command group and the gist part of ``handio demo``.
 
 ``add_gist_parser(subparsers)`` adds ``gist extract | rank | segment | synth``; the main CLI
-(``handio/cli.py``) wires it in. ``run_gist_demo(out_dir)`` is the main job's gist
+(``handio/cli/__init__.py``) wires it in. ``run_gist_demo(out_dir)`` is the main job's gist
 section: synthetic screw-cap demonstrations -> action gists -> the most popular -> its chart,
 and a periodic demonstration -> its segmentation table.
 """
@@ -36,7 +36,7 @@ from handio.config import read_text, short_repr
 from handio.errors import BackendNotAvailableError, ConfigError
 from handio.files import atomic_write, check_output
 from handio.gloves import GloveLayout, load_glove_layout
-from handio.recordings import GloveRecording, load_glove_recording, save_glove_recording_csv
+from handio.recording.glove_files import GloveRecording, load_glove_recording, save_glove_recording_csv
 
 MAX_SIGMA_S = 10.0
 """Largest ``--sigma``, s: longer than any one meta motion."""
@@ -394,7 +394,7 @@ def run_gist_demo(out_dir: Path) -> str:
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    # The settings the learning stage reads the demonstrations with (handio.cli_learn).
+    # The settings the learning stage reads the demonstrations with (handio.cli.learn).
     params = GistParams.best(sigma=5.0)
     demos = generate("screw_cap", seed=0)
     gists = [_gist_of(d, params) for d in demos]

@@ -102,7 +102,7 @@ def finite_times(a: np.ndarray, name: str, path: Any) -> np.ndarray:
 
 
 class TrialHeader(BaseModel):
-    """The JSON header of a trial file (``handio.trial_io.save_trial``)."""
+    """The JSON header of a trial file (``handio.recording.trials.save_trial``)."""
 
     model_config = ConfigDict(extra="forbid")
 
@@ -129,7 +129,7 @@ class _StreamEntry(BaseModel):
 
 
 class StateHeader(BaseModel):
-    """The JSON header of a state recording (``handio.trial_io.save_state_recording``)."""
+    """The JSON header of a state recording (``handio.recording.trials.save_state_recording``)."""
 
     model_config = ConfigDict(extra="forbid")
 

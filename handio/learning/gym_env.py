@@ -8,7 +8,7 @@ number of stages it passed, so a bandit-style learner sees its progress; every e
 maximum score).
 
     import gymnasium as gym
-    import handio.gym_env  # registers handio/CylinderRotation-v0 and the others
+    import handio.learning.gym_env  # registers handio/CylinderRotation-v0 and the others
     env = gym.make("handio/CylinderRotation-v0")
     obs, info = env.reset(seed=0)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
@@ -46,7 +46,7 @@ class BabblingEnv(gym.Env):
         max_trials: int = 200,
     ) -> None:
         if setup is None:
-            from handio.cli_learn import most_popular_gist
+            from handio.cli.learn import most_popular_gist
 
             setup = setup_task(task, most_popular_gist(TASKS[task].demo))
         self.setup = setup
@@ -100,4 +100,4 @@ ENV_IDS = {
 
 for _id, _task in ENV_IDS.items():
     if _id not in gym.registry:
-        gym.register(id=_id, entry_point="handio.gym_env:BabblingEnv", kwargs={"task": _task})
+        gym.register(id=_id, entry_point="handio.learning.gym_env:BabblingEnv", kwargs={"task": _task})

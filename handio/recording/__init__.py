@@ -1,0 +1,6 @@
+"""Recording wing (above the backends): what a session leaves on disk, and reading it back.
+
+MCAP recordings of the glove and tactile streams (``record``, ``read``, ``resample``, ``segments``),
+raw glove CSV/NPZ files (``glove_files``), saved trials and state recordings (``trials``,
+``npz_files``), action gist files (``gist_files``) and charts of trials (``plots``).
+"""
