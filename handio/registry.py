@@ -42,7 +42,6 @@ ENTRY_POINT_GROUP = "handio.backends"
 
 _runtime: dict[str, str] = {}
 
-T = TypeVar("T")
 
 
 class URLOptions(BaseModel):
@@ -187,9 +186,11 @@ def backend_class(scheme: str) -> type:
         ) from None
 
 
-def _open(url: str, kind: type[T], **overrides: Any) -> T:
+def _open(url: str, kind: type[Any], **overrides: Any) -> Any:
+    # ``kind`` is an abstract interface, so it is a plain ``type``; each public opener below
+    # states the interface it returns.
     parsed = parse_url(url)
-    cls = backend_class(parsed.scheme)
+    cls: Any = backend_class(parsed.scheme)
     if not issubclass(cls, kind):
         raise ConfigError(f"{url!r}: backend {parsed.scheme!r} is a {cls.__name__}, not a {kind.__name__}")
     return cls.from_url(parsed, **overrides)

@@ -80,7 +80,8 @@ def check_hand(open_hand: Callable[[], HandInterface], *, read_timeout: float = 
             pass
         else:
             raise AssertionError("a NaN target was accepted")
-        assert np.array_equal(hand.read(read_timeout).targets, before), "NaN command changed targets"
+        after = hand.read(read_timeout).targets
+        assert after is not None and np.array_equal(after, before), "NaN command changed targets"
 
         hand.command({spec.actuator_names[-1]: float(spec.actuator_lower[-1])})
     finally:
@@ -246,12 +247,12 @@ class ReadyProcess:
             text=True,
             env={**os.environ, "PYTHONUNBUFFERED": "1"},
         )
+        assert self.proc.stdout is not None and self.proc.stderr is not None
         selector = selectors.DefaultSelector()
         selector.register(self.proc.stdout, selectors.EVENT_READ)
         if not selector.select(timeout):
             self.stop()
             raise AssertionError(f"{args[0]} did not start within {timeout} s")
-        assert self.proc.stdout is not None and self.proc.stderr is not None
         self.ready = self.proc.stdout.readline().strip()
         if not self.ready.startswith("ready"):
             self.stop()
