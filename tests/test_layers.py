@@ -27,10 +27,7 @@ def test_no_gist_module_loads_handio_or_backends():
 @pytest.mark.parametrize("module", ["gist", "gist.charts", "gist.state"])
 def test_importing_a_gist_entry_point_loads_no_handio_or_backends_module(module):
     # One fresh interpreter per module: an import another module did first cannot hide one of this one's.
-    code = (
-        f"import sys, {module}\n"
-        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('handio', 'backends')))\n"
-    )
+    code = f"import sys, {module}\nprint(sorted(m for m in sys.modules if m.split('.')[0] in ('handio', 'backends')))\n"
     done = subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]", done.stdout

@@ -20,9 +20,11 @@ from handio.recording.trials import (
     load_state_recording,
     load_task,
     load_trial,
+    object_motion_line,
     save_gist,
     save_state_recording,
     save_trial,
+    trial_object_motion,
     trial_samples,
 )
 from handio.types import HandState, TactileReading, WorldSample
@@ -113,6 +115,22 @@ def test_trial_samples_give_the_checker_its_signals():
     assert np.degrees(s.signal("object.rotation").values[-1]) == pytest.approx(6.0 * 19)
     assert s.signal("contact.MF").kind == "contact" and s.signal("level.TH").sensor == "tactile"
     assert s.progress[0] == pytest.approx(1 / 20) and s.progress[-1] == 1.0
+
+
+def test_the_object_motion_of_a_saved_trial_is_its_twist_tilt_and_displacement(tmp_path):
+    # _record turns the object 6 degrees a frame about its z axis, and drops it 10 cm at frame 15
+    saved = load_trial(save_trial(tmp_path / "t.npz", _record(drop_at=15)))
+    m = trial_object_motion(saved)
+    assert m.twist == pytest.approx(6.0 * 19) and m.max_tilt == pytest.approx(0.0, abs=1e-6)
+    assert m.max_displacement == pytest.approx(0.1)
+    line = object_motion_line(saved)
+    assert line == (
+        "object: twisted +114.0 deg about its axis, tilted up to 0.0 deg (0.0 at the end), "
+        "moved up to 10.0 cm (10.0 at the end)"
+    )
+    assert object_motion_line(TrialRecord(np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2)), [], [])) == (
+        "object: not observed"
+    )
 
 
 @pytest.mark.parametrize("name", TASKS)
@@ -340,6 +358,48 @@ def _task_with(tmp_path, old, new):
     path = tmp_path / "task.yaml"
     path.write_text(text.replace(old, new, 1))
     return path
+
+
+@pytest.mark.parametrize(
+    "old, new, match",
+    [
+        ("max_deg: 20}", "max_deg: .inf}", r"stages\.0\.criteria\.1\.tilt_within\.max_deg.*finite number"),
+        ("upper_n: 10}", "upper_n: 10, upper: 12}", r"stages\.0\.criteria\.3\.forces_within\.upper.*Extra inputs"),
+        ("min_fingertips: 2}", "min_fingertips: 6}", r"min_fingertips.*less than or equal to 5.*6"),
+        ("max_angle_deg: 84", "max_angle_deg: 50", "max_angle_deg 50.0 must be above min_angle_deg 60.0"),
+        ("upper_n: 10}", "upper_n: 10, fingers: [TH, TH]}", r"fingers \['TH', 'TH'\] name a finger twice"),
+    ],
+)
+def test_a_star_prism_task_with_a_bad_amount_fails_at_load_in_one_line(tmp_path, old, new, match):
+    from handio.config import config_path
+
+    text = config_path("tasks", "star_prism_gaiting.yaml").read_text()
+    assert old in text
+    path = tmp_path / "task.yaml"
+    path.write_text(text.replace(old, new, 1))
+    with pytest.raises(ConfigError, match=match) as err:
+        load_task(path)
+    message = str(err.value)
+    assert "\n" not in message and len(message) <= 300 and str(path) in message
+
+
+def test_the_star_prism_task_asks_one_indent_per_cycle_upright_held_and_below_10_n():
+    task = load_task("star_prism_gaiting")
+    cycles = [c for s in task.stages for c in s.criteria if c.kind == "rotation" and c.reference == "trial_start"]
+    assert [(c.min_angle_deg, c.max_angle_deg) for c in cycles] == [(60, 84), (132, 156)]  # 72 +- 12, twice
+    assert all(c.direction == "clockwise" for c in cycles)
+    for stage in task.stages:
+        kinds = {c.kind: c for c in stage.criteria}
+        assert kinds["tilt_within"].max_deg == 20 and kinds["fingertips_holding"].min_fingertips == 2
+        assert kinds["forces_within"].upper_n == 10 and len(kinds["forces_within"].fingers) == 5
+
+
+@pytest.mark.parametrize("name", ["cylinder_rotation", "thin_cylinder_rotation"])
+def test_the_cylinder_tasks_turn_as_the_screw_cap_demonstration_does(name):
+    # §6.4.1: the cylinder is turned with the screw-cap gist, whose demonstration turns anticlockwise
+    demo = [c for s in load_task("screw_cap").stages for c in s.criteria if c.kind == "rotation"]
+    turns = [c for s in load_task(name).stages for c in s.criteria if c.kind == "rotation"]
+    assert {c.direction for c in demo} == {"anticlockwise"} and [c.direction for c in turns] == ["anticlockwise"]
 
 
 @pytest.mark.parametrize(

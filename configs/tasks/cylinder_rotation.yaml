@@ -29,8 +29,9 @@ stages:
       - {kind: contact, sensor: mujoco, finger: FF, touching: true}
       - {kind: contact, sensor: mujoco, finger: MF, touching: true}
       - {kind: contact, sensor: mujoco, finger: RF, touching: true}
-      # "the cylinder is rotated by 90 degrees": Tab. 6.1 names no direction
-      - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: either, min_angle_deg: 90}
+      # "the cylinder is rotated by 90 degrees": Tab. 6.1 names no direction; §6.4.1 turns it as the
+      # demonstration turns the screw cap, anticlockwise (Fig. 6.10-6.11; screw_cap.yaml)
+      - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: anticlockwise, min_angle_deg: 90}
   - checkpoint: the thumb and the first finger complete meta motion 5 and 7
     # the later of the two ends
     anchor: [{finger: TH, label: 7, edge: end}, {finger: FF, label: 5, edge: end}]

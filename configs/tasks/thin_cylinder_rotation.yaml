@@ -26,7 +26,8 @@ stages:
       - {kind: contact_force, sensor: mujoco, finger: FF, lower: 0.05, upper: 10.0}
       - {kind: contact_force, sensor: mujoco, finger: MF, lower: 0.05, upper: 10.0}
       - {kind: contact_force, sensor: mujoco, finger: RF, lower: 0.05, upper: 10.0}
-      - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: either, min_angle_deg: 90}
+      # turned as the demonstration turns the screw cap, anticlockwise (§6.4.1; cylinder_rotation.yaml)
+      - {kind: rotation, sensor: mujoco, signal: object.rotation, direction: anticlockwise, min_angle_deg: 90}
   - checkpoint: the thumb and the first finger complete meta motion 5 and 7
     # the later of the two ends
     anchor: [{finger: TH, label: 7, edge: end}, {finger: FF, label: 5, edge: end}]

@@ -21,10 +21,15 @@ Criteria (``kind`` tags the YAML/JSON form)
     orientation_kept     continuous    Eq. 4.2 on an (unwrapped) angle, degrees
     position_within      instantaneous every sample within ``radius`` of a reference position
     position_varies      continuous    the 1-D Gaussian MRF labels the stage 1 (down) or 2 (up)
-    rotation             continuous    accumulated rotation (Eq. 4.3) has a direction and amount
+    rotation             continuous    accumulated rotation (Eq. 4.3) has a direction and amounts
+                                       (at least / at most, degrees; the stage's or from the start)
+    tilt_within          instantaneous the object's axis within ``max_deg`` of its first direction
     contact              instantaneous a fingertip touches (or does not) at every sample
     contact_force        instantaneous a fingertip's force stays within [lower, upper] N
     contact_change       continuous    a fingertip is going to touch / going to leave
+    fingertips_holding   instantaneous at least ``min_fingertips`` fingertips touch at every sample
+    forces_within        instantaneous every fingertip's force at most ``upper_n`` N (a touch at least
+                                       ``lower_n``)
     ===================  ============  ==========================================================
 
     Every criterion also says, per sample of its stage, whether that sample meets it (``q_i``
@@ -40,19 +45,18 @@ from its own first sample.
 Everything here is pure numpy on arrays: no files, no simulator.
 
 Modules: :mod:`~gist.state.samples` (signals on one time base), :mod:`~gist.state.signals` (their
-arithmetic), :mod:`~gist.state.criteria`, :mod:`~gist.state.script` (the state-action gist),
-:mod:`~gist.state.check` (Eq. 6.3) and :mod:`~gist.state.extract` (criteria from a demonstration).
+arithmetic), :mod:`~gist.state.criteria` (the base and the object's criteria),
+:mod:`~gist.state.contacts` (the fingertips'), :mod:`~gist.state.kinds` (the union of every kind),
+:mod:`~gist.state.script` (the state-action gist), :mod:`~gist.state.check` (Eq. 6.3),
+:mod:`~gist.state.extract` (criteria from a demonstration) and :mod:`~gist.state.motion` (the
+object's twist about its axis, tilt and displacement over a trial).
 """
 
 from __future__ import annotations
 
 from gist.state.check import StageChecker, StageResult, TrialCheck, check_stage, check_trial, stage_bounds
+from gist.state.contacts import GAP_SCALE, Contact, ContactChange, ContactForce, FingertipsHolding, ForcesWithin
 from gist.state.criteria import (
-    GAP_SCALE,
-    Contact,
-    ContactChange,
-    ContactForce,
-    Criterion,
     CriterionResult,
     OrientationKept,
     PositionKept,
@@ -60,14 +64,21 @@ from gist.state.criteria import (
     PositionWithin,
     Rotation,
     Temporal,
-    describe_signals,
+    TiltWithin,
 )
 from gist.state.extract import ExtractionRules, extract_state_gist, frame_times, motions_while, stage_ends
+from gist.state.kinds import Criterion, describe_signals
+from gist.state.motion import ObjectMotion, object_motion
 from gist.state.samples import Signal, SignalKind, StateSamples, frame_progress
 from gist.state.script import MotionAnchor, Stage, StateActionGist
 from gist.state.signals import accumulated_variation, direction_labels
 
 __all__ = [
+    "object_motion",
+    "ObjectMotion",
+    "TiltWithin",
+    "ForcesWithin",
+    "FingertipsHolding",
     "Contact",
     "ContactChange",
     "ContactForce",

@@ -6,9 +6,8 @@ whether that sample meets it (``q_i`` of Eq. 6.3) and how near it came (the clos
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Annotated, ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 import numpy as np
 from pydantic import (
@@ -18,9 +17,11 @@ from pydantic import (
     model_validator,
 )
 
-from gist.action import FINGERS
 from gist.state.samples import StateSamples
 from gist.state.signals import _smoothed, accumulated_variation, direction_labels
+
+if TYPE_CHECKING:
+    from gist.state.kinds import Criterion
 
 Temporal = Literal["instantaneous", "continuous"]
 
@@ -70,6 +71,11 @@ class _Criterion(BaseModel):
     def signal_name(self) -> str:
         """Name of the signal the criterion reads."""
         return self.signal  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def signal_names(self) -> tuple[str, ...]:
+        """Names of every signal the criterion reads (one, but for the whole-hand criteria)."""
+        return (self.signal_name,)
 
     def evaluate(self, samples: StateSamples, lo: int, hi: int) -> CriterionResult:
         """Check the stage made of samples ``lo..hi-1``.
@@ -274,27 +280,36 @@ class PositionVaries(_Criterion):
 
 
 class Rotation(_Criterion):
-    """Rotation direction and amount about an axis over the stage (Eq. 4.3 accumulated).
+    """Rotation direction and amount about an axis (Eq. 4.3 accumulated), per stage or from the trial's start.
 
     Reads a ``rotation`` signal: the accumulated angle, rad, anticlockwise positive about the
-    axis (right-hand rule; seen from the axis' tip looking back, anticlockwise). The stage's
-    rotation is the change from the stage's start to its last sample; the stage passes when
-    the rotation is in the wanted direction and at least ``min_angle_deg`` (Tab. 6.1: 90).
+    axis (right-hand rule; seen from the axis' tip looking back, anticlockwise); a trial's
+    ``object.rotation`` is the twist about the object's own axis from its quaternions. The
+    rotation is measured from ``reference``: the stage's start (the stage's own turn) or the
+    trial's first sample (the turn so far, e.g. one indent per gait cycle). The stage passes when
+    the rotation at its last sample is in the wanted direction, at least ``min_angle_deg`` and,
+    with ``max_angle_deg``, at most that (Tab. 6.1: at least 90).
 
     Sample ``i`` of the ``n`` in the stage meets the criterion (``q_i`` of Eq. 6.3) when the
-    rotation so far is in the wanted direction and at least ``min_angle_deg * (i + 1) / n``.
+    rotation so far is in the wanted direction, keeps pace with a steady turn to
+    ``min_angle_deg`` by the stage's end, and has not gone past ``max_angle_deg``. The pace runs
+    from what was turned when the stage began (0 from the stage's start) to ``min_angle_deg``.
     Interpretation: the thesis only says a sample "equals the criterion"; for an amount due by
     the end of the stage, a sample is read as meeting it when the rotation keeps pace with a
     steady turn to that amount. ``q_i`` stays binary, so Eq. 6.3 is exact; the last sample
     meets it exactly when the stage's amount is reached; and a stage that turns too little no
     longer has every sample met (``S_a = 1`` while failing leaves an optimiser no slope to
     climb): its share grows with how far and how early it turns. With ``min_angle_deg = 0``
-    this is the plain direction test.
+    this is the plain direction test. The closeness (Eq. 6.4's tie-break) is the share of the
+    pace turned, and ``max_angle_deg / turned`` past the upper bound.
 
     Attributes:
         signal: the rotation signal's name.
-        direction: ``clockwise``, ``anticlockwise``, or ``either`` (only the amount counts).
+        direction: ``clockwise``, ``anticlockwise``, or ``either`` (only the amount counts; its
+            sign is the rotation's at the stage's last sample).
         min_angle_deg: smallest rotation that passes, degrees (0: direction only).
+        max_angle_deg: largest rotation that passes, degrees (None: no upper bound).
+        reference: ``stage_start`` (the stage's turn) or ``trial_start`` (cumulative).
     """
 
     kind: Literal["rotation"] = "rotation"
@@ -302,219 +317,84 @@ class Rotation(_Criterion):
     reads: ClassVar[tuple[str, ...]] = ("rotation",)
     signal: str
     direction: Literal["clockwise", "anticlockwise", "either"]
-    min_angle_deg: float = Field(default=0.0, ge=0)
+    min_angle_deg: float = Field(default=0.0, ge=0, description="degrees")
+    max_angle_deg: float | None = Field(default=None, gt=0, description="degrees; None: no upper bound")
+    reference: Literal["stage_start", "trial_start"] = "stage_start"
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Rotation:
+        if self.max_angle_deg is not None and not self.max_angle_deg > self.min_angle_deg:
+            raise ValueError(
+                f"rotation: max_angle_deg {self.max_angle_deg!r} must be above min_angle_deg {self.min_angle_deg!r}"
+            )
+        return self
 
     def _turn(self, values: np.ndarray, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray, float]:
         """Per sample, the rotation so far in the wanted direction and the pace; the amount."""
         a = np.degrees(np.asarray(values, dtype=float))
-        so_far = a[lo:hi] - a[_base(lo)]
+        ref = a[0] if self.reference == "trial_start" else a[_base(lo)]
+        so_far = a[lo:hi] - ref
         amount = float(so_far[-1]) if so_far.size else 0.0
         if self.direction == "either":
             sign = 1.0 if amount >= 0 else -1.0
         else:
             sign = 1.0 if self.direction == "anticlockwise" else -1.0
-        pace = self.min_angle_deg * np.arange(1, so_far.size + 1) / max(so_far.size, 1)
+        begun = min(sign * float(a[_base(lo)] - ref), self.min_angle_deg)  # 0 from the stage's start
+        pace = begun + (self.min_angle_deg - begun) * np.arange(1, so_far.size + 1) / max(so_far.size, 1)
         return sign * so_far, pace, amount
 
     def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
         turned, pace, amount = self._turn(values, lo, hi)
-        satisfied = (turned > 0) & (turned >= pace)
+        top = np.inf if self.max_angle_deg is None else self.max_angle_deg
+        satisfied = (turned > 0) & (turned >= pace) & (turned <= top)
         last = float(turned[-1]) if turned.size else 0.0
-        return last > 0 and last >= self.min_angle_deg, satisfied, amount
+        return last > 0 and self.min_angle_deg <= last <= top, satisfied, amount
 
     def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
-        if self.min_angle_deg == 0:
+        if self.min_angle_deg == 0 and self.max_angle_deg is None:
             return None
         turned, pace, _ = self._turn(values, lo, hi)
-        return np.maximum(turned, 0.0) / pace
+        near = np.maximum(turned, 0.0) / np.maximum(pace, 1e-12) if self.min_angle_deg > 0 else np.zeros_like(turned)
+        if self.max_angle_deg is not None:
+            near = np.where(turned > self.max_angle_deg, self.max_angle_deg / np.maximum(turned, 1e-12), near)
+        return near
 
     def describe(self) -> str:
         """A short label for charts and reports."""
         amount = f" >={self.min_angle_deg:g} deg" if self.min_angle_deg else ""
-        return f"{self.signal} {self.direction}{amount}"
+        if self.max_angle_deg is not None:
+            amount += f" <={self.max_angle_deg:g} deg"
+        since = " since the start" if self.reference == "trial_start" else ""
+        return f"{self.signal} {self.direction}{amount}{since}"
 
 
-GAP_SCALE = 0.01
-"""A fingertip this far from the object (m) counts half-way to touching in the closeness of the
-contact criteria: a lost contact then has a slope back towards the object."""
+class TiltWithin(_Criterion):
+    """The object's axis stays within ``max_deg`` of its first direction at every sample (instantaneous).
 
-
-class _FingerCriterion(_Criterion):
-    """A criterion on one fingertip; its signal defaults to ``<prefix>.<finger>``."""
-
-    default_prefix: ClassVar[str]
-    finger: Literal["TH", "FF", "MF", "RF", "LF"]
-    signal: str | None = Field(default=None, description="default: <prefix>.<finger>")
-
-    @property
-    def signal_name(self) -> str:
-        """Name of the signal the criterion reads."""
-        return self.signal or f"{self.default_prefix}.{self.finger}"
-
-    def _reach(self, samples: StateSamples, lo: int, hi: int) -> np.ndarray | None:
-        """Per sample, how near the fingertip is to touching: ``GAP_SCALE / (GAP_SCALE + gap)``
-        from the ``gap.<finger>`` signal (1 at a gap of 0); None where the samples have none.
-        """
-        name = f"gap.{self.finger}"
-        if name not in samples.signals:
-            return None
-        gap = np.maximum(np.asarray(samples.signals[name].values[lo:hi], dtype=float), 0.0)
-        return GAP_SCALE / (GAP_SCALE + gap)
-
-
-def _touching(values: np.ndarray, min_value: float) -> np.ndarray:
-    return np.asarray(values, dtype=float) > min_value
-
-
-class Contact(_FingerCriterion):
-    """Fingertip contact on or off at every sample of the stage (instantaneous).
-
-    Contact is ``value > min_value`` of a ``contact`` (bool), ``level`` (0..5, contact = level >
-    0, Fig. 6.20) or ``force`` (N; the thesis: "as long as the contact values are higher than
-    zero, S_a counts them") signal.
+    Reads an ``angle`` signal, rad: a trial's ``object.tilt``, the angle between the object's own
+    axis now and at the trial's first sample. "The prism stays upright" of the star-prism gait
+    (§6.4.2): a twist about the axis is the task, a tilt of the axis is the prism tipping over.
 
     Attributes:
-        finger: ``TH``, ``FF``, ``MF``, ``RF``, ``LF``.
-        touching: True for "touching", False for "not touching" (not ``on``: YAML 1.1 reads
-            the key ``on`` as True).
-        min_value: contact is a value above this (0 for all three kinds of signal).
-        signal: default ``contact.<finger>``.
+        signal: the tilt signal's name (``object.tilt``).
+        max_deg: largest tilt, degrees.
     """
 
-    kind: Literal["contact"] = "contact"
+    kind: Literal["tilt_within"] = "tilt_within"
     temporal: ClassVar[Temporal] = "instantaneous"
-    reads: ClassVar[tuple[str, ...]] = ("contact", "level", "force")
-    default_prefix: ClassVar[str] = "contact"
-    touching: bool = True
-    min_value: float = Field(default=0.0, ge=0)
+    reads: ClassVar[tuple[str, ...]] = ("angle",)
+    signal: str
+    max_deg: float = Field(gt=0, le=180, description="degrees")
 
     def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
-        ok = _touching(values[lo:hi], self.min_value) == self.touching
-        return bool(ok.all()), ok, float(ok.mean()) if ok.size else 1.0
-
-    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
-        return self._reach(samples, lo, hi) if self.touching else None
-
-    def describe(self) -> str:
-        """A short label for charts and reports."""
-        return f"{self.finger} {'on' if self.touching else 'off'}"
-
-
-class ContactForce(_FingerCriterion):
-    """Fingertip contact force between a lower and an upper bound at every sample.
-
-    The thesis (Fig. 6.13) saw simulated contacts above 10 N, impossible on the real robot, and
-    asked for contact criteria that are "higher than a value" and "lower than another value".
-
-    Attributes:
-        finger: the fingertip.
-        lower: smallest force, N (inclusive).
-        upper: largest force, N (inclusive).
-        signal: default ``force.<finger>``.
-    """
-
-    kind: Literal["contact_force"] = "contact_force"
-    temporal: ClassVar[Temporal] = "instantaneous"
-    reads: ClassVar[tuple[str, ...]] = ("force",)
-    default_prefix: ClassVar[str] = "force"
-    lower: float = Field(ge=0)
-    upper: float = Field(gt=0)
-
-    @model_validator(mode="after")
-    def _ordered(self) -> ContactForce:
-        if not self.lower < self.upper:
-            raise ValueError(f"contact_force: lower {self.lower!r} N must be below upper {self.upper!r} N")
-        return self
-
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
-        f = np.asarray(values[lo:hi], dtype=float)
-        ok = (f >= self.lower) & (f <= self.upper)
-        return bool(ok.all()), ok, float(f.max()) if f.size else None
+        tilt = np.degrees(np.abs(np.asarray(values[lo:hi], dtype=float)))
+        ok = tilt <= self.max_deg
+        return bool(ok.all()), ok, float(tilt.max()) if tilt.size else 0.0
 
     def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray:
-        f = np.asarray(values[lo:hi], dtype=float)
-        below = f / self.lower if self.lower > 0 else np.zeros_like(f)
-        reach = self._reach(samples, lo, hi)
-        if reach is not None:  # no contact below a light one, nearer the nearer the fingertip
-            below = np.where(f > 0, 0.5 + 0.5 * below, 0.5 * reach)
-        return np.where(f < self.lower, below, self.upper / np.maximum(f, 1e-12))
+        tilt = np.degrees(np.abs(np.asarray(values[lo:hi], dtype=float)))
+        return self.max_deg / np.maximum(tilt, 1e-12)
 
     def describe(self) -> str:
         """A short label for charts and reports."""
-        return f"{self.finger} {self.lower:g}-{self.upper:g} N"
-
-
-class ContactChange(_FingerCriterion):
-    """A fingertip is going to touch, or going to leave, over the stage (finger gaiting).
-
-    Passes when the stage begins in the other state, ends in the target one, and the contact
-    never goes back on its way there. Sample ``i`` meets it while no reversal has happened up
-    to ``i`` and the stage did not begin in the target state; the stage's last sample must also
-    be in the target state. Interpretation, as :class:`Rotation`'s pace: the change is due by
-    the end of the stage, so the last sample meets it exactly when the change has happened, and
-    a finger that never changes does not have every sample met (``S_a = 1`` for a failed stage
-    would rank it with the stages that pass).
-
-    Attributes:
-        finger: the fingertip.
-        to: ``touch`` (no contact -> contact) or ``leave`` (contact -> none).
-        min_value: contact is a value above this (see :class:`Contact`).
-        signal: default ``contact.<finger>``.
-    """
-
-    kind: Literal["contact_change"] = "contact_change"
-    temporal: ClassVar[Temporal] = "continuous"
-    reads: ClassVar[tuple[str, ...]] = ("contact", "level", "force")
-    default_prefix: ClassVar[str] = "contact"
-    to: Literal["touch", "leave"]
-    min_value: float = Field(default=0.0, ge=0)
-
-    def _evaluate(self, values: np.ndarray, lo: int, hi: int) -> tuple[bool, np.ndarray, float | None]:
-        b = _base(lo)
-        c = _touching(values[b:hi], self.min_value)
-        if self.to == "leave":
-            c = ~c
-        # toward the target the sequence is 0..0 1..1; a 1 -> 0 step is a reversal
-        reversal = np.concatenate(([False], c[:-1] & ~c[1:]))
-        ok = ~np.logical_or.accumulate(reversal) & (not c[0])
-        ok = ok[lo - b :]
-        ok[-1:] &= c[-1:]
-        return bool(ok.all()), ok, None
-
-    def _near(self, values: np.ndarray, lo: int, hi: int, samples: StateSamples) -> np.ndarray | None:
-        if self.to == "touch":
-            return self._reach(samples, lo, hi)
-        force = samples.signals.get(f"force.{self.finger}")
-        if force is None:
-            return None
-        # a lighter touch is nearer to letting go (1 N counts half-way)
-        return 1.0 / (1.0 + np.maximum(np.asarray(force.values[lo:hi], dtype=float), 0.0))
-
-    def describe(self) -> str:
-        """A short label for charts and reports."""
-        return f"{self.finger} {'touches' if self.to == 'touch' else 'leaves'}"
-
-
-Criterion = Annotated[
-    PositionKept
-    | OrientationKept
-    | PositionWithin
-    | PositionVaries
-    | Rotation
-    | Contact
-    | ContactForce
-    | ContactChange,
-    Field(discriminator="kind"),
-]
-"""Any meta criterion; the ``kind`` field selects the class in YAML/JSON."""
-
-
-def describe_signals(names: Iterable[str]) -> str:
-    """Signal names for a message, each per-finger family written once: ``force.<finger>``."""
-    out: list[str] = []
-    for name in sorted(names):
-        prefix, _, last = name.rpartition(".")
-        short = f"{prefix}.<finger>" if prefix and last in FINGERS else name
-        if short not in out:
-            out.append(short)
-    return ", ".join(out)
+        return f"{self.signal} <={self.max_deg:g} deg"

@@ -4,22 +4,20 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from gist.action import FINGERS, IDLE, ActionGist
 from gist.state.check import stage_bounds
+from gist.state.contacts import Contact, ContactChange, _touching
 from gist.state.criteria import (
-    Contact,
-    ContactChange,
     OrientationKept,
     PositionKept,
     PositionVaries,
     PositionWithin,
     Rotation,
     _base,
-    _touching,
 )
 from gist.state.samples import StateSamples, frame_progress
 from gist.state.script import Stage, StateActionGist
@@ -106,13 +104,13 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
     b = _base(lo)
     for name, sig in samples.signals.items():
         v = np.asarray(sig.values)
-        common = {"sensor": sig.sensor}
+        sensor = sig.sensor
         if sig.kind == "distance" and v.ndim == 1:
             kept = PositionKept(
                 signal=name,
                 threshold=rules.kept_threshold_m,
                 smooth_sigma=rules.smooth_sigma,
-                **common,
+                sensor=sensor,
             )
             if kept._evaluate(v, lo, hi)[0]:
                 out.append(kept)
@@ -120,11 +118,11 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
                 labels = direction_labels(v[:hi], rules.sigma)[lo:hi]
                 for pattern in (1, 2):
                     if labels.size and np.mean(labels == pattern) >= rules.min_pattern_fraction:
-                        out.append(PositionVaries(signal=name, pattern=pattern, sigma=rules.sigma, **common))
+                        out.append(PositionVaries(signal=name, pattern=pattern, sigma=rules.sigma, sensor=sensor))
         elif sig.kind in ("image_position", "position"):
             radius = rules.image_radius if sig.kind == "image_position" else rules.position_radius_m
-            norm = "max" if sig.kind == "image_position" else "euclidean"
-            within = PositionWithin(signal=name, radius=radius, reference="stage_start", norm=norm, **common)
+            norm: Literal["euclidean", "max"] = "max" if sig.kind == "image_position" else "euclidean"
+            within = PositionWithin(signal=name, radius=radius, reference="stage_start", norm=norm, sensor=sensor)
             if within._evaluate(v, lo, hi)[0]:
                 out.append(within)
         elif sig.kind == "angle":
@@ -132,7 +130,7 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
                 signal=name,
                 threshold_deg=rules.kept_threshold_deg,
                 smooth_sigma=rules.smooth_sigma,
-                **common,
+                sensor=sensor,
             )
             if kept_a._evaluate(v, lo, hi)[0]:
                 out.append(kept_a)
@@ -144,7 +142,7 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
                         signal=name,
                         direction="anticlockwise" if turned > 0 else "clockwise",
                         min_angle_deg=round(rules.rotation_fraction * abs(turned), 1),
-                        **common,
+                        sensor=sensor,
                     )
                 )
         elif sig.kind in ("contact", "level"):
@@ -155,10 +153,10 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
             c = _touching(v[b:hi], 0.0)
             changes = int(np.count_nonzero(c[1:] != c[:-1]))
             if changes == 0:
-                out.append(Contact(finger=finger, touching=bool(c[0]), signal=explicit, **common))  # type: ignore[arg-type]
+                out.append(Contact(finger=finger, touching=bool(c[0]), signal=explicit, sensor=sensor))  # type: ignore[arg-type]
             elif changes == 1:
                 to = "touch" if c[-1] else "leave"
-                out.append(ContactChange(finger=finger, to=to, signal=explicit, **common))  # type: ignore[arg-type]
+                out.append(ContactChange(finger=finger, to=to, signal=explicit, sensor=sensor))  # type: ignore[arg-type]
     return out
 
 

@@ -18,10 +18,7 @@ from pydantic import (
 )
 
 from gist.action import ActionGist
-from gist.state.criteria import (
-    Criterion,
-    describe_signals,
-)
+from gist.state.kinds import Criterion, describe_signals
 
 
 class MotionAnchor(BaseModel):
@@ -92,18 +89,18 @@ class Stage(BaseModel):
         if known is None:
             return criteria
         for k, c in enumerate(criteria):
-            name = c.signal_name
-            if name not in known:
-                close = difflib.get_close_matches(name, list(known), n=1)
-                hint = f"; did you mean {close[0]!r}?" if close else ""
-                raise ValueError(
-                    f"criterion {k} ({c.kind}): signal {name!r} is unknown{hint} (known: {describe_signals(known)})"
-                )
-            if known[name] not in c.reads:
-                raise ValueError(
-                    f"criterion {k} ({c.kind}): signal {name!r} is a {known[name]} signal; "
-                    f"a {c.kind} criterion reads {', '.join(c.reads)}"
-                )
+            for name in c.signal_names:
+                if name not in known:
+                    close = difflib.get_close_matches(name, list(known), n=1)
+                    hint = f"; did you mean {close[0]!r}?" if close else ""
+                    raise ValueError(
+                        f"criterion {k} ({c.kind}): signal {name!r} is unknown{hint} (known: {describe_signals(known)})"
+                    )
+                if known[name] not in c.reads:
+                    raise ValueError(
+                        f"criterion {k} ({c.kind}): signal {name!r} is a {known[name]} signal; "
+                        f"a {c.kind} criterion reads {', '.join(c.reads)}"
+                    )
         return criteria
 
     def anchored_end(self, action: ActionGist) -> float | None:

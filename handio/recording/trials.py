@@ -6,7 +6,9 @@
   :class:`TrialMonitor`) into the :class:`~gist.state.StateSamples` the criteria read;
 * state recordings: :func:`save_state_recording` / :func:`load_state_recording` keep tracker,
   camera and tactile-array streams of a demonstration (``handio gist state REC``);
-* scripts: :func:`load_task` / :func:`save_gist` for state-action gists (``configs/tasks``).
+* scripts: :func:`load_task` / :func:`save_gist` for state-action gists (``configs/tasks``);
+* object motion: :func:`trial_object_motion` and :func:`object_motion_line`, the twist about the
+  object's own axis, its tilt and displacement over a trial (:func:`gist.state.object_motion`).
 
 Every file is written to a temporary name and renamed, so a crash never leaves a half file.
 
@@ -38,12 +40,14 @@ import numpy as np
 from gist.action import FINGERS
 from gist.sources import tilt, twist_rotation
 from gist.state import (
+    ObjectMotion,
     Signal,
     StageChecker,
     StateActionGist,
     StateSamples,
     TrialCheck,
     frame_progress,
+    object_motion,
 )
 from gist.sync import Stream
 from handio.config import config_path, load_model, one_line
@@ -346,6 +350,48 @@ class TrialMonitor:
     def result(self) -> TrialCheck:
         """The check of the frames seen so far."""
         return self.checker.result()
+
+
+def trial_object_motion(trial: SavedTrial | TrialRecord, axis: Sequence[float] = (0.0, 0.0, 1.0)) -> ObjectMotion:
+    """The object's twist about its own ``axis``, tilt and displacement over a trial's frames.
+
+    Computed from the observer's samples as saved (the object's quaternions and positions; a
+    jointed object's joint angle is its twist), not from a learner's log: what ``object.rotation``
+    and ``object.tilt`` of :func:`frame_samples` read, in degrees.
+
+    Args:
+        trial: a trial read back with :func:`load_trial`, or a record.
+        axis: the object's own axis in its body frame (every built-in scene's is z).
+
+    Raises:
+        ValueError: the observer's samples hold a non-finite pose.
+    """
+    record = trial.record if isinstance(trial, SavedTrial) else trial
+    world = record.world
+    angles = [w.object_angle for w in world]
+    return object_motion(
+        np.array([w.object_quaternion for w in world], dtype=float).reshape(-1, 4),
+        np.array([w.object_position for w in world], dtype=float).reshape(-1, 3),
+        axis,
+        angles=np.array(angles, dtype=float) if world and all(a is not None for a in angles) else None,
+    )
+
+
+def object_motion_line(trial: SavedTrial | TrialRecord, axis: Sequence[float] = (0.0, 0.0, 1.0)) -> str:
+    """One line on how the object moved over a trial (``handio sim``'s summary).
+
+    ``object: twisted -38.6 deg about its axis, tilted up to 52.1 deg (51.3 at the end), moved up
+    to 2.6 cm (2.4 at the end)``; ``object: not observed`` without observer samples.
+    """
+    record = trial.record if isinstance(trial, SavedTrial) else trial
+    if not record.world:
+        return "object: not observed"
+    m = trial_object_motion(record, axis)
+    return (
+        f"object: twisted {m.twist:+.1f} deg about its axis, tilted up to {m.max_tilt:.1f} deg "
+        f"({m.tilt_deg[-1]:.1f} at the end), moved up to {m.max_displacement * 100:.1f} cm "
+        f"({m.displacement_m[-1] * 100:.1f} at the end)"
+    )
 
 
 # ---------------------------------------------------------------------------------------------
