@@ -339,8 +339,8 @@ def star_prism_tactile(
         spikes = rng.random(len(t)) < spike_rate
         frames[spikes] += (rng.random((int(spikes.sum()), rows * cols)) < 0.4) * rng.uniform(80, 200)
         lost = np.zeros(len(t), dtype=bool)
-        for start in np.flatnonzero(rng.random(len(t)) < lost_rate / 5):
-            lost[start : start + int(rng.integers(1, 10))] = True
+        for first in np.flatnonzero(rng.random(len(t)) < lost_rate / 5):
+            lost[first : first + int(rng.integers(1, 10))] = True
         frames = np.clip(np.round(frames), 0, 255)
         frames[lost] = np.nan
         arrays[f] = frames

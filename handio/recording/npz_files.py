@@ -31,7 +31,9 @@ STATE_FORMAT = "handio-state-recording/1"
 def npz_bytes(arrays: Mapping[str, np.ndarray], header: Mapping[str, Any]) -> bytes:
     """The ``.npz`` bytes of ``arrays`` plus ``header`` as JSON in ``__header__``."""
     buf = io.BytesIO()
-    np.savez_compressed(buf, __header__=np.array(json.dumps(header)), **arrays)
+    # one dict: savez's keyword arguments are the archive's names (mypy reads **arrays as its options)
+    named: dict[str, Any] = {"__header__": np.array(json.dumps(header)), **arrays}
+    np.savez_compressed(buf, **named)
     return buf.getvalue()
 
 

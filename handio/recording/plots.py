@@ -1,7 +1,8 @@
 """Charts of trials (with the ``viz`` extra): joint trajectories and contact levels.
 
 The figure is the kind the thesis shows in Fig. 6.12-6.13: one panel of actuator targets and
-positions over time, one of fingertip contact levels, and the object's rotation when known.
+positions over time, one of fingertip contact levels, and, when the trial observed the object, its
+twist about its own axis with the tilt of that axis (:func:`handio.recording.trials.trial_object_motion`).
 """
 
 from __future__ import annotations
@@ -12,11 +13,12 @@ import numpy as np
 
 from gist.optional import require_matplotlib
 from handio.controller import TrialRecord
+from handio.recording.trials import trial_object_motion
 from handio.spec import HandSpec
 
 
 def plot_trial(record: TrialRecord, spec: HandSpec, path: Path, title: str = "") -> Path:
-    """Write a PNG of a trial: actuator trajectories, contact levels and object angle.
+    """Write a PNG of a trial: actuator trajectories, contact levels and the object's twist and tilt.
 
     Args:
         record: the trial.
@@ -26,11 +28,11 @@ def plot_trial(record: TrialRecord, spec: HandSpec, path: Path, title: str = "")
     """
     plt = require_matplotlib()
     t = record.times - record.times[0] if record.n_frames else record.times
-    has_angle = bool(record.world) and record.world[0].object_angle is not None
+    has_angle = bool(record.world)
     rows = 3 if has_angle else 2
     fig, axes = plt.subplots(rows, 1, figsize=(10, 2.8 * rows + 1), sharex=True)
     positions = np.array([spec.actuator_positions(s.positions) for s in record.states])
-    moving = np.flatnonzero(np.ptp(record.sent, axis=0) > 1e-3) if record.n_frames else []
+    moving = np.flatnonzero(np.ptp(record.sent, axis=0) > 1e-3) if record.n_frames else np.zeros(0, dtype=int)
     colours = plt.get_cmap("tab20")
     for k, a in enumerate(moving):
         c = colours(k % 20)
@@ -45,9 +47,11 @@ def plot_trial(record: TrialRecord, spec: HandSpec, path: Path, title: str = "")
     axes[1].set_ylim(-0.2, 5.2)
     axes[1].legend(fontsize=8, ncol=5, loc="upper left")
     if has_angle:
-        angle = np.degrees([w.object_angle for w in record.world])
-        axes[2].plot(t, angle - angle[0], color="k")
-        axes[2].set_ylabel("object rotation (deg)")
+        motion = trial_object_motion(record)
+        axes[2].plot(t, motion.twist_deg, color="k", label="twist about its axis")
+        axes[2].plot(t, motion.tilt_deg, "--", color="0.5", label="tilt of its axis")
+        axes[2].set_ylabel("object (deg)")
+        axes[2].legend(fontsize=8, loc="upper left")
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(title)
     fig.tight_layout()
