@@ -3,6 +3,7 @@ commands; the MuJoCo cylinder trials of Tab. 6.1."""
 
 import argparse
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -131,6 +132,9 @@ def test_the_object_motion_of_a_saved_trial_is_its_twist_tilt_and_displacement(t
     assert object_motion_line(TrialRecord(np.zeros(0), np.zeros((0, 2)), np.zeros((0, 2)), [], [])) == (
         "object: not observed"
     )
+    no_object = _record()
+    no_object.world[:] = [replace(w, object_position=np.full(3, np.nan)) for w in no_object.world]
+    assert object_motion_line(no_object) == "object: not observed"  # a scene without an object
 
 
 @pytest.mark.parametrize("name", TASKS)

@@ -381,10 +381,11 @@ def object_motion_line(trial: SavedTrial | TrialRecord, axis: Sequence[float] = 
     """One line on how the object moved over a trial (``handio sim``'s summary).
 
     ``object: twisted -38.6 deg about its axis, tilted up to 52.1 deg (51.3 at the end), moved up
-    to 2.6 cm (2.4 at the end)``; ``object: not observed`` without observer samples.
+    to 2.6 cm (2.4 at the end)``; ``object: not observed`` without observer samples or where the
+    scene has no object (its pose is NaN).
     """
     record = trial.record if isinstance(trial, SavedTrial) else trial
-    if not record.world:
+    if not record.world or not all(np.isfinite(w.object_position).all() for w in record.world):
         return "object: not observed"
     m = trial_object_motion(record, axis)
     return (
