@@ -8,6 +8,7 @@ override one file without copying the rest.
 
 from __future__ import annotations
 
+import difflib
 import json
 import os
 from collections.abc import Mapping
@@ -60,6 +61,41 @@ def config_path(*parts: str) -> Path:
         if candidate.exists():
             return candidate
     raise ConfigError(f"config {'/'.join(parts)!r} not found; searched {searched}")
+
+
+def resolve_config(name_or_path: str | Path, folder: str, suffixes: tuple[str, ...] = (".yaml", ".yml")) -> Path:
+    """The one way a ``load_*`` function finds its file: a built-in name or a path.
+
+    * A path (it has a folder part, is absolute, or names an existing file) is used as it is.
+    * Otherwise it is a name under ``configs/<folder>/``, with or without its suffix
+      (``cyberglove_22`` and ``cyberglove_22.yaml`` are the same layout), looked up in
+      ``HANDIO_CONFIG_DIR`` first, then in the built-in configs.
+
+    Args:
+        name_or_path: a built-in name or the path of a user's file.
+        folder: the folder below ``configs/`` that holds the named files, e.g. ``"hands"``.
+        suffixes: the file suffixes a name may have, the first the one tried first.
+
+    Raises:
+        ConfigError: no such file; for a name, the message lists the names there are.
+    """
+    text = str(name_or_path)
+    path = Path(text)
+    if path.is_absolute() or len(path.parts) > 1 or path.is_file():
+        if not path.is_file():
+            raise ConfigError(one_line(f"config file {text!r} not found"))
+        return path
+    stem = path.stem if path.suffix in suffixes else text
+    roots = ([Path(os.environ[CONFIG_DIR_ENV])] if os.environ.get(CONFIG_DIR_ENV) else []) + [builtin_config_dir()]
+    for root in roots:
+        for suffix in suffixes:
+            candidate = root / folder / f"{stem}{suffix}"
+            if candidate.is_file():
+                return candidate
+    known = sorted({f.stem for root in roots for f in (root / folder).glob("*") if f.suffix in suffixes})
+    close = difflib.get_close_matches(stem, known, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise ConfigError(one_line(f"{folder} config {text!r} not found{hint} (known: {', '.join(known) or 'none'})"))
 
 
 def one_line(text: str, limit: int = MESSAGE_LIMIT) -> str:

@@ -28,7 +28,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
-from handio.config import load_model
+from handio.config import load_model, resolve_config
 from handio.errors import ConfigError
 from handio.health import LinkHealth
 from handio.interface import HandInterface, WorldObserver
@@ -128,9 +128,11 @@ class TrialPlan(BaseModel):
         return self.frames / self.rate_hz
 
 
-def load_trial_plan(path: Path | str) -> TrialPlan:
-    """Load a parameter file (YAML or JSON)."""
-    return load_model(TrialPlan, path)
+def load_trial_plan(name_or_path: Path | str) -> TrialPlan:
+    """Load a parameter file (YAML or JSON): a shipped plan's name (``cylinder_rotation_learned``,
+    from ``configs/trials/``) or a file's path.
+    """
+    return load_model(TrialPlan, resolve_config(name_or_path, "trials", (".yaml", ".yml", ".json")))
 
 
 @dataclass

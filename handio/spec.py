@@ -16,7 +16,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from handio.config import config_path, load_model, load_yaml
+from handio.config import load_model, load_yaml, resolve_config
 from handio.errors import ConfigError
 
 FingerName = Literal["TH", "FF", "MF", "RF", "LF", "WR"]
@@ -247,9 +247,7 @@ def load_hand_spec(name_or_path: str | Path = "shadow_e_right") -> HandSpec:
     Raises:
         ConfigError: missing file or a bad field (the message names it).
     """
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = config_path("hands", f"{name_or_path}.yaml")
+    path = resolve_config(name_or_path, "hands")
     data = load_yaml(path)
     if isinstance(data, dict) and "mirror_of" in data:
         mirror = load_model(_MirrorFile, path)

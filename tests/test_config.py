@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import pytest
 from pydantic import BaseModel, ConfigDict
 
@@ -108,3 +110,49 @@ def test_bad_json_is_one_line(tmp_path, text, match):
         load_json(path)
     path.write_text('{"a": 1, "b": [1.5, null]}')
     assert load_json(path) == {"a": 1, "b": [1.5, None]}
+
+
+# -- the one name-or-path resolver -----------------------------------------------------------------
+
+
+def test_a_name_resolves_with_or_without_its_suffix_and_a_path_as_it_is(tmp_path, monkeypatch):
+    from handio.config import builtin_config_dir, resolve_config
+
+    monkeypatch.delenv("HANDIO_CONFIG_DIR", raising=False)
+    monkeypatch.chdir(tmp_path)  # no file of that name here
+    built_in = builtin_config_dir() / "gloves" / "cyberglove_22.yaml"
+    assert resolve_config("cyberglove_22", "gloves") == built_in
+    assert resolve_config("cyberglove_22.yaml", "gloves") == built_in
+    own = tmp_path / "mine.yaml"
+    own.write_text("x: 1\n")
+    assert resolve_config(own, "gloves") == own  # absolute path
+    assert resolve_config("mine.yaml", "gloves") == Path("mine.yaml")  # an existing relative file
+    with pytest.raises(ConfigError, match=r"'sub/none\.yaml' not found"):
+        resolve_config("sub/none.yaml", "gloves")  # a path is never looked up by name
+
+
+def test_the_user_config_dir_comes_first_and_an_unknown_name_lists_the_known_ones(tmp_path, monkeypatch):
+    from handio.config import resolve_config
+
+    (tmp_path / "tasks").mkdir()
+    (tmp_path / "tasks" / "cylinder_rotation.yaml").write_text("stages: []\n")
+    monkeypatch.setenv("HANDIO_CONFIG_DIR", str(tmp_path))
+    assert resolve_config("cylinder_rotation", "tasks") == tmp_path / "tasks" / "cylinder_rotation.yaml"
+    with pytest.raises(ConfigError, match=r"did you mean 'cylinder_rotation'\?.*known: .*screw_cap"):
+        resolve_config("cylinder_rotaton", "tasks")
+
+
+@pytest.mark.parametrize(
+    "load, name",
+    [
+        ("handio.spec:load_hand_spec", "shadow_e_right"),
+        ("handio.controller:load_trial_plan", "cylinder_rotation_learned"),
+        ("handio.recording.trials:load_task", "cylinder_rotation"),
+    ],
+)
+def test_every_loader_takes_a_name_with_or_without_suffix(load, name):
+    import importlib
+
+    module, _, function = load.partition(":")
+    loader = getattr(importlib.import_module(module), function)
+    assert loader(name) == loader(f"{name}.yaml")

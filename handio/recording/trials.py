@@ -50,7 +50,7 @@ from gist.state import (
     object_motion,
 )
 from gist.sync import Stream
-from handio.config import config_path, load_model, one_line
+from handio.config import load_model, one_line, resolve_config
 from handio.controller import TrialRecord
 from handio.errors import ConfigError
 from handio.files import atomic_write
@@ -499,12 +499,7 @@ def load_task(name_or_path: str | Path, *, signals: Mapping[str, str] | None = T
     Raises:
         ConfigError: no such task or file, or a bad field (the message names its path and value).
     """
-    text = str(name_or_path)
-    p = Path(text)
-    if p.suffix in (".yaml", ".yml", ".json") and (p.is_absolute() or p.exists()):
-        path = config_path(text)
-    else:
-        path = config_path("tasks", text if p.suffix in (".yaml", ".yml", ".json") else f"{text}.yaml")
+    path = resolve_config(name_or_path, "tasks", (".yaml", ".yml", ".json"))
     context = None if signals is None else {"signals": dict(signals)}
     return load_model(StateActionGist, path, context=context)
 
