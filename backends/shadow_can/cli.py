@@ -1,6 +1,6 @@
 r"""``handio virtual-hand`` and ``handio vcan-server``: the CAN test bench as its own processes.
 
-``handio.cli`` wires these in with :func:`add_parsers`::
+:func:`add_parsers` adds them to ``handio`` (entry-point group ``handio.commands``)::
 
     handio vcan-server --port 29536
     handio virtual-hand --interface socketcand --host 127.0.0.1 --port 29536 --channel can0 \

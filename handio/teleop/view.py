@@ -149,8 +149,12 @@ def paced(viewer: PassiveViewer, clock: Any, slice_s: float = 1 / 60) -> Any:
     return sliced_steps(clock, slice_s, after)
 
 
-def view_trial(scene: str, plan_path: str | Path, *, seed: int = 0, adaptive: bool | None = None) -> Any:
-    """Play a trial in the viewer, in real time; returns the trial record.
+def view_trial(
+    url: str, plan_path: str | Path, *, overrides: dict[str, Any] | None = None, adaptive: bool | None = None
+) -> Any:
+    """Play a trial on a MuJoCo hand (``open_hand(url, **overrides)``) in the viewer, in real time.
+
+    Returns the trial record.
 
     Raises:
         NoDisplayError: no display.
@@ -163,7 +167,7 @@ def view_trial(scene: str, plan_path: str | Path, *, seed: int = 0, adaptive: bo
     plan = load_trial_plan(plan_path)
     if adaptive is not None:
         plan = plan.model_copy(update={"adaptive": adaptive})
-    with open_hand("mujoco://", scene=scene, seed=seed) as hand:  # the scene as a keyword, as sim does
+    with open_hand(url, **(overrides or {})) as hand:
         viewer = PassiveViewer(hand)
         try:
             with paced(viewer, hand.clock):
@@ -227,18 +231,20 @@ def teleop_viewer(hand: Any) -> TeleopViewer:
 
 # -- offscreen video --------------------------------------------------------------------------
 def render_video(
-    scene: str,
+    url: str,
     plan_path: str | Path,
     out: str | Path,
     *,
-    seed: int = 0,
+    overrides: dict[str, Any] | None = None,
     adaptive: bool | None = None,
     fps: int = 30,
     width: int = 640,
     height: int = 480,
     timeout: float = 600.0,
 ) -> dict[str, Any]:
-    """Render a trial to an MP4 file offscreen; returns ``{frames, seconds, gl, path}``.
+    """Render a trial on a MuJoCo hand (``open_hand(url, **overrides)``) to an MP4 file offscreen.
+
+    Returns ``{frames, seconds, gl, path}``.
 
     Raises:
         ConfigError: a bad output path, scene or plan (as the child reported it).
@@ -249,10 +255,10 @@ def render_video(
 
     path = check_output(out, "--video")
     request = {
-        "scene": scene,
+        "hand": url,
+        "overrides": dict(overrides or {}),
         "plan": str(plan_path),
         "out": str(path),
-        "seed": seed,
         "adaptive": adaptive,
         "fps": fps,
         "width": width,
@@ -315,7 +321,7 @@ def _render_child(request: dict[str, Any]) -> int:
         plan = load_trial_plan(request["plan"])
         if request["adaptive"] is not None:
             plan = plan.model_copy(update={"adaptive": request["adaptive"]})
-        hand: Any = open_hand("mujoco://", scene=request["scene"], seed=request["seed"])  # a MujocoHand
+        hand: Any = open_hand(request["hand"], **request["overrides"])  # a MujocoHand
     except HandIOError as exc:
         sys.stderr.write(f"{exc}\n")
         return 2
@@ -363,8 +369,10 @@ def add_view_options(parser: argparse.ArgumentParser, *, video: bool = True) -> 
         )
 
 
-def sim_view_or_video(args: argparse.Namespace) -> int | None:
+def sim_view_or_video(args: argparse.Namespace, url: str, overrides: dict[str, Any]) -> int | None:
     """``handio sim``'s hook, before its plain run: write ``--video``, then play ``--view``.
+
+    ``url`` and ``overrides`` open the hand (:func:`handio.cli.sim.sim_hand`).
 
     The plain run (its summary, ``--save``, ``--plot``) follows as without the options; the
     simulation is deterministic, so every run shows the same trial.
@@ -379,12 +387,12 @@ def sim_view_or_video(args: argparse.Namespace) -> int | None:
         if view:
             _require_display()
         if video:
-            info = render_video(args.scene, args.play, video, seed=args.seed, adaptive=args.adaptive)
+            info = render_video(url, args.play, video, overrides=overrides, adaptive=args.adaptive)
             sys.stdout.write(
                 f"video: {info['path']} ({info['frames']} frames, {info['seconds']:.2f} s simulated, {info['gl']})\n"
             )
         if view:
-            view_trial(args.scene, args.play, seed=args.seed, adaptive=args.adaptive)
+            view_trial(url, args.play, overrides=overrides, adaptive=args.adaptive)
     except (NoDisplayError, NoOffscreenGLError) as exc:
         sys.stderr.write(f"handio sim: {exc}\n")
         return 3

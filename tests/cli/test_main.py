@@ -13,6 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from handio import cli
+from handio.cli import hands
 from handio.errors import (
     BackendNotAvailableError,
     ConfigError,
@@ -35,7 +36,7 @@ def raising(monkeypatch: pytest.MonkeyPatch):
         def boom(args: argparse.Namespace) -> int:
             raise exc
 
-        monkeypatch.setattr(cli, "_cmd_hands", boom)
+        monkeypatch.setattr(hands, "cmd_hands", boom)
 
     return install
 

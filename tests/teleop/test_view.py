@@ -49,7 +49,7 @@ def test_video_renders_a_trial_offscreen(tmp_path):
     plan.write_text(Path(PLAN).read_text().replace("frames: 100", "frames: 20"))
     out = tmp_path / "trial.mp4"
     try:
-        info = render_video("screw_cap", plan, out, width=160, height=120, fps=20)
+        info = render_video("mujoco://screw_cap", plan, out, width=160, height=120, fps=20)
     except NoOffscreenGLError as exc:
         pytest.skip(str(exc))
     import imageio.v2 as imageio
