@@ -75,8 +75,9 @@ def _unavailable(subparsers: argparse._SubParsersAction, name: str, reason: str)
     def refuse(args: argparse.Namespace) -> int:
         raise BackendNotAvailableError(f"command {name!r}: {reason}")
 
-    p = subparsers.add_parser(name, help=f"(unavailable: {reason})", add_help=False)
-    p.add_argument("rest", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    # No option prefix: whatever follows (options included) is taken, so the reason is what shows.
+    p = subparsers.add_parser(name, help=f"(unavailable: {reason})", add_help=False, prefix_chars="\0")
+    p.add_argument("rest", nargs="*", help=argparse.SUPPRESS)
     p.set_defaults(func=refuse)
 
 
