@@ -1,11 +1,14 @@
 """The console script as a user runs it: from another directory, on the installed package."""
 
+import json
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from gist.idle import IDLE
 
 HANDIO = Path(sys.executable).parent / "handio"
 
@@ -14,11 +17,57 @@ def run(*args, cwd, timeout=120):
     return subprocess.run([str(HANDIO), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
 
-def test_help_explains_every_command(tmp_path):
+COMMANDS = {
+    "hands",
+    "sim",
+    "play",
+    "demo",
+    "learn",
+    "refine",
+    "record",
+    "export",
+    "calibrate",
+    "teleop",
+    "gist",
+    "glove-emulator",
+    "virtual-hand",
+    "vcan-server",
+}
+"""Every documented command (README's command table, handio/cli/__init__.py)."""
+
+
+def listed_commands(help_text: str) -> dict[str, str]:
+    """The command list of ``handio --help``: name -> its help line (the words after the name)."""
+    section = help_text.split("positional arguments:")[1].split("options:")[0]
+    found: dict[str, str] = {}
+    name = None
+    for line in section.splitlines()[2:]:  # after the 'COMMAND' line
+        m = re.match(r"^    (\S+)(?:\s+(.*))?$", line)
+        if m:
+            name = m.group(1)
+            found[name] = m.group(2) or ""
+        elif name and line.strip():  # a help line wrapped below its name
+            found[name] = (found[name] + " " + line.strip()).strip()
+    return found
+
+
+def test_help_lists_every_command_with_its_help(tmp_path):
     result = run("--help", cwd=tmp_path)
     assert result.returncode == 0
-    for command in ("hands", "sim", "demo", "gist"):
-        assert command in result.stdout
+    listed = listed_commands(result.stdout)
+    assert set(listed) == COMMANDS
+    assert all(len(words) > 10 for words in listed.values()), listed
+    assert "unavailable" not in result.stdout
+
+
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+def test_every_command_explains_itself(command):
+    """``handio COMMAND --help`` exits 0 with the command's own usage line."""
+    from handio.cli import main
+
+    with pytest.raises(SystemExit) as info:
+        main([command, "--help"])
+    assert info.value.code == 0
 
 
 def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
@@ -112,5 +161,12 @@ def test_a_recording_from_the_glove_goes_straight_into_the_gist_tools(tmp_path):
         record(f"cyberglove://{emu.port}?rate=100&timestamp=1", out, duration=2.0, status=None)
     result = run("gist", "extract", str(out), "--glove", "cyberglove_22", "--json", "gist.json", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    gist = (tmp_path / "gist.json").read_text()
-    assert '"TH"' in gist and '"label"' in gist
+    gist = json.loads((tmp_path / "gist.json").read_text())
+    assert gist["n_frames"] >= 150  # about 2 s at 100 Hz: every record reached the gist
+    assert set(gist["motions"]) == {"TH", "FF", "MF", "RF", "LF"}
+    for finger, motions in gist["motions"].items():  # each finger's motions tile the recording
+        assert motions[0]["start"] == 0 and motions[-1]["end"] == gist["n_frames"] - 1, finger
+        assert all(b["start"] == a["end"] + 1 for a, b in zip(motions, motions[1:])), finger
+    # the demonstration moves: the thumb and the first finger each make a kinetic (not idle) motion
+    for finger in ("TH", "FF"):
+        assert any(m["label"] != IDLE for m in gist["motions"][finger]), gist["motions"][finger]

@@ -1,8 +1,11 @@
 import argparse
+import re
 
 import numpy as np
 import pytest
 
+from gist.action import FINGERS
+from gist.idle import IDLE
 from gist.synth import SENSORS_22, generate, periodic
 from handio.cli.gist import add_gist_parser, run_gist_demo
 from handio.errors import ConfigError
@@ -101,6 +104,27 @@ def test_cli_synth_extract_rank_segment(tmp_path, capsys):
 
 
 def test_gist_demo(tmp_path):
+    """The demo's gist part: a popularity ranking of every demonstration, the winner's motions,
+    and a segmentation that finds every cycle of the periodic demonstration."""
     text = run_gist_demo(tmp_path)
-    assert "Most popular" in text and "repeat" in text
-    assert (tmp_path / "gist_most_popular.png").stat().st_size > 1000
+    ranked = re.findall(r"^  (\d+)\. (\S+) #(\d+): score ([\d.]+)$", text, re.M)
+    demos = generate("screw_cap", seed=0)
+    assert [int(place) for place, *_ in ranked] == list(range(1, len(demos) + 1))
+    assert sorted(int(i) for _, _, i, _ in ranked) == list(range(len(demos)))  # each demonstration once
+    assert all(demos[int(i)].name == name for _, name, i, _ in ranked)
+    scores = [float(s) for *_, s in ranked]
+    assert scores == sorted(scores, reverse=True) and scores[0] > scores[-1]  # most popular first (Eq. 5.3)
+    block = text.split("Most popular gist (kinetic motions per finger):\n")[1].split("\nPeriodic")[0]
+    rows = dict(line.strip().split(": ", 1) for line in block.splitlines())
+    assert set(rows) == set(FINGERS)
+    thumb = re.findall(r"(\d)\[([\d.]+)-([\d.]+)s\]", rows["TH"])
+    assert len(thumb) >= 2 and all(float(a) < float(b) for _, a, b in thumb)
+    assert all(label != str(IDLE) for label, _, _ in thumb)  # kinetic motions only
+    cycles = len(generate("screwdriver", seed=1)[0].cycle_starts)
+    table = dict(re.findall(r"^  (glove|fusion)\s+(\d+\s+\d+\s+\d+)", text, re.M))
+    for method in ("glove", "fusion"):
+        repeat, miss, exceed = map(int, table[method].split())
+        assert (repeat, miss, exceed) == (cycles, 0, 0), (method, table[method])
+    for chart in ("gist_most_popular.png", "gist_segmentation.png"):
+        data = (tmp_path / chart).read_bytes()
+        assert data.startswith(b"\x89PNG") and len(data) > 1000
