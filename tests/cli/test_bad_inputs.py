@@ -226,6 +226,12 @@ BAD = [
     row("cli", "learn-unknown-task", "learn", "no_such_task", "--out", "{T}/run", must=r"no_such_task"),
     row("cli", "learn-unknown-algo", *LEARN, "--algo", "xyz", "--out", "{T}/run", must=(r"--algo", r"xyz")),
     row("cli", "link-fault-exit-3", "play", "{F}/plan.yaml", "--hand", "shadow-can://?channel=handio-table-nobody", must=r"answer", code=3, warnings_ok=True),
+    row("cli", "sim-url-seed-twice", "sim", "mujoco://cylinder?seed=1", "--play", "{F}/plan.yaml", "--seed", "2", must=(r"--seed 2", r"seed=1")),
+    row("cli", "sim-url-option-typo", "sim", "mujoco://cylinder?frcition=0.6", "--play", "{F}/plan.yaml", must=(r"frcition", r"friction")),
+    row("cli", "sim-url-unknown-backend", "sim", "mujuco://cylinder", "--play", "{F}/plan.yaml", must=(r"mujuco", r"mujoco")),
+    row("cli", "sim-view-not-mujoco", "sim", "fake://", "--play", "{F}/plan.yaml", "--view", must=(r"--view", r"fake://")),
+    row("cli", "play-save-is-input", "play", "{T}/plan.yaml", "--hand", "fake://", "--save", "{T}/plan.yaml", keep=("plan.yaml",), must=(r"--save", r"plan\.yaml")),
+    row("cli", "play-save-missing-folder", "play", "{F}/plan.yaml", "--hand", "fake://", "--save", "{T}/missing/t.npz", must=(r"--save", r"missing")),
 ]
 
 GOOD = [
@@ -233,6 +239,8 @@ GOOD = [
     row("cli", "good-hands", "hands", code=0),
     row("cli", "good-sim-save", "sim", "cylinder", "--play", "{F}/plan.yaml", "--save", "{T}/t.npz", code=0, creates=("t.npz",)),
     row("cli", "good-play-fake-hand", "play", "{F}/plan.yaml", "--hand", "fake://", code=0),
+    row("cli", "good-sim-url-save", "sim", "mujoco://cylinder?friction=0.6&object_scale=1.1", "--play", "{F}/plan.yaml", "--save", "{T}/t.npz", code=0, creates=("t.npz",)),
+    row("cli", "good-play-save", "play", "{F}/plan.yaml", "--hand", "fake://", "--save", "{T}/t.npz", code=0, creates=("t.npz",)),
     row("cli", "good-sim-plot", "sim", "cylinder", "--play", "{F}/plan.yaml", "--plot", "{T}/t.png", code=0, creates=("t.png",), sub=True),
     row("loaders", "good-extract-csv", "gist", "extract", "{F}/rec.csv", "--json", "{T}/g.json", code=0, creates=("g.json",)),
     row("loaders", "good-extract-bom-csv", "gist", "extract", "{F}/bom.csv", code=0),
