@@ -73,7 +73,7 @@ def test_every_command_explains_itself(command):
 def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
     result = run("demo", "--quick", "--out", "out", cwd=tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
-    rotation = float(re.search(r"object rotation: ([-+\d.]+) deg", result.stdout).group(1))
+    rotation = float(re.search(r"object: twisted ([-+\d.]+) deg about its axis", result.stdout).group(1))
     assert abs(rotation) >= 45.0
     assert "TH:" in result.stdout and "max level" in result.stdout
     assert (tmp_path / "out" / "screw_cap_trial.png").stat().st_size > 10_000

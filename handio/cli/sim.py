@@ -31,6 +31,7 @@ from handio.errors import ConfigError, DeviceTimeout, HandOperationError
 from handio.files import check_output
 from handio.health import LossLimit
 from handio.interface import HandInterface, WorldObserver
+from handio.recording.trials import object_motion_line
 from handio.registry import open_hand
 from handio.spec import HandSpec
 
@@ -38,27 +39,13 @@ DEFAULT_SCENE = "screw_cap"
 """The MuJoCo scene of ``handio demo``'s scripted turn."""
 
 
-def rotation_deg(record: TrialRecord) -> float:
-    """How far the object turned over a trial, degrees.
-
-    A jointed object (the screw cap) reports its joint angle; a free body the angle of the
-    relative rotation between its first and last orientation.
-    """
-    if not record.world:
-        return float("nan")
-    first, last = record.world[0], record.world[-1]
-    if first.object_angle is not None and last.object_angle is not None:
-        return float(np.degrees(last.object_angle - first.object_angle))
-    dot = abs(float(np.dot(first.object_quaternion, last.object_quaternion)))
-    return float(np.degrees(2.0 * np.arccos(min(dot, 1.0))))
-
-
 def summarize(record: TrialRecord, spec: HandSpec) -> str:
     """A few lines on what a trial did: time, object motion, contacts, safety."""
     lines = [f"frames streamed: {record.n_frames} over {record.times[-1] - record.times[0]:.2f} s on the hand's clock"]
     if record.world:
-        moved = np.linalg.norm(record.world[-1].object_position - record.world[0].object_position)
-        lines.append(f"object rotation: {rotation_deg(record):+.1f} deg, displacement {moved * 100:.1f} cm")
+        # The twist about the object's own axis, not the whole rotation: a prism that tips over
+        # has not turned (§6.4.2's gait is judged by the twist).
+        lines.append(object_motion_line(record))
     lines.append("fingertip contact (fraction of frames touching, max level):")
     for finger in spec.finger_names:
         levels = np.array([s.tactile[finger].level for s in record.states if finger in s.tactile])

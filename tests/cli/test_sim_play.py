@@ -21,7 +21,7 @@ PLAN = "frames: 5\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {F
 
 
 def rotation(out: str) -> float:
-    return float(re.search(r"object rotation: ([-+\d.]+) deg", out).group(1))
+    return float(re.search(r"object: twisted ([-+\d.]+) deg about its axis", out).group(1))
 
 
 @pytest.fixture
@@ -63,7 +63,7 @@ def test_sim_seed_joins_a_url_once(tmp_path, capsys, plan):
 def test_sim_on_a_hand_that_does_not_observe_a_world(tmp_path, capsys, plan):
     assert main(["sim", "fake://", "--play", plan]) == 0
     out = capsys.readouterr().out
-    assert "frames streamed: 5" in out and "object rotation" not in out
+    assert "frames streamed: 5" in out and "object:" not in out
     assert main(["sim", "fake://", "--play", plan, "--seed", "1"]) == 2  # the fake hand has no seed
     assert "seed" in capsys.readouterr().err
     assert main(["sim", "fake://", "--play", plan, "--view"]) == 2

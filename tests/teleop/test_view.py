@@ -97,7 +97,7 @@ def test_sim_view_plays_the_trial_in_real_time_in_the_viewer(xvfb):
         text=True,
         timeout=120,
     )
-    assert proc.returncode == 0 and "object rotation" in proc.stdout, proc.stderr
+    assert proc.returncode == 0 and "object: twisted" in proc.stdout, proc.stderr
     assert time.monotonic() - began >= 4.5  # the 5 s trial kept its own clock, paced to the wall
 
 
