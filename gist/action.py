@@ -29,6 +29,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy.ndimage import gaussian_filter1d
 
+from gist.fingers import FINGERS
 from gist.idle import (  # noqa: F401  (the idle pass of §3.3.3, re-exported here)
     IDLE,
     _runs,
@@ -38,9 +39,6 @@ from gist.idle import (  # noqa: F401  (the idle pass of §3.3.3, re-exported he
     still_frames,
     trim_to_still,
 )
-
-FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
-"""Finger codes in thesis order: thumb, first (index), middle, ring, little."""
 
 KINETIC_LABELS: tuple[int, ...] = (1, 2, 3, 4, 5, 6, 7, 8)
 REVERSE_PAIRS: dict[int, int] = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4, 9: 9}

@@ -12,7 +12,7 @@ only their start time is searched.
 
 Initial values come from the demonstration's channel changes through a
 :class:`GloveToRobotMap` (thesis §6.3.1, four rules, kept as configuration in
-``configs/maps/glove_to_shadow.yaml``): uncalibrated raw counts scaled by a nominal gain, since
+``configs/glove_to_hand/glove_to_shadow.yaml``): uncalibrated raw counts scaled by a nominal gain, since
 only a good start is needed.
 
 Bounds (guide §4.5): a meta motion fixes the sign of each joint change, so an angle parameter

@@ -8,21 +8,30 @@ resampled :class:`~gist.state.Signal`, so nothing of the recording is lost.
 
 How a stream is resampled depends on what it measures: continuous quantities linearly
 (angles after unwrapping, so -179 and +179 degrees are 2 degrees apart, not 358), contact and
-levels by the nearest sample (interpolating "touching" with "not touching" means nothing).
+levels by holding the latest sample at or before each time (interpolating "touching" with "not
+touching" means nothing, and the latest sample is what a trial's online check of Eq. 6.3 sees
+at that moment, so a gist extracted offline reads its contacts as it will be checked). This
+module is the one resampling rule: the MCAP recordings of ``handio record`` are resampled here
+too (``raw`` streams: a data-glove's counts, resampled linearly but never a state signal).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import get_args
+from typing import Literal, cast, get_args
 
 import numpy as np
 
 from gist.state import Signal, SignalKind, StateSamples
 
-_KINDS = get_args(SignalKind)
-_NEAREST_KINDS = ("contact", "level")
+StreamKind = SignalKind | Literal["raw"]
+"""What a stream measures: a :data:`gist.state.SignalKind`, or ``raw`` (a device's counts before
+calibration, e.g. a data-glove's; resampled linearly, refused as a state signal)."""
+
+_KINDS = (*get_args(SignalKind), "raw")
+HELD_KINDS = ("contact", "level")
+"""Kinds resampled by holding the latest sample (never interpolated)."""
 _ANGLE_KINDS = ("angle", "rotation")
 
 
@@ -34,7 +43,7 @@ class Stream:
         times: s, (N,), strictly increasing.
         values: (N,) or (N, k).
         sensor: the sensor it came from (``polhemus``, ``tekscan``, ``camera``, ...).
-        kind: what it measures (:data:`gist.state.SignalKind`).
+        kind: what it measures (:data:`StreamKind`).
 
     Raises:
         ValueError: lengths disagree, or times do not increase.
@@ -43,7 +52,7 @@ class Stream:
     times: np.ndarray
     values: np.ndarray
     sensor: str
-    kind: SignalKind
+    kind: StreamKind
 
     def __post_init__(self) -> None:
         t = np.asarray(self.times)
@@ -72,18 +81,42 @@ class Stream:
         return 1.0 / float(np.median(np.diff(self.times)))
 
 
-def resample(stream: Stream, times: np.ndarray) -> np.ndarray:
-    """The stream's values at ``times``: linear, or the nearest sample for contact and levels.
+def latest_index(source_times: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Per time in ``times``, the index of the latest source time at or before it.
 
-    Times outside the stream's span take its first or last value (no extrapolation).
+    Times before the first source time take index 0 (no extrapolation).
+
+    Args:
+        source_times: s, (N,), increasing.
+        times: s, (M,).
+
+    Returns:
+        (M,) indices into ``source_times``.
+    """
+    t = np.asarray(times, dtype=float)
+    return np.clip(np.searchsorted(source_times, t, side="right") - 1, 0, len(source_times) - 1)
+
+
+def resample(stream: Stream, times: np.ndarray, *, hold: bool = False) -> np.ndarray:
+    """The stream's values at ``times``.
+
+    Contact and levels (:data:`HELD_KINDS`) hold the latest sample at or before each time;
+    everything else is interpolated linearly (angles after unwrapping), or held too where
+    ``hold`` is True. Times outside the stream's span take its first or last value (no
+    extrapolation).
+
+    Args:
+        stream: the samples at the sensor's times.
+        times: s, (M,).
+        hold: hold the latest sample for every kind (a zero-order hold).
+
+    Returns:
+        (M,) or (M, k) values; held values keep the stream's dtype, interpolated ones are float.
     """
     t = np.asarray(times, dtype=float)
     v = np.asarray(stream.values)
-    if stream.kind in _NEAREST_KINDS:
-        right = np.clip(np.searchsorted(stream.times, t), 1, len(stream.times) - 1)
-        left = right - 1
-        pick = np.where(t - stream.times[left] <= stream.times[right] - t, left, right)
-        return v[pick]
+    if hold or stream.kind in HELD_KINDS:
+        return v[latest_index(stream.times, t)]
     x = np.unwrap(v.astype(float), axis=0) if stream.kind in _ANGLE_KINDS else v.astype(float)
     if x.ndim == 1:
         return np.interp(t, stream.times, x)
@@ -123,13 +156,18 @@ def synchronise(streams: Mapping[str, Stream], times: np.ndarray, progress: np.n
 
     Returns:
         The samples, each signal keeping its stream's original times and values.
+
+    Raises:
+        ValueError: a ``raw`` stream (counts are calibrated into a state signal first).
     """
     t = np.asarray(times, dtype=float)
     if progress is None:
         span = t[-1] - t[0] if len(t) > 1 else 1.0
         progress = (t - t[0]) / span
-    signals = {
-        name: Signal(resample(s, t), s.sensor, s.kind, source_times=s.times, source_values=s.values)
-        for name, s in streams.items()
-    }
+    signals = {}
+    for name, s in streams.items():
+        if s.kind == "raw":
+            raise ValueError(f"stream {name!r} holds raw counts, not a state signal ({list(get_args(SignalKind))})")
+        kind = cast(SignalKind, s.kind)
+        signals[name] = Signal(resample(s, t), s.sensor, kind, source_times=s.times, source_values=s.values)
     return StateSamples(t, np.asarray(progress, dtype=float), signals)

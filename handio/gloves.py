@@ -21,10 +21,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from gist.fingers import FINGERS, FingerName
 from handio.config import config_path, load_model
-
-FingerName = Literal["TH", "FF", "MF", "RF", "LF"]
-FINGER_ORDER: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
 
 
 class Channel(BaseModel):
@@ -88,7 +86,7 @@ class GloveLayout(BaseModel):
         """The layout as ``gist.action`` wants it: finger -> 4 x (sensor index, sign) or None."""
         index = {name: i for i, name in enumerate(self.sensors)}
         out: dict[str, tuple[tuple[int, int] | None, ...]] = {}
-        for finger in FINGER_ORDER:
+        for finger in FINGERS:
             chans = self.fingers.get(finger)  # type: ignore[call-overload]
             if chans is None:
                 continue

@@ -104,11 +104,12 @@ def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
 
 def test_a_recording_from_the_glove_goes_straight_into_the_gist_tools(tmp_path):
     """record (MCAP, through a real pty) -> handio gist extract, the demonstration path."""
-    from backends.cyberglove.emulator import FrameSource, GloveEmulator
+    from backends.cyberglove.emulator import GloveEmulator
+    from handio.recording.glove_replay import load_frame_source
     from handio.recording.record import record
 
     out = tmp_path / "demo.mcap"
-    with GloveEmulator(source=FrameSource.load("synth:screw_cap")) as emu:
+    with GloveEmulator(source=load_frame_source("synth:screw_cap")) as emu:
         record(f"cyberglove://{emu.port}?rate=100&timestamp=1", out, duration=2.0, status=None)
     result = run("gist", "extract", str(out), "--glove", "cyberglove_22", "--json", "gist.json", cwd=tmp_path)
     assert result.returncode == 0, result.stderr

@@ -88,7 +88,7 @@ def test_record_in_process_loses_nothing(tmp_path):
     assert np.all(np.diff(glove.host_times) > 0)
     assert np.allclose(np.diff(glove.device_times), 0.01, atol=1e-4)
     assert glove.metadata["raw_bits"] == "8" and glove.columns[0] == "G_ThumbRotate"
-    assert "/tactile/0" in rec.streams and rec.streams["/tactile/0"].columns == (
+    assert "/tactile/0" in rec.topics and rec.topics["/tactile/0"].columns == (
         "FF.level",
         "FF.pressure",
         "TH.level",
@@ -200,7 +200,7 @@ def test_reader_errors(tmp_path):
     path, _ = _synthetic(tmp_path)
     with pytest.raises(ConfigError, match="topics: '/nope'"):
         resample(read_mcap(path), topics=["/nope"])
-    assert GLOVE_TOPIC in read_mcap(path).streams
+    assert GLOVE_TOPIC in read_mcap(path).topics
 
 
 # -- bad recordings: one ConfigError line each, never a traceback --------------------------------

@@ -20,6 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from backends.biotac.spi import BiotacValues, SpiTransport, decode_frame, read_frame
+from gist.fingers import FINGERS, FingerName
 from handio.errors import ConfigError
 from handio.interface import TactileInterface
 from handio.tactile import contact_level
@@ -112,7 +113,7 @@ class BiotacContact:
 
 
 class BiotacSource(Protocol):
-    """Anything that yields the newest BioTac values per fingertip (``FF``, ..., ``TH``)."""
+    """Anything that yields the newest BioTac values per finger (:data:`gist.fingers.FINGERS`)."""
 
     def read_biotac(self, timeout: float | None) -> Mapping[str, BiotacValues]:
         """Newest values per fingertip; raises DeviceTimeout when none came in ``timeout`` s."""
@@ -172,9 +173,13 @@ class SpiBiotacSource:
         ConfigError: ``fingers`` does not name one tip per sensor on the transport.
     """
 
-    def __init__(self, transport: SpiTransport, fingers: Sequence[str], electrodes: int = 19) -> None:
+    def __init__(self, transport: SpiTransport, fingers: Sequence[FingerName], electrodes: int = 19) -> None:
         if len(fingers) != transport.n_sensors:
             raise ConfigError(f"fingers: {len(fingers)} names {list(fingers)!r} for {transport.n_sensors} BioTacs")
+        unknown = [f for f in fingers if f not in FINGERS]
+        if unknown:
+            # Readings are keyed by finger all the way to a state gist's contact.<finger>.
+            raise ConfigError(f"fingers: {unknown!r} not finger names; use some of {list(FINGERS)}")
         self.transport = transport
         self.fingers = tuple(fingers)
         self.electrodes = electrodes

@@ -12,8 +12,12 @@ Open it by URL (``handio.open_glove``)::
 module                   what it holds
 =======================  ======================================================================
 ``protocol``             record encoders, :class:`ClassicPacketizer`, :class:`Glove3Packetizer`
-``driver``               :class:`CyberGlove` (the ``GloveInterface``), :class:`GloveStats`
-``emulator``             :class:`GloveEmulator` on a pty, :class:`FrameSource`, fault names
+``driver``               :class:`CyberGlove` (the ``GloveInterface``)
+``options``              the ``cyberglove://`` URL options and the CyberGlove III's rates
+``records``              :class:`CyberGloveSample`, :class:`GloveStats`, the glove's clock
+``emulator``             :class:`GloveEmulator` on a pty, with its fault names
+``firmware``             the glove's answers to commands, and the records it streams
+``frames``               :class:`FrameSource`: the motion an emulator replays
 ``calibration``          :class:`GloveCalibration`: raw counts -> rad (Shadow's YAML format)
 ``handmap``              :class:`GloveToHandMap`: 22 x 20 matrix from the §6.3.1 rules
 ``cli``                  ``handio glove-emulator``
@@ -62,10 +66,11 @@ from __future__ import annotations
 
 from backends.cyberglove.calibration import GloveCalibration, load_calibration
 from backends.cyberglove.driver import CyberGlove, CyberGloveSample, GloveStats
+from backends.cyberglove.frames import FrameSource
 from backends.cyberglove.handmap import HAND_COLUMNS, GloveToHandMap, load_hand_map
 from backends.cyberglove.protocol import ClassicPacketizer, Glove3Packetizer, Record, TimeCode
 
-_EMULATOR_NAMES = ("FAULTS", "STATES", "FrameSource", "GloveEmulator")
+_EMULATOR_NAMES = ("FAULTS", "STATES", "GloveEmulator")
 
 
 def __getattr__(name: str) -> object:

@@ -19,7 +19,7 @@ import sys
 import threading
 import time
 
-from backends.cyberglove.emulator import FAULTS, STATES, FrameSource, GloveEmulator
+from backends.cyberglove.emulator import FAULTS, STATES, GloveEmulator
 from handio.cli_args import non_negative_int, positive_float
 from handio.errors import ConfigError
 
@@ -84,9 +84,12 @@ def cmd_glove_emulator(args: argparse.Namespace) -> int:
     schedule = _parse_faults(args.fault)
     if any(name == "replug" for _, name in schedule) and not args.link:
         raise ConfigError("--fault replug@N needs --link: a new pty gets a new name")
+    # The CLI, not the backend, reads what the emulator replays (a file, a synthetic demo).
+    from handio.recording.glove_replay import load_frame_source
+
     emulator = GloveEmulator(
         sensors=args.sensors,
-        source=FrameSource.load(args.source),
+        source=load_frame_source(args.source),
         stream_at_open=args.stream_at_open,
         glove3=args.glove3,
         link=args.link,

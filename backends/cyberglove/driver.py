@@ -1,20 +1,21 @@
 """The CyberGlove driver: a :class:`~handio.interface.GloveInterface` over pyserial.
 
 See the package docstring (:mod:`backends.cyberglove`) for the URL options and the fault
-table. The driver is synchronous, as python-can's buses are: :meth:`CyberGlove.read` reads
-the port until the packetizer completes a record or the timeout passes; records the caller
-has not read yet wait in the kernel's serial buffer, so a caller that keeps up on average
-loses nothing.
+table; the samples, counters and the glove's clock are in :mod:`backends.cyberglove.records`.
+The driver is synchronous, as python-can's buses are: :meth:`CyberGlove.read` reads the port
+until the packetizer completes a record or the timeout passes; records the caller has not
+read yet wait in the kernel's serial buffer, so a caller that keeps up on average loses
+nothing.
 """
 
 from __future__ import annotations
 
 import time
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import replace
+from typing import Any
 
-from pydantic import Field
-
+from backends.cyberglove.options import III_RATES, CyberGloveOptions
 from backends.cyberglove.protocol import (
     ERROR_TEXT,
     STOP,
@@ -26,6 +27,7 @@ from backends.cyberglove.protocol import (
     period_command,
     period_words,
 )
+from backends.cyberglove.records import CyberGloveSample, DeviceClock, GloveStats
 from handio.errors import (
     ConfigError,
     DeviceTimeout,
@@ -34,7 +36,7 @@ from handio.errors import (
     ProtocolError,
 )
 from handio.interface import GloveInterface
-from handio.registry import BackendURL, URLOptions, check_options
+from handio.registry import BackendURL, check_options
 from handio.types import GloveSample
 
 _READ_SLICE = 0.02
@@ -42,77 +44,6 @@ _READ_SLICE = 0.02
 
 _QUIET = 0.1
 """Seconds without a byte that mean a stopped stream has drained."""
-
-
-@dataclass(frozen=True)
-class CyberGloveSample(GloveSample):
-    """A :class:`~handio.types.GloveSample` with what a CyberGlove adds.
-
-    Attributes:
-        time: host receive time, s since the epoch (``time.time()``), strictly increasing:
-            records completed by one port read are spaced 1 us apart.
-        device_time: the glove's own clock, s: the timestamp counter (``timestamp=1``,
-            unwrapped across its 10.36 h wrap) or the CyberGlove III time code; else None.
-        seq: records delivered since open, from 0.
-    """
-
-    device_time: float | None = None
-    seq: int = 0
-
-
-@dataclass(frozen=True)
-class GloveStats:
-    """Counters since open.
-
-    Attributes:
-        records: records delivered to the caller.
-        dropped: malformed or truncated records thrown away.
-        missed: records the glove's clock says never reached the caller, dropped ones
-            included (needs ``timestamp=1`` and a known period in II mode; always counted in
-            III mode).
-        garbage_bytes: bytes skipped while resynchronising.
-        resyncs: times the stream had to be resynchronised.
-        errors: records carrying ``e g`` / ``e s``.
-        reconnects: times the port was reopened after it vanished.
-    """
-
-    records: int = 0
-    dropped: int = 0
-    missed: int = 0
-    garbage_bytes: int = 0
-    resyncs: int = 0
-    errors: int = 0
-    reconnects: int = 0
-
-    clocked: bool = False
-    """True when ``missed`` is counted (the glove sends its clock)."""
-
-    @property
-    def lost(self) -> int:
-        """Records lost: ``missed`` where the glove's clock tells, else ``dropped``."""
-        return self.missed if self.clocked else self.dropped
-
-
-_III_RATES = {round(30 * fm / div, 3): (fm, div) for fm in range(1, 5) for div in range(1, 10)}
-
-
-class CyberGloveOptions(URLOptions):
-    """``cyberglove://PORT?...`` options with their bounds (the constructor's numbers meet them too)."""
-
-    port: str | None = Field(default=None, min_length=1, description="serial port (default: the URL's target)")
-    mode: str = Field(default="ii", description="ii or iii (any case)")
-    sensors: int | None = Field(default=None, ge=0, le=22, description="18 or 22; 0 or absent: ask the glove")
-    poll: bool = False
-    timestamp: bool = False
-    status: bool = False
-    rate: float | None = Field(default=None, ge=1.0, le=1000.0, description="records per second")
-    fps: int = Field(default=30, ge=1, le=120, description="III time-code frame rate")
-    baud: int = Field(default=115200, ge=300, le=4_000_000, description="bit/s")
-    layout: str | None = Field(default=None, min_length=1)
-    reconnect: int = Field(default=3, ge=0, le=1000, description="attempts")
-    reconnect_interval: float = Field(default=0.5, ge=0.0, le=60.0, description="s")
-    init_timeout: float = Field(default=1.0, ge=1e-3, le=60.0, description="s")
-    configure: bool = True
 
 
 class CyberGlove(GloveInterface):
@@ -208,12 +139,12 @@ class CyberGlove(GloveInterface):
         if rate is not None:
             if mode == "iii":
                 key = round(float(rate), 3)
-                if key not in _III_RATES:
-                    rates = sorted(_III_RATES, reverse=True)
+                if key not in III_RATES:
+                    rates = sorted(III_RATES, reverse=True)
                     raise ConfigError(
                         f"cyberglove: rate={rate!r} is not 30 x multiplier / divider; CyberGlove III rates: {rates}"
                     )
-                self._multiplier, self._divider = _III_RATES[key]
+                self._multiplier, self._divider = III_RATES[key]
             else:
                 try:
                     self._w = period_words(float(rate))
@@ -222,11 +153,10 @@ class CyberGlove(GloveInterface):
         self._stats = GloveStats()
         self._pending: deque[CyberGloveSample] = deque()
         self._last_time = 0.0
-        self._last_ticks: int | None = None
-        self._tick_base = 0
-        self._last_index: int | None = None
+        self._clock = DeviceClock(fps, self._multiplier, self._divider)
         self._seq = 0
-        self._serial = None
+        # A pyserial port (serial.SerialBase) while open, else None; pyserial has no type hints.
+        self._serial: Any = None
         self.n_sensors = sensors or 22
         self._open_and_start()
         self.sensor_names = self._load_sensor_names()
@@ -495,8 +425,7 @@ class CyberGlove(GloveInterface):
                 last = exc
                 continue
             self._stats = replace(counts, reconnects=counts.reconnects + 1)
-            self._last_index = None
-            self._last_ticks = None
+            self._clock.restart()
             return
         raise HandOperationError(
             f"cyberglove {self.port_name!r}: the port vanished ({cause}); {self.reconnect} "
@@ -547,28 +476,11 @@ class CyberGlove(GloveInterface):
             )
 
     def _device_time(self, record: Record) -> float | None:
-        if record.timecode is not None:
-            index = record.timecode.index(self.fps, self._multiplier)
-            if self._last_index is not None:
-                gap = (index - self._last_index) // self._divider - 1
-                if gap > 0:
-                    self._stats = replace(self._stats, missed=self._stats.missed + gap)
-            self._last_index = index
-            return index / (self.fps * self._multiplier)
-        if record.ticks is None:
-            return None
-        if self._last_ticks is not None:
-            step = record.ticks - self._last_ticks
-            if step < 0:
-                self._tick_base += 1 << 32  # the 32-bit counter wrapped (every 10.36 h)
-                step += 1 << 32
-            period = self._w[0] * self._w[1] if self._w else 0
-            if period and not self.poll:
-                gap = round(step / period) - 1
-                if gap > 0:
-                    self._stats = replace(self._stats, missed=self._stats.missed + gap)
-        self._last_ticks = record.ticks
-        return (self._tick_base + record.ticks) / TICK_HZ
+        period = self._w[0] * self._w[1] if self._w and not self.poll else 0
+        device_time, gap = self._clock.time_of(record, period)
+        if gap:
+            self._stats = replace(self._stats, missed=self._stats.missed + gap)
+        return device_time
 
 
-__all__ = ["CyberGlove", "CyberGloveSample", "GloveStats"]
+__all__ = ["CyberGlove", "CyberGloveOptions", "CyberGloveSample", "GloveStats"]

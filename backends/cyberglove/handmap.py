@@ -5,7 +5,7 @@ numbers, 22 rows (glove sensors in the 22-order of §A6) x 20 columns (:data:`HA
 ``#`` lines and empty lines are skipped. Target ``j = sum_i calibrated_i * M[i][j]``.
 
 One source of truth: the default map is **generated** from the rules of thesis §6.3.1 in
-``configs/maps/glove_to_shadow.yaml``, the same file the learner's parameter initialisation
+``configs/glove_to_hand/glove_to_shadow.yaml``, the same file the learner's parameter initialisation
 reads (:func:`handio.learning.load_glove_map`), through the glove layout that names each
 finger channel's sensor and sign (:meth:`GloveToHandMap.from_rules`): actuator ``a`` fed by
 channel ``c`` of finger ``f`` gets ``M[sensor(f, c)][a] = rule sign x layout sign(f, c)``, so
@@ -22,13 +22,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from handio.config import config_path, load_yaml, read_text
 from handio.errors import ConfigError
 from handio.gloves import GloveLayout, load_glove_layout
+
+if TYPE_CHECKING:
+    from gist.params import BoundKind
 
 HAND_COLUMNS: tuple[str, ...] = (
     "THJ1",
@@ -181,7 +184,7 @@ class GloveToHandMap:
 
         layout = layout or load_glove_layout("cyberglove_22")
         if template is None:
-            template = GloveToRobotMap.from_dict(load_yaml(config_path("maps", f"{DEFAULT_MAP}.yaml")))
+            template = GloveToRobotMap.from_dict(load_yaml(config_path("glove_to_hand", f"{DEFAULT_MAP}.yaml")))
         fingers = {}
         for finger, sources in template.fingers.items():
             chans = layout.fingers.get(finger)  # type: ignore[call-overload]
@@ -200,7 +203,7 @@ class GloveToHandMap:
                         "the learner adds a finger's channels with one sign"
                     )
                 if used:
-                    bound = "signed" if src.bound == "fixed" else src.bound
+                    bound: BoundKind = "signed" if src.bound == "fixed" else src.bound
                     out.append(ActuatorSource(src.actuator, tuple(c for c, _ in used), signs.pop(), bound))
                 else:
                     out.append(ActuatorSource(src.actuator, (), 1, "two_sided" if src.bound == "signed" else src.bound))
@@ -245,7 +248,7 @@ class GloveToHandMap:
 
 
 DEFAULT_MAP = "glove_to_shadow"
-"""The built-in rules (``configs/maps/glove_to_shadow.yaml``), shared with the learner."""
+"""The built-in rules (``configs/glove_to_hand/glove_to_shadow.yaml``), shared with the learner."""
 
 
 def load_hand_map(name_or_path: str | Path = DEFAULT_MAP, layout: GloveLayout | None = None) -> GloveToHandMap:
@@ -253,7 +256,7 @@ def load_hand_map(name_or_path: str | Path = DEFAULT_MAP, layout: GloveLayout | 
 
     Args:
         name_or_path: a ``.txt`` matrix file, a ``.yaml`` rules file, or the name of built-in
-            rules (``configs/maps/NAME.yaml``, default the thesis's).
+            rules (``configs/glove_to_hand/NAME.yaml``, default the thesis's).
         layout: the glove layout for rules (default ``cyberglove_22``).
 
     Raises:
@@ -265,5 +268,5 @@ def load_hand_map(name_or_path: str | Path = DEFAULT_MAP, layout: GloveLayout | 
     if text.endswith((".yaml", ".yml")):
         path = config_path(text)
     else:
-        path = config_path("maps", f"{text}.yaml")
+        path = config_path("glove_to_hand", f"{text}.yaml")
     return GloveToHandMap.from_rules(load_yaml(path), layout, str(path))

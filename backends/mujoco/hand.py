@@ -5,7 +5,7 @@ with ``mj_step`` in batches and runs the watchdog check at the step where it fal
 the frame-streaming controller drives it exactly as it drives a real hand, only faster than
 real time. The same class runs the
 project's primitive-geom model (``configs/models/scene_*.xml``) and third-party models through a
-name map (``configs/hands/maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) Shadow hand.
+name map (``configs/hands/name_maps/*.yaml``), e.g. the gymnasium-robotics (OpenAI) Shadow hand.
 
 Fingertip contact is read from the solver: the normal forces (``mj_contactForce``) of every
 contact between a fingertip geom and a geom outside the hand are summed per finger and mapped to
@@ -88,7 +88,7 @@ class ActuatorMap(BaseModel):
 
 
 class NameMap(BaseModel):
-    """A third-party hand model described in our names (``configs/hands/maps/*.yaml``).
+    """A third-party hand model described in our names (``configs/hands/name_maps/*.yaml``).
 
     Attributes:
         model: the MJCF file, either a path or ``package:relative/path`` inside a package's
@@ -129,7 +129,7 @@ def scene_path(scene: str) -> Path:
 
 
 def load_name_map(name_or_path: str | Path) -> NameMap:
-    """Load a name map from ``configs/hands/maps/NAME.yaml`` or a path.
+    """Load a name map from ``configs/hands/name_maps/NAME.yaml`` or a path.
 
     The map is data: its ``model`` is resolved without importing anything and must stay inside
     the allowed folders (:mod:`backends.mujoco.model_files`); the map comes back with ``model``
@@ -143,7 +143,7 @@ def load_name_map(name_or_path: str | Path) -> NameMap:
     if text.endswith((".yaml", ".yml")):
         path = config_path(text)
     else:
-        path = config_path("hands", "maps", f"{text}.yaml")
+        path = config_path("hands", "name_maps", f"{text}.yaml")
     name_map: NameMap = load_model(NameMap, path)
     model = resolve_model_file(name_map.model, data_file=path)
     return name_map.model_copy(update={"model": str(model)})

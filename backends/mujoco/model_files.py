@@ -1,6 +1,6 @@
 """Where a name map's ``model:`` points, found without running anyone's code.
 
-A name map (``configs/hands/maps/*.yaml``) is data, and may come from anywhere: the model it
+A name map (``configs/hands/name_maps/*.yaml``) is data, and may come from anywhere: the model it
 names is a path, never a reason to import a module. Two forms are understood:
 
 ``package:relative/path``

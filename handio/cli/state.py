@@ -2,7 +2,7 @@
 
 ::
 
-    handio gist state REC --action GIST.json --out SCRIPT.yaml [--plot PNG]
+    handio gist state REC.npz|REC.mcap --action GIST.json --out SCRIPT.yaml [--plot PNG]
     handio gist check TRIAL --task TASK [--all] [--json OUT]
 
 ``add_state_parsers(gist_subparsers)`` adds both under the ``gist`` group that
@@ -15,7 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
-from gist.action import FINGERS
+from gist.fingers import FINGERS
 from gist.sources import TactileFilter, tactile_contact
 from gist.state import (
     ExtractionRules,
@@ -32,7 +32,15 @@ from handio.cli_args import finite_float, positive_float, positive_int
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
 from handio.recording.gist_files import load_action_gist
-from handio.recording.trials import load_state_recording, load_task, load_trial, save_gist, trial_samples
+from handio.recording.read import read_mcap
+from handio.recording.trials import (
+    StateRecording,
+    load_state_recording,
+    load_task,
+    load_trial,
+    save_gist,
+    trial_samples,
+)
 
 SCRIPT_SUFFIXES = (".yaml", ".yml", ".json")
 
@@ -60,7 +68,12 @@ def _cmd_state(args: argparse.Namespace) -> int:
         check_figure(args.plot, "--plot", [*inputs, args.out])
     fingers = _fingers(args.fingers)
     action = load_action_gist(args.action)
-    rec = load_state_recording(args.rec)
+    if Path(args.rec).suffix == ".mcap":
+        # A recording of `handio record`: its tactile contact levels are the state signals,
+        # on the time axis `gist extract` gave the action gist of the same file.
+        rec = StateRecording(read_mcap(args.rec).state_streams(), tactile_sensor="")
+    else:
+        rec = load_state_recording(args.rec)
     times = frame_times(action)
     try:
         samples = synchronise(rec.streams, times) if rec.streams else StateSamples(times, times * 0.0, {})
@@ -169,10 +182,11 @@ def add_state_parsers(gist_subparsers: argparse._SubParsersAction) -> None:  # t
     p = gist_subparsers.add_parser(
         "state",
         help="extract the state-action gist of a demonstration (thesis Chapter 4)",
-        description="REC: a state recording (.npz: tracker/camera streams, tactile arrays); "
+        description="REC: a state recording (.npz: tracker/camera streams, tactile arrays) or a "
+        "recording of handio record (.mcap: its tactile contact levels); "
         "GIST.json: the demonstration's action gist (handio gist extract --json).",
     )
-    p.add_argument("rec", help="state recording (.npz)")
+    p.add_argument("rec", help="state recording (.npz) or handio record's recording (.mcap)")
     p.add_argument("--action", required=True, help="action gist JSON of the same demonstration")
     p.add_argument("--out", required=True, help="write the state-action gist here (.yaml or .json)")
     p.add_argument("--plot", help="write the state-action gist chart (PNG) here (needs matplotlib)")

@@ -76,7 +76,7 @@ from handio.types import HandState, WorldSample
 
 
 def load_glove_map(name_or_path: str | Path = "glove_to_shadow") -> GloveToRobotMap:
-    """Load a glove-to-robot map (``configs/maps/<name>.yaml`` or a file path).
+    """Load a glove-to-robot map (``configs/glove_to_hand/<name>.yaml`` or a file path).
 
     The rules file is the one source of truth that teleoperation's 22 x 20 matrix is generated
     from (:func:`backends.cyberglove.handmap.load_hand_map`); a Shadow-format matrix (``.txt``)
@@ -91,7 +91,7 @@ def load_glove_map(name_or_path: str | Path = "glove_to_shadow") -> GloveToRobot
         from backends.cyberglove.handmap import GloveToHandMap
 
         return GloveToHandMap.load(text).to_rules()
-    path = config_path(text) if text.endswith((".yaml", ".yml")) else config_path("maps", f"{text}.yaml")
+    path = config_path(text) if text.endswith((".yaml", ".yml")) else config_path("glove_to_hand", f"{text}.yaml")
     try:
         return GloveToRobotMap.from_dict(load_yaml(path))
     except ValueError as exc:
@@ -407,7 +407,7 @@ def setup_task(
         task: a :data:`TASKS` name or a task.
         action: the chosen (most popular) action gist.
         script: the state-action gist (default: the task's file).
-        glove_map: glove-to-robot map (default ``configs/maps/glove_to_shadow.yaml``).
+        glove_map: glove-to-robot map (default ``configs/glove_to_hand/glove_to_shadow.yaml``).
         frames: trial frames (default: the task's).
         adaptive: adaptive grasping control (§6.2; on, as the thesis does "for a first
             attempt of the tasks").

@@ -9,11 +9,12 @@ value on one line) before :class:`gist.action.ActionGist` is built from it.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from gist.action import ActionGist, GistParams
+from gist.fingers import FingerName
 from handio.config import load_json, validate_model
 from handio.errors import ConfigError
 
@@ -21,7 +22,7 @@ from handio.errors import ConfigError
 class _Motion(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
-    finger: Literal["TH", "FF", "MF", "RF", "LF"]
+    finger: FingerName
     label: int = Field(ge=1, le=9)
     start: int = Field(ge=0)
     end: int = Field(ge=0)
@@ -39,7 +40,7 @@ class ActionGistFile(BaseModel):
     params: dict[str, Any] = Field(default_factory=dict)
     settings: dict[str, Any] | None = None
     """What ``gist extract`` resolved its settings to (rate, noise, seconds and frames): a report."""
-    motions: dict[Literal["TH", "FF", "MF", "RF", "LF"], list[_Motion]] = Field(min_length=1)
+    motions: dict[FingerName, list[_Motion]] = Field(min_length=1)
 
     @model_validator(mode="after")
     def _cover_the_frames(self) -> ActionGistFile:

@@ -1,8 +1,10 @@
 """Reading the MCAP files of ``handio record`` back, and resampling them onto one time base.
 
-:func:`read_mcap` gives every stream with its original time stamps; :func:`resample` puts
+:func:`read_mcap` gives every topic's streams (:class:`gist.sync.Stream`, one per column) with their original
+time stamps, and :meth:`McapRecording.state_streams` the tactile ones ``handio gist state``
+reads; :func:`resample` puts
 streams of different rates onto one uniform time base (the thesis's third synchronisation
-solution, THESIS_GUIDE §2) and keeps, per stream and per base time, the original time stamp of
+solution, §4.2, Fig. 4.6) and keeps, per topic and per base time, the original time stamp of
 the sample used; :func:`export_csv` writes that table. :func:`read_glove_mcap` is the shape the
 gist tools read. :mod:`handio.recording.record` re-exports all of them.
 
@@ -21,12 +23,14 @@ import math
 import struct
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 
+from gist.sync import Stream, StreamKind
 from handio.config import format_validation_error, one_line, read_bytes, short_repr
 from handio.errors import ConfigError
 
@@ -75,34 +79,58 @@ _TACTILE_MESSAGES = TypeAdapter(list[_TactileMessage])
 
 
 @dataclass(frozen=True)
-class Stream:
-    """One recorded stream with its original time stamps.
+class Topic:
+    """One recorded MCAP topic: its time stamps, and one :class:`gist.sync.Stream` per column.
+
+    Every column is a stream of its own, so that each is resampled by the one rule of
+    :func:`gist.sync.resample` for what it measures: glove counts (kind ``raw``) and tactile
+    pressures (``force``) linearly, tactile contact levels (``level``) held.
 
     Attributes:
         topic: the MCAP topic.
-        host_times: host receive times, s since the epoch (frames,), never decreasing.
-        values: frames x columns.
-        columns: column names (sensor names; ``<finger>.level``/``<finger>.pressure``).
+        host_times: host receive times, s since the epoch (frames,), increasing.
         device_times: the device's own clock, s, NaN where it sent none (frames,).
-        discrete: per column, True where values are levels (resampled by holding).
+        columns: the column names, in the recorder's order.
+        streams: column name (a glove sensor's name; ``<finger>.level``, ``<finger>.pressure``)
+            -> that column's stream, on ``host_times``.
         metadata: the channel's metadata.
     """
 
     topic: str
     host_times: np.ndarray
-    values: np.ndarray
-    columns: tuple[str, ...]
     device_times: np.ndarray
-    discrete: tuple[bool, ...]
+    columns: tuple[str, ...]
+    streams: dict[str, Stream]
     metadata: dict[str, str] = field(default_factory=dict)
+
+    @cached_property
+    def values(self) -> np.ndarray:
+        """Frames x columns, float."""
+        if not self.streams:
+            return np.zeros((len(self.host_times), len(self.columns)))
+        return np.column_stack([np.asarray(s.values, dtype=float) for s in self.streams.values()])
 
     @property
     def rate(self) -> float:
-        """Median rate, Hz (0 with fewer than two samples or no time between them)."""
+        """Median rate, Hz (0 with fewer than two samples)."""
         if len(self.host_times) < 2:
             return 0.0
-        step = float(np.median(np.diff(self.host_times)))
-        return 1.0 / step if step > 0 else 0.0
+        return 1.0 / float(np.median(np.diff(self.host_times)))
+
+
+def _topic(
+    topic: str,
+    host: np.ndarray,
+    device: np.ndarray,
+    columns: dict[str, tuple[np.ndarray, StreamKind]],
+    metadata: dict[str, str],
+) -> Topic:
+    """A :class:`Topic` of ``columns`` (name -> (values, kind)); a topic without records has no
+    streams (a stream holds at least one sample), only its column names.
+    """
+    sensor = metadata.get("url", "").split(":", 1)[0] or topic
+    streams = {name: Stream(host, v, sensor, kind) for name, (v, kind) in columns.items()} if len(host) else {}
+    return Topic(topic, host, device, tuple(columns), streams, metadata)
 
 
 @dataclass(frozen=True)
@@ -111,25 +139,52 @@ class McapRecording:
 
     Attributes:
         path: the file.
-        streams: topic -> stream (the recorder statistics are not a stream).
+        topics: topic -> its streams (the recorder statistics are not read).
         complete: False when the file ends early (a killed recorder): its data was read up to
             the last whole record.
     """
 
     path: Path
-    streams: dict[str, Stream]
+    topics: dict[str, Topic]
     complete: bool
 
     @property
-    def glove(self) -> Stream:
+    def glove(self) -> Topic:
         """The glove stream.
 
         Raises:
             ConfigError: the file has none.
         """
-        if GLOVE_TOPIC not in self.streams:
-            raise ConfigError(one_line(f"{self.path}: no {GLOVE_TOPIC!r} stream; streams: {sorted(self.streams)}"))
-        return self.streams[GLOVE_TOPIC]
+        if GLOVE_TOPIC not in self.topics:
+            raise ConfigError(one_line(f"{self.path}: no {GLOVE_TOPIC!r} stream; streams: {sorted(self.topics)}"))
+        return self.topics[GLOVE_TOPIC]
+
+    def state_streams(self) -> dict[str, Stream]:
+        """The recorded state signals for :func:`gist.sync.synchronise` (``handio gist state``).
+
+        Every tactile topic's contact levels, as ``contact.<finger>`` (kind ``level``; a
+        second tactile topic's as ``tactile<N>.<finger>``), on the time axis of
+        :func:`read_glove_mcap`: s since the first glove record, so that they line up with the
+        frame times of an action gist extracted from the same file.
+
+        Raises:
+            ConfigError: the file has no glove stream, or its glove stream no records.
+        """
+        glove = self.glove
+        if len(glove.host_times) == 0:
+            raise ConfigError(f"{self.path}: the glove stream holds no records")
+        t0 = float(glove.host_times[0])
+        out: dict[str, Stream] = {}
+        for topic in self.topics.values():
+            for column, stream in topic.streams.items():
+                if stream.kind != "level":
+                    continue
+                finger = column.split(".", 1)[0]
+                name = f"contact.{finger}"
+                if name in out:
+                    name = f"tactile{topic.topic.rsplit('/', 1)[-1]}.{finger}"
+                out[name] = Stream(stream.times - t0, stream.values, stream.sensor, "level")
+        return out
 
 
 def _whole_records(data: bytes) -> tuple[int, bool]:
@@ -201,14 +256,14 @@ def read_mcap(path: str | Path) -> McapRecording:
         for topic, channel in file_channels.items():
             channels.setdefault(topic, channel)  # the first segment's metadata
             messages.setdefault(topic, []).extend(file_messages.get(topic, []))
-    streams: dict[str, Stream] = {}
+    topics: dict[str, Topic] = {}
     for topic, channel in channels.items():
         msgs = messages.get(topic, [])
         if topic.startswith("/glove"):
-            streams[topic] = _glove_stream(channel, msgs, path)
+            topics[topic] = _glove_topic(channel, msgs, path)
         else:
-            streams[topic] = _tactile_stream(channel, msgs, path)
-    return McapRecording(path, streams, complete)
+            topics[topic] = _tactile_topic(channel, msgs, path)
+    return McapRecording(path, topics, complete)
 
 
 def _header_only(path: Path) -> bool:
@@ -289,11 +344,13 @@ def _validated(adapter: TypeAdapter[Any], msgs: list[Any], topic: str, path: Pat
 
 
 def _check_times(host: np.ndarray, topic: str, path: Path) -> None:
-    back = np.flatnonzero(np.diff(host) < 0)
+    # A stream's times increase (gist.sync.Stream); the recorder stamps every record apart.
+    back = np.flatnonzero(np.diff(host) <= 0)
     if back.size:
         i = int(back[0]) + 1
+        how = "goes back" if host[i] < host[i - 1] else "repeats"
         raise ConfigError(
-            f"{path}: topic {topic!r}: message {i}: host_time {float(host[i])!r} s goes back "
+            f"{path}: topic {topic!r}: message {i}: host_time {float(host[i])!r} s {how} "
             f"(previous {float(host[i - 1])!r})"
         )
 
@@ -325,7 +382,7 @@ def _regular_glove(msgs: list[Any], width: int) -> tuple[np.ndarray, np.ndarray,
     return host, raw, device
 
 
-def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
+def _glove_topic(channel: Any, msgs: list[Any], path: Path) -> Topic:
     topic = channel.topic
     try:
         names = tuple(json.loads(channel.metadata.get("sensor_names", "[]")))
@@ -363,42 +420,27 @@ def _glove_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
         )
     _check_times(host, topic, path)
     names = names or tuple(f"sensor{i}" for i in range(width))
-    return Stream(
-        topic=topic,
-        host_times=host,
-        values=raw,
-        columns=names,
-        device_times=device,
-        discrete=(False,) * len(names),
-        metadata=dict(channel.metadata),
-    )
+    columns: dict[str, tuple[np.ndarray, StreamKind]] = {n: (raw[:, j], "raw") for j, n in enumerate(names)}
+    return _topic(topic, host, device, columns, dict(channel.metadata))
 
 
-def _tactile_stream(channel: Any, msgs: list[Any], path: Path) -> Stream:
+def _tactile_topic(channel: Any, msgs: list[Any], path: Path) -> Topic:
     parsed = _validated(_TACTILE_MESSAGES, msgs, channel.topic, path)
     fingers = sorted({f for m in parsed for f in m.fingers})
-    columns: list[str] = []
-    discrete: list[bool] = []
-    for finger in fingers:
-        columns += [f"{finger}.level", f"{finger}.pressure"]
-        discrete += [True, False]
-    values = np.full((len(parsed), len(columns)), np.nan)
+    levels = np.full((len(parsed), len(fingers)), np.nan)
+    pressures = np.full((len(parsed), len(fingers)), np.nan)
     for i, m in enumerate(parsed):
         for j, finger in enumerate(fingers):
             if finger in m.fingers:
-                values[i, 2 * j] = m.fingers[finger].level
-                values[i, 2 * j + 1] = m.fingers[finger].pressure
+                levels[i, j] = m.fingers[finger].level
+                pressures[i, j] = m.fingers[finger].pressure
     host = np.array([m.host_time for m in parsed], dtype=float)
     _check_times(host, channel.topic, path)
-    return Stream(
-        topic=channel.topic,
-        host_times=host,
-        values=values,
-        columns=tuple(columns),
-        device_times=np.full(len(parsed), np.nan),
-        discrete=tuple(discrete),
-        metadata=dict(channel.metadata),
-    )
+    columns: dict[str, tuple[np.ndarray, StreamKind]] = {}
+    for j, finger in enumerate(fingers):
+        columns[f"{finger}.level"] = (levels[:, j], "level")
+        columns[f"{finger}.pressure"] = (pressures[:, j], "force")
+    return _topic(channel.topic, host, np.full(len(parsed), np.nan), columns, dict(channel.metadata))
 
 
 def read_glove_mcap(path: str | Path) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -432,7 +474,7 @@ __all__ = [
     "TACTILE_TOPIC",
     "McapRecording",
     "Resampled",
-    "Stream",
+    "Topic",
     "export_csv",
     "read_glove_mcap",
     "read_mcap",

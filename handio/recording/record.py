@@ -22,7 +22,7 @@ readable: it loses at most the last ``chunk_interval`` plus one chunk write. Suc
 summary section; :func:`read_mcap` reads it sequentially and reports ``complete=False``.
 
 **Reading** lives in :mod:`handio.recording.read` and is re-exported here: :func:`read_mcap`
-gives every stream with its original time stamps; :func:`resample` puts streams of different
+gives every topic's streams with their original time stamps; :func:`resample` puts streams of different
 rates onto one uniform time base; :func:`export_csv` writes that table;
 :func:`read_glove_mcap` is the shape the gist tools read.
 """
@@ -48,7 +48,7 @@ from handio.recording.read import (
     TACTILE_TOPIC,
     McapRecording,
     Resampled,
-    Stream,
+    Topic,
     export_csv,
     read_glove_mcap,
     read_mcap,
@@ -64,7 +64,7 @@ __all__ = [
     "McapRecording",
     "RecordingSummary",
     "Resampled",
-    "Stream",
+    "Topic",
     "export_csv",
     "read_glove_mcap",
     "read_mcap",

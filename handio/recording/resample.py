@@ -1,8 +1,10 @@
 """Streams of a recording onto one uniform time base, and that table as CSV.
 
 :func:`resample` puts streams of different rates onto one uniform time base (the thesis's
-third synchronisation solution, THESIS_GUIDE §2) and keeps, per stream and per base time, the
-original time stamp of the sample used; :func:`export_csv` writes that table.
+third synchronisation solution, §4.2, Fig. 4.6) and keeps, per topic and per base time, the
+original time stamp of the latest sample at or before it; :func:`export_csv` writes that table.
+Each column is resampled by :func:`gist.sync.resample`, the one rule ``handio gist state`` uses
+too: contact levels held, everything else interpolated (or held, ``method="previous"``).
 :mod:`handio.recording.read` and :mod:`handio.recording.record` re-export both.
 """
 
@@ -16,6 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from gist.sync import latest_index
+from gist.sync import resample as resample_stream
 from handio.config import one_line
 from handio.errors import ConfigError
 from handio.files import atomic_write
@@ -65,7 +69,7 @@ def resample(
     The base runs over the interval every chosen stream covers (latest first sample to
     earliest last sample). Continuous columns are interpolated (``method="linear"``) or held
     (``"previous"``); level columns (tactile contact levels) are always held, since a level
-    halfway between two is not a level.
+    halfway between two is not a level (:func:`gist.sync.resample`).
 
     Args:
         recording: what :func:`read_mcap` returned.
@@ -78,11 +82,11 @@ def resample(
     """
     if method not in ("linear", "previous"):
         raise ConfigError(f"method: {method!r}; expected 'linear' or 'previous'")
-    chosen = list(recording.streams) if topics is None else list(topics)
+    chosen = list(recording.topics) if topics is None else list(topics)
     for topic in chosen:
-        if topic not in recording.streams:
-            raise ConfigError(f"topics: {topic!r} not in {sorted(recording.streams)}")
-    streams = [recording.streams[t] for t in chosen if len(recording.streams[t].host_times)]
+        if topic not in recording.topics:
+            raise ConfigError(f"topics: {topic!r} not in {sorted(recording.topics)}")
+    streams = [recording.topics[t] for t in chosen if len(recording.topics[t].host_times)]
     if not streams:
         raise ConfigError(f"{recording.path}: no samples to resample")
     if rate is None:
@@ -106,22 +110,17 @@ def resample(
     source: dict[str, np.ndarray] = {}
     device: dict[str, np.ndarray] = {}
     for s in streams:
-        idx = np.clip(np.searchsorted(s.host_times, base, side="right") - 1, 0, len(s.host_times) - 1)
+        idx = latest_index(s.host_times, base)
         source[s.topic] = s.host_times[idx]
         device[s.topic] = s.device_times[idx]
-        block = np.empty((len(base), len(s.columns)))
-        for j, held in enumerate(s.discrete):
-            if held or method == "previous":
-                block[:, j] = s.values[idx, j]
-            else:
-                block[:, j] = np.interp(base, s.host_times, s.values[:, j])
-        blocks.append(block)
-        columns += [f"{s.topic}/{c}" for c in s.columns]
+        for name, stream in s.streams.items():
+            blocks.append(resample_stream(stream, base, hold=method == "previous").astype(float))
+            columns.append(f"{s.topic}/{name}")
     return Resampled(
         times=base - start,
         t0=start,
         columns=tuple(columns),
-        values=np.hstack(blocks),
+        values=np.column_stack(blocks),
         source_times=source,
         device_times=device,
     )

@@ -112,7 +112,9 @@ def test_streams_of_different_rates_on_one_time_base():
     assert s.signal("d").source_times is tr.times and s.progress[-1] == 1.0
     with pytest.raises(ValueError, match="does not increase"):
         Stream(np.array([0.0, 0.0]), np.zeros(2), "x", "distance")
-    assert resample(ta, np.array([5.001])).tolist() == [True]
+    # Contact holds the latest sample (what an online check sees then), never the nearest
+    # later one: the touch sampled at 5.002 s is not there at 5.0019 s.
+    assert resample(ta, np.array([5.0019, 5.0021])).tolist() == [False, True]
 
 
 # -- the thesis's examples ---------------------------------------------------------------------

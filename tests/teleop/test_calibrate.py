@@ -104,9 +104,9 @@ def test_fit_line_needs_two_angles():
 
 
 def test_the_emulator_cli_source_plays_the_poses_with_a_dead_sensor():
-    from backends.cyberglove.emulator import FrameSource
+    from handio.recording.glove_replay import load_frame_source
 
-    source = FrameSource.load("poses:1:G_RingPIJ")
+    source = load_frame_source("poses:1:G_RingPIJ")
     names = load_glove_layout("cyberglove_22").sensors
     assert source.frames.shape == (8 * (150 + 200), 22)  # 1.5 s + 2 s per pose at 100 Hz
     assert np.ptp(source.frames[:, names.index("G_RingPIJ")]) == 0

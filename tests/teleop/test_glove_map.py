@@ -10,8 +10,9 @@ from hypothesis import strategies as st
 
 from backends.cyberglove.handmap import GLOVE_ROWS, HAND_COLUMNS, GloveToHandMap, load_hand_map
 from gist.action import MetaMotion
+from gist.fingers import FINGERS
 from gist.params import CHANNELS, build_parameter_space
-from handio.config import config_path
+from handio.config import builtin_config_dir, config_path
 from handio.errors import ConfigError
 from handio.gloves import load_glove_layout
 from handio.learning import load_glove_map, robot_joints
@@ -21,9 +22,23 @@ LAYOUT = load_glove_layout("cyberglove_22")
 
 
 def test_teleop_and_the_learner_read_one_file():
-    assert load_hand_map().source == str(config_path("maps", "glove_to_shadow.yaml"))
+    assert load_hand_map().source == str(config_path("glove_to_hand", "glove_to_shadow.yaml"))
     with pytest.raises(ConfigError):  # the duplicate matrix file is gone
         config_path("gloves", "maps", "thesis_default.txt")
+
+
+def test_config_folders_are_named_for_what_they_hold():
+    """No folder called ``maps`` (there were three, each holding something else); the built-in
+    names that CLI options and URL options take resolve as before."""
+    from backends.mujoco.hand import load_name_map
+
+    root = builtin_config_dir()
+    assert not [p for p in root.rglob("maps") if p.is_dir()]
+    assert (root / "glove_to_hand" / "glove_to_shadow.yaml").is_file()  # §6.3.1 glove-to-hand rules
+    assert (root / "hands" / "name_maps" / "gymnasium_robotics_shadow.yaml").is_file()  # MuJoCo names
+    assert load_hand_map("glove_to_shadow").matrix.shape == (22, 20)  # handio teleop --map NAME
+    assert load_glove_map("glove_to_shadow").fingers.keys() == set(FINGERS)
+    assert load_name_map("gymnasium_robotics_shadow").model  # mujoco://?name_map=NAME
 
 
 @settings(max_examples=50, deadline=None)

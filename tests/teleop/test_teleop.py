@@ -26,6 +26,7 @@ from backends.shadow_can import HandFirmware, VirtualHand
 from handio.cli import main
 from handio.errors import HandOperationError
 from handio.gloves import load_glove_layout
+from handio.recording.glove_replay import load_frame_source
 from handio.spec import load_hand_spec
 from handio.teleop.loop import STATE_TOPIC, TARGETS_TOPIC, open_and_run
 from handio.testing import eventually
@@ -149,7 +150,7 @@ def _messages(path) -> dict[str, list[dict]]:
 
 def test_recording_has_three_streams_on_one_clock_and_gist_extract_reads_it(tmp_path):
     path = tmp_path / "demo.mcap"
-    with GloveEmulator(source=FrameSource.load("synth:screw_cap")) as glove:
+    with GloveEmulator(source=load_frame_source("synth:screw_cap")) as glove:
         open_and_run(f"cyberglove://{glove.port}?rate=100", "mujoco://screw_cap", duration=3.0, hold_s=0.1, record=path)
     topics = _messages(path)
     glove_msgs, targets, states = topics["/glove/raw"], topics[TARGETS_TOPIC], topics[STATE_TOPIC]

@@ -7,7 +7,7 @@
 # the palm it is negative), ThumbRotate as the thumb turns towards the palm, PalmArch as the
 # palm cups, WristPitch up (extension), WristYaw towards the thumb. A sensor not named in a
 # pose reads 0 there (the flat hand). Calibrations written from these angles have the positive
-# slopes that the glove-to-hand map of configs/maps/glove_to_shadow.yaml expects.
+# slopes that the glove-to-hand map of configs/glove_to_hand/glove_to_shadow.yaml expects.
 #
 # A sensor needs two poses with different angles to be fitted; every one of the 22 has them.
 poses:
