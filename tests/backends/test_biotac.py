@@ -218,3 +218,10 @@ def test_emulated_spi_answers_error_words():
 def test_spi_source_needs_one_name_per_sensor():
     with pytest.raises(ConfigError, match="2 names"):
         SpiBiotacSource(EmulatedSpi(n_sensors=3), ["FF", "MF"])
+
+
+def test_spi_source_names_its_tips_with_the_finger_vocabulary():
+    # Readings are keyed by finger up to a state gist's contact.<finger>: a tip named
+    # otherwise would never reach a criterion.
+    with pytest.raises(ConfigError, match=r"\['index'\] not finger names"):
+        SpiBiotacSource(EmulatedSpi(n_sensors=2), ["FF", "index"])

@@ -121,3 +121,15 @@ def test_a_column_whose_channels_disagree_is_refused(tmp_path):
     path.write_text(GloveToHandMap(matrix, "bad").to_text())
     with pytest.raises(ConfigError, match=r"column FFJ0: channels .* disagree in sign"):
         load_glove_map(path)
+
+
+def test_one_finger_vocabulary_from_gist_to_the_files():
+    import gist.action
+    import gist.fingers
+    import handio.gloves
+    from handio.recording.gist_files import _Motion
+
+    assert gist.action.FINGERS is gist.fingers.FINGERS == ("TH", "FF", "MF", "RF", "LF")
+    assert handio.gloves.FingerName is gist.fingers.FingerName
+    assert tuple(LAYOUT.fingers) == gist.fingers.FINGERS
+    assert _Motion.model_fields["finger"].annotation is gist.fingers.FingerName  # action gist files
