@@ -9,10 +9,7 @@ resampling rule of :mod:`gist.sync`, into contact criteria of the stages.
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,12 +19,14 @@ from backends.biotac import BiotacTactile, EmulatedSpi, SpiBiotacSource
 from backends.cyberglove import GloveEmulator
 from gist.action import FINGERS
 from gist.sync import Stream, resample, synchronise
+from handio.cli import main
 from handio.recording.glove_replay import load_frame_source
 from handio.recording.read import read_mcap
 from handio.recording.record import record
 from handio.registry import register_backend
 
-HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
+# A real pty, a recorder with its reader threads and 3.5 s of recording: the full run only.
+pytestmark = pytest.mark.slow
 PRESS = (1.2, 2.4)
 """Seconds after the tactile device opens during which FF is pressed."""
 
@@ -62,10 +61,7 @@ def recorded(tmp_path_factory):
     with GloveEmulator(source=load_frame_source("synth:screw_cap")) as emu:
         record(f"cyberglove://{emu.port}?rate=100&timestamp=1", out, tactile_urls=["emulated-biotac://"], duration=3.5)
     action = folder / "demo.json"
-    proc = subprocess.run(
-        [HANDIO, "gist", "extract", str(out), "--json", str(action)], capture_output=True, text=True, timeout=120
-    )
-    assert proc.returncode == 0, proc.stderr
+    assert main(["gist", "extract", str(out), "--json", str(action)]) == 0
     return out, action
 
 
@@ -83,17 +79,11 @@ def test_the_recorded_contact_levels_are_state_streams_on_the_glove_time_axis(re
     assert 0 < touching[0] < 3.5 and np.all(streams["contact.TH"].values == 0)
 
 
-def test_gist_state_reads_the_mcap_tactile_streams_into_contact_criteria(recorded, tmp_path):
+def test_gist_state_reads_the_mcap_tactile_streams_into_contact_criteria(recorded, tmp_path, capsys):
     out, action = recorded
     script = tmp_path / "state.yaml"
-    proc = subprocess.run(
-        [HANDIO, "gist", "state", str(out), "--action", str(action), "--out", str(script)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert "contact.FF" in proc.stdout
+    assert main(["gist", "state", str(out), "--action", str(action), "--out", str(script)]) == 0
+    assert "contact.FF" in capsys.readouterr().out
     criteria = [c for stage in yaml.safe_load(script.read_text())["stages"] for c in stage["criteria"]]
     ff = [c for c in criteria if c.get("finger") == "FF"]
     th = [c for c in criteria if c.get("finger") == "TH"]

@@ -37,7 +37,7 @@ import tty
 from collections import deque
 from pathlib import Path
 
-from backends.cyberglove.firmware import FAULTS, STATES, GloveFirmware, _Settings
+from backends.cyberglove.firmware import FAULTS, STATES, GloveFirmware, UnitSettings
 from backends.cyberglove.frames import SENSOR_ORDER_18, FrameSource
 from backends.cyberglove.protocol import TICK_HZ
 from backends.cyberglove.pty_link import PtyLink
@@ -104,7 +104,7 @@ class GloveEmulator(GloveFirmware):
         self.overflows = 0
         """Records not written because nobody read the pty and its buffer was full."""
         self._rng = random.Random(seed)
-        self._settings = _Settings()
+        self._settings = UnitSettings()
         self._stream: str | None = None  # "S", "1S" or None
         self._initial_stream = ("1S" if glove3 else "S") if stream_at_open else None
         self._faults: dict[int, str] = {}  # frame index -> one-shot fault (inject)
@@ -284,7 +284,7 @@ class GloveEmulator(GloveFirmware):
         with self._lock:
             if self._replug_at is not None and now >= self._replug_at:
                 self._replug_at = None
-                self._settings = _Settings()
+                self._settings = UnitSettings()
                 try:
                     self._open_pty()
                 except ConfigError as exc:  # the link path became a file meanwhile: stay unplugged

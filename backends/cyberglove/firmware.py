@@ -51,7 +51,7 @@ STATES: dict[str, str] = {
 
 
 @dataclass
-class _Settings:
+class UnitSettings:
     """The interface unit's settings; Ctrl-R and a replug put them back to these."""
 
     filter: int = 1
@@ -86,7 +86,7 @@ class GloveFirmware:
     sent_count: int
     overflows: int
     _rng: random.Random
-    _settings: _Settings
+    _settings: UnitSettings
     _stream: str | None
     _faults: dict[int, str]
     _states: set[str]
@@ -111,7 +111,7 @@ class GloveFirmware:
             return 1
         if c == b"\x12":  # Ctrl-R: firmware restart
             self._stream = None
-            self._settings = _Settings()
+            self._settings = UnitSettings()
             self._restart_at = time.perf_counter() + self.restart_delay
             return 1
         if c == b"\x09":  # Ctrl-I: reload pots

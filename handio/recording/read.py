@@ -163,9 +163,10 @@ class McapRecording:
         """The recorded state signals for :func:`gist.sync.synchronise` (``handio gist state``).
 
         Every tactile topic's contact levels, as ``contact.<finger>`` (kind ``level``; a
-        second tactile topic's as ``tactile<N>.<finger>``), on the time axis of
-        :func:`read_glove_mcap`: s since the first glove record, so that they line up with the
-        frame times of an action gist extracted from the same file.
+        second tactile topic's as ``tactile<N>.<finger>``), in s since the first glove record
+        (host time): the origin of :func:`read_glove_mcap`'s times, so that they line up with
+        the frame times of an action gist extracted from the same file (where the glove sends
+        its own clock, the two differ by that clock's drift from the host's).
 
         Raises:
             ConfigError: the file has no glove stream, or its glove stream no records.
