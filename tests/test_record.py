@@ -172,6 +172,18 @@ def test_resample_onto_one_time_base_keeps_original_stamps(tmp_path):
     assert np.all(held.values[:, cols["/glove/raw/a"]] == np.floor(held.values[:, cols["/glove/raw/a"]]))
 
 
+def test_state_streams_are_the_tactile_levels_since_the_first_glove_record(tmp_path):
+    """What ``handio gist state REC.mcap`` reads: ``contact.<finger>`` levels on the time axis
+    of the glove's frames (s since its first record), as the sensor reported them."""
+    path, t0 = _synthetic(tmp_path)
+    streams = read_mcap(path).state_streams()
+    assert list(streams) == ["contact.FF"]
+    ff = streams["contact.FF"]
+    assert ff.kind == "level"
+    assert np.allclose(ff.times, 0.002 + np.arange(31) / 30, atol=1e-6)  # epoch stamps: 0.2 us steps
+    assert ff.values.tolist() == [float(i >= 15) for i in range(31)]
+
+
 def test_export_csv_and_cli(tmp_path):
     path, _ = _synthetic(tmp_path)
     out = tmp_path / "t.csv"
