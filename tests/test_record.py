@@ -88,7 +88,7 @@ def test_record_in_process_loses_nothing(tmp_path):
     assert np.all(np.diff(glove.host_times) > 0)
     assert np.allclose(np.diff(glove.device_times), 0.01, atol=1e-4)
     assert glove.metadata["raw_bits"] == "8" and glove.columns[0] == "G_ThumbRotate"
-    assert "/tactile/0" in rec.streams and rec.streams["/tactile/0"].columns == (
+    assert "/tactile/0" in rec.topics and rec.topics["/tactile/0"].columns == (
         "FF.level",
         "FF.pressure",
         "TH.level",
@@ -172,6 +172,18 @@ def test_resample_onto_one_time_base_keeps_original_stamps(tmp_path):
     assert np.all(held.values[:, cols["/glove/raw/a"]] == np.floor(held.values[:, cols["/glove/raw/a"]]))
 
 
+def test_state_streams_are_the_tactile_levels_since_the_first_glove_record(tmp_path):
+    """What ``handio gist state REC.mcap`` reads: ``contact.<finger>`` levels on the time axis
+    of the glove's frames (s since its first record), as the sensor reported them."""
+    path, t0 = _synthetic(tmp_path)
+    streams = read_mcap(path).state_streams()
+    assert list(streams) == ["contact.FF"]
+    ff = streams["contact.FF"]
+    assert ff.kind == "level"
+    assert np.allclose(ff.times, 0.002 + np.arange(31) / 30, atol=1e-6)  # epoch stamps: 0.2 us steps
+    assert ff.values.tolist() == [float(i >= 15) for i in range(31)]
+
+
 def test_export_csv_and_cli(tmp_path):
     path, _ = _synthetic(tmp_path)
     out = tmp_path / "t.csv"
@@ -200,7 +212,7 @@ def test_reader_errors(tmp_path):
     path, _ = _synthetic(tmp_path)
     with pytest.raises(ConfigError, match="topics: '/nope'"):
         resample(read_mcap(path), topics=["/nope"])
-    assert GLOVE_TOPIC in read_mcap(path).streams
+    assert GLOVE_TOPIC in read_mcap(path).topics
 
 
 # -- bad recordings: one ConfigError line each, never a traceback --------------------------------

@@ -17,6 +17,10 @@ gets `` e?`` CR LF NUL.
 Faults (:data:`FAULTS`): one-shot faults apply to the next record sent (:meth:`inject`);
 states hold until cleared (:meth:`set_state`); :meth:`vanish` closes the pty, optionally
 bringing a new one back under the same ``link`` path, as udev does for a replugged glove.
+
+The glove's answers live in :mod:`backends.cyberglove.firmware`, the replayed motion in
+:mod:`backends.cyberglove.frames`: the caller hands the emulator its :class:`FrameSource`
+(:func:`handio.recording.glove_replay.load_frame_source` makes one from a file or a name).
 """
 
 from __future__ import annotations
@@ -31,171 +35,20 @@ import threading
 import time
 import tty
 from collections import deque
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from backends.cyberglove.protocol import (
-    STOP,
-    TICK_HZ,
-    UNKNOWN_COMMAND_REPLY,
-    TimeCode,
-    encode_classic,
-    encode_glove3,
-)
+from backends.cyberglove.firmware import FAULTS, STATES, GloveFirmware, UnitSettings
+from backends.cyberglove.frames import SENSOR_ORDER_18, FrameSource
+from backends.cyberglove.protocol import TICK_HZ
 from backends.cyberglove.pty_link import PtyLink
 from handio.errors import ConfigError
 
-SENSOR_ORDER_18 = (0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 14, 15, 16, 18, 19, 20, 21)
-"""Indices into the 22-order of the sensors an 18-sensor glove sends (§A6: no DIPs)."""
-
 _log = logging.getLogger(__name__)
 
-_GARBAGE_BYTES = [b for b in range(1, 256) if b not in b"SG"]
-
-FAULTS: dict[str, str] = {
-    "garbage": "8 random bytes (no NUL, 'S' or 'G') before the record",
-    "garbage_burst": "200 such bytes before the record (twice within 2 s: OAI's reader quits)",
-    "insert_byte": "one extra byte in the middle of the record (misalignment)",
-    "drop_byte": "one byte of the record left out (misalignment)",
-    "truncate": "only the first half of the record, the stream goes on",
-    "truncate_end": "only the first half of the record, then the stream stops",
-    "zero": "a 0 inside the data (8-bit: splits the record; 16-bit: an invalid value)",
-    "over_range": "a 16-bit value above 0x0FFF",
-    "error_g": "'e g' (glove unplugged) before the NUL",
-    "error_s": "'e s' (sampling too fast) before the NUL",
-    "noise": "'nS' or 'e1S' before a 16-bit record, as Shadow saw",
-    "led_off": "status byte with the LED bit cleared",
-}
-"""One-shot faults, applied to the next record sent."""
-
-STATES: dict[str, str] = {
-    "silence": "glove off: no reply to anything, no stream",
-    "unplugged": "every record carries 'e g' and ?G answers 1",
-    "led_toggle": "the status LED bit toggles every 10 records",
-}
-"""Persistent fault states."""
+__all__ = ["FAULTS", "SENSOR_ORDER_18", "STATES", "FrameSource", "GloveEmulator"]
 
 
-@dataclass(frozen=True)
-class FrameSource:
-    """What the emulated hand does: normalised sensor values, replayed in a loop.
-
-    Attributes:
-        frames: values in [0, 1], frames x 22 (the 22-sensor wire order, §A6). A glove sends
-            ``1 + round(x * 254)`` in 8-bit records and ``1 + round(x * 4093)`` in 16-bit ones,
-            so a recording's own counts come back exactly in its own bit depth.
-        name: where the frames came from, for messages.
-    """
-
-    frames: np.ndarray
-    name: str = "ramp"
-
-    def counts(self, index: int, bits: int) -> np.ndarray:
-        """Frame ``index`` (modulo the length) as 22 raw counts of ``bits`` (8 or 12)."""
-        x = self.frames[index % len(self.frames)]
-        span = 254 if bits == 8 else 4093
-        return (1 + np.rint(np.clip(x, 0.0, 1.0) * span)).astype(np.int64)
-
-    @classmethod
-    def ramp(cls, n_frames: int = 1000) -> FrameSource:
-        """Slow distinct sinusoids per sensor; consecutive frames differ (for matching)."""
-        t = np.arange(n_frames)[:, None]
-        s = np.arange(22)[None, :]
-        x = 0.5 + 0.45 * np.sin(2 * np.pi * (t / n_frames) * (1 + s % 5) + s)
-        return cls(x, "ramp")
-
-    @classmethod
-    def from_counts(
-        cls, raw: np.ndarray, sensor_names: tuple[str, ...] | list[str], raw_bits: int, name: str
-    ) -> FrameSource:
-        """Frames from raw counts with named columns (a recording or a synthetic demo).
-
-        Sensors absent from ``sensor_names`` (the DIPs of an 18-sensor recording) stay at
-        mid-range.
-
-        Raises:
-            ValueError: a column name that is not a 22-sensor CyberGlove name.
-        """
-        from handio.gloves import load_glove_layout
-
-        order = load_glove_layout("cyberglove_22").sensors
-        span = 254 if raw_bits == 8 else 4093
-        frames = np.full((len(raw), 22), 0.5)
-        for j, name_j in enumerate(sensor_names):
-            if name_j not in order:
-                raise ValueError(f"sensor_names[{j}]: {name_j!r} is not a CyberGlove sensor name")
-            frames[:, order.index(name_j)] = (np.asarray(raw[:, j], dtype=float) - 1) / span
-        return cls(frames, name)
-
-    @classmethod
-    def load(cls, spec: str) -> FrameSource:
-        """A source by name: ``ramp``, ``synth:SCENARIO[:SEED]``, ``poses[:SEED[:DEAD,...]]``
-        (the calibration sequence of ``handio calibrate`` at its default timing and 100 Hz, with
-        gains and offsets drawn from SEED, and the named sensors dead) or a recording path.
-
-        A recording is read with :func:`handio.recording.glove_files.load_glove_recording` using the
-        22-sensor layout, or the 18-sensor one when the file has 18 value columns.
-
-        Raises:
-            ConfigError: a bad recording file.
-            ValueError: an unknown synthetic scenario.
-        """
-        if spec == "ramp":
-            return cls.ramp()
-        if spec == "poses" or spec.startswith("poses:"):
-            from handio.teleop.calibrate import emulated_poses
-
-            parts = spec.split(":")
-            seed = int(parts[1]) if len(parts) > 1 and parts[1] else 0
-            dead = tuple(n for n in parts[2].split(",") if n) if len(parts) > 2 else ()
-            return emulated_poses(seed=seed, dead=dead).source
-        if spec.startswith("synth:"):
-            from gist.synth import generate
-
-            parts = spec.split(":")
-            seed = int(parts[2]) if len(parts) > 2 else 0
-            demo = generate(parts[1], seed=seed)[0]
-            return cls.from_counts(demo.raw, demo.sensor_names, demo.raw_bits, spec)
-        from handio.errors import ConfigError
-        from handio.gloves import load_glove_layout
-        from handio.recording.glove_files import load_glove_recording
-
-        last: ConfigError | None = None
-        for layout_name in ("cyberglove_22", "cyberglove_18", "cyberglove3_22"):
-            layout = load_glove_layout(layout_name)
-            try:
-                rec = load_glove_recording(spec, layout)
-            except ConfigError as exc:
-                last = exc
-                continue
-            return cls.from_counts(rec.raw, rec.sensor_names, layout.raw_bits, spec)
-        assert last is not None
-        raise last
-
-
-@dataclass
-class _Settings:
-    """The interface unit's settings; Ctrl-R and a replug put them back to these."""
-
-    filter: int = 1
-    status: int = 0
-    timestamp: int = 0
-    led: int = 1
-    switch_controls_led: int = 1
-    switch: int = 0
-    n_send: int = 0  # 0: all sensors
-    w1: int = 1152
-    w2: int = 1
-    mask: bytes = b"\x7f\xff\x7f"
-    params: bytes = b"\x00\x00\x00"
-    multiplier: int = 4
-    usb_divider: int = 1
-    usb_enabled: int = 1
-
-
-class GloveEmulator:
+class GloveEmulator(GloveFirmware):
     """A CyberGlove II (8-bit) or III (16-bit) on a pseudo-terminal.
 
     Args:
@@ -251,7 +104,7 @@ class GloveEmulator:
         self.overflows = 0
         """Records not written because nobody read the pty and its buffer was full."""
         self._rng = random.Random(seed)
-        self._settings = _Settings()
+        self._settings = UnitSettings()
         self._stream: str | None = None  # "S", "1S" or None
         self._initial_stream = ("1S" if glove3 else "S") if stream_at_open else None
         self._faults: dict[int, str] = {}  # frame index -> one-shot fault (inject)
@@ -431,7 +284,7 @@ class GloveEmulator:
         with self._lock:
             if self._replug_at is not None and now >= self._replug_at:
                 self._replug_at = None
-                self._settings = _Settings()
+                self._settings = UnitSettings()
                 try:
                     self._open_pty()
                 except ConfigError as exc:  # the link path became a file meanwhile: stay unplugged
@@ -480,234 +333,3 @@ class GloveEmulator:
             if used == 0:
                 break  # an incomplete command: wait for the rest
             del self._rx[:used]
-
-    def _command(self, buf: bytes) -> int:
-        """Handle the command at the start of ``buf``; return the bytes used (0: need more)."""
-        c = buf[:1]
-        s = self._settings
-        if c in (b"\r", b"\n", b"\x00"):
-            return 1
-        if c == STOP:
-            self._stream = None
-            self._write(b"\x03\x00")
-            return 1
-        if c == b"\x12":  # Ctrl-R: firmware restart
-            self._stream = None
-            self._settings = _Settings()
-            self._restart_at = time.perf_counter() + self.restart_delay
-            return 1
-        if c == b"\x09":  # Ctrl-I: reload pots
-            self._write(b"\x00")
-            return 1
-        if c == b"^":
-            if len(buf) < 2:
-                return 0
-            if buf[1:2] == b"c":
-                self._stream = None
-                self._write(b"\x03\x00")
-            else:
-                self._write(UNKNOWN_COMMAND_REPLY)
-            return 2
-        if c == b"G":
-            self._emit("G")
-            return 1
-        if c == b"S":
-            self._start_stream("S")
-            return 1
-        one_byte = {
-            b"F": "filter",
-            b"U": "status",
-            b"D": "timestamp",
-            b"L": "led",
-            b"J": "switch_controls_led",
-            b"W": "switch",
-            b"N": "n_send",
-        }
-        if c in one_byte:
-            if len(buf) < 2:
-                return 0
-            setattr(s, one_byte[c], buf[1])
-            self._write(c + b"\x00")
-            return 2
-        if c == b"T":
-            if len(buf) < 5:
-                return 0
-            s.w1 = int.from_bytes(buf[1:3], "little")
-            s.w2 = int.from_bytes(buf[3:5], "little")
-            self._write(b"T\x00")
-            return 5
-        if c in (b"M", b"P"):
-            if len(buf) < 4:
-                return 0
-            if c == b"M":
-                s.mask = buf[1:4]
-            else:
-                s.params = buf[1:4]
-            self._write(c + b"\x00")
-            return 4
-        if c == b"?":
-            if len(buf) < 2:
-                return 0
-            self._query(buf[1:2])
-            return 2
-        if c == b"1":
-            return self._level_one(buf)
-        self._write(UNKNOWN_COMMAND_REPLY)
-        return 1
-
-    def _query(self, letter: bytes) -> None:
-        s = self._settings
-        n_send = s.n_send or self.sensors
-        answers = {
-            b"G": bytes([1 if "unplugged" in self._states else 3]),
-            b"S": bytes([self.sensors]),
-            b"N": bytes([n_send]),
-            b"M": s.mask,
-            b"K": b"\x7f\xff\x7f" if self.sensors == 22 else b"\x3f\xbb\x7b",
-            b"T": s.w1.to_bytes(2, "little") + s.w2.to_bytes(2, "little"),
-            b"F": bytes([s.filter]),
-            b"U": bytes([s.status]),
-            b"D": bytes([s.timestamp]),
-            b"L": bytes([s.led]),
-            b"J": bytes([s.switch_controls_led]),
-            b"W": bytes([s.switch]),
-            b"R": b"\x01",
-            b"V": b"2.0",
-        }
-        if letter == b"i":
-            self._write(b"?i handio CyberGlove emulator\x00")
-        elif letter in answers:
-            self._write(b"?" + letter + answers[letter] + b"\x00")
-        else:
-            self._write(UNKNOWN_COMMAND_REPLY)
-
-    def _level_one(self, buf: bytes) -> int:
-        if len(buf) < 2:
-            return 0
-        s = self._settings
-        sub = buf[1:2]
-        if sub == b"E":
-            if len(buf) < 9:
-                return 0
-            fields = buf[2:9].decode("ascii", "replace")
-            if fields[0] in "1234" and fields[5] in "123456789":
-                s.multiplier = int(fields[0])
-                s.usb_enabled = int(fields[2] == "1")
-                s.usb_divider = int(fields[5])
-                self._write(b"\x00")
-            else:
-                self._write(UNKNOWN_COMMAND_REPLY)
-            return 9
-        if sub == b"S":
-            self._start_stream("1S")
-            return 2
-        if sub == b"G":
-            self._emit("1G")
-            return 2
-        if sub in (b"e", b"d", b"m", b"u", b"w", b"s", b"t"):
-            if len(buf) < 3:
-                return 0
-            arg = buf[2]
-            if sub in (b"e", b"d") and buf[2:3] == b"u":
-                s.usb_enabled = int(sub == b"e")
-            elif sub == b"m" and 1 <= arg <= 4:
-                s.multiplier = arg
-            elif sub == b"u" and 1 <= arg <= 9:
-                s.usb_divider = arg
-            elif sub == b"t":
-                stamp = TimeCode.from_index(self._frame, self.fps, s.multiplier).encode()
-                self._write(stamp[:11] + b"\r\n\x00")
-                return 3
-            self._write(b"\x00")
-            return 3
-        self._write(UNKNOWN_COMMAND_REPLY)
-        return 2
-
-    def _start_stream(self, kind: str) -> None:
-        self._stream = kind
-        self._due = time.perf_counter()
-
-    # -- records -----------------------------------------------------------------------------
-    def _emit(self, kind: str) -> None:
-        """Build and write one record (``"S"``, ``"G"``, ``"1S"`` or ``"1G"``), under the lock."""
-        s = self._settings
-        index = self._frame
-        self._frame += 1
-        fault = self._faults.pop(index, None)
-        if kind in ("1S", "1G"):
-            values = self.source.counts(index, 12)
-            if fault == "over_range":
-                values[5] = 0x1000 + values[5] % 0x100
-            if fault == "zero":
-                values[5] = 0
-            step = s.usb_divider if kind == "1S" else 1
-            timecode = TimeCode.from_index(index * step, self.fps, s.multiplier)
-            record = encode_glove3(values, timecode)
-            if fault == "noise":
-                record = self._rng.choice((b"nS", b"e1S")) + record
-        else:
-            values = self.source.counts(index, 8)
-            if self.sensors == 18:
-                values = values[list(SENSOR_ORDER_18)]
-            if s.n_send:
-                values = values[: s.n_send]
-            led = s.led
-            if "led_toggle" in self._states:
-                led = (index // 10) % 2
-            if fault == "led_off":
-                led = 0
-            error = None
-            if "unplugged" in self._states or fault == "error_g":
-                error = "g"
-            elif fault == "error_s":
-                error = "s"
-            # A streamed record is stamped with its scheduled time, as the glove samples on
-            # its own clock; thread jitter here would otherwise look like glove jitter.
-            when = self._due if kind == "S" else time.perf_counter()
-            ticks = round((when - self._t0) * TICK_HZ) if s.timestamp else None
-            status = (0x01 | (s.switch << 1) | (led << 2)) if s.status else None
-            record = encode_classic(values, echo=kind.encode(), ticks=ticks, status=status, error=error)
-            if fault == "zero":
-                record = record[:3] + b"\x00" + record[4:]
-        record = self._apply_fault(fault, record)
-        whole = fault not in ("truncate", "truncate_end")
-        if whole:
-            # Logged before the write: a client may have the record before _send returns.
-            self.sent.append((index, tuple(int(v) for v in values)))
-            self.sent_count += 1
-        if not self._send(record) and whole:
-            self.sent.pop()
-            self.sent_count -= 1
-        if fault == "truncate_end":
-            self._stream = None
-
-    def _apply_fault(self, fault: str | None, record: bytes) -> bytes:
-        mid = len(record) // 2
-        if fault == "garbage":
-            return self._garbage(8) + record
-        if fault == "garbage_burst":
-            return self._garbage(200) + record
-        if fault == "insert_byte":
-            return record[:mid] + bytes([self._rng.choice(range(0x60, 0x7F))]) + record[mid:]
-        if fault == "drop_byte":
-            return record[:mid] + record[mid + 1 :]
-        if fault in ("truncate", "truncate_end"):
-            return record[:mid]
-        return record
-
-    def _garbage(self, n: int) -> bytes:
-        # No NUL or echo byte, so a test can count every garbage byte; NULs inside garbage
-        # are covered by the packetizer's byte-string tests.
-        return bytes(self._rng.choice(_GARBAGE_BYTES) for _ in range(n))
-
-    def _send(self, record: bytes) -> bool:
-        if not self.split_writes or len(record) < 4:
-            pieces = [record]
-        else:
-            cuts = sorted(self._rng.sample(range(1, len(record)), self._rng.randint(0, 2)))
-            pieces = [record[a:b] for a, b in zip([0, *cuts], [*cuts, len(record)], strict=True)]
-        for piece in pieces:
-            if not self._write(piece):
-                self.overflows += 1
-                return False
-        return True
