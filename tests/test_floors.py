@@ -65,10 +65,6 @@ BACKEND_EDGES = {
 """Backend -> backend imports allowed, ``(importer, imported)`` by backend package name."""
 
 KNOWN_VIOLATIONS = {
-    # The glove emulator builds its frame sources itself; the caller is to hand them in
-    # (issue 33, the recording engineer's split of backends/cyberglove/emulator.py).
-    ("backends.cyberglove.emulator", "handio.recording.glove_files"),
-    ("backends.cyberglove.emulator", "handio.teleop.calibrate"),
     # Library code in the CLI: most_popular_gist moves out of handio.cli.learn (issue 33).
     ("handio.learning.gym_env", "handio.cli.learn"),
 }

@@ -40,6 +40,9 @@ BUILTIN: dict[str, str] = {
     "export": "handio.cli.record:add_parsers",
     "calibrate": "handio.cli.teleop:add_parsers",
     "teleop": "handio.cli.teleop:add_parsers",
+    # The emulator is the backend's, but what it replays (recordings, synthetic demonstrations,
+    # calibration poses) comes from handio's wings, so the command lives up here.
+    "glove-emulator": "handio.cli.glove_emulator:add_parsers",
     "gist": "handio.cli.commands:add_gist_parsers",
 }
 """handio's own subcommands: name -> ``"module:registrant"``, in the order ``--help`` lists them."""

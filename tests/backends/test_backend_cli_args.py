@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from backends.cyberglove.cli import _parse_faults
 from backends.shadow_can.cli import _parse_flags
 from handio.cli import build_parser, main
+from handio.cli.glove_emulator import _parse_faults
 from handio.errors import ConfigError
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script

@@ -121,5 +121,5 @@ def test_a_plugin_cannot_replace_a_handio_command(tmp_path, monkeypatch):
 def test_the_built_in_backends_register_their_commands_by_entry_point():
     found = commands.available_commands()
     assert found["virtual-hand"] == found["vcan-server"] == "backends.shadow_can.cli:add_parsers"
-    assert found["glove-emulator"] == "backends.cyberglove.cli:add_parsers"
-    assert not set(found) - set(commands.BUILTIN) - {"virtual-hand", "vcan-server", "glove-emulator"}
+    assert found["glove-emulator"] == "handio.cli.glove_emulator:add_parsers"  # replays the wings' sources
+    assert not set(found) - set(commands.BUILTIN) - {"virtual-hand", "vcan-server"}
