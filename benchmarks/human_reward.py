@@ -33,8 +33,7 @@ CHANGED = {"friction": 0.6, "object_scale": 1.1}
 
 def learning_stage_dims() -> list[int]:
     """Parameters per stage as the learning run counted them (Eq. 6.4's S_b)."""
-    from handio.cli.learn import most_popular_gist
-    from handio.learning import setup_task
+    from handio.learning import most_popular_gist, setup_task
 
     return setup_task(TASK, most_popular_gist("screw_cap")).space.stage_dims().tolist()
 

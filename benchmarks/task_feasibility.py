@@ -32,10 +32,9 @@ from functools import partial
 import numpy as np
 
 from gist.state import check_trial
-from handio.cli.learn import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan
-from handio.learning import TASKS, TrialEvaluator, setup_task
+from handio.learning import TASKS, TrialEvaluator, most_popular_gist, setup_task
 from handio.recording.trials import trial_samples
 
 

@@ -43,7 +43,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 
@@ -172,6 +172,21 @@ class RobotJoints:
     start: Mapping[str, float]
 
 
+class MotionLike(Protocol):
+    """What :meth:`ParameterSpace.encode` reads of a motion command (a parameter file's motions,
+    a :class:`MotionParams`): its finger, normalised start and actuator deltas, rad.
+    """
+
+    @property
+    def finger(self) -> str: ...  # noqa: D102
+
+    @property
+    def start(self) -> float: ...  # noqa: D102
+
+    @property
+    def delta(self) -> Mapping[str, float]: ...  # noqa: D102
+
+
 @dataclass(frozen=True)
 class MotionParams:
     """One decoded meta motion, ready for the frame-streaming controller.
@@ -267,7 +282,7 @@ class ParameterSpace:
             out.append(MotionParams(m.finger, m.label, t, delta))
         return out
 
-    def encode(self, motions: Sequence[MotionParams]) -> np.ndarray:
+    def encode(self, motions: Sequence[MotionLike]) -> np.ndarray:
         """The parameter vector of meta-motion commands, one per motion of the space in its
         order (the inverse of :meth:`decode`; a parameter file's ``motions`` qualify).
 
@@ -360,13 +375,17 @@ def build_parameter_space(
         raise ValueError(f"stage_ends: {list(ends)} must be a non-empty increasing sequence")
     scale_rad = np.radians(1.0 / glove_map.counts_per_degree)
     names, motion_of, actuator, is_time, searchable, stage = [], [], [], [], [], []
-    x0, glo, gup, clo, cup = [], [], [], [], []
+    x0: list[float] = []
+    glo: list[float] = []
+    gup: list[float] = []
+    clo: list[float] = []
+    cup: list[float] = []
     now: dict[str, float] = {}
     for i, m in enumerate(motions):
         if m.finger not in glove_map.fingers:
             raise ValueError(f"motion {i} ({m.finger}{m.label}): finger {m.finger!r} is not in the map")
         t_norm = float(np.clip((m.start - t0) / (t1 - t0), 0.0, 1.0))
-        k = int(min(np.searchsorted(ends, t_norm, side="right"), ends.size - 1))
+        k = min(int(np.searchsorted(ends, t_norm, side="right")), ends.size - 1)
         tag = f"{i}:{m.finger}{m.label}"
         names.append(f"{tag}.start")
         motion_of.append(i)
@@ -375,7 +394,8 @@ def build_parameter_space(
         searchable.append(True)
         stage.append(k)
         x0.append(t_norm)
-        glo.append(0.0), gup.append(1.0), clo.append(0.0), cup.append(1.0)
+        for column, value in ((glo, 0.0), (gup, 1.0), (clo, 0.0), (cup, 1.0)):
+            column.append(value)
         for src in glove_map.fingers[m.finger]:
             a = src.actuator
             if a not in joints.lower or a not in joints.upper or a not in joints.start:
@@ -402,7 +422,8 @@ def build_parameter_space(
             searchable.append(not idle and src.bound != "fixed")
             stage.append(k)
             x0.append(init)
-            glo.append(b_lo), gup.append(b_up), clo.append(c_lo), cup.append(c_up)
+            for column, value in ((glo, b_lo), (gup, b_up), (clo, c_lo), (cup, c_up)):
+                column.append(value)
     return ParameterSpace(
         motions=tuple(motions),
         names=tuple(names),

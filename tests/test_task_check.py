@@ -6,10 +6,9 @@ import pytest
 
 from backends.mujoco import MujocoHand
 from gist.state import check_trial, stage_bounds
-from handio.cli.learn import most_popular_gist
 from handio.config import config_path
 from handio.controller import MotionCommand, TrialPlan, load_trial_plan, stream_trial
-from handio.learning import TASKS, trial_script
+from handio.learning import TASKS, most_popular_gist, trial_script
 from handio.recording.trials import load_task, load_trial, save_trial, trial_samples
 
 TASK = load_task("cylinder_rotation")

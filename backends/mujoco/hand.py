@@ -30,7 +30,7 @@ from handio.interface import HandInterface, WorldObserver
 from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
-from handio.tactile import contact_level
+from handio.tactile import DEFAULT_LEVEL_THRESHOLDS_N
 from handio.types import HandState, TactileReading, WorldSample
 
 try:
@@ -38,14 +38,36 @@ try:
 except ImportError as exc:  # pragma: no cover - mujoco is a core dependency today
     raise BackendNotAvailableError("the MuJoCo backend needs the 'mujoco' package: pip install mujoco") from exc
 
-SCENES: dict[str, str] = {
-    "cylinder": "scene_cylinder.xml",
-    "thin_cylinder": "scene_thin_cylinder.xml",
-    "screw_cap": "scene_screw_cap.xml",
-    "star_prism": "scene_star_prism.xml",
-    "tea_caddy": "scene_tea_caddy.xml",
-}
-"""Scene name (as in ``mujoco://NAME``) -> file under ``configs/models``."""
+
+class Scene(BaseModel):
+    """One scene of ``configs/models/scenes.yaml``: its MJCF file there and a line about it."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    file: str = Field(min_length=1, pattern=r"^[\w.-]+\.xml$")
+    description: str = ""
+
+
+class SceneCatalogue(BaseModel):
+    """``configs/models/scenes.yaml``: scene name (as in ``mujoco://NAME``) -> its scene."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    scenes: dict[str, Scene] = Field(min_length=1)
+
+
+def load_scenes(path: Path | str | None = None) -> dict[str, str]:
+    """Scene name -> MJCF file name under ``configs/models`` (default ``configs/models/scenes.yaml``).
+
+    Raises:
+        ConfigError: a missing file, or a bad or unknown field (named in the message).
+    """
+    catalogue: SceneCatalogue = load_model(SceneCatalogue, path or config_path("models", "scenes.yaml"))
+    return {name: scene.file for name, scene in catalogue.scenes.items()}
+
+
+SCENES: dict[str, str] = load_scenes()
+"""Scene name (as in ``mujoco://NAME``) -> file under ``configs/models`` (``scenes.yaml``)."""
 
 DEFAULT_SCENE = "screw_cap"
 GRASP_KEY = "grasp"
@@ -53,6 +75,7 @@ OBJECT_BODY = "object"
 OBJECT_JOINT = "object_joint"
 GAP_RANGE = 0.05
 """Fingertip gaps are measured up to this distance, m (MuJoCo's ``distmax``)."""
+_LEVEL_THRESHOLDS = np.asarray(DEFAULT_LEVEL_THRESHOLDS_N)
 
 
 class MujocoOptions(URLOptions):
@@ -304,6 +327,9 @@ class MujocoHand(HandInterface, WorldObserver):
         )
         super().__init__(spec, self._clock, safety)
         self._limp = False
+        self.observe_gaps = True
+        """Measure the fingertip gaps in :meth:`observe` (a distance query per fingertip and
+        object geom, every frame); a learner whose task reads no ``gap.*`` signal turns it off."""
         self._mark_open()
         self.reset(seed)
 
@@ -339,10 +365,12 @@ class MujocoHand(HandInterface, WorldObserver):
         m = self._model
         joint_maps = {n: JointMap(name=n) for n in spec.joint_names}
         act_maps = {n: ActuatorMap(name=n) for n in spec.actuator_names}
-        tips = {
+        tips: dict[str, list[str]] = {
             f.name: [f"{spec.prefix}{f.tip.removesuffix('distal')}tip_geom"] for f in spec.fingers if f.tip is not None
         }
-        object_body, object_joint, self._key = OBJECT_BODY, OBJECT_JOINT, GRASP_KEY
+        object_body: str | None = OBJECT_BODY
+        object_joint: str | None = OBJECT_JOINT
+        self._key: str | None = GRASP_KEY
         if name_map is not None:
             for mapping, names, what in (
                 (name_map.joints, spec.joint_names, "joint"),
@@ -373,14 +401,14 @@ class MujocoHand(HandInterface, WorldObserver):
         # contacts between two hand geoms (thumb on finger) are not object contact.
         hand_roots = set(m.body_rootid[m.jnt_bodyid[jids]].tolist())
         self._hand_geom = np.isin(m.body_rootid[m.geom_bodyid], list(hand_roots))
-        self._fingers = tuple(tips)
+        self._fingers: tuple[str, ...] = tuple(tips)
         # geom id -> index into self._fingers, -1 for a geom that is no fingertip
         self._tip_index = np.full(m.ngeom, -1)
         for k, geoms in enumerate(tips.values()):
             for g in geoms:
                 self._tip_index[self._id(mujoco.mjtObj.mjOBJ_GEOM, g, "fingertip geom")] = k
         self._forces_at: int | None = None
-        self._forces: dict[str, float] = {}
+        self._forces = np.zeros(len(self._fingers))
 
         self._object_body = (
             self._id(mujoco.mjtObj.mjOBJ_BODY, object_body, "object body")
@@ -441,7 +469,7 @@ class MujocoHand(HandInterface, WorldObserver):
             d.qpos[self._qadr] += self._jsign * noise
         self._restore_gains()
         mujoco.mj_forward(m, d)
-        self.clock.reset()
+        self._clock.reset()
         self._forces_at = None
         # The keyframe's ctrl is what the actuators hold (a grasp squeezes past the contact
         # pose), so the safety filter starts from it, not from the measured positions.
@@ -461,10 +489,12 @@ class MujocoHand(HandInterface, WorldObserver):
         positions = (d.qpos[self._qadr] - self._joffset) * self._jsign
         velocities = d.qvel[self._dadr] * self._jsign
         efforts = d.qfrc_actuator[self._dadr] * self._jsign
-        forces = self._tip_forces()
+        totals = self._tip_force_array()
+        # contact_level for every finger at once (the same searchsorted, one call per frame)
+        levels = np.searchsorted(_LEVEL_THRESHOLDS, totals, side="right").tolist()
+        forces = totals.tolist()
         tactile = {
-            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f], force=forces[f])
-            for f in self._fingers
+            f: TactileReading(level=levels[k], pressure=forces[k], force=forces[k]) for k, f in enumerate(self._fingers)
         }
         return HandState(
             time=self.clock.now(),
@@ -487,24 +517,29 @@ class MujocoHand(HandInterface, WorldObserver):
         self._limp = True
 
     # -- WorldObserver -----------------------------------------------------------------------
-    def _tip_forces(self) -> dict[str, float]:
-        """Normal force per finger, N, summed over its tip's contacts with non-hand geoms."""
+    def _tip_force_array(self) -> np.ndarray:
+        """Normal force per finger (``fingers`` order), N, summed over its tip's contacts with
+        non-hand geoms; read-only, computed once per simulation step.
+        """
         # read() and observe() both ask once a frame; the contacts change only with a step.
         if self._forces_at == self._clock.steps:
-            return dict(self._forces)
+            return self._forces
         m, d = self._model, self._data
         totals = np.zeros(len(self._fingers))
-        g1, g2 = d.contact.geom1, d.contact.geom2
-        k1, k2 = self._tip_index[g1], self._tip_index[g2]
-        wrench = np.zeros(6)
-        for i in np.flatnonzero(((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])):
-            mujoco.mj_contactForce(m, d, int(i), wrench)
-            totals[k1[i] if k1[i] >= 0 else k2[i]] += wrench[0]
-        self._forces_at, self._forces = (
-            self._clock.steps,
-            dict(zip(self._fingers, totals.tolist(), strict=True)),
-        )
-        return dict(self._forces)
+        if d.ncon:
+            g1, g2 = d.contact.geom1, d.contact.geom2
+            k1, k2 = self._tip_index[g1], self._tip_index[g2]
+            wrench = np.zeros(6)
+            for i in np.flatnonzero(((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])).tolist():
+                mujoco.mj_contactForce(m, d, i, wrench)
+                totals[k1[i] if k1[i] >= 0 else k2[i]] += wrench[0]
+        totals.flags.writeable = False
+        self._forces_at, self._forces = self._clock.steps, totals
+        return totals
+
+    def _tip_forces(self) -> dict[str, float]:
+        """Normal force per finger, N, summed over its tip's contacts with non-hand geoms."""
+        return dict(zip(self._fingers, self._tip_force_array().tolist(), strict=True))
 
     def _tip_gaps(self) -> dict[str, float]:
         """Per finger, the smallest distance from its tip geoms to the object's geoms, m, capped
@@ -513,7 +548,7 @@ class MujocoHand(HandInterface, WorldObserver):
         if not self._object_geom_ids.size:
             return {}
         m, d = self._model, self._data
-        gaps = dict.fromkeys(self._fingers, GAP_RANGE)
+        gaps: dict[str, float] = dict.fromkeys(self._fingers, GAP_RANGE)
         for g in np.flatnonzero(self._tip_index >= 0):
             f = self._fingers[self._tip_index[g]]
             for o in self._object_geom_ids:
@@ -522,7 +557,8 @@ class MujocoHand(HandInterface, WorldObserver):
 
     def observe(self) -> WorldSample:
         """The object's pose (m, world frame; quaternion w, x, y, z), fingertip forces (N) and
-        fingertip gaps to the object (m, up to :data:`GAP_RANGE`).
+        fingertip gaps to the object (m, up to :data:`GAP_RANGE`; none while :attr:`observe_gaps`
+        is off).
 
         Raises:
             HandOperationError: the hand is closed.
@@ -541,5 +577,5 @@ class MujocoHand(HandInterface, WorldObserver):
             object_quaternion=quaternion,
             contact_forces=self._tip_forces(),
             object_angle=angle,
-            fingertip_gaps=self._tip_gaps(),
+            fingertip_gaps=self._tip_gaps() if self.observe_gaps else {},
         )

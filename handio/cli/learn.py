@@ -9,206 +9,53 @@ with Fig. 6.10's curves and the playable parameter file in ``out_dir``.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from gist.action import ActionGist, GistParams, extract_action_gist
-from gist.learn import make_optimizer
+from gist.action import ActionGist
 from gist.optional import MissingDependency
-from gist.popularity import rank_gists
-from gist.synth import generate
 from handio.cli_args import positive_float, positive_int
-from handio.controller import load_trial_plan
-from handio.errors import ConfigError
-from handio.gloves import load_glove_layout
 from handio.learning import (
+    DEFAULT_METHOD,
+    METHODS,
     TASKS,
-    LearningSetup,
-    make_executor,
+    learn,
+    most_popular_gist,
     plot_learning_curves,
     read_log,
-    run_learning,
+    recordings_gist,
     setup_task,
 )
 from handio.learning.checkpoint import check_run_folder
+from handio.learning.pool import DASK_INSTALL, require_distributed
 from handio.recording.gist_files import load_action_gist
-from handio.recording.glove_files import load_glove_recording
-
-
-@dataclass(frozen=True)
-class Method:
-    """A learning method of ``handio learn --algo``: an optimiser and its settings.
-
-    Attributes:
-        optimizer: the registered optimiser (:func:`gist.learn.make_optimizer`).
-        settings: its keyword settings.
-        title: a line for summaries and charts.
-    """
-
-    optimizer: str
-    settings: dict[str, object]
-    title: str
-
-
-_LOCAL: dict[str, object] = {
-    "n_particles": 50,
-    "n_iter": None,
-    "w": 0.7298,
-    "phi_p": 1.4962,
-    "phi_c": 1.4962,
-    "cluster_size": 5,
-    "demo_particles": 0,
-    "start_spread": 0.05,
-    "batch": 2,
-    "rejoin": 0.05,
-}
-
-METHODS: dict[str, Method] = {
-    # The thesis's settings (§6.3.2, §6.4.1); LSRS uses the same particle count, so its line
-    # search alone far exceeds a 4,000-trial budget, as it would have in the thesis. The PSO
-    # methods search until the trial budget is spent: the thesis's 4,000 trials are 20 iterations
-    # of 200 particles (80 of 50 for the local PSO), and a larger --budget runs more.
-    "pso": Method("pso", {"n_particles": 200, "n_iter": None}, "PSO (the thesis's settings)"),
-    "lsrs": Method("lsrs", {"n_particles": 200, "n_iter": 20, "n_iter_ls": 5}, "LSRS (the thesis's)"),
-    # The same 4,000 trials, searched locally: started around the demonstration and the null
-    # motion, asynchronous as Alg. 5 (two particles at a time, one per worker of a 2-core
-    # machine; 8 passed fewer seeds), constriction coefficients, and particles that lag a stage
-    # behind and stopped rising rejoin the leaders (gist/learn/pso.py; README).
-    "pso-local": Method("pso", _LOCAL, "PSO local (started at the demonstration, asynchronous, laggards rejoin)"),
-    # The same, with trials of the same S_t ranked by how near their failed stage came (of two
-    # that miss only the checkpoint's 90 degrees, the one that turned the rod further): it passes
-    # more thinner-cylinder seeds (5 of 20 against 1) and fewer cylinder seeds (10 of 20 against 16;
-    # README).
-    "pso-close": Method(
-        "pso", {**_LOCAL, "tie_break": True}, "PSO local, ties of S_t broken by how near the failed stage came"
-    ),
-    "cma": Method("cma", {}, "CMA-ES (beyond the thesis)"),
-    # The same tie-break for CMA-ES's ranking: 10 of 10 cylinder seeds against 8, 6 of 10
-    # thinner-cylinder seeds against 2, and the star prism's eight stages (README).
-    "cma-close": Method("cma", {"tie_break": True}, "CMA-ES, ties of S_t broken by how near the failed stage came"),
-}
-
-
-GIST_PARAMS = GistParams.best(sigma=5.0)
-"""Extraction settings for the demonstrations the learning stage reads: the best setting of
-:class:`~gist.action.GistParams` (a sensor flickering between two counts is still, the
-CyberGlove's between-finger abduction sensors do not keep a finger from idling) at sigma 5
-frames, which gives the popular screw-cap gist the structure of Fig. 6.8 (thumb 6-7, first
-6-5, middle 5-2, ring 5-idle-1 up to the last check of Tab. 6.1: ``d_m = 40``)."""
-
-
-def most_popular_gist(scenario: str) -> ActionGist:
-    """The most popular action gist (Eq. 5.3) of a scenario's synthetic demonstration set (its
-    default seed, the one the task files' stage ends were resolved on; under 1 s).
-    """
-    layout = load_glove_layout("cyberglove_22")
-    params = GIST_PARAMS
-    demos = generate(scenario)
-    gists = [extract_action_gist(d.raw, d.times, layout.channel_map(), params, d.raw_bits) for d in demos]
-    ranking = rank_gists([g.sequence(include_idle=False) for g in gists])
-    return gists[ranking[0].index]
 
 
 def _action_gist(args: argparse.Namespace) -> ActionGist:
     if args.gist:
         return load_action_gist(args.gist)
     if args.demo:
-        layout = load_glove_layout(args.glove)
-        recs = [load_glove_recording(p, layout) for p in args.demo]
-        params = dataclasses.replace(GIST_PARAMS, sigma=args.sigma)
-        gists = [extract_action_gist(r.raw, r.times, layout.channel_map(), params, layout.raw_bits) for r in recs]
-        return gists[rank_gists([g.sequence(include_idle=False) for g in gists])[0].index]
+        return recordings_gist(args.demo, args.glove, sigma=args.sigma)
     return most_popular_gist(TASKS[args.task].demo)
 
 
-def learn(
-    setup: LearningSetup,
-    algo: str,
-    out_dir: Path,
-    *,
-    conventional: bool = False,
-    workers: int = 2,
-    budget: int = 4000,
-    seed: int = 0,
-    resume: bool = False,
-    force: bool = False,
-    stop_when_passed: bool = False,
-    settings: dict[str, object] | None = None,
-    start: Path | str | None = None,
-) -> dict[str, object]:
-    """One learning run on a local process pool; returns a summary (JSON-ready).
-
-    ``algo`` is a :data:`METHODS` name; ``settings``, if given, replace its settings; ``start``
-    is a plan file learned with the same gist to start from (:meth:`LearningSetup.problem`);
-    ``resume`` and ``force`` are :func:`~handio.learning.run_learning`'s.
-
-    Raises:
-        ConfigError: unknown algorithm, a start plan that does not fit the gist, or a run folder
-            that may not be started or resumed (:func:`~handio.learning.checkpoint.check_run_folder`).
-    """
-    if algo not in METHODS:
-        raise ConfigError(f"algo: unknown {algo!r}; known: {list(METHODS)}")
-    method = METHODS[algo]
-    plan = None if start is None else load_trial_plan(start)
-    try:
-        problem = setup.problem(conventional=conventional, start=plan)
-    except ConfigError as exc:  # raised only for a start plan that does not fit
-        raise ConfigError(f"{start}: {exc}") from exc
-    opt = make_optimizer(method.optimizer, problem, np.random.default_rng(seed), **(settings or method.settings))
-    label = algo if start is None else f"{algo}, started from {start}"
-    check_run_folder(out_dir, resume=resume, force=force)  # before any worker starts
-    with make_executor(workers) as executor:
-        state = run_learning(
-            setup,
-            opt,
-            executor,
-            out_dir,
-            budget=budget,
-            workers=workers,
-            resume=resume,
-            force=force,
-            stop_when_passed=stop_when_passed,
-            method=label,
-        )
-    best = state.optimizer.best_score
-    if best is None:
-        raise ConfigError(f"{algo}: the search ended before its first trial")
-    return {
-        "algo": algo + (" conventional" if conventional else " incremental"),
-        "method": algo,
-        "conventional": conventional,
-        "seed": seed,
-        "start": None if start is None else str(start),
-        "d_m": setup.space.dim,
-        "best_total": best.total,
-        "max_score": setup.space.dim + 1,
-        "best_achievement": best.achievement,
-        "passed": f"{best.passed}/{best.n_stages}",
-        "trials": state.optimizer.trials,
-        "wall_s": state.wall_s,
-        "first_pass_trials": state.first_pass_trials,
-        "first_pass_wall_s": state.first_pass_wall_s,
-        "trials_per_s": state.optimizer.trials / state.wall_s if state.wall_s else None,
-    }
-
-
 def _cmd_learn(args: argparse.Namespace) -> int:
-    # The folder first: a refused run is refused at once, before a simulator opens.
+    # The folder first: a refused run is refused at once, before a simulator opens; so is a
+    # Dask run without dask installed (MissingDependency: exit 2 with the pip line).
     check_run_folder(args.out, resume=args.resume, force=args.force)
+    if args.dask is not None:
+        require_distributed()
+    algo = args.algo or DEFAULT_METHOD
     gist = _action_gist(args)
     setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive)
     out = Path(args.out)
     print(
-        f"task {args.task}: d_m = {setup.space.dim} parameters (Eq. 6.2), "
+        f"task {args.task} ({algo}): d_m = {setup.space.dim} parameters (Eq. 6.2), "
         f"{setup.space.n_stages} stages, max S_t = {setup.space.dim + 1}"
     )
     summary = learn(
         setup,
-        args.algo,
+        algo,
         out,
         conventional=args.conventional,
         workers=args.workers,
@@ -217,6 +64,7 @@ def _cmd_learn(args: argparse.Namespace) -> int:
         resume=args.resume,
         force=args.force,
         start=args.start,
+        dask=args.dask,
     )
     print(
         f"best S_t {summary['best_total']:.3f} of {summary['max_score']} (S_a "
@@ -224,7 +72,7 @@ def _cmd_learn(args: argparse.Namespace) -> int:
         f"{summary['wall_s']:.1f} s"
     )
     try:
-        chart = plot_learning_curves({args.algo: read_log(out)}, out / "learning_curves.png", args.task)
+        chart = plot_learning_curves({algo: read_log(out)}, out / "learning_curves.png", args.task)
         print(f"curves: {chart}")
     except MissingDependency as exc:
         print(f"(no curves: {exc})")
@@ -250,15 +98,25 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     p.add_argument(
         "--algo",
         choices=list(METHODS),
-        default="pso",
-        help="method: " + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items()) + " (default pso)",
+        default=None,
+        help="method: "
+        + "; ".join(f"{k}: {m.title}" for k, m in METHODS.items())
+        + f" (default {DEFAULT_METHOD}, the one that passes the tasks; the thesis's are pso and lsrs)",
     )
     p.add_argument(
         "--conventional",
         action="store_true",
         help="two-sided bounds, all dimensions active (Alg. 4/6) instead of 1* and 2*",
     )
-    p.add_argument("--workers", type=positive_int(), default=2, help="trial processes (default 2)")
+    p.add_argument(
+        "--workers", type=positive_int(), default=2, help="trial processes (default 2; with --dask local, its workers)"
+    )
+    p.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run the trials on a Dask cluster: a scheduler's tcp://HOST:PORT, or 'local' for a LocalCluster "
+        f"of --workers processes on 127.0.0.1 (needs {DASK_INSTALL})",
+    )
     p.add_argument(
         "--budget",
         type=positive_int(),
@@ -315,7 +173,7 @@ def run_learning_demo(out_dir: Path | str, quick: bool) -> str:
     began = time.perf_counter()
     gist = most_popular_gist("screw_cap")
     setup = setup_task("cylinder_rotation", gist)
-    quick_settings = {"pso": {"n_particles": 40, "n_iter": 5}} if quick else {}
+    quick_settings: dict[str, dict[str, object]] = {"pso": {"n_particles": 40, "n_iter": 5}} if quick else {}
     lines = [
         "Learning: cylinder rotation from the most popular screw-cap gist (MuJoCo)",
         f"  parameters d_m = {setup.space.dim} (Eq. 6.2), stages {setup.space.n_stages}, "

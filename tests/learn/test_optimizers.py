@@ -6,7 +6,7 @@ import pytest
 from staged import StagedObjective, make_problem
 
 from gist.learn import Score, SearchProblem, make_optimizer, staged_score
-from handio.cli.learn import METHODS
+from handio.learning import METHODS
 
 # label -> (optimiser, small settings); "pso-local" is handio learn's method, on a smaller swarm
 SMALL = {

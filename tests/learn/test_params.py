@@ -149,8 +149,7 @@ def test_synthetic_screw_cap_gist_gives_40_parameters():
     # Fig. 6.8's structure up to the last check of Tab. 6.1 (the thumb and the first finger
     # complete 7 and 5): thumb 6-7, first 6-5, middle 5-2, ring 5-idle-1; the release after it
     # is not learned
-    from handio.cli.learn import most_popular_gist
-    from handio.learning import setup_task
+    from handio.learning import most_popular_gist, setup_task
 
     setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
     assert setup.space.dim == 40

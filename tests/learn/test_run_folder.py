@@ -11,12 +11,19 @@ import numpy as np
 import pytest
 from staged import StagedObjective
 
-import handio.learning as learning
+import handio.learning.run as learning_run
 from gist.learn import make_optimizer
 from handio.cli import main
-from handio.cli.learn import METHODS, most_popular_gist
 from handio.errors import ConfigError
-from handio.learning import SerialExecutor, TrialEvaluator, read_log, run_learning, setup_task
+from handio.learning import (
+    METHODS,
+    SerialExecutor,
+    TrialEvaluator,
+    most_popular_gist,
+    read_log,
+    run_learning,
+    setup_task,
+)
 
 
 class Killed(BaseException):
@@ -98,7 +105,7 @@ def test_a_resumed_run_equals_an_uninterrupted_one_after_a_kill_at_any_point(rea
         assert resumed(out) == whole, f"killed at trial {t}"
 
     # killed after a batch's log line and before its checkpoint, the log line torn or whole
-    real_save = learning.save_checkpoint
+    real_save = learning_run.save_checkpoint
     for b in range(1, batches + 1):
         saves = []
 
@@ -108,11 +115,11 @@ def test_a_resumed_run_equals_an_uninterrupted_one_after_a_kill_at_any_point(rea
                 raise Killed
             real_save(out, data)
 
-        monkeypatch.setattr(learning, "save_checkpoint", dying_save)
+        monkeypatch.setattr(learning_run, "save_checkpoint", dying_save)
         out = tmp_path / f"batch{b}"
         with pytest.raises(Killed):
             _run(_synthetic(real_setup), algo, out)
-        monkeypatch.setattr(learning, "save_checkpoint", real_save)
+        monkeypatch.setattr(learning_run, "save_checkpoint", real_save)
         assert len(read_log(out)) == b and json.loads((out / "checkpoint.json").read_text())["batches"] == b - 1
         if b % 2:
             with (out / "log.jsonl").open("a") as log:

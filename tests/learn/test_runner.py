@@ -12,11 +12,11 @@ import pytest
 
 from gist.learn import make_optimizer
 from handio.cli import main
-from handio.cli.learn import add_learn_parser, learn, most_popular_gist
+from handio.cli.learn import add_learn_parser
 from handio.config import config_path
 from handio.controller import load_trial_plan
 from handio.errors import ConfigError
-from handio.learning import TASKS, SerialExecutor, read_log, run_learning, setup_task, stalls
+from handio.learning import TASKS, SerialExecutor, learn, most_popular_gist, read_log, run_learning, setup_task, stalls
 
 
 @pytest.fixture(scope="module")
@@ -188,8 +188,9 @@ def test_gymnasium_environment(setup):
 
     env = BabblingEnv(setup=setup, max_trials=2)
     obs, info = env.reset(seed=0)
-    assert env.action_space.shape == (setup.space.dim,) and info["d_m"] == setup.space.dim
+    assert env.action_space.shape == (len(env.searched),) and info["d_m"] == setup.space.dim
     obs, reward, terminated, truncated, info = env.step(info["x0"])
-    assert reward == info["S_t"] == setup.evaluator(setup.space.x0).total and obs[0] == reward
+    assert reward == info["S_t"] == setup.evaluator(env.action_to_params(env.params_to_action(setup.space.x0))).total
+    assert obs[0] == reward
     _, _, _, truncated, _ = env.step(env.action_space.sample())
     assert truncated
