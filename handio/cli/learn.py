@@ -47,7 +47,7 @@ def _cmd_learn(args: argparse.Namespace) -> int:
         require_distributed()
     algo = args.algo or DEFAULT_METHOD
     gist = _action_gist(args)
-    setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive)
+    setup = setup_task(args.task, gist, frames=args.frames, adaptive=args.adaptive, hand_url=args.hand)
     out = Path(args.out)
     print(
         f"task {args.task} ({algo}): d_m = {setup.space.dim} parameters (Eq. 6.2), "
@@ -131,6 +131,12 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
         "it in every stage; pso and lsrs start one particle there, as they do at the demonstration",
     )
     p.add_argument("--frames", type=positive_int(), help="frames per trial (default: the task's)")
+    p.add_argument(
+        "--hand",
+        metavar="URL",
+        help="the hand the trials run on (default mujoco://SCENE of the task; e.g. "
+        "mujoco://cylinder?friction=0.6&object_scale=1.1, or a shadow-can:// URL)",
+    )
     p.add_argument(
         "--no-adaptive",
         dest="adaptive",

@@ -94,6 +94,14 @@ def test_learn_without_algo_uses_the_method_that_passes(tmp_path, capsys):
     assert header.startswith("# Learned by handio learn cylinder_rotation (cma-close)")
 
 
+def test_learn_runs_on_the_hand_url_it_is_given(tmp_path, capsys):
+    url = "mujoco://cylinder?friction=0.6&object_scale=1.1"
+    assert main([*CLI, "--hand", url, "--out", str(tmp_path / "variant")]) == 0
+    assert main([*CLI, "--out", str(tmp_path / "default")]) == 0
+    ran = [json.loads((tmp_path / run / "checkpoint.json").read_text())["trial"] for run in ("variant", "default")]
+    assert ran[0]["hand_url"] == url and ran[1]["hand_url"] == "mujoco://cylinder"
+
+
 def test_dask_missing_or_a_bad_address_is_bad_input(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
     assert main([*CLI, "--dask", "local", "--out", str(tmp_path / "a")]) == 2
