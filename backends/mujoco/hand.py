@@ -16,15 +16,15 @@ gap to the object (``mj_geomDistance``), which a real hand would get from a came
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from backends.mujoco.model_files import resolve_model_file
+from backends.mujoco.name_map import ActuatorMap, JointMap, NameMap, load_name_map
+from backends.mujoco.scenes import apply_variant, scene_path
 from handio.clock import SimClock
-from handio.config import config_path, load_model
 from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
 from handio.interface import HandInterface, WorldObserver
 from handio.registry import BackendURL, URLOptions, check_options
@@ -38,36 +38,6 @@ try:
 except ImportError as exc:  # pragma: no cover - mujoco is a core dependency today
     raise BackendNotAvailableError("the MuJoCo backend needs the 'mujoco' package: pip install mujoco") from exc
 
-
-class Scene(BaseModel):
-    """One scene of ``configs/models/scenes.yaml``: its MJCF file there and a line about it."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    file: str = Field(min_length=1, pattern=r"^[\w.-]+\.xml$")
-    description: str = ""
-
-
-class SceneCatalogue(BaseModel):
-    """``configs/models/scenes.yaml``: scene name (as in ``mujoco://NAME``) -> its scene."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    scenes: dict[str, Scene] = Field(min_length=1)
-
-
-def load_scenes(path: Path | str | None = None) -> dict[str, str]:
-    """Scene name -> MJCF file name under ``configs/models`` (default ``configs/models/scenes.yaml``).
-
-    Raises:
-        ConfigError: a missing file, or a bad or unknown field (named in the message).
-    """
-    catalogue: SceneCatalogue = load_model(SceneCatalogue, path or config_path("models", "scenes.yaml"))
-    return {name: scene.file for name, scene in catalogue.scenes.items()}
-
-
-SCENES: dict[str, str] = load_scenes()
-"""Scene name (as in ``mujoco://NAME``) -> file under ``configs/models`` (``scenes.yaml``)."""
 
 DEFAULT_SCENE = "screw_cap"
 GRASP_KEY = "grasp"
@@ -90,155 +60,12 @@ class MujocoOptions(URLOptions):
     map: str | None = Field(default=None, min_length=1, description="name map of a third-party model")
 
 
-class JointMap(BaseModel):
-    """Where one of our joints lives in a foreign model: ``theirs = offset + sign * ours``."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    name: str
-    sign: float = Field(default=1.0, description="+1 or -1: their axis against ours")
-    offset: float = Field(default=0.0, description="their angle at our zero, rad")
-
-
-class ActuatorMap(BaseModel):
-    """Where one of our actuators lives: ``their ctrl = offset + scale * our target``."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    name: str
-    scale: float = 1.0
-    offset: float = 0.0
-
-
-class NameMap(BaseModel):
-    """A third-party hand model described in our names (``configs/hands/maps/*.yaml``).
-
-    Attributes:
-        model: the MJCF file, either a path or ``package:relative/path`` inside a package's
-            folder, found without importing it (e.g. ``gymnasium_robotics:envs/assets/hand/robot.xml``).
-        joints: our joint name (with prefix) -> their joint.
-        actuators: our actuator name (with prefix) -> their actuator.
-        tips: finger (``TH``, ``FF`` ...) -> their fingertip geom names.
-        object_body: the manipulated object's body, if the model has one.
-        object_joint: that object's joint (hinge: reported as ``object_angle``).
-        keyframe: the keyframe a reset goes to (None: the model's default pose).
-    """
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    model: str
-    joints: dict[str, JointMap]
-    actuators: dict[str, ActuatorMap]
-    tips: dict[str, list[str]] = Field(default_factory=dict)
-    object_body: str | None = None
-    object_joint: str | None = None
-    keyframe: str | None = None
-
-
-def scene_path(scene: str) -> Path:
-    """Resolve a scene name (``screw_cap``) or an MJCF path to a file.
-
-    Raises:
-        ConfigError: neither a known scene nor an existing file.
-    """
-    if scene in SCENES:
-        return config_path("models", SCENES[scene])
-    path = Path(scene)
-    if path.suffix == ".xml" and path.exists():
-        return path
-    raise ConfigError(
-        f"scene {scene!r} is neither a known scene ({', '.join(sorted(SCENES))}) nor an existing .xml file"
-    )
-
-
-def load_name_map(name_or_path: str | Path) -> NameMap:
-    """Load a name map from ``configs/hands/maps/NAME.yaml`` or a path.
-
-    The map is data: its ``model`` is resolved without importing anything and must stay inside
-    the allowed folders (:mod:`backends.mujoco.model_files`); the map comes back with ``model``
-    replaced by that absolute file path.
-
-    Raises:
-        ConfigError: missing file, a bad field, or a model path that is refused.
-        BackendNotAvailableError: the model's package is not installed.
-    """
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")):
-        path = config_path(text)
-    else:
-        path = config_path("hands", "maps", f"{text}.yaml")
-    name_map: NameMap = load_model(NameMap, path)
-    model = resolve_model_file(name_map.model, data_file=path)
-    return name_map.model_copy(update={"model": str(model)})
-
-
 def _resolve_model_file(model: str) -> Path:
     """A model named by the program (a :class:`NameMap` built in code), importing nothing.
 
     See :func:`backends.mujoco.model_files.resolve_model_file`.
     """
     return resolve_model_file(model)
-
-
-def _object_geoms(body: mujoco.MjsBody) -> list[mujoco.MjsGeom]:
-    return list(body.find_all(mujoco.mjtObj.mjOBJ_GEOM))
-
-
-def apply_variant(spec: mujoco.MjSpec, object_body: str, *, friction: float | None, object_scale: float) -> None:
-    """Edit a model spec into a sim-to-real variant (before it is compiled).
-
-    Args:
-        spec: the model, changed in place.
-        object_body: the manipulated object's body; it and its child bodies are edited.
-        friction: sliding friction coefficient of every contact of an object geom (None:
-            unchanged). Object geoms outrank the hand's in ``priority``, so this is the
-            coefficient the contacts use; explicit ``<pair>`` contacts get it too.
-        object_scale: factor on the object's size (geom sizes, geom and child body
-            positions); its density stays, so mass scales by the cube and inertia by the
-            fifth power.
-
-    Raises:
-        ConfigError: a bad value, no such body, or a mesh geom to scale.
-    """
-    if friction is not None and not friction > 0:
-        raise ConfigError(f"friction: {friction!r} must be a positive coefficient")
-    if not object_scale > 0:
-        raise ConfigError(f"object_scale: {object_scale!r} must be a positive factor")
-    body = spec.body(object_body)
-    if body is None:
-        raise ConfigError(f"friction/object_scale: the model has no object body {object_body!r} to edit")
-    geoms = _object_geoms(body)
-    if friction is not None:
-        names = set()
-        for geom in geoms:
-            geom.friction[0] = friction
-            names.add(geom.name)
-        for pair in spec.pairs:
-            if pair.geomname1 in names or pair.geomname2 in names:
-                pair.friction[0] = pair.friction[1] = friction
-    if object_scale != 1.0:
-        s = object_scale
-        for geom in geoms:
-            if geom.type in (
-                mujoco.mjtGeom.mjGEOM_MESH,
-                mujoco.mjtGeom.mjGEOM_HFIELD,
-                mujoco.mjtGeom.mjGEOM_SDF,
-            ):
-                raise ConfigError(
-                    f"object_scale: geom {geom.name!r} is a mesh/height field; only primitive geoms scale"
-                )
-            geom.size = geom.size * s
-            geom.pos = geom.pos * s
-            if not math.isnan(geom.fromto[0]):
-                geom.fromto = geom.fromto * s
-            if not math.isnan(geom.mass):
-                geom.mass = geom.mass * s**3
-        for child in body.find_all(mujoco.mjtObj.mjOBJ_BODY):
-            child.pos = child.pos * s
-        for b in [body, *body.find_all(mujoco.mjtObj.mjOBJ_BODY)]:
-            if b.explicitinertial:
-                b.mass, b.ipos = b.mass * s**3, b.ipos * s
-                b.inertia = b.inertia * s**5
 
 
 class MujocoHand(HandInterface, WorldObserver):

@@ -9,8 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
-from backends.mujoco import SCENES, MujocoHand
-from backends.mujoco.hand import load_scenes
+from backends.mujoco import SCENES, MujocoHand, load_scenes
 from gist.learn import Score, make_optimizer
 from handio.cli import main
 from handio.errors import ConfigError
