@@ -16,21 +16,21 @@ gap to the object (``mj_geomDistance``), which a real hand would get from a came
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
 from backends.mujoco.model_files import resolve_model_file
+from backends.mujoco.name_map import ActuatorMap, JointMap, NameMap, load_name_map
+from backends.mujoco.scenes import apply_variant, scene_path
 from handio.clock import SimClock
-from handio.config import config_path, load_model
 from handio.errors import BackendNotAvailableError, ConfigError, HandInitializationError
 from handio.interface import HandInterface, WorldObserver
 from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
-from handio.tactile import contact_level
+from handio.tactile import DEFAULT_LEVEL_THRESHOLDS_N
 from handio.types import HandState, TactileReading, WorldSample
 
 try:
@@ -38,14 +38,6 @@ try:
 except ImportError as exc:  # pragma: no cover - mujoco is a core dependency today
     raise BackendNotAvailableError("the MuJoCo backend needs the 'mujoco' package: pip install mujoco") from exc
 
-SCENES: dict[str, str] = {
-    "cylinder": "scene_cylinder.xml",
-    "thin_cylinder": "scene_thin_cylinder.xml",
-    "screw_cap": "scene_screw_cap.xml",
-    "star_prism": "scene_star_prism.xml",
-    "tea_caddy": "scene_tea_caddy.xml",
-}
-"""Scene name (as in ``mujoco://NAME``) -> file under ``configs/models``."""
 
 DEFAULT_SCENE = "screw_cap"
 GRASP_KEY = "grasp"
@@ -53,6 +45,7 @@ OBJECT_BODY = "object"
 OBJECT_JOINT = "object_joint"
 GAP_RANGE = 0.05
 """Fingertip gaps are measured up to this distance, m (MuJoCo's ``distmax``)."""
+_LEVEL_THRESHOLDS = np.asarray(DEFAULT_LEVEL_THRESHOLDS_N)
 
 
 class MujocoOptions(URLOptions):
@@ -67,155 +60,12 @@ class MujocoOptions(URLOptions):
     map: str | None = Field(default=None, min_length=1, description="name map of a third-party model")
 
 
-class JointMap(BaseModel):
-    """Where one of our joints lives in a foreign model: ``theirs = offset + sign * ours``."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    name: str
-    sign: float = Field(default=1.0, description="+1 or -1: their axis against ours")
-    offset: float = Field(default=0.0, description="their angle at our zero, rad")
-
-
-class ActuatorMap(BaseModel):
-    """Where one of our actuators lives: ``their ctrl = offset + scale * our target``."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    name: str
-    scale: float = 1.0
-    offset: float = 0.0
-
-
-class NameMap(BaseModel):
-    """A third-party hand model described in our names (``configs/hands/name_maps/*.yaml``).
-
-    Attributes:
-        model: the MJCF file, either a path or ``package:relative/path`` inside a package's
-            folder, found without importing it (e.g. ``gymnasium_robotics:envs/assets/hand/robot.xml``).
-        joints: our joint name (with prefix) -> their joint.
-        actuators: our actuator name (with prefix) -> their actuator.
-        tips: finger (``TH``, ``FF`` ...) -> their fingertip geom names.
-        object_body: the manipulated object's body, if the model has one.
-        object_joint: that object's joint (hinge: reported as ``object_angle``).
-        keyframe: the keyframe a reset goes to (None: the model's default pose).
-    """
-
-    model_config = ConfigDict(frozen=True, extra="forbid")
-
-    model: str
-    joints: dict[str, JointMap]
-    actuators: dict[str, ActuatorMap]
-    tips: dict[str, list[str]] = Field(default_factory=dict)
-    object_body: str | None = None
-    object_joint: str | None = None
-    keyframe: str | None = None
-
-
-def scene_path(scene: str) -> Path:
-    """Resolve a scene name (``screw_cap``) or an MJCF path to a file.
-
-    Raises:
-        ConfigError: neither a known scene nor an existing file.
-    """
-    if scene in SCENES:
-        return config_path("models", SCENES[scene])
-    path = Path(scene)
-    if path.suffix == ".xml" and path.exists():
-        return path
-    raise ConfigError(
-        f"scene {scene!r} is neither a known scene ({', '.join(sorted(SCENES))}) nor an existing .xml file"
-    )
-
-
-def load_name_map(name_or_path: str | Path) -> NameMap:
-    """Load a name map from ``configs/hands/name_maps/NAME.yaml`` or a path.
-
-    The map is data: its ``model`` is resolved without importing anything and must stay inside
-    the allowed folders (:mod:`backends.mujoco.model_files`); the map comes back with ``model``
-    replaced by that absolute file path.
-
-    Raises:
-        ConfigError: missing file, a bad field, or a model path that is refused.
-        BackendNotAvailableError: the model's package is not installed.
-    """
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")):
-        path = config_path(text)
-    else:
-        path = config_path("hands", "name_maps", f"{text}.yaml")
-    name_map: NameMap = load_model(NameMap, path)
-    model = resolve_model_file(name_map.model, data_file=path)
-    return name_map.model_copy(update={"model": str(model)})
-
-
 def _resolve_model_file(model: str) -> Path:
     """A model named by the program (a :class:`NameMap` built in code), importing nothing.
 
     See :func:`backends.mujoco.model_files.resolve_model_file`.
     """
     return resolve_model_file(model)
-
-
-def _object_geoms(body: mujoco.MjsBody) -> list[mujoco.MjsGeom]:
-    return list(body.find_all(mujoco.mjtObj.mjOBJ_GEOM))
-
-
-def apply_variant(spec: mujoco.MjSpec, object_body: str, *, friction: float | None, object_scale: float) -> None:
-    """Edit a model spec into a sim-to-real variant (before it is compiled).
-
-    Args:
-        spec: the model, changed in place.
-        object_body: the manipulated object's body; it and its child bodies are edited.
-        friction: sliding friction coefficient of every contact of an object geom (None:
-            unchanged). Object geoms outrank the hand's in ``priority``, so this is the
-            coefficient the contacts use; explicit ``<pair>`` contacts get it too.
-        object_scale: factor on the object's size (geom sizes, geom and child body
-            positions); its density stays, so mass scales by the cube and inertia by the
-            fifth power.
-
-    Raises:
-        ConfigError: a bad value, no such body, or a mesh geom to scale.
-    """
-    if friction is not None and not friction > 0:
-        raise ConfigError(f"friction: {friction!r} must be a positive coefficient")
-    if not object_scale > 0:
-        raise ConfigError(f"object_scale: {object_scale!r} must be a positive factor")
-    body = spec.body(object_body)
-    if body is None:
-        raise ConfigError(f"friction/object_scale: the model has no object body {object_body!r} to edit")
-    geoms = _object_geoms(body)
-    if friction is not None:
-        names = set()
-        for geom in geoms:
-            geom.friction[0] = friction
-            names.add(geom.name)
-        for pair in spec.pairs:
-            if pair.geomname1 in names or pair.geomname2 in names:
-                pair.friction[0] = pair.friction[1] = friction
-    if object_scale != 1.0:
-        s = object_scale
-        for geom in geoms:
-            if geom.type in (
-                mujoco.mjtGeom.mjGEOM_MESH,
-                mujoco.mjtGeom.mjGEOM_HFIELD,
-                mujoco.mjtGeom.mjGEOM_SDF,
-            ):
-                raise ConfigError(
-                    f"object_scale: geom {geom.name!r} is a mesh/height field; only primitive geoms scale"
-                )
-            geom.size = geom.size * s
-            geom.pos = geom.pos * s
-            if not math.isnan(geom.fromto[0]):
-                geom.fromto = geom.fromto * s
-            if not math.isnan(geom.mass):
-                geom.mass = geom.mass * s**3
-        for child in body.find_all(mujoco.mjtObj.mjOBJ_BODY):
-            child.pos = child.pos * s
-        for b in [body, *body.find_all(mujoco.mjtObj.mjOBJ_BODY)]:
-            if b.explicitinertial:
-                b.mass, b.ipos = b.mass * s**3, b.ipos * s
-                b.inertia = b.inertia * s**5
 
 
 class MujocoHand(HandInterface, WorldObserver):
@@ -304,6 +154,9 @@ class MujocoHand(HandInterface, WorldObserver):
         )
         super().__init__(spec, self._clock, safety)
         self._limp = False
+        self.observe_gaps = True
+        """Measure the fingertip gaps in :meth:`observe` (a distance query per fingertip and
+        object geom, every frame); a learner whose task reads no ``gap.*`` signal turns it off."""
         self._mark_open()
         self.reset(seed)
 
@@ -339,10 +192,12 @@ class MujocoHand(HandInterface, WorldObserver):
         m = self._model
         joint_maps = {n: JointMap(name=n) for n in spec.joint_names}
         act_maps = {n: ActuatorMap(name=n) for n in spec.actuator_names}
-        tips = {
+        tips: dict[str, list[str]] = {
             f.name: [f"{spec.prefix}{f.tip.removesuffix('distal')}tip_geom"] for f in spec.fingers if f.tip is not None
         }
-        object_body, object_joint, self._key = OBJECT_BODY, OBJECT_JOINT, GRASP_KEY
+        object_body: str | None = OBJECT_BODY
+        object_joint: str | None = OBJECT_JOINT
+        self._key: str | None = GRASP_KEY
         if name_map is not None:
             for mapping, names, what in (
                 (name_map.joints, spec.joint_names, "joint"),
@@ -373,14 +228,14 @@ class MujocoHand(HandInterface, WorldObserver):
         # contacts between two hand geoms (thumb on finger) are not object contact.
         hand_roots = set(m.body_rootid[m.jnt_bodyid[jids]].tolist())
         self._hand_geom = np.isin(m.body_rootid[m.geom_bodyid], list(hand_roots))
-        self._fingers = tuple(tips)
+        self._fingers: tuple[str, ...] = tuple(tips)
         # geom id -> index into self._fingers, -1 for a geom that is no fingertip
         self._tip_index = np.full(m.ngeom, -1)
         for k, geoms in enumerate(tips.values()):
             for g in geoms:
                 self._tip_index[self._id(mujoco.mjtObj.mjOBJ_GEOM, g, "fingertip geom")] = k
         self._forces_at: int | None = None
-        self._forces: dict[str, float] = {}
+        self._forces = np.zeros(len(self._fingers))
 
         self._object_body = (
             self._id(mujoco.mjtObj.mjOBJ_BODY, object_body, "object body")
@@ -441,7 +296,7 @@ class MujocoHand(HandInterface, WorldObserver):
             d.qpos[self._qadr] += self._jsign * noise
         self._restore_gains()
         mujoco.mj_forward(m, d)
-        self.clock.reset()
+        self._clock.reset()
         self._forces_at = None
         # The keyframe's ctrl is what the actuators hold (a grasp squeezes past the contact
         # pose), so the safety filter starts from it, not from the measured positions.
@@ -461,10 +316,12 @@ class MujocoHand(HandInterface, WorldObserver):
         positions = (d.qpos[self._qadr] - self._joffset) * self._jsign
         velocities = d.qvel[self._dadr] * self._jsign
         efforts = d.qfrc_actuator[self._dadr] * self._jsign
-        forces = self._tip_forces()
+        totals = self._tip_force_array()
+        # contact_level for every finger at once (the same searchsorted, one call per frame)
+        levels = np.searchsorted(_LEVEL_THRESHOLDS, totals, side="right").tolist()
+        forces = totals.tolist()
         tactile = {
-            f: TactileReading(level=contact_level(forces[f]), pressure=forces[f], force=forces[f])
-            for f in self._fingers
+            f: TactileReading(level=levels[k], pressure=forces[k], force=forces[k]) for k, f in enumerate(self._fingers)
         }
         return HandState(
             time=self.clock.now(),
@@ -487,24 +344,29 @@ class MujocoHand(HandInterface, WorldObserver):
         self._limp = True
 
     # -- WorldObserver -----------------------------------------------------------------------
-    def _tip_forces(self) -> dict[str, float]:
-        """Normal force per finger, N, summed over its tip's contacts with non-hand geoms."""
+    def _tip_force_array(self) -> np.ndarray:
+        """Normal force per finger (``fingers`` order), N, summed over its tip's contacts with
+        non-hand geoms; read-only, computed once per simulation step.
+        """
         # read() and observe() both ask once a frame; the contacts change only with a step.
         if self._forces_at == self._clock.steps:
-            return dict(self._forces)
+            return self._forces
         m, d = self._model, self._data
         totals = np.zeros(len(self._fingers))
-        g1, g2 = d.contact.geom1, d.contact.geom2
-        k1, k2 = self._tip_index[g1], self._tip_index[g2]
-        wrench = np.zeros(6)
-        for i in np.flatnonzero(((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])):
-            mujoco.mj_contactForce(m, d, int(i), wrench)
-            totals[k1[i] if k1[i] >= 0 else k2[i]] += wrench[0]
-        self._forces_at, self._forces = (
-            self._clock.steps,
-            dict(zip(self._fingers, totals.tolist(), strict=True)),
-        )
-        return dict(self._forces)
+        if d.ncon:
+            g1, g2 = d.contact.geom1, d.contact.geom2
+            k1, k2 = self._tip_index[g1], self._tip_index[g2]
+            wrench = np.zeros(6)
+            for i in np.flatnonzero(((k1 >= 0) & ~self._hand_geom[g2]) | ((k2 >= 0) & ~self._hand_geom[g1])).tolist():
+                mujoco.mj_contactForce(m, d, i, wrench)
+                totals[k1[i] if k1[i] >= 0 else k2[i]] += wrench[0]
+        totals.flags.writeable = False
+        self._forces_at, self._forces = self._clock.steps, totals
+        return totals
+
+    def _tip_forces(self) -> dict[str, float]:
+        """Normal force per finger, N, summed over its tip's contacts with non-hand geoms."""
+        return dict(zip(self._fingers, self._tip_force_array().tolist(), strict=True))
 
     def _tip_gaps(self) -> dict[str, float]:
         """Per finger, the smallest distance from its tip geoms to the object's geoms, m, capped
@@ -513,7 +375,7 @@ class MujocoHand(HandInterface, WorldObserver):
         if not self._object_geom_ids.size:
             return {}
         m, d = self._model, self._data
-        gaps = dict.fromkeys(self._fingers, GAP_RANGE)
+        gaps: dict[str, float] = dict.fromkeys(self._fingers, GAP_RANGE)
         for g in np.flatnonzero(self._tip_index >= 0):
             f = self._fingers[self._tip_index[g]]
             for o in self._object_geom_ids:
@@ -522,7 +384,8 @@ class MujocoHand(HandInterface, WorldObserver):
 
     def observe(self) -> WorldSample:
         """The object's pose (m, world frame; quaternion w, x, y, z), fingertip forces (N) and
-        fingertip gaps to the object (m, up to :data:`GAP_RANGE`).
+        fingertip gaps to the object (m, up to :data:`GAP_RANGE`; none while :attr:`observe_gaps`
+        is off).
 
         Raises:
             HandOperationError: the hand is closed.
@@ -541,5 +404,5 @@ class MujocoHand(HandInterface, WorldObserver):
             object_quaternion=quaternion,
             contact_forces=self._tip_forces(),
             object_angle=angle,
-            fingertip_gaps=self._tip_gaps(),
+            fingertip_gaps=self._tip_gaps() if self.observe_gaps else {},
         )
