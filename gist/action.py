@@ -7,7 +7,8 @@ Pipeline per finger (thesis §3.3):
 2. the single meta motion similarity ``I[i, j]`` of Eq. 3.1 under the conditions ``C^j`` of
    the table of Fig. 3.4 (see :func:`condition_matrix`);
 3. the influence ``P[i, j] = sum_t I[t, j] G(t, i, sigma)`` of Eq. 3.2, computed as a
-   truncated convolution (:func:`mrf_influence`), and ``label = argmax_j P[i, j]``;
+   truncated convolution (:func:`mrf_influence`), and ``label = argmax_j P[i, j]``
+   (steps 2-3 live in :mod:`gist.mrf`);
 4. a second pass for idle motion (label 9) by one of the three methods of §3.3.3;
 5. runs of equal labels become :class:`MetaMotion` s.
 
@@ -26,7 +27,6 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 from scipy.ndimage import gaussian_filter1d
 
 from gist.idle import (  # noqa: F401  (the idle pass of §3.3.3, re-exported here)
@@ -38,6 +38,14 @@ from gist.idle import (  # noqa: F401  (the idle pass of §3.3.3, re-exported he
     still_frames,
     trim_to_still,
 )
+from gist.mrf import (  # noqa: F401  (Eq. 3.1-3.2, re-exported here)
+    condition_matrix,
+    gaussian_kernel,
+    kinetic_labels,
+    labels_from_influence,
+    mrf_influence,
+    single_similarity,
+)
 
 FINGERS: tuple[str, ...] = ("TH", "FF", "MF", "RF", "LF")
 """Finger codes in thesis order: thumb, first (index), middle, ring, little."""
@@ -48,22 +56,6 @@ REVERSE_PAIRS: dict[int, int] = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4,
 
 ChannelMap = Mapping[str, Sequence[tuple[int, int] | None]]
 """finger -> (v1, v2, v3, v4), each (sensor column, sign) or None for an absent sensor."""
-
-# Quadrant of each kinetic label (Fig. 3.4, as restated in THESIS_GUIDE §1.2): the required
-# sign of v3 (abduction) and v4 (MCP); a zero value satisfies both signs.
-_V3_SIGN = np.array([+1, -1, -1, +1, +1, -1, -1, +1])
-_V4_SIGN = np.array([+1, +1, -1, -1, +1, +1, -1, -1])
-_CLOSING = np.array([-1, -1, -1, -1, +1, +1, +1, +1])
-_SIGNS = np.array([-1, 0, 1])
-_CONDITION_TABLE = np.array(
-    [
-        (c == _CLOSING) & ((a == 0) | (a == _V3_SIGN)) & ((b == 0) | (b == _V4_SIGN))
-        for c in _SIGNS
-        for a in _SIGNS
-        for b in _SIGNS
-    ]
-)
-"""``C^j`` for each (open/close, v3, v4) sign triple, indexed ``9 (c+1) + 3 (s3+1) + (s4+1)``."""
 
 
 @dataclass(frozen=True)
@@ -318,134 +310,6 @@ def finger_differences(raw: np.ndarray, channels: Sequence[tuple[int, int] | Non
     v = np.zeros_like(x)
     v[1:] = np.diff(x, axis=0)
     return x, v
-
-
-def condition_matrix(v: np.ndarray) -> np.ndarray:
-    """The conditions ``C^j`` of the eight kinetic meta motions (Fig. 3.4), frames x 8.
-
-    Open/close is the sign of v2, or of v1 where v2 = 0; a frame where both are 0 matches no
-    kinetic label. The quadrant needs ``v3 >= 0`` (labels 1, 4, 5, 8) or ``<= 0`` (2, 3, 6, 7)
-    and ``v4 >= 0`` (1, 2, 5, 6) or ``<= 0`` (3, 4, 7, 8); zero satisfies both, so a frame
-    may match several labels.
-    """
-    close = np.sign(np.where(v[:, 1] != 0, v[:, 1], v[:, 0])).astype(np.int8)
-    s3 = np.sign(v[:, 2]).astype(np.int8)
-    s4 = np.sign(v[:, 3]).astype(np.int8)
-    # 27 sign patterns, each one row of the table: a lookup instead of 8 comparisons a frame
-    return _CONDITION_TABLE[(close + 1) * 9 + (s3 + 1) * 3 + (s4 + 1)]
-
-
-def single_similarity(v: np.ndarray, eps: float = 0.05) -> np.ndarray:
-    """Eq. 3.1: ``I[i, j] = sum_k |v_i^k| + eps`` where ``C^j`` holds, else 0 (frames x 8)."""
-    return condition_matrix(v) * (np.abs(v).sum(axis=1, keepdims=True) + eps)
-
-
-def gaussian_kernel(sigma: float, truncate: float = 8.0) -> np.ndarray:
-    """The density ``G(t, i, sigma)`` of Eq. 3.2 sampled at ``t - i = -r..r``, r = truncate*sigma."""
-    radius = max(1, int(np.ceil(truncate * sigma)))
-    d = np.arange(-radius, radius + 1, dtype=float)
-    return np.exp(-(d**2) / (2 * sigma**2)) / (sigma * np.sqrt(2 * np.pi))
-
-
-def mrf_influence(intensity: np.ndarray, sigma: float, truncate: float = 8.0) -> np.ndarray:
-    """Eq. 3.2: ``P[i, j] = sum_t I[t, j] G(t, i, sigma)`` as a truncated convolution.
-
-    The thesis's neighbourhood is the whole sequence; beyond ``truncate * sigma`` frames the
-    Gaussian is below floating resolution, so the result equals the full O(N^2) sum to
-    floating tolerance at O(N sigma) cost. Frames outside the recording contribute nothing.
-
-    The direct sum is evaluated as dense matrix products: the frames are cut into blocks of
-    ``B`` outputs, each needing ``B + 2r`` inputs, and one banded ``B x (B + 2r)`` matrix of
-    kernel values multiplies all blocks and columns at once. That does about
-    ``(B + 2r) / (2r + 1)`` times the multiply-adds of a plain filter, but at BLAS speed, so
-    an hour of 100 Hz data is several times faster than ``scipy.ndimage.correlate1d``; it
-    stays an exact float64 sum (no FFT rounding, zeros stay zeros). Rows are processed in
-    chunks to bound the temporary memory.
-
-    Args:
-        intensity: ``I``, frames x labels (any number of label columns).
-        sigma: Gaussian standard deviation, frames.
-        truncate: cut-off, in units of sigma.
-    """
-    intensity = np.asarray(intensity, dtype=float)
-    kernel = gaussian_kernel(sigma, truncate)
-    n, cols = intensity.shape
-    r = (kernel.size - 1) // 2
-    if r > _FFT_RADIUS and n > 4 * r:
-        return _influence_fft(intensity, kernel)
-    block = max(64, 2 * r)
-    band = np.zeros((block, block + 2 * r))
-    for i in range(block):
-        band[i, i : i + 2 * r + 1] = kernel
-    out = np.empty((n, cols))
-    chunk = block * max(1, 32768 // block)
-    for lo in range(0, n, chunk):
-        hi = min(n, lo + chunk)
-        n_blocks = -(-(hi - lo) // block)
-        padded = np.zeros((n_blocks * block + 2 * r, cols))
-        src_lo, src_hi = max(0, lo - r), min(n, lo + n_blocks * block + r)
-        padded[src_lo - (lo - r) : src_hi - (lo - r)] = intensity[src_lo:src_hi]
-        windows = sliding_window_view(padded, (block + 2 * r, cols))[::block, 0]
-        stacked = windows.transpose(1, 0, 2).reshape(block + 2 * r, n_blocks * cols)
-        res = (band @ stacked).reshape(block, n_blocks, cols).transpose(1, 0, 2)
-        out[lo:hi] = res.reshape(n_blocks * block, cols)[: hi - lo]
-    return out
-
-
-_FFT_RADIUS = 48
-"""Kernel radius, frames, above which :func:`mrf_influence` convolves by FFT: the banded
-product costs O(r) per frame, the FFT O(log r); at 100 Hz a sigma of 0.2 s is r = 80."""
-
-
-def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
-    """Eq. 3.2 by FFT convolution, in float32 (``scipy.fft``), frames x labels float32.
-
-    float32 halves the cost, and the labels need only the order of the influences: their
-    relative error, about 1e-7 of the largest value, is far below the differences that
-    decide a label; :func:`labels_from_influence` counts float32 influences within a
-    relative 1e-5 as tied. The FFT leaves rounding residue where the direct sum is exactly 0;
-    values below 1e-6 of the largest are therefore set to 0, so that "no evidence" (all
-    zero) stays exact.
-    """
-    from scipy import fft
-
-    n, r = intensity.shape[0], (kernel.size - 1) // 2
-    size = fft.next_fast_len(n + kernel.size - 1, real=True)
-    # transposed: each label's frames contiguous, the transform runs along memory
-    spectrum = fft.rfft(np.ascontiguousarray(intensity.T, dtype=np.float32), size, axis=-1)
-    spectrum *= fft.rfft(kernel.astype(np.float32), size)
-    out = fft.irfft(spectrum, size, axis=-1)[:, r : r + n].T
-    del spectrum
-    top = float(np.abs(out).max(initial=0.0))
-    out[out < 1e-6 * top] = 0.0
-    return out
-
-
-def labels_from_influence(p: np.ndarray) -> np.ndarray:
-    """``argmax_j P[i, j]`` + 1 over the kinetic columns, idle where there is no evidence.
-
-    Labels whose influence is within a relative 1e-12 (float32 input: 1e-5) of the largest
-    count as tied, and the
-    first of them wins: a frame with a zero v3 or v4 matches two labels with equal intensity
-    (Fig. 3.4), and the summation order of a matrix product must not break that tie.
-    A frame with no kinetic evidence within the kernel's reach (``P`` all zero) gets label 9:
-    nothing moved near it.
-
-    Args:
-        p: influence, frames x 8.
-    """
-    top = p.max(axis=1, keepdims=True)
-    rel = 1e-5 if p.dtype == np.float32 else 1e-12  # float32: the FFT path's rounding
-    labels = (np.argmax(p >= top * (1.0 - rel), axis=1) + 1).astype(np.int8)
-    labels[top[:, 0] <= 0.0] = IDLE
-    return labels
-
-
-def kinetic_labels(v: np.ndarray, sigma: float, eps: float = 0.05, truncate: float = 8.0) -> np.ndarray:
-    """First pass: ``argmax_j P[i, j]`` over the kinetic labels 1..8 (int array); see
-    :func:`labels_from_influence` for ties and frames without evidence.
-    """
-    return labels_from_influence(mrf_influence(single_similarity(v, eps), sigma, truncate))
 
 
 def label_finger(

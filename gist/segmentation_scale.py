@@ -3,19 +3,21 @@
 Algorithm 1 (:func:`gist.segmentation.segment_periodic`) ranks the (finger, label) cut
 candidates of *one* action gist, extracted at *one* sigma, by ``||H||_F``; which sigma suits
 a recording depends on its rate and on how fast its motions are, and the largest norm often
-goes to a candidate that cuts twice per cycle or in the middle of one. Here:
+goes to a candidate that cuts twice per cycle or in the middle of one; and a candidate's
+motion may lie anywhere in the cycle, so its cuts say the number of cycles better than where
+each one starts. Here:
 
 1. the period ``T`` is fitted first, from the glove signal itself: the first clear peak of
    the summed autocorrelation of the smoothed, standardised finger channels
    (:func:`estimate_period`); without one the recording has no repetition;
-2. the gist is extracted at several scales (sigma in seconds), and every Algorithm 1
-   candidate of every scale is scored by how well its cuts agree with each other and with
-   ``T``: the share of intervals within -25 %/+33 % of ``T`` and the difference between its
-   number of cuts and the number of cycles the active span holds;
-3. of the most regular candidates, the one whose cuts begin activity (the hand was quieter
-   just before them than just after) wins: a cycle starts where its first motion starts;
-4. each cut moves back to the start of the stretch of activity it lies in (at most a third
-   of a period), the first frame of the cycle.
+2. the cycle starts are the ends of rests (the hand's speed in degrees per second below
+   :data:`QUIET_DEG_S`), one chain of them about ``T`` apart, the longest rests preferred
+   (:func:`starts_after_rests`, :func:`cycle_starts`): a cycle starts where the hand gets
+   going after the rest between two cycles, which is longer than the pauses between the
+   phases of one cycle; every threshold is in seconds or degrees, so the same at any rate;
+3. the gist is extracted at several scales (sigma in seconds), and the Algorithm 1 candidate
+   of any scale whose cuts lie nearest those starts is the cycle's pattern (the meta motion
+   that begins it), reported with the gist it came from.
 """
 
 from __future__ import annotations
@@ -27,12 +29,38 @@ from typing import Any
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
-from gist.action import FINGERS, IDLE, ActionGist, ChannelMap
+from gist.action import ActionGist, ChannelMap
 from gist.segmentation import segment_periodic
 from gist.units import GistSettings, extract, frame_rate
 
 SCALES_S: tuple[float, ...] = (0.1, 0.2, 0.3)
 """The sigmas tried, s."""
+
+
+QUIET_DEG_S = 45.0
+"""The hand is at rest when its finger channels together move slower than this, degrees per
+second (the sum over the channels of the absolute speed after a 0.05 s Gaussian)."""
+
+SPEED_SMOOTH_S = 0.05
+"""Gaussian smoothing of the channels before their speed is taken, s (keeps 8-12 Hz tremor and
+quantisation flicker out of the speed)."""
+
+BLIP_S = 0.12
+"""Movement shorter than this inside a rest (a twitch, a tremor burst) does not end the rest, s."""
+
+MIN_REST_S = 0.05
+"""Shortest rest that may precede a cycle start, s."""
+
+INTERVAL_RANGE = (0.55, 1.7)
+"""Allowed ratio of two consecutive cycle starts' distance to the period."""
+
+CARRY_FRACTION = 0.35
+"""A start followed by less than this share of the median motion of the others starts no
+cycle (a stray motion before the first or after the last cycle)."""
+
+ONSET_FRACTION = 0.3
+"""A start moves back to the last frame of its rest whose speed is within this fraction of the
+way from the rest's median speed to :data:`QUIET_DEG_S`: the slow first part of a motion."""
 
 
 class NoRepetition(ValueError):
@@ -119,72 +147,112 @@ class ScaledSegmentation:
         }
 
 
-def _activity(gist: ActionGist) -> np.ndarray:
-    """Number of fingers in a kinetic meta motion at each frame."""
-    act = np.zeros(gist.n_frames)
-    for f in FINGERS:
-        if f in gist.motions:
-            act += gist.frame_labels(f) != IDLE
-    return act
+def hand_speed(raw: np.ndarray, columns: Sequence[int], rate: float, counts_per_degree: float) -> np.ndarray:
+    """How fast the hand moves at each frame, degrees per second: the summed absolute speed
+    of the finger channels, each smoothed by a Gaussian of :data:`SPEED_SMOOTH_S`.
 
-
-def _speed(raw: np.ndarray, columns: Sequence[int], rate: float) -> np.ndarray:
-    """How fast the hand moves at each frame: the summed absolute change per second of the
-    smoothed finger channels, each in units of its own 90th percentile (so that no sensor's
-    gain dominates), clipped at 1 per channel.
+    In degrees, not in each sensor's own scale: a sensor that never moves stays at its noise,
+    rather than being stretched to the size of a motion.
     """
-    x = gaussian_filter1d(np.asarray(raw, dtype=float)[:, list(columns)], 0.05 * rate, axis=0, mode="nearest")
-    v = np.abs(np.gradient(x, axis=0)) * rate
-    scale = np.quantile(v, 0.9, axis=0)
-    v = np.minimum(v / np.where(scale > 0, scale, 1.0), 1.0)
-    return v.sum(axis=1)
+    speed = np.zeros(raw.shape[0])
+    for c in columns:  # one column at a time: the temporaries stay one column long
+        x = gaussian_filter1d(np.asarray(raw[:, c], dtype=float), SPEED_SMOOTH_S * rate, mode="nearest")
+        speed += np.abs(np.gradient(x))
+    return speed * (rate / counts_per_degree)
 
 
-def _onset(act: np.ndarray, after_w: int, before_w: int) -> np.ndarray:
-    """Mean activity over the ``after_w`` frames from each frame on, minus the mean over the
-    ``before_w`` frames before it.
+def _true_runs(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start (inclusive) and end (exclusive) of each run of True."""
+    d = np.diff(np.concatenate(([0], mask.astype(np.int8), [0])))
+    return np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+
+
+def starts_after_rests(speed: np.ndarray, rate: float, period: float) -> list[int]:
+    """Cycle starts: the ends of rests, one chain of them about a period apart.
+
+    A cycle starts where the hand gets going after a rest, and the rests between cycles are
+    longer than the pauses between the phases of one cycle. Every end of a rest is a
+    candidate, worth the rest's length (s, at most a period); the chain of candidates whose
+    consecutive distances lie within :data:`INTERVAL_RANGE` of the period that maximises the
+    summed worth minus ``|log(distance / period)|`` per step is found by dynamic programming
+    (the thesis's Algorithm 1 asks the same of its cut candidates: cuts one cycle apart,
+    §5.3). Starts followed by little motion are dropped (:data:`CARRY_FRACTION`), and each
+    start moves back onto the slow first frames of its motion (:data:`ONSET_FRACTION`).
+
+    Args:
+        speed: :func:`hand_speed`, degrees per second.
+        rate: frame rate, Hz.
+        period: cycle period, s.
+
+    Returns:
+        Start frames, increasing (empty when no rest ends).
     """
-    c = np.concatenate(([0.0], np.cumsum(act)))
-    i = np.arange(act.size)
-    after = (c[np.minimum(i + after_w, act.size)] - c[i]) / after_w
-    before = (c[i] - c[np.maximum(i - before_w, 0)]) / before_w
-    return after - before
-
-
-def _align_to_onsets(cuts: np.ndarray, act: np.ndarray, period: float, rate: float) -> list[int]:
-    """Move the cuts onto the starts of their cycles.
-
-    A candidate's motion may lie anywhere in the cycle; a cycle starts where the hand gets
-    going after its longest quiet spell. One common shift (within half a period) that puts
-    the cuts on the strongest activity onsets is found first, so that the cycles agree on
-    their phase; then each cut moves to its own best onset within 0.15 s.
-    """
-    # quiet over a quarter period before, busy over 0.3 s after: a pause between cycles is
-    # longer than a pause between the phases of one cycle
-    score = _onset(act, max(1, int(round(min(0.3, period / 4) * rate))), max(1, int(round(period * rate / 4))))
-    half = int(round(period * rate / 2))
-    shifts = np.arange(-half, half + 1)
-    pos = np.clip(cuts[None, :] + shifts[:, None], 0, act.size - 1)
-    shift = int(shifts[np.argmax(score[pos].sum(axis=1))])
-    near = max(1, int(round(0.15 * rate)))
-    back = max(1, int(round(0.3 * rate)))
+    quiet = speed < QUIET_DEG_S
+    for a, b in zip(*_true_runs(~quiet)):
+        if b - a < BLIP_S * rate and a > 0 and b < quiet.size:
+            quiet[a:b] = True
+    rests = [(a, b) for a, b in zip(*_true_runs(quiet)) if b < quiet.size and b - a >= MIN_REST_S * rate]
+    if not rests:
+        return []
+    cand = np.array([b for _, b in rests])
+    worth = np.array([min((b - a) / rate, period) for a, b in rests])
+    total, prev = worth.copy(), np.full(cand.size, -1)
+    lo, hi = INTERVAL_RANGE
+    for i in range(cand.size):
+        ratio = (cand[i] - cand[:i]) / (period * rate)
+        ok = np.flatnonzero((ratio >= lo) & (ratio <= hi))
+        if ok.size:
+            value = total[ok] + worth[i] - np.abs(np.log(ratio[ok]))
+            k = int(np.argmax(value))
+            if value[k] > total[i]:
+                total[i], prev[i] = value[k], ok[k]
+    chain, i = [], int(np.argmax(total))
+    while i >= 0:
+        chain.append(i)
+        i = int(prev[i])
+    chain.reverse()
+    span = max(1, int(round(0.6 * period * rate)))
+    c = np.concatenate(([0.0], np.cumsum(speed)))
+    mass = np.array([c[min(cand[k] + span, speed.size)] - c[cand[k]] for k in chain])
     out = []
-    for b in np.clip(cuts + shift, 0, act.size - 1).tolist():
-        lo, hi = max(0, b - near), min(act.size, b + near + 1)
-        b = lo + int(np.argmax(score[lo:hi]))
-        # the onset score peaks once the motion is under way; the cycle began where the
-        # activity first rose above its resting level (a fifth of the way up)
-        lo = max(0, b - back)
-        rest = float(act[lo : b + 1].min())
-        rising = np.flatnonzero(act[lo : b + 1] <= rest + 0.2 * (act[b] - rest))
-        out.append(lo + int(rising[-1]) if rising.size else b)
-    return sorted(set(out))
+    for k, m in zip(chain, mass):
+        if m < CARRY_FRACTION * np.median(mass):
+            continue
+        a, b = rests[k]
+        base = float(np.median(speed[a:b]))
+        slow = np.flatnonzero(speed[a:b] <= base + ONSET_FRACTION * (QUIET_DEG_S - base))
+        out.append(int(a + slow[-1] + 1) if slow.size else int(b))
+    return out
 
 
-def _regularity(cuts_s: np.ndarray, period: float, n_expected: float) -> float:
-    d = np.diff(cuts_s) / period
-    bad = np.sum((d < 0.75) | (d > 1.33))
-    return float(bad / max(n_expected, 1.0) + abs(cuts_s.size - n_expected) / max(n_expected, 1.0))
+def cycle_starts(speed: np.ndarray, rate: float, period: float, rounds: int = 2) -> tuple[list[int], float]:
+    """:func:`starts_after_rests`, with the period made consistent with the chain found.
+
+    The autocorrelation's period may be a fraction or a multiple of the cycle when the
+    cycles' speeds vary; when the chain's median step differs from it by more than 15 %, the
+    chain is searched again with that step as the period (at most ``rounds`` times).
+
+    Returns:
+        ``(starts, period)``: start frames and the period used, s.
+    """
+    starts = starts_after_rests(speed, rate, period)
+    for _ in range(rounds):
+        if len(starts) < 3:
+            break
+        step = float(np.median(np.diff(starts))) / rate
+        if abs(step / period - 1.0) <= 0.15:
+            break
+        period = step
+        starts = starts_after_rests(speed, rate, period)
+    return starts, period
+
+
+def _disagreement(cuts: np.ndarray, starts: np.ndarray, window: float) -> float:
+    """Share of cycle starts without a cut within ``window`` frames, plus the share of cuts
+    without a start within it, both over the number of starts.
+    """
+    dist = np.abs(cuts[:, None] - starts[None, :])
+    return float(((dist.min(axis=0) > window).sum() + (dist.min(axis=1) > window).sum()) / starts.size)
 
 
 def segment_self_scaling(
@@ -198,45 +266,39 @@ def segment_self_scaling(
     """Segment a periodic demonstration without a scale given (module docstring).
 
     Raises:
-        NoRepetition: no period, or no (finger, label) occurs at least three times.
+        NoRepetition: no period, fewer than two cycle starts, or no (finger, label) occurs
+            at least three times.
     """
     settings = settings or GistSettings()
     times = np.asarray(times, dtype=float)
+    raw = np.asarray(raw)
     cols = sorted({c[0] for chans in channels.values() for c in chans if c is not None})
-    period, strength = estimate_period(np.asarray(raw, dtype=float), times, cols)
+    period, strength = estimate_period(raw, times, cols)
     rate = frame_rate(times)
+    cpd = settings.counts_per_degree or (256.0 / 90.0) * 2 ** (raw_bits - 8)
+    starts, period = cycle_starts(hand_speed(raw, cols, rate, cpd), rate, period)
+    if len(starts) < 2:
+        raise NoRepetition(f"fewer than two rests about a period ({period:.2f} s) apart: no cycles to cut")
+    start_arr = np.asarray(starts, dtype=float)
     best: tuple[tuple[float, int], Any] | None = None
     order = 0
     for sigma in scales_s:
         gist, report = extract(raw, times, channels, replace(settings, sigma_s=sigma), raw_bits)
-        act = _activity(gist)
-        if not act.any():
-            continue
-        on = np.flatnonzero(act > 0)
-        n_expected = (times[on[-1]] - times[on[0]]) / period + 0.5
         try:
             seg = segment_periodic(gist, min_segments=3)
         except ValueError:
             continue
         for cand in seg.candidates:  # Algorithm 1's order (||H||_F) breaks ties
-            cost = _regularity(times[np.asarray(cand.boundaries)], period, n_expected)
+            cost = _disagreement(np.asarray(cand.boundaries, dtype=float), start_arr, period * rate / 4)
             order += 1
             if best is None or (round(cost, 2), order) < best[0]:
-                best = ((round(cost, 2), order), (cand, sigma, gist, report, act, cost))
+                best = ((round(cost, 2), order), (cand, sigma, gist, report, cost))
     if best is None:
         raise NoRepetition("no meta motion occurs three times or more: nothing repeats")
-    cand, sigma, gist, report, act, cost = best[1]
-    speed = _speed(raw, cols, rate)
-    cuts = _align_to_onsets(np.asarray(cand.boundaries), speed, period, rate)
-    # a cut followed by far less motion than the others starts no cycle (a stray motion
-    # before the first or after the last cycle)
-    span = max(1, int(round(0.6 * period * rate)))
-    c = np.concatenate(([0.0], np.cumsum(speed)))
-    mass = np.array([c[min(b + span, speed.size)] - c[b] for b in cuts])
-    cuts = [b for b, m in zip(cuts, mass) if m >= 0.35 * np.median(mass)]
+    cand, sigma, gist, report, cost = best[1]
     return ScaledSegmentation(
-        tuple(cuts),
-        tuple(float(times[b]) for b in cuts),
+        tuple(starts),
+        tuple(float(times[b]) for b in starts),
         period,
         strength,
         float(sigma),

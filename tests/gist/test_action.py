@@ -6,7 +6,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gist.action import (
-    REVERSE_PAIRS,
     ActionGist,
     GistParams,
     condition_matrix,
@@ -111,21 +110,26 @@ def _dominant(gist, finger):
     return int(np.bincount(lab, minlength=10).argmax())
 
 
-def test_reverse_movement_gives_reverse_pairs():
-    rng = np.random.default_rng(7)
+# §3.4.3's reverse meta motions, written out here rather than taken from gist.action (whose
+# table the generator also uses to script the clockwise twist)
+THESIS_REVERSE = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4}
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_reverse_movement_gives_reverse_pairs(seed):
+    # the same twist anticlockwise and clockwise: at the middle of each finger's twist stroke
+    # the two gists read the scripted label and its reverse (TH 7/1, FF 5/3, MF 2/8)
+    rng = np.random.default_rng(seed)
     acw = screw_cap_reverse(rng, clockwise=False)
     cw = screw_cap_reverse(rng, clockwise=True)
-    hits = 0
-    for d_a, d_c in [(acw, cw)]:
-        ga, gc = (extract_action_gist(d.raw, d.times, CM) for d in (d_a, d_c))
-        for f in ("TH", "FF", "MF"):
-            # the labels of matching frames of the twist stroke are reverse pairs
-            twist_a = next(s for s in d_a.strokes if s.finger == f)
-            twist_c = next(s for s in d_c.strokes if s.finger == f)
-            la = ga.frame_labels(f)[int((twist_a.start + twist_a.duration / 2) * 20)]
-            lc = gc.frame_labels(f)[int((twist_c.start + twist_c.duration / 2) * 20)]
-            hits += REVERSE_PAIRS[int(la)] == lc
-    assert hits >= 2
+    ga, gc = (extract_action_gist(d.raw, d.times, CM) for d in (acw, cw))
+    for f in ("TH", "FF", "MF"):
+        twist_a = next(s for s in acw.strokes if s.finger == f)
+        twist_c = next(s for s in cw.strokes if s.finger == f)
+        la = int(ga.frame_labels(f)[int((twist_a.start + twist_a.duration / 2) * 20)])
+        lc = int(gc.frame_labels(f)[int((twist_c.start + twist_c.duration / 2) * 20)])
+        assert (la, lc) == (twist_a.label, twist_c.label), f
+        assert THESIS_REVERSE[la] == lc, f
 
 
 def test_labels_change_slowly_with_sigma():

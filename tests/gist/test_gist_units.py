@@ -170,6 +170,20 @@ def test_self_scaling_segmentation_finds_the_cycles_at_several_rates():
     assert out["pattern"]["finger"] in ("TH", "FF", "MF", "RF", "LF")
 
 
+def test_self_scaling_segmentation_holds_on_a_glove_it_was_not_tuned_on():
+    # the tremor glove (another wire order, skewed velocities, tremor bursts, hysteresis) was
+    # not used to choose any constant; its cycles start after the rests between them. The
+    # cut-at-a-motion segmentation this replaced missed or added 91 % of its cycles here.
+    demos = synth_glove_tremor.generate(22, 30.0, True, 8)
+    scores = [
+        boundary_score(segment_self_scaling(d.raw, d.times, synth_glove_tremor.channel_map()).times_s, d.cycle_starts)
+        for d in demos
+    ]
+    cycles = sum(s.cycles for s in scores)
+    assert sum(s.miss + s.exceed for s in scores) <= 0.3 * cycles
+    assert np.median([e for s in scores for e in s.errors_s]) <= 0.1
+
+
 def test_no_repetition_is_reported():
     t, raw = _demonstration(30, 6.5, _SCRIPT[:1])
     with pytest.raises(NoRepetition):
