@@ -11,6 +11,10 @@
 Run on one core: ``taskset -c 0 python benchmarks/gist_speed.py``. BLAS is limited to one
 thread here (unless the environment says otherwise). Timings are medians of repeats; on a
 shared machine compare only figures from the same run.
+
+``--baseline DIR`` measures the extraction and the CLI of another commit in the same run, on
+the same data: DIR holds that commit's tree, e.g. ``git archive BASE | tar -x -C DIR``
+(``handio/configs`` is linked to its ``configs/`` as the installed wheel has it).
 """
 
 import os
@@ -72,7 +76,50 @@ def old_row_reader(path: Path) -> np.ndarray:
     return data
 
 
-def cli_run(csv_path: Path, out: Path) -> dict:
+BASELINE_EXTRACT = """
+import json, sys, time
+import numpy as np
+from gist.action import extract_action_gist
+from gist.units import GistSettings, resolve
+from handio.gloves import load_glove_layout
+cm = load_glove_layout("cyberglove_22").channel_map()
+raw, times = np.load(sys.argv[1]), np.load(sys.argv[2])
+params, _ = resolve(GistSettings(), times, raw, cm)
+ts = []
+for _ in range(3):
+    t0 = time.perf_counter()
+    g = extract_action_gist(raw, times, cm, params)
+    ts.append(time.perf_counter() - t0)
+print(json.dumps({"median_seconds": sorted(ts)[1], "gist_json_length": len(g.to_json())}))
+"""
+
+
+def baseline_env(root: Path) -> dict[str, str]:
+    """The environment that imports ``gist`` and ``handio`` from the tree at ``root``."""
+    link = root / "handio" / "configs"
+    if not link.exists():
+        link.symlink_to(root / "configs", target_is_directory=True)
+    return {**os.environ, "PYTHONPATH": str(root)}
+
+
+def baseline_extract(root: Path, raw: np.ndarray, times: np.ndarray, tmp: Path) -> dict:
+    """The extraction of the tree at ``root`` on the same data (a child process)."""
+    np.save(tmp / "raw.npy", raw)
+    np.save(tmp / "times.npy", times)
+    res = subprocess.run(
+        [sys.executable, "-c", BASELINE_EXTRACT, str(tmp / "raw.npy"), str(tmp / "times.npy")],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=baseline_env(root),
+        cwd=tmp,
+    )
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    out["frames_per_second_median"] = raw.shape[0] / out["median_seconds"]
+    return out
+
+
+def cli_run(csv_path: Path, out: Path, env: dict[str, str] | None = None) -> dict:
     """``handio gist extract`` in a child process: wall time, peak memory (the child's VmHWM,
     its resident high-water mark; ``ru_maxrss`` would carry the parent's over the fork)."""
     code = (
@@ -87,6 +134,8 @@ def cli_run(csv_path: Path, out: Path) -> dict:
         capture_output=True,
         text=True,
         check=True,
+        env=env,
+        cwd=out.parent,
     )
     wall = time.perf_counter() - t0
     rc, inside, rss_kb = res.stdout.strip().splitlines()[-1].split()
@@ -99,6 +148,7 @@ def cli_run(csv_path: Path, out: Path) -> dict:
 
 
 def main():
+    baseline = Path(sys.argv[sys.argv.index("--baseline") + 1]).resolve() if "--baseline" in sys.argv else None
     t0 = time.perf_counter()
     hour = periodic(np.random.default_rng(0), "screwdriver", rate=100.0, duration=3600.0)
     t_generate = time.perf_counter() - t0
@@ -135,6 +185,15 @@ def main():
             "row_loop_seconds": o_med,
         }
         out["cli_extract_1h_csv_to_json"] = [cli_run(path, Path(tmp) / f"g{i}.json") for i in range(2)]
+        if baseline is not None:
+            base_cli = [cli_run(path, Path(tmp) / f"b{i}.json", baseline_env(baseline)) for i in range(2)]
+            same = (Path(tmp) / "g0.json").read_bytes() == (Path(tmp) / "b0.json").read_bytes()
+            out["baseline"] = {
+                "tree": str(baseline),
+                "extract_1h_100Hz_22_sensors": baseline_extract(baseline, raw, times, Path(tmp)),
+                "cli_extract_1h_csv_to_json": base_cli,
+                "cli_gist_json_identical": same,
+            }
     ten = periodic(np.random.default_rng(1), "screwdriver", rate=15.0, duration=600.0)
     n10 = 600 * 15
     s_med, _, seg = median_time(lambda: segment_self_scaling(ten.raw[:n10], ten.times[:n10], CM), repeats=1)

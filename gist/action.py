@@ -246,7 +246,23 @@ class ActionGist:
         return {
             "n_frames": self.n_frames,
             "params": asdict(self.params),
-            "motions": {f: [asdict(m) for m in ms] for f, ms in self.motions.items()},
+            # written out rather than dataclasses.asdict, which deep-copies every field: an
+            # hour at 100 Hz holds over ten thousand motions
+            "motions": {
+                f: [
+                    {
+                        "finger": m.finger,
+                        "label": m.label,
+                        "start": m.start,
+                        "end": m.end,
+                        "start_time": m.start_time,
+                        "end_time": m.end_time,
+                        "delta": m.delta,
+                    }
+                    for m in ms
+                ]
+                for f, ms in self.motions.items()
+            },
         }
 
     @classmethod
@@ -299,17 +315,21 @@ def finger_differences(raw: np.ndarray, channels: Sequence[tuple[int, int] | Non
         channels: (v1, v2, v3, v4), each (sensor column, sign) or None.
 
     Returns:
-        ``(x, v)``: signed values and differences, both frames x 4; ``v[0] = 0``.
+        ``(x, v)``: signed values and differences, both frames x 4; ``v[0] = 0``. Both are
+        stored channel by channel (transposed views of 4 x frames arrays), so that every
+        filter along the frames runs along memory.
     """
     n = raw.shape[0]
-    x = np.zeros((n, 4))
-    for k, chan in enumerate(channels):
-        if chan is not None:
-            col, sign = chan
-            x[:, k] = sign * raw[:, col]
+    ks = [k for k, chan in enumerate(channels) if chan is not None]
+    x = np.zeros((4, n))
+    if ks:
+        cols = [channels[k][0] for k in ks]  # type: ignore[index]
+        signs = np.array([channels[k][1] for k in ks], dtype=float)  # type: ignore[index]
+        # one pass over the rows of raw (the four columns of a row are adjacent)
+        x[ks] = raw[:, cols].T * signs[:, None]
     v = np.zeros_like(x)
-    v[1:] = np.diff(x, axis=0)
-    return x, v
+    v[:, 1:] = np.diff(x, axis=1)
+    return x.T, v.T
 
 
 def label_finger(
@@ -318,6 +338,7 @@ def label_finger(
     params: GistParams,
     raw_bits: int = 8,
     influence: np.ndarray | None = None,
+    kinetic: np.ndarray | None = None,
 ) -> np.ndarray:
     """Per-frame labels 1..9 of one finger: kinetic pass, then the chosen idle pass.
 
@@ -326,17 +347,21 @@ def label_finger(
         v: their differences, frames x 4.
         params: extraction parameters.
         raw_bits: bit depth of the raw values (8 or 12), for ``threshold3_deg``.
-        influence: ``P`` of Eq. 3.2 (frames x 8) if already computed from ``v``, as
-            :func:`extract_action_gist` does for all fingers in one convolution.
+        influence: ``P`` of Eq. 3.2 (frames x 8) if already computed from ``v``.
+        kinetic: the first pass's labels (:func:`kinetic_labels` of ``v``) if already
+            computed; a copy is changed, not this array.
     """
-    if influence is None:
+    if kinetic is not None:
+        labels = kinetic.copy()
+    elif influence is None:
         labels = kinetic_labels(v, params.sigma, params.eps, params.truncate)
     else:
         labels = labels_from_influence(influence)
     idle_cols = [k - 1 for k in sorted(set(params.idle_channels))]
-    xi = x[:, idle_cols]
+    xi = x.T[idle_cols].T  # channel by channel in memory, as finger_differences gives x
     if params.still_smooth > 0:
-        xi = gaussian_filter1d(xi, params.still_smooth, axis=0, mode="nearest", truncate=3.0)
+        smooth = np.empty(xi.shape[::-1]).T  # the output laid out as its input
+        xi = gaussian_filter1d(xi, params.still_smooth, axis=0, mode="nearest", truncate=3.0, output=smooth)
     still = still_frames(xi, params.zero_tolerance, params.still_window)
     if params.idle_method == 1:
         mask = idle_mask_sliding_window(still, params.window, params.threshold1, params.sigma, params.trim_idle)
@@ -350,22 +375,10 @@ def label_finger(
 def motions_from_labels(finger: str, labels: np.ndarray, x: np.ndarray, times: np.ndarray) -> tuple[MetaMotion, ...]:
     """Turn a label array into meta motions with times and channel changes."""
     starts, ends = _runs(labels)
-    out = []
-    for s, e in zip(starts.tolist(), ends.tolist()):
-        before = x[s - 1] if s > 0 else x[0]
-        d = x[e] - before
-        out.append(
-            MetaMotion(
-                finger,
-                int(labels[s]),
-                s,
-                e,
-                float(times[s]),
-                float(times[e]),
-                (float(d[0]), float(d[1]), float(d[2]), float(d[3])),
-            )
-        )
-    return tuple(out)
+    # every number gathered by array operations first; the loop only builds the records
+    deltas = (x[ends] - x[np.maximum(starts - 1, 0)]).tolist()
+    rows = zip(labels[starts].tolist(), starts.tolist(), ends.tolist(), times[starts].tolist(), times[ends].tolist())
+    return tuple(MetaMotion(finger, lab, s, e, ts, te, tuple(d)) for (lab, s, e, ts, te), d in zip(rows, deltas))
 
 
 def extract_action_gist(
@@ -398,7 +411,8 @@ def extract_action_gist(
         raise ValueError(
             f"raw must be frames x sensors and times one per frame; got raw {raw.shape}, times {times.shape}"
         )
-    if not np.all(np.isfinite(raw)):
+    # a sum is one pass without a temporary; only a non-finite sum needs the search
+    if not np.isfinite(raw.sum()) and not np.all(np.isfinite(raw)):
         bad = np.argwhere(~np.isfinite(raw))[0]
         raise ValueError(f"raw[{bad[0]}, {bad[1]}] is not finite: {raw[bad[0], bad[1]]!r}")
     for finger, chans in channels.items():
@@ -414,8 +428,8 @@ def extract_action_gist(
     motions = {}
     for finger, chans in channels.items():
         x, v = finger_differences(raw, chans)
-        influence = mrf_influence(single_similarity(v, params.eps), params.sigma, params.truncate)
-        labels = label_finger(x, v, params, raw_bits, influence)
-        del influence
+        labels = label_finger(
+            x, v, params, raw_bits, kinetic=kinetic_labels(v, params.sigma, params.eps, params.truncate)
+        )
         motions[finger] = motions_from_labels(finger, labels, x, times)
     return ActionGist(motions, raw.shape[0], params)

@@ -119,6 +119,14 @@ def still_frames(x: np.ndarray, tolerance: float, window: int = 1) -> np.ndarray
         return np.concatenate(([True], np.all(v <= tolerance, axis=1)))
     # running max and min over the trailing window i - window .. i (O(n) whatever the
     # window); "nearest" padding repeats frame 0, so frame 0 compares with itself only
-    hi = maximum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2)
-    lo = minimum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2)
-    return np.all(hi - lo <= tolerance, axis=1)
+    # outputs laid out as the input (channel by channel when x is a transposed view), so
+    # that the filters write along memory
+    hi = maximum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2, output=_like(x))
+    lo = minimum_filter1d(x, window + 1, axis=0, mode="nearest", origin=window // 2, output=_like(x))
+    hi -= lo
+    return np.all(hi <= tolerance, axis=1)
+
+
+def _like(x: np.ndarray) -> np.ndarray:
+    """An empty float array of ``x``'s shape, channel-major when ``x`` is."""
+    return np.empty(x.shape[::-1]).T if x.ndim == 2 and x.flags.f_contiguous else np.empty(x.shape)

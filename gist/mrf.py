@@ -7,6 +7,8 @@ sigma counts frames (:mod:`gist.units` turns seconds into frames).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
@@ -28,6 +30,17 @@ _CONDITION_TABLE = np.array(
 )
 """``C^j`` for each (open/close, v3, v4) sign triple, indexed ``9 (c+1) + 3 (s3+1) + (s4+1)``."""
 
+_CONDITION_TABLE_T = np.ascontiguousarray(_CONDITION_TABLE.T, dtype=np.float32)
+"""The table labels x patterns, float32 (:func:`_kinetic_labels_fft`)."""
+
+
+def _sign_pattern(v: np.ndarray) -> np.ndarray:
+    """Row of :data:`_CONDITION_TABLE` for each frame: the (open/close, v3, v4) signs."""
+    close = np.sign(np.where(v[:, 1] != 0, v[:, 1], v[:, 0])).astype(np.int8)
+    s3 = np.sign(v[:, 2]).astype(np.int8)
+    s4 = np.sign(v[:, 3]).astype(np.int8)
+    return (close + 1) * 9 + (s3 + 1) * 3 + (s4 + 1)
+
 
 def condition_matrix(v: np.ndarray) -> np.ndarray:
     """The conditions ``C^j`` of the eight kinetic meta motions (Fig. 3.4), frames x 8.
@@ -37,11 +50,8 @@ def condition_matrix(v: np.ndarray) -> np.ndarray:
     and ``v4 >= 0`` (1, 2, 5, 6) or ``<= 0`` (3, 4, 7, 8); zero satisfies both, so a frame
     may match several labels.
     """
-    close = np.sign(np.where(v[:, 1] != 0, v[:, 1], v[:, 0])).astype(np.int8)
-    s3 = np.sign(v[:, 2]).astype(np.int8)
-    s4 = np.sign(v[:, 3]).astype(np.int8)
     # 27 sign patterns, each one row of the table: a lookup instead of 8 comparisons a frame
-    return _CONDITION_TABLE[(close + 1) * 9 + (s3 + 1) * 3 + (s4 + 1)]
+    return _CONDITION_TABLE[_sign_pattern(v)]
 
 
 def single_similarity(v: np.ndarray, eps: float = 0.05) -> np.ndarray:
@@ -110,9 +120,12 @@ def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     """Eq. 3.2 by FFT convolution, in float32 (``scipy.fft``), frames x labels float32.
 
     float32 halves the cost, and the labels need only the order of the influences: their
-    relative error, about 1e-7 of the largest value, is far below the differences that
-    decide a label; :func:`labels_from_influence` counts float32 influences within a
-    relative 1e-5 as tied. The FFT leaves rounding residue where the direct sum is exactly 0;
+    error, about 1e-7 of the largest value *of the recording*, is far below the differences
+    that decide a label wherever a motion is near; in the kernel's far tails (influence
+    below about 1e-4 of the largest) the order may differ from the exact sum, on frames the
+    idle pass then labels from the glove's stillness alone
+    (``tests/gist/test_action.py::test_fft_labels_match_the_direct_sum_of_eq_3_2``);
+    :func:`labels_from_influence` counts float32 influences within a relative 1e-5 as tied. The FFT leaves rounding residue where the direct sum is exactly 0;
     values below 1e-6 of the largest are therefore set to 0, so that "no evidence" (all
     zero) stays exact.
     """
@@ -153,5 +166,54 @@ def labels_from_influence(p: np.ndarray) -> np.ndarray:
 def kinetic_labels(v: np.ndarray, sigma: float, eps: float = 0.05, truncate: float = 8.0) -> np.ndarray:
     """First pass: ``argmax_j P[i, j]`` over the kinetic labels 1..8 (int array); see
     :func:`labels_from_influence` for ties and frames without evidence.
+
+    For a wide kernel on a long recording (the FFT path of :func:`mrf_influence`) the same
+    labels come from :func:`_kinetic_labels_fft`, which keeps every array labels x frames.
     """
+    radius = max(1, int(np.ceil(truncate * sigma)))
+    if radius > _FFT_RADIUS and v.shape[0] > 4 * radius:
+        return _kinetic_labels_fft(v, gaussian_kernel(sigma, truncate), eps)
     return labels_from_influence(mrf_influence(single_similarity(v, eps), sigma, truncate))
+
+
+def _kinetic_labels_fft(v: np.ndarray, kernel: np.ndarray, eps: float) -> np.ndarray:
+    """:func:`labels_from_influence` of :func:`_influence_fft`, computed labels x frames.
+
+    The same float32 numbers as the frames x labels path, so the same labels (a test checks
+    it): Eq. 3.1's intensity is written straight into the transposed, contiguous float32
+    layout the transform runs along (a table lookup of the frame's sign pattern times its
+    amplitude), the kernel's spectrum is computed once per recording, and the argmax is
+    eight passes over contiguous rows instead of a reduction across them.
+    """
+    from scipy import fft
+
+    n, r = v.shape[0], (kernel.size - 1) // 2
+    size = fft.next_fast_len(n + kernel.size - 1, real=True)
+    amplitude = (np.abs(v).sum(axis=1) + eps).astype(np.float32)
+    intensity = _CONDITION_TABLE_T[:, _sign_pattern(v)] * amplitude  # labels x frames, float32
+    spectrum = fft.rfft(intensity, size, axis=-1)
+    del intensity
+    spectrum *= _kernel_spectrum_of(kernel, size)
+    p = fft.irfft(spectrum, size, axis=-1)[:, r : r + n]
+    del spectrum
+    top = max(float(p.max(initial=0.0)), -float(p.min(initial=0.0)))
+    p[p < 1e-6 * top] = 0.0
+    best = p.max(axis=0)
+    tied = best * np.float32(1.0 - 1e-5)
+    labels = np.full(n, IDLE, dtype=np.int8)
+    for j in range(p.shape[0] - 1, -1, -1):  # the first tied label wins, as in argmax
+        labels[p[j] >= tied] = j + 1
+    labels[best <= 0.0] = IDLE
+    return labels
+
+
+def _kernel_spectrum_of(kernel: np.ndarray, size: int) -> np.ndarray:
+    """``rfft`` of the float32 kernel at ``size`` points, computed once for all fingers."""
+    return _spectrum_cache(kernel.tobytes(), size)
+
+
+@lru_cache(maxsize=8)
+def _spectrum_cache(kernel_bytes: bytes, size: int) -> np.ndarray:
+    from scipy import fft
+
+    return fft.rfft(np.frombuffer(kernel_bytes, dtype=float).astype(np.float32), size)

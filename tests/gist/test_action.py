@@ -10,6 +10,7 @@ from gist.action import (
     GistParams,
     condition_matrix,
     extract_action_gist,
+    finger_differences,
     gaussian_kernel,
     idle_mask_neighbourhood,
     idle_mask_sliding_window,
@@ -163,3 +164,53 @@ def test_truth_for_absorbs_pauses_shorter_than_an_idle_motion():
     t = d.truth_for(15)["FF"]
     assert t[20:22].tolist() == [5, 5] and t[22:24].tolist() == [7, 7]
     assert t[:10].tolist() == [5] * 10 and (t[40:] == 9).all()
+
+
+def test_fft_labels_match_the_direct_sum_of_eq_3_2():
+    # at 100 Hz and sigma 0.2 s (20 frames, a radius of 80 > 48) the labels come from the
+    # float32 FFT path; they must be those of the exact float64 banded sum of Eq. 3.2
+    # wherever the evidence stands clear of float32's rounding (1e-3 of the largest
+    # influence: only the kernel's far tails are below), and the gists must be the same
+    from gist import mrf
+    from gist.units import GistSettings, resolve
+
+    for seed in (3, 4):
+        d = generate("screw_cap", seed, rate=100.0)[0]
+        for f in ("TH", "FF", "MF"):
+            _, v = finger_differences(d.raw.astype(float), CM[f])
+            assert v.shape[0] > 4 * 80
+            fast = mrf.kinetic_labels(v, 20.0, 0.01, 4.0)
+            p = _banded(mrf.single_similarity(v, 0.01), 20.0, 4.0)
+            clear = p.max(axis=1) > 1e-3 * p.max()
+            assert clear.mean() > 0.5 and np.array_equal(fast[clear], mrf.labels_from_influence(p)[clear]), f
+        params, _ = resolve(GistSettings(), d.times, d.raw, CM)
+        assert params.sigma * params.truncate > 48
+        fft_gist = extract_action_gist(d.raw, d.times, CM, params)
+        saved, mrf._FFT_RADIUS = mrf._FFT_RADIUS, 10**9
+        try:
+            assert extract_action_gist(d.raw, d.times, CM, params) == fft_gist
+        finally:
+            mrf._FFT_RADIUS = saved
+
+
+def _banded(intensity, sigma, truncate):
+    """Eq. 3.2 by the exact banded product (the FFT path switched off)."""
+    from gist import mrf
+
+    saved = mrf._FFT_RADIUS
+    mrf._FFT_RADIUS = 10**9
+    try:
+        return mrf.mrf_influence(intensity, sigma, truncate)
+    finally:
+        mrf._FFT_RADIUS = saved
+
+
+def test_gist_dict_holds_every_field_of_a_meta_motion():
+    # to_dict writes the fields out (asdict deep-copies, too slow for an hour of motions)
+    import dataclasses
+
+    d = generate("screw_cap", 1)[0]
+    g = extract_action_gist(d.raw, d.times, CM)
+    for f, ms in g.to_dict()["motions"].items():
+        assert ms == [dataclasses.asdict(m) for m in g.motions[f]]
+    assert ActionGist.from_json(g.to_json()) == g
