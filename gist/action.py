@@ -320,11 +320,12 @@ def finger_differences(raw: np.ndarray, channels: Sequence[tuple[int, int] | Non
         filter along the frames runs along memory.
     """
     n = raw.shape[0]
-    ks = [k for k, chan in enumerate(channels) if chan is not None]
+    present = [(k, chan) for k, chan in enumerate(channels) if chan is not None]
     x = np.zeros((4, n))
-    if ks:
-        cols = [channels[k][0] for k in ks]  # type: ignore[index]
-        signs = np.array([channels[k][1] for k in ks], dtype=float)  # type: ignore[index]
+    if present:
+        ks = [k for k, _ in present]
+        cols = [chan[0] for _, chan in present]
+        signs = np.array([float(chan[1]) for _, chan in present])
         # one pass over the rows of raw (the four columns of a row are adjacent)
         x[ks] = raw[:, cols].T * signs[:, None]
     v = np.zeros_like(x)

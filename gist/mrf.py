@@ -125,9 +125,9 @@ def _influence_fft(intensity: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     below about 1e-4 of the largest) the order may differ from the exact sum, on frames the
     idle pass then labels from the glove's stillness alone
     (``tests/gist/test_action.py::test_fft_labels_match_the_direct_sum_of_eq_3_2``);
-    :func:`labels_from_influence` counts float32 influences within a relative 1e-5 as tied. The FFT leaves rounding residue where the direct sum is exactly 0;
-    values below 1e-6 of the largest are therefore set to 0, so that "no evidence" (all
-    zero) stays exact.
+    :func:`labels_from_influence` counts float32 influences within a relative 1e-5 as tied.
+    The FFT leaves rounding residue where the direct sum is exactly 0; values below 1e-6 of
+    the largest are therefore set to 0, so that "no evidence" (all zero) stays exact.
     """
     from scipy import fft
 

@@ -24,14 +24,18 @@ in [0, 1] whatever the segment lengths (the reading of Theorem 1 used for segmen
 
 
 class _Motion(Protocol):
-    finger: str
-    label: int
+    # read-only members: a frozen MetaMotion has them
+    @property
+    def finger(self) -> str: ...
+
+    @property
+    def label(self) -> int: ...
 
 
 def _pairs(gist: Iterable[_Motion | tuple[str, int]], include_idle: bool) -> list[tuple[int, int]]:
     out = []
     for m in gist:
-        finger, label = (m.finger, m.label) if hasattr(m, "finger") else m  # type: ignore[misc]
+        finger, label = m if isinstance(m, tuple) else (m.finger, m.label)
         if not include_idle and label == IDLE:
             continue
         if finger not in FINGERS or not 1 <= label <= 9:

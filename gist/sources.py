@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
+from numpy.typing import ArrayLike
 from scipy.ndimage import gaussian_filter1d
 
 # ---------------------------------------------------------------------------------------------
@@ -129,7 +130,7 @@ def rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return _qmul(_qmul(q, vq), _conj(q))[..., 1:]
 
 
-def twist_rotation(quaternions: np.ndarray, axis: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
+def twist_rotation(quaternions: np.ndarray, axis: ArrayLike = (0.0, 0.0, 1.0)) -> np.ndarray:
     """Accumulated rotation of a body about its own ``axis`` (body frame), rad, from 0.
 
     Each step's relative rotation ``q_{i-1}^-1 q_i`` is split into a twist about the axis and a
@@ -149,7 +150,7 @@ def twist_rotation(quaternions: np.ndarray, axis: np.ndarray = (0.0, 0.0, 1.0)) 
     return np.concatenate(([0.0], np.cumsum(twist)))
 
 
-def tilt(quaternions: np.ndarray, axis: np.ndarray = (0.0, 0.0, 1.0)) -> np.ndarray:
+def tilt(quaternions: np.ndarray, axis: ArrayLike = (0.0, 0.0, 1.0)) -> np.ndarray:
     """Angle between the body's ``axis`` now and at the first sample, rad, (N,)."""
     world = rotate(np.asarray(quaternions, dtype=float), np.asarray(axis, dtype=float))
     world /= np.linalg.norm(world, axis=1, keepdims=True)

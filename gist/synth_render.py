@@ -222,7 +222,7 @@ gap (MF with the sign flipped), RF and LF read the gap to their thumb-side neigh
 
 def _sensed_abduction(joints: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """Noise-free v3 reading of every finger (degrees, frames), from the strokes' joints."""
-    return {f: sum(sign * joints[g][:, 2] for g, sign in gaps) for f, gaps in _ABDUCTION_GAPS.items()}
+    return {f: np.sum([sign * joints[g][:, 2] for g, sign in gaps], axis=0) for f, gaps in _ABDUCTION_GAPS.items()}
 
 
 def _sensed_label(label: int, sensed_v3: np.ndarray, min_change_deg: float) -> int:
@@ -320,10 +320,10 @@ def render(
     for f in FINGERS:
         # tremor: 8-12 Hz, amplitude varying slowly, independent phase per joint
         freq = rng.uniform(*model.tremor_hz)
-        amp = model.tremor_deg * rng.lognormal(0.0, 0.5)
+        tremor_amp = model.tremor_deg * rng.lognormal(0.0, 0.5)
         envelope = 1.0 + 0.5 * np.sin(2 * np.pi * rng.uniform(0.05, 0.3) * t + rng.uniform(0, 6.3))
         phases = rng.uniform(0, 2 * np.pi, 4)
-        joints[f] += amp * envelope[:, None] * np.sin(2 * np.pi * freq * t[:, None] + phases)
+        joints[f] += tremor_amp * envelope[:, None] * np.sin(2 * np.pi * freq * t[:, None] + phases)
         # twitches: short out-and-back bumps on a few joints. Each bump is evaluated only
         # within 8 of its standard deviations (beyond, it is below 1e-13 of its peak), so an
         # hour-long recording costs O(twitches), not O(twitches x frames).
@@ -358,8 +358,8 @@ def render(
     offset = rng.uniform(0.35, 0.65, 22) * raw_max
     counts = offset + gain * angle + rng.normal(0, model.noise_counts * scale_bits, (n, 22))
     flex_cols = {"TH": (1, 2), "FF": (5, 6), "MF": (8, 9), "RF": (12, 13), "LF": (16, 17)}
-    for f, spans in onsets.items():
-        for on, off in spans:
+    for f, touches in onsets.items():
+        for on, off in touches:
             col = flex_cols[f][int(rng.integers(2))]
             counts[on : off + 1, col] += rng.uniform(*model.touch_jump_counts) * scale_bits
     raw = np.clip(np.round(counts), 1, raw_max)
