@@ -90,7 +90,7 @@ for _ in range(3):
     t0 = time.perf_counter()
     g = extract_action_gist(raw, times, cm, params)
     ts.append(time.perf_counter() - t0)
-print(json.dumps({"median_seconds": sorted(ts)[1], "gist_json_length": len(g.to_json())}))
+print(json.dumps({"median_seconds": sorted(ts)[1], "best_seconds": min(ts), "gist_json_length": len(g.to_json())}))
 """
 
 
@@ -116,6 +116,7 @@ def baseline_extract(root: Path, raw: np.ndarray, times: np.ndarray, tmp: Path) 
     )
     out = json.loads(res.stdout.strip().splitlines()[-1])
     out["frames_per_second_median"] = raw.shape[0] / out["median_seconds"]
+    out["frames_per_second_best"] = raw.shape[0] / out["best_seconds"]
     return out
 
 

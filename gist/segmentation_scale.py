@@ -14,7 +14,10 @@ each one starts. Here:
    :data:`QUIET_DEG_S`), one chain of them about ``T`` apart, the longest rests preferred
    (:func:`starts_after_rests`, :func:`cycle_starts`): a cycle starts where the hand gets
    going after the rest between two cycles, which is longer than the pauses between the
-   phases of one cycle; every threshold is in seconds or degrees, so the same at any rate;
+   phases of one cycle; every threshold is in seconds or degrees, so the same at any rate.
+   When cycles vary in speed the first clear peak may be a fraction of the cycle, so the
+   chain is also searched at every other clear peak (:func:`period_candidates`) and the
+   chain of most value wins;
 3. the gist is extracted at several scales (sigma in seconds), and the Algorithm 1 candidate
    of any scale whose cuts lie nearest those starts is the cycle's pattern (the meta motion
    that begins it), reported with the gist it came from.
@@ -67,18 +70,14 @@ class NoRepetition(ValueError):
     """The recording shows no periodic structure (the message says why, in one line)."""
 
 
-def estimate_period(
-    raw: np.ndarray, times: np.ndarray, columns: Sequence[int], min_period_s: float = 0.6
-) -> tuple[float, float]:
-    """The period of a periodic manipulation, s, and the autocorrelation at that lag (0..1).
-
-    The finger channels are smoothed (Gaussian, 0.1 s), standardised, and their
-    autocorrelations summed (FFT, unbiased by the overlap length); the period is the lag of
-    the highest local maximum between ``min_period_s`` and half the recording.
+def _autocorrelation_peaks(
+    raw: np.ndarray, times: np.ndarray, columns: Sequence[int], min_period_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lags (s) and heights of the local maxima of the summed autocorrelation of the
+    smoothed, standardised finger channels, between ``min_period_s`` and half the recording.
 
     Raises:
-        NoRepetition: the recording is shorter than two minimal periods, or no lag in range
-            has a local maximum.
+        NoRepetition: the recording is too short, nothing changes, or there is no maximum.
     """
     rate = frame_rate(times)
     n = raw.shape[0]
@@ -99,10 +98,37 @@ def estimate_period(
     peaks = np.flatnonzero((seg[1:-1] > seg[:-2]) & (seg[1:-1] >= seg[2:])) + 1
     if peaks.size == 0:
         raise NoRepetition("the glove signal has no repeating pattern (no autocorrelation peak)")
-    best = peaks[np.argmax(seg[peaks])]
-    # the first peak near the best one's height: a multiple of the period scores as high
-    first = next(p for p in peaks if seg[p] >= 0.7 * seg[best])
-    return float((lo + first) / rate), float(seg[first])
+    return (lo + peaks) / rate, seg[peaks]
+
+
+def estimate_period(
+    raw: np.ndarray, times: np.ndarray, columns: Sequence[int], min_period_s: float = 0.6
+) -> tuple[float, float]:
+    """The period of a periodic manipulation, s, and the autocorrelation at that lag (0..1).
+
+    The finger channels are smoothed (Gaussian, 0.1 s), standardised, and their
+    autocorrelations summed (FFT, unbiased by the overlap length); the period is the first
+    local maximum between ``min_period_s`` and half the recording that reaches 0.7 of the
+    highest (a multiple of the period scores as high as the period).
+
+    Raises:
+        NoRepetition: the recording is shorter than two minimal periods, or no lag in range
+            has a local maximum.
+    """
+    lags, heights = _autocorrelation_peaks(raw, times, columns, min_period_s)
+    first = int(np.flatnonzero(heights >= 0.7 * heights.max())[0])
+    return float(lags[first]), float(heights[first])
+
+
+def period_candidates(
+    raw: np.ndarray, times: np.ndarray, columns: Sequence[int], min_period_s: float = 0.6
+) -> list[float]:
+    """Every lag, s, whose autocorrelation peak reaches half the highest: the periods
+    :func:`segment_self_scaling` tries when cycles vary in speed and the first clear peak
+    may be a fraction of the cycle.
+    """
+    lags, heights = _autocorrelation_peaks(raw, times, columns, min_period_s)
+    return [float(t) for t in lags[heights >= 0.5 * heights.max()]]
 
 
 @dataclass(frozen=True)
@@ -187,13 +213,20 @@ def starts_after_rests(speed: np.ndarray, rate: float, period: float) -> list[in
     Returns:
         Start frames, increasing (empty when no rest ends).
     """
+    return _rest_chain(speed, rate, period)[0]
+
+
+def _rest_chain(speed: np.ndarray, rate: float, period: float) -> tuple[list[int], float]:
+    """:func:`starts_after_rests`, and the chain's value (its summed worth minus its
+    penalties, s): how much of the recording's rest repeats at this period.
+    """
     quiet = speed < QUIET_DEG_S
     for a, b in zip(*_true_runs(~quiet)):
         if b - a < BLIP_S * rate and a > 0 and b < quiet.size:
             quiet[a:b] = True
     rests = [(a, b) for a, b in zip(*_true_runs(quiet)) if b < quiet.size and b - a >= MIN_REST_S * rate]
     if not rests:
-        return []
+        return [], 0.0
     cand = np.array([b for _, b in rests])
     worth = np.array([min((b - a) / rate, period) for a, b in rests])
     total, prev = worth.copy(), np.full(cand.size, -1)
@@ -207,6 +240,7 @@ def starts_after_rests(speed: np.ndarray, rate: float, period: float) -> list[in
             if value[k] > total[i]:
                 total[i], prev[i] = value[k], ok[k]
     chain, i = [], int(np.argmax(total))
+    value = float(total[i])
     while i >= 0:
         chain.append(i)
         i = int(prev[i])
@@ -222,10 +256,10 @@ def starts_after_rests(speed: np.ndarray, rate: float, period: float) -> list[in
         base = float(np.median(speed[a:b]))
         slow = np.flatnonzero(speed[a:b] <= base + ONSET_FRACTION * (QUIET_DEG_S - base))
         out.append(int(a + slow[-1] + 1) if slow.size else int(b))
-    return out
+    return out, value
 
 
-def cycle_starts(speed: np.ndarray, rate: float, period: float, rounds: int = 2) -> tuple[list[int], float]:
+def cycle_starts(speed: np.ndarray, rate: float, period: float, rounds: int = 2) -> tuple[list[int], float, float]:
     """:func:`starts_after_rests`, with the period made consistent with the chain found.
 
     The autocorrelation's period may be a fraction or a multiple of the cycle when the
@@ -233,9 +267,10 @@ def cycle_starts(speed: np.ndarray, rate: float, period: float, rounds: int = 2)
     chain is searched again with that step as the period (at most ``rounds`` times).
 
     Returns:
-        ``(starts, period)``: start frames and the period used, s.
+        ``(starts, period, value)``: start frames, the period used (s), and the chain's
+        value (s; larger: more and longer rests, steadier steps).
     """
-    starts = starts_after_rests(speed, rate, period)
+    starts, value = _rest_chain(speed, rate, period)
     for _ in range(rounds):
         if len(starts) < 3:
             break
@@ -243,8 +278,8 @@ def cycle_starts(speed: np.ndarray, rate: float, period: float, rounds: int = 2)
         if abs(step / period - 1.0) <= 0.15:
             break
         period = step
-        starts = starts_after_rests(speed, rate, period)
-    return starts, period
+        starts, value = _rest_chain(speed, rate, period)
+    return starts, period, value
 
 
 def _disagreement(cuts: np.ndarray, starts: np.ndarray, window: float) -> float:
@@ -276,7 +311,14 @@ def segment_self_scaling(
     period, strength = estimate_period(raw, times, cols)
     rate = frame_rate(times)
     cpd = settings.counts_per_degree or (256.0 / 90.0) * 2 ** (raw_bits - 8)
-    starts, period = cycle_starts(hand_speed(raw, cols, rate, cpd), rate, period)
+    speed = hand_speed(raw, cols, rate, cpd)
+    starts, period, value = cycle_starts(speed, rate, period)
+    # cycles of varying speed blur the autocorrelation, and its first clear peak may be a
+    # fraction of the cycle: every clear peak is tried, and the chain of most value wins
+    for other in period_candidates(raw, times, cols):
+        more = cycle_starts(speed, rate, other)
+        if len(more[0]) >= 2 and round(more[2], 2) > round(value, 2):
+            starts, period, value = more
     if len(starts) < 2:
         raise NoRepetition(f"fewer than two rests about a period ({period:.2f} s) apart: no cycles to cut")
     start_arr = np.asarray(starts, dtype=float)
