@@ -10,7 +10,7 @@ frame rate and its measured noise level, and reports what it chose.
 
 The defaults were chosen on one generator only (the project's own, :mod:`gist.synth`) and
 checked on two others written from other descriptions of glove behaviour
-(:mod:`gist.synth_glove_tremor`, :mod:`gist.synth_glove_crosstalk`); see
+(:mod:`gist.synth_glove_tremor`, :mod:`gist.synth_glove_contact`); see
 ``benchmarks/gist_accuracy.py`` and ``docs/gist_accuracy.md``.
 """
 
