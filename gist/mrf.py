@@ -190,8 +190,12 @@ def _kinetic_labels_fft(v: np.ndarray, kernel: np.ndarray, eps: float) -> np.nda
     n, r = v.shape[0], (kernel.size - 1) // 2
     size = fft.next_fast_len(n + kernel.size - 1, real=True)
     amplitude = (np.abs(v).sum(axis=1) + eps).astype(np.float32)
-    intensity = _CONDITION_TABLE_T[:, _sign_pattern(v)] * amplitude  # labels x frames, float32
-    spectrum = fft.rfft(intensity, size, axis=-1)
+    # labels x frames, float32, written into the zero-padded buffer the transform reads
+    intensity = np.zeros((_CONDITION_TABLE_T.shape[0], size), dtype=np.float32)
+    # mode "clip": the indices are 0..26 by construction, and "raise" would buffer the output
+    np.take(_CONDITION_TABLE_T, _sign_pattern(v), axis=1, out=intensity[:, :n], mode="clip")
+    intensity[:, :n] *= amplitude
+    spectrum = fft.rfft(intensity, axis=-1)
     del intensity
     spectrum *= _kernel_spectrum_of(kernel, size)
     p = fft.irfft(spectrum, size, axis=-1)[:, r : r + n]
