@@ -102,22 +102,35 @@ def baseline_env(root: Path) -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": str(root)}
 
 
-def baseline_extract(root: Path, raw: np.ndarray, times: np.ndarray, tmp: Path) -> dict:
-    """The extraction of the tree at ``root`` on the same data (a child process)."""
-    np.save(tmp / "raw.npy", raw)
-    np.save(tmp / "times.npy", times)
+def child_extract(env: dict[str, str], raw: np.ndarray, times: np.ndarray, tmp: Path) -> dict:
+    """The extraction of the tree ``env`` imports, on the same data (a child process)."""
+    if not (tmp / "raw.npy").exists():
+        np.save(tmp / "raw.npy", raw)
+        np.save(tmp / "times.npy", times)
     res = subprocess.run(
         [sys.executable, "-c", BASELINE_EXTRACT, str(tmp / "raw.npy"), str(tmp / "times.npy")],
         capture_output=True,
         text=True,
         check=True,
-        env=baseline_env(root),
+        env=env,
         cwd=tmp,
     )
     out = json.loads(res.stdout.strip().splitlines()[-1])
     out["frames_per_second_median"] = raw.shape[0] / out["median_seconds"]
     out["frames_per_second_best"] = raw.shape[0] / out["best_seconds"]
     return out
+
+
+def alternate_extract(root: Path, raw: np.ndarray, times: np.ndarray, tmp: Path, rounds: int = 3) -> dict:
+    """The base tree's and this tree's extraction in alternating child processes, so that a
+    changing load on a shared machine falls on both alike; best of all their runs."""
+    here = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    runs: dict[str, list[float]] = {"baseline": [], "this_tree": []}
+    for _ in range(rounds):
+        runs["baseline"].append(child_extract(baseline_env(root), raw, times, tmp)["best_seconds"])
+        runs["this_tree"].append(child_extract(here, raw, times, tmp)["best_seconds"])
+    best = {k: min(v) for k, v in runs.items()}
+    return {"best_seconds_of_3_each": runs, "best_seconds": best, "speedup": best["baseline"] / best["this_tree"]}
 
 
 def cli_run(csv_path: Path, out: Path, env: dict[str, str] | None = None) -> dict:
@@ -191,7 +204,8 @@ def main():
             same = (Path(tmp) / "g0.json").read_bytes() == (Path(tmp) / "b0.json").read_bytes()
             out["baseline"] = {
                 "tree": str(baseline),
-                "extract_1h_100Hz_22_sensors": baseline_extract(baseline, raw, times, Path(tmp)),
+                "extract_1h_100Hz_22_sensors": child_extract(baseline_env(baseline), raw, times, Path(tmp)),
+                "extract_alternating": alternate_extract(baseline, raw, times, Path(tmp)),
                 "cli_extract_1h_csv_to_json": base_cli,
                 "cli_gist_json_identical": same,
             }
