@@ -142,7 +142,9 @@ class ScaledSegmentation:
         periodicity: autocorrelation at the period (0..1).
         sigma_s: the winning scale, s.
         finger, label: the winning pattern (Algorithm 1 candidate).
-        regularity: its cost (0 = every interval one period and the expected count).
+        regularity: how far the pattern's cuts are from the cycle starts: the share of starts
+            without a cut within a quarter period plus the share of cuts without a start
+            (0 = each cycle begins with that motion).
         gist: the action gist at the winning scale.
         report: the settings the gist was extracted with (``gist.units.resolve``).
     """
