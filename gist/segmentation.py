@@ -184,7 +184,7 @@ class SegmentationScore:
 
 
 def evaluate_segmentation(
-    found_s: Sequence[float], true_s: Sequence[float], tolerance_s: float | None = None
+    found_s: Sequence[float] | np.ndarray, true_s: Sequence[float] | np.ndarray, tolerance_s: float | None = None
 ) -> SegmentationScore:
     """Compare found cycle starts with true ones (Tab. 5.1, Fig. 5.7).
 
