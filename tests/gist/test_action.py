@@ -6,11 +6,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gist.action import (
-    REVERSE_PAIRS,
     ActionGist,
     GistParams,
     condition_matrix,
     extract_action_gist,
+    finger_differences,
     gaussian_kernel,
     idle_mask_neighbourhood,
     idle_mask_sliding_window,
@@ -111,21 +111,26 @@ def _dominant(gist, finger):
     return int(np.bincount(lab, minlength=10).argmax())
 
 
-def test_reverse_movement_gives_reverse_pairs():
-    rng = np.random.default_rng(7)
+# §3.4.3's reverse meta motions, written out here rather than taken from gist.action (whose
+# table the generator also uses to script the clockwise twist)
+THESIS_REVERSE = {1: 7, 7: 1, 2: 8, 8: 2, 3: 5, 5: 3, 4: 6, 6: 4}
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_reverse_movement_gives_reverse_pairs(seed):
+    # the same twist anticlockwise and clockwise: at the middle of each finger's twist stroke
+    # the two gists read the scripted label and its reverse (TH 7/1, FF 5/3, MF 2/8)
+    rng = np.random.default_rng(seed)
     acw = screw_cap_reverse(rng, clockwise=False)
     cw = screw_cap_reverse(rng, clockwise=True)
-    hits = 0
-    for d_a, d_c in [(acw, cw)]:
-        ga, gc = (extract_action_gist(d.raw, d.times, CM) for d in (d_a, d_c))
-        for f in ("TH", "FF", "MF"):
-            # the labels of matching frames of the twist stroke are reverse pairs
-            twist_a = next(s for s in d_a.strokes if s.finger == f)
-            twist_c = next(s for s in d_c.strokes if s.finger == f)
-            la = ga.frame_labels(f)[int((twist_a.start + twist_a.duration / 2) * 20)]
-            lc = gc.frame_labels(f)[int((twist_c.start + twist_c.duration / 2) * 20)]
-            hits += REVERSE_PAIRS[int(la)] == lc
-    assert hits >= 2
+    ga, gc = (extract_action_gist(d.raw, d.times, CM) for d in (acw, cw))
+    for f in ("TH", "FF", "MF"):
+        twist_a = next(s for s in acw.strokes if s.finger == f)
+        twist_c = next(s for s in cw.strokes if s.finger == f)
+        la = int(ga.frame_labels(f)[int((twist_a.start + twist_a.duration / 2) * 20)])
+        lc = int(gc.frame_labels(f)[int((twist_c.start + twist_c.duration / 2) * 20)])
+        assert (la, lc) == (twist_a.label, twist_c.label), f
+        assert THESIS_REVERSE[la] == lc, f
 
 
 def test_labels_change_slowly_with_sigma():
@@ -159,3 +164,53 @@ def test_truth_for_absorbs_pauses_shorter_than_an_idle_motion():
     t = d.truth_for(15)["FF"]
     assert t[20:22].tolist() == [5, 5] and t[22:24].tolist() == [7, 7]
     assert t[:10].tolist() == [5] * 10 and (t[40:] == 9).all()
+
+
+def test_fft_labels_match_the_direct_sum_of_eq_3_2():
+    # at 100 Hz and sigma 0.2 s (20 frames, a radius of 80 > 48) the labels come from the
+    # float32 FFT path; they must be those of the exact float64 banded sum of Eq. 3.2
+    # wherever the evidence stands clear of float32's rounding (1e-3 of the largest
+    # influence: only the kernel's far tails are below), and the gists must be the same
+    from gist import mrf
+    from gist.units import GistSettings, resolve
+
+    for seed in (3, 4):
+        d = generate("screw_cap", seed, rate=100.0)[0]
+        for f in ("TH", "FF", "MF"):
+            _, v = finger_differences(d.raw.astype(float), CM[f])
+            assert v.shape[0] > 4 * 80
+            fast = mrf.kinetic_labels(v, 20.0, 0.01, 4.0)
+            p = _banded(mrf.single_similarity(v, 0.01), 20.0, 4.0)
+            clear = p.max(axis=1) > 1e-3 * p.max()
+            assert clear.mean() > 0.5 and np.array_equal(fast[clear], mrf.labels_from_influence(p)[clear]), f
+        params, _ = resolve(GistSettings(), d.times, d.raw, CM)
+        assert params.sigma * params.truncate > 48
+        fft_gist = extract_action_gist(d.raw, d.times, CM, params)
+        saved, mrf._FFT_RADIUS = mrf._FFT_RADIUS, 10**9
+        try:
+            assert extract_action_gist(d.raw, d.times, CM, params) == fft_gist
+        finally:
+            mrf._FFT_RADIUS = saved
+
+
+def _banded(intensity, sigma, truncate):
+    """Eq. 3.2 by the exact banded product (the FFT path switched off)."""
+    from gist import mrf
+
+    saved = mrf._FFT_RADIUS
+    mrf._FFT_RADIUS = 10**9
+    try:
+        return mrf.mrf_influence(intensity, sigma, truncate)
+    finally:
+        mrf._FFT_RADIUS = saved
+
+
+def test_gist_dict_holds_every_field_of_a_meta_motion():
+    # to_dict writes the fields out (asdict deep-copies, too slow for an hour of motions)
+    import dataclasses
+
+    d = generate("screw_cap", 1)[0]
+    g = extract_action_gist(d.raw, d.times, CM)
+    for f, ms in g.to_dict()["motions"].items():
+        assert ms == [dataclasses.asdict(m) for m in g.motions[f]]
+    assert ActionGist.from_json(g.to_json()) == g
