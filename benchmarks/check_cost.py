@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from gist.state import StageChecker, StateActionGist
-from handio.cli.learn import most_popular_gist
+from handio.learning import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan, stream_trial
 from handio.learning import TASKS, setup_task

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from gist.state import check_trial, stage_bounds
-from handio.cli.learn import most_popular_gist
+from handio.learning import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan, stream_trial
 from handio.learning import TASKS, setup_task

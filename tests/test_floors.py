@@ -64,11 +64,8 @@ BACKEND_EDGES = {
 }
 """Backend -> backend imports allowed, ``(importer, imported)`` by backend package name."""
 
-KNOWN_VIOLATIONS = {
-    # Library code in the CLI: most_popular_gist moves out of handio.cli.learn (issue 33).
-    ("handio.learning.gym_env", "handio.cli.learn"),
-}
-"""``(importer, imported)`` upward imports that exist now; the lead empties this at merge."""
+KNOWN_VIOLATIONS: set[tuple[str, str]] = set()
+"""``(importer, imported)`` upward imports tolerated while they are being removed: none now."""
 
 
 def module_name(path: Path) -> str:

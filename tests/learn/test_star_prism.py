@@ -5,7 +5,7 @@ from collections import Counter
 import numpy as np
 
 from gist.state import StateActionGist
-from handio.cli.learn import most_popular_gist
+from handio.learning import most_popular_gist
 from handio.learning import TASKS, load_task, setup_task, trial_script
 
 
