@@ -20,10 +20,9 @@ import time
 import numpy as np
 
 from gist.state import StageChecker, StateActionGist
-from handio.learning import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan, stream_trial
-from handio.learning import TASKS, setup_task
+from handio.learning import TASKS, most_popular_gist, setup_task
 from handio.recording.trials import frame_samples
 from handio.registry import open_hand
 

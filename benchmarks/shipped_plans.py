@@ -19,10 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from gist.state import check_trial, stage_bounds
-from handio.learning import most_popular_gist
 from handio.config import config_path
 from handio.controller import load_trial_plan, stream_trial
-from handio.learning import TASKS, setup_task
+from handio.learning import TASKS, most_popular_gist, setup_task
 from handio.recording.trials import load_trial, save_trial, trial_object_motion, trial_samples
 from handio.registry import open_hand
 

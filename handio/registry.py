@@ -43,7 +43,6 @@ ENTRY_POINT_GROUP = "handio.backends"
 _runtime: dict[str, str] = {}
 
 
-
 class URLOptions(BaseModel):
     """Base class of a backend's URL options: one field per option, with its type and bounds.
 

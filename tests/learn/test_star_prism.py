@@ -5,8 +5,7 @@ from collections import Counter
 import numpy as np
 
 from gist.state import StateActionGist
-from handio.learning import most_popular_gist
-from handio.learning import TASKS, load_task, setup_task, trial_script
+from handio.learning import TASKS, load_task, most_popular_gist, setup_task, trial_script
 
 
 def test_star_prism_parameters_and_stages_resolve_on_the_synthetic_gist():
