@@ -73,7 +73,7 @@ class GistParams:
         window: method 1: the window ``d_sw``, in frames (20 at about 20 fps).
         idle_min_length: method 2: ``L_idle_min``, the shortest idle neighbourhood, in frames.
         threshold2: method 2: idle when the fraction of non-idle frames in some neighbourhood
-            of ``idle_min_length`` frames around a frame is at most this (THESIS_GUIDE §1.4).
+            of ``idle_min_length`` frames around a frame is at most this (§3.3.3).
         threshold3_deg: method 3: a kinetic motion whose every channel varies less than this
             (max - min over its interval, degrees) becomes idle.
         counts_per_degree: raw glove counts per degree, used to express ``threshold3_deg`` in

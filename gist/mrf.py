@@ -14,7 +14,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from gist.idle import IDLE
 
-# Quadrant of each kinetic label (Fig. 3.4, as restated in THESIS_GUIDE §1.2): the required
+# Quadrant of each kinetic label (Fig. 3.4): the required
 # sign of v3 (abduction) and v4 (MCP); a zero value satisfies both signs.
 _V3_SIGN = np.array([+1, -1, -1, +1, +1, -1, -1, +1])
 _V4_SIGN = np.array([+1, +1, -1, -1, +1, +1, -1, -1])

@@ -18,7 +18,7 @@ import numpy as np
 from gist.action import FINGERS, IDLE
 
 KernelNorm = Literal["peak", "unit"]
-"""``peak``: Gaussian of peak 1 (THESIS_GUIDE §3.1). ``unit``: unit L2 norm, so that
+"""``peak``: Gaussian of peak 1 (Eq. 5.2). ``unit``: unit L2 norm, so that
 ``||H||_F^2`` counts pairs of same-finger, same-label motions at similar positions with weight
 in [0, 1] whatever the segment lengths (the reading of Theorem 1 used for segmentation)."""
 
@@ -46,7 +46,7 @@ def _pairs(gist: Iterable[_Motion | tuple[str, int]], include_idle: bool) -> lis
 
 Position = Literal["centre", "begin"]
 """Where a motion sits on its finger's normalised axis, which Fig. 5.1 cuts into equal parts:
-``begin`` = ``index / count`` (THESIS_GUIDE §3.1), ``centre`` = ``(index + 0.5) / count``.
+``begin`` = ``index / count`` (Eq. 5.2), ``centre`` = ``(index + 0.5) / count``.
 ``centre`` is the default, a reading taken here: with ``begin`` every finger's first motion
 sits on the edge of the axis and loses half of its kernel, so the score weighs motions by
 their order, and a majority gist lost to a minority one in the tests; with ``centre`` every

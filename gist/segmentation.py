@@ -57,7 +57,7 @@ def segment_periodic(
         resolution: histogram cells.
         include_idle: let idle motions be candidates and count in H. Off by default: pauses
             between cycles vary in length and split into noise-driven pieces.
-        kernel: normalisation of the histogram Gaussian: ``peak`` (THESIS_GUIDE §3.1, the
+        kernel: normalisation of the histogram Gaussian: ``peak`` (Eq. 5.2, the
             default) or ``unit``. With unit-norm kernels ``||H||_F^2`` is the number of
             motions plus twice the summed similarity of same-finger, same-label motion pairs
             at similar positions, a literal reading of Definition 2; on the synthetic periodic

@@ -1,5 +1,5 @@
 """Synthetic CyberGlove demonstrations with per-frame ground truth: the thesis's scenarios
-(Chapters 3 and 5; THESIS_GUIDE §6 lists them) as stroke scripts.
+(Chapters 3 and 5) as stroke scripts.
 
 The model of the finger, the human and the glove, and the rendering of a script into raw counts
 with ground truth, are in :mod:`gist.synth_render` (re-exported here): the generator is written
@@ -26,7 +26,7 @@ from gist.synth_render import (  # noqa: F401  (the model, re-exported here)
 )
 
 # ---------------------------------------------------------------------------------------------
-# Scenarios of the thesis (THESIS_GUIDE §6)
+# Scenarios of the thesis (Chapters 3, 5 and 6)
 
 SCREW_CAP_COMMON = {"TH": 7, "FF": 5, "MF": 2, "RF": 1}
 """The common motions of the screw-cap trials (Fig. 3.10)."""

@@ -61,7 +61,7 @@ SENSORS_22: tuple[str, ...] = (
     "G_WristPitch",
     "G_WristYaw",
 )
-"""The CyberGlove 22-sensor wire order (PROTOCOLS.md Part 2 §A6), as in cyberglove_22.yaml."""
+"""The CyberGlove 22-sensor wire order (CyberGlove III User and Programmer Guide, App. C), as in cyberglove_22.yaml."""
 
 # Label -> direction of (v1 DIP, v2 PIP, v3 abduction, v4 MCP) in the thesis frame.
 _DIRECTIONS: dict[int, tuple[int, int, int, int]] = {

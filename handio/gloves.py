@@ -2,7 +2,7 @@
 
 A layout file (``configs/gloves/*.yaml``, or a user's own file) says three things:
 
-* ``sensors``: the sensor names in the order the glove sends them (PROTOCOLS.md Part 2 §A6;
+* ``sensors``: the sensor names in the order the glove sends them (CyberGlove III guide, App. C;
   the names are Shadow's ``G_...`` names so the serial driver and the calibration files agree);
 * ``raw_bits``: 8 for the classic 8-bit records (values 1..255), 12 for a CyberGlove III
   16-bit stream (values 1..4094);

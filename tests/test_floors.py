@@ -2,7 +2,7 @@
 
 Every module of ``gist``, ``handio`` and ``backends`` is parsed (ast, nothing imported), and
 every import in it is read, function-level and ``TYPE_CHECKING`` ones included: a lazy import
-is still a dependency. From the bottom up (``/work/shared`` background: ARCHITECTURE.md):
+is still a dependency. From the bottom up:
 
 * ``gist``: pure algorithms; imports nothing from ``handio`` or ``backends``.
 * the ``handio`` core (:data:`CORE`, flat modules and the package's ``__init__``): ``gist``

@@ -6,7 +6,7 @@ import pytest
 from handio.errors import ConfigError
 from handio.spec import HandSpec, load_hand_spec
 
-# PROTOCOLS.md Part 1 section 2, degrees.
+# Shadow's joint ranges (sr_description URDF, the hand's user guide), degrees.
 SHADOW_LIMITS_DEG = {
     "WRJ2": (-30, 10),
     "WRJ1": (-40, 28),

@@ -1,7 +1,7 @@
 """A BioTac signal model for emulators: resting values plus the response to a contact force.
 
-Magnitudes follow PROTOCOLS Part 2 B4 and C2 (resting PDC ~2600, PAC centred ~2040 with noise
-~15, electrodes ~1900-3200 each with its own baseline; a press raises PDC and lowers the
+Magnitudes follow SynTouch's BioTac SP Product Manual and real BioTac logs (resting PDC ~2600,
+PAC centred ~2040 with noise ~15, electrodes ~1900-3200 each with its own baseline; a press raises PDC and lowers the
 electrodes nearest the contact, with a PAC burst on make and break). The force-to-count gains
 are the project's choice, not measurements: ``pdc_per_newton`` counts per N, saturating at
 ``pdc_saturation`` counts above rest.

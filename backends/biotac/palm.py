@@ -1,4 +1,4 @@
-"""The Shadow palm's view of a BioTac (PROTOCOLS Part 1 section 6, Part 2 B5).
+"""The Shadow palm's view of a BioTac (Shadow's sr_robot_lib biotac.cpp and its tactile EtherCAT protocol header).
 
 Each host cycle the palm returns, per fingertip, the two newest PAC samples (``pac0``, ``pac1``,
 so PAC streams at twice the cycle rate) and up to two further values (``other0``, ``other1``)

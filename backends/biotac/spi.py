@@ -1,4 +1,4 @@
-"""BioTac SPI words and sampling frames (SynTouch's wire format, PROTOCOLS Part 2 B1-B3).
+"""BioTac SPI words and sampling frames (SynTouch's wire format, BioTac SP Product Manual).
 
 A datum is 16 bits and each byte carries its own odd-parity bit in bit 0: the high byte holds
 D11..D5 in bits 7..1, the low byte D4..D0 in bits 7..3 (bits 2..1 zero). Error words have the high

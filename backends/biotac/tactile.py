@@ -1,6 +1,6 @@
 """BioTac contact levels and the :class:`~handio.interface.TactileInterface` over any source.
 
-Contact is judged against a baseline tared at no contact (SynTouch's advice, PROTOCOLS B4): the
+Contact is judged against a baseline tared at no contact (SynTouch's advice, BioTac SP Product Manual): the
 mean of the first ``tare_samples`` fresh readings, or of those after :meth:`BiotacContact.tare`.
 A source that repeats slow values between refreshes (the Shadow palm's rotation sends PDC once
 every 11 cycles) marks which readings carry a new PDC, so that a tare averages distinct samples

@@ -1,6 +1,6 @@
 """Raw glove counts to joint angles: per-sensor piecewise-linear points (Shadow's YAML format).
 
-The file format is Shadow's ``sr_cyberglove_config`` calibration (PROTOCOLS.md §A7)::
+The file format is Shadow's ``sr_cyberglove_config`` calibration (its ``calibrations/right_cyberglove.yaml``)::
 
     cyberglove_calibration:
       - [G_ThumbRotate, [[0.2, -30.0], [0.8, 30.0]]]      # [normalised raw, degrees] points

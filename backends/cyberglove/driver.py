@@ -115,7 +115,7 @@ class CyberGlove(GloveInterface):
         if sensors not in (None, 18, 22):
             raise ConfigError(f"cyberglove: sensors={sensors!r}; a CyberGlove has 18 or 22")
         if mode == "iii" and sensors == 18:
-            sensors = 22  # an 18-sensor CyberGlove III still sends 22 values (§A5)
+            sensors = 22  # an 18-sensor CyberGlove III still sends 22 values (CyberGlove guide App. C)
         if reconnect < 0 or reconnect_interval < 0 or init_timeout <= 0:
             raise ConfigError(
                 f"cyberglove: reconnect={reconnect!r}, reconnect_interval={reconnect_interval!r}"
@@ -347,7 +347,7 @@ class CyberGlove(GloveInterface):
         self._w = (int.from_bytes(period[0:2], "little"), int.from_bytes(period[2:4], "little"))
 
     def _configure_iii(self) -> None:
-        # 1E fields: multiplier, SD off, USB on, Wi-Fi off, SD/USB/Wi-Fi dividers (§A5).
+        # 1E fields: multiplier, SD off, USB on, Wi-Fi off, SD/USB/Wi-Fi dividers (CyberGlove guide App. C).
         self._send(f"1E{self._multiplier}010{1}{self._divider}1".encode("ascii"))
         try:
             self._reply(b"", what="1E")

@@ -1,4 +1,6 @@
-"""A CyberGlove on a pseudo-terminal that answers as the real glove does (PROTOCOLS.md §C1).
+"""A CyberGlove on a pseudo-terminal that answers as the real glove does.
+
+The commands and answers are those of the CyberGlove III User and Programmer Guide, Appendix C.
 
 :class:`GloveEmulator` opens a pty, keeps its slave end open in raw mode (so nothing is
 echoed back and a client may come and go) and runs one thread that answers commands and

@@ -1,4 +1,6 @@
-"""The glove's side of the CyberGlove protocol (PROTOCOLS.md §C1): commands, queries, records.
+"""The glove's side of the CyberGlove protocol: commands, queries, records.
+
+As the CyberGlove III User and Programmer Guide, Appendix C, gives them.
 
 :class:`GloveFirmware` is what a CyberGlove's interface unit does with the bytes it is sent
 and the records it streams, kept apart from the pseudo-terminal, thread and lifecycle of

@@ -15,7 +15,7 @@ import numpy as np
 from handio.gloves import load_glove_layout
 
 SENSOR_ORDER_18 = (0, 1, 2, 3, 4, 5, 7, 8, 10, 11, 12, 14, 15, 16, 18, 19, 20, 21)
-"""Indices into the 22-order of the sensors an 18-sensor glove sends (§A6: no DIPs)."""
+"""Indices into the 22-order of the sensors an 18-sensor glove sends (CyberGlove guide App. C: no DIPs)."""
 
 
 @dataclass(frozen=True)
@@ -23,7 +23,7 @@ class FrameSource:
     """What the emulated hand does: normalised sensor values, replayed in a loop.
 
     Attributes:
-        frames: values in [0, 1], frames x 22 (the 22-sensor wire order, §A6). A glove sends
+        frames: values in [0, 1], frames x 22 (the 22-sensor wire order, CyberGlove guide App. C). A glove sends
             ``1 + round(x * 254)`` in 8-bit records and ``1 + round(x * 4093)`` in 16-bit ones,
             so a recording's own counts come back exactly in its own bit depth.
         name: where the frames came from, for messages.

@@ -1,7 +1,7 @@
 """The glove-to-hand map: a 22 x 20 matrix from calibrated sensors to Shadow actuator targets.
 
-File format (Shadow's ``GloveToHandMappings``, PROTOCOLS.md §A7): whitespace-separated
-numbers, 22 rows (glove sensors in the 22-order of §A6) x 20 columns (:data:`HAND_COLUMNS`);
+File format (Shadow's ``GloveToHandMappings_generic`` in sr_cyberglove_config): whitespace-separated
+numbers, 22 rows (glove sensors in the 22-order of CyberGlove guide App. C) x 20 columns (:data:`HAND_COLUMNS`);
 ``#`` lines and empty lines are skipped. Target ``j = sum_i calibrated_i * M[i][j]``.
 
 One source of truth: the default map is **generated** from the rules of thesis §6.3.1 in
@@ -58,7 +58,7 @@ HAND_COLUMNS: tuple[str, ...] = (
 """The 20 columns, Shadow's order; every one is an actuator of ``shadow_e_*``."""
 
 GLOVE_ROWS: tuple[str, ...] = tuple(load_glove_layout("cyberglove_22").sensors)
-"""The 22 rows, the 22-sensor wire order of PROTOCOLS.md §A6."""
+"""The 22 rows, the 22-sensor wire order (the CyberGlove III User and Programmer Guide, Appendix C)."""
 
 
 class GloveToHandMap:

@@ -1,15 +1,16 @@
 """CyberGlove wire format: record encoders and the packetizers that cut records from bytes.
 
 Pure code, no I/O: the driver feeds whatever the port returned, the tests feed byte strings.
-Facts from PROTOCOLS.md Part 2 §A2-§A5; **[inf]** marks a choice the sources leave open.
+Facts from the CyberGlove III User and Programmer Guide, Appendix C, and OpenAI's ``cyberglove``
+0.2.9 reader; **[inf]** marks a choice the sources leave open.
 
-Classic 8-bit record (``G`` reply or ``S`` stream, §A3)::
+Classic 8-bit record (``G`` reply or ``S`` stream, CyberGlove guide App. C)::
 
     echo 'G'/'S' | N sensor bytes (1..255) | [5 timestamp bytes] | [status] | ['e' code] | NUL
 
 A whole record holds no NUL before its end, so :class:`ClassicPacketizer` frames on NUL.
 
-CyberGlove III 16-bit record (``1S`` stream / ``1G``, §A5), 61 bytes::
+CyberGlove III 16-bit record (``1S`` stream / ``1G``, CyberGlove guide App. C), 61 bytes::
 
     "HH:MM:SS:FF:nS" (14 ASCII) | 22 x big-endian uint16 (1..4094) | CR LF NUL
 
@@ -27,19 +28,19 @@ from dataclasses import dataclass
 import numpy as np
 
 TICK_HZ = 115200
-"""Timestamp and sample-period tick rate, Hz (1 tick = 8.68 us, §A3/§A4)."""
+"""Timestamp and sample-period tick rate, Hz (1 tick = 8.68 us, CyberGlove guide App. C)."""
 
 STOP = b"\x03"
-"""Ctrl-C: stop any stream (§A2); the glove answers 0x03 NUL."""
+"""Ctrl-C: stop any stream (CyberGlove guide App. C); the glove answers 0x03 NUL."""
 
 UNKNOWN_COMMAND_REPLY = b" e?\r\n\x00"
-"""What the glove answers to a command it does not know (§A2)."""
+"""What the glove answers to a command it does not know (CyberGlove guide App. C)."""
 
 ERROR_TEXT = {
     "g": "glove not plugged into the interface unit ('e g')",
     "s": "sampling period too short for the interface unit ('e s')",
 }
-"""Meaning of the two error codes a record may carry before its NUL (§A3)."""
+"""Meaning of the two error codes a record may carry before its NUL (CyberGlove guide App. C)."""
 
 GLOVE3_RECORD_LEN = 61
 GLOVE3_SENSORS = 22
@@ -51,7 +52,7 @@ TIMECODE_RE = re.compile(rb"(\d\d):(\d\d):(\d\d):(\d\d):(\d)S")
 
 _TIMESTAMP_FLAG = 0x80
 """[inf] Bit 7 of the timestamp flag byte is always set, so the flag byte is never NUL even
-when no counter byte is zero. Bits 0-3 say "counter byte k is really zero" (§A3)."""
+when no counter byte is zero. Bits 0-3 say "counter byte k is really zero" (CyberGlove guide App. C)."""
 
 
 @dataclass(frozen=True)
@@ -211,7 +212,7 @@ def encode_glove3(values: np.ndarray | list[int], timecode: TimeCode) -> bytes:
 
 
 def period_command(w1: int, w2: int) -> bytes:
-    """The binary ``T`` command: sample period = w1 x w2 / 115200 s (§A4).
+    """The binary ``T`` command: sample period = w1 x w2 / 115200 s (CyberGlove guide App. C).
 
     [inf] The two words are sent LSB first, as the ``M`` mask bytes are.
     """

@@ -2,7 +2,7 @@
 
 :class:`DeviceClock` turns the glove's timestamp counter (CyberGlove II, ``timestamp=1``) or
 time code (CyberGlove III) into seconds, unwrapping the 32-bit counter, and tells from the
-steps between records how many never arrived (PROTOCOLS.md §C1).
+steps between records how many never arrived (the CyberGlove III User and Programmer Guide, Appendix C).
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ MAX_BUS_LOAD = 0.70
 
 
 class MotorFlag(enum.IntFlag):
-    """Bits of a motor's FLAGS word (Shadow's 0220 protocol header, PROTOCOLS 3.7)."""
+    """Bits of a motor's FLAGS word (Shadow's 0220 palm protocol header)."""
 
     CURRENT_CHOKE = 0x000F
     EEPROM_WRITING = 0x0010

@@ -1,4 +1,4 @@
-# Glove-to-Shadow joint map of thesis §6.3.1 (THESIS_GUIDE §4.2): the one source of truth for
+# Glove-to-Shadow joint map of thesis §6.3.1: the one source of truth for
 # both the learner's parameter initialisation (gist.params, handio.learning.load_glove_map) and
 # teleoperation, whose 22 x 20 matrix (Shadow's GloveToHandMappings format) is generated from
 # these rules at load (backends.cyberglove.handmap.GloveToHandMap.from_rules): actuator A fed

@@ -1,5 +1,5 @@
-# CyberGlove III, 22 sensors, 12-bit values 1..4094 (PROTOCOLS.md Part 2 §A5): the 16-bit stream
-# sends the 22-order of §A6. Everything else as in cyberglove_22.yaml.
+# CyberGlove III, 22 sensors, 12-bit values 1..4094 (the CyberGlove III User and Programmer Guide, Appendix C, the level-one 16-bit stream): the 16-bit stream
+# sends the 22-order of CyberGlove guide App. C. Everything else as in cyberglove_22.yaml.
 #
 # sensors: the names in the order the glove sends them (8-bit `G`/`S` records and the
 #   CyberGlove III 16-bit stream both use this order). Names are Shadow's (sr_cyberglove).

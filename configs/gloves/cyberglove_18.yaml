@@ -1,4 +1,4 @@
-# CyberGlove (I/II), 18 sensors (PROTOCOLS.md Part 2 §A6, "18-order"; mask 0x7BBB3F).
+# CyberGlove (I/II), 18 sensors (the CyberGlove III User and Programmer Guide, Appendix C: the 18-sensor order, mask 0x7BBB3F).
 #
 # The 18-sensor glove has no distal (DIP) sensors on the four fingers, so their v1 is null
 # and reads as zero: open/close is then decided by v2 (PIP) alone, as the thesis intends

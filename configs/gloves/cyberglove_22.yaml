@@ -1,4 +1,4 @@
-# CyberGlove II / III, 22 sensors (PROTOCOLS.md Part 2 §A6, "22-order").
+# CyberGlove II / III, 22 sensors (the CyberGlove III User and Programmer Guide, Appendix C: the 22-sensor order).
 #
 # sensors: the names in the order the glove sends them (8-bit `G`/`S` records and the
 #   CyberGlove III 16-bit stream both use this order). Names are Shadow's (sr_cyberglove).

@@ -1,6 +1,6 @@
 # Shadow Dexterous Hand E series (E3M5/E4), right hand.
 # Joint ranges, nominal efforts and velocities from Shadow's URDF (sr_description) as
-# restated in PROTOCOLS.md Part 1 section 2. Angles in radians (degrees in comments).
+# as in Shadow's sr_description URDF. Angles in radians (degrees in comments).
 # The left hand is derived from this file by mirroring (shadow_e_left.yaml), never copied.
 name: shadow_e_right
 side: right

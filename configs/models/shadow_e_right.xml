@@ -2,7 +2,7 @@
   Shadow Dexterous Hand E series (E3M5/E4), right hand, written for handio from primitive geoms.
 
   Kinematic chain, joint axes and joint limits follow Shadow's URDF (sr_description) as restated in
-  PROTOCOLS.md Part 1 section 2 and 2.1; names follow MuJoCo Menagerie (bodies and joints rh_*).
+  Shadow's sr_description URDF and the MuJoCo Menagerie shadow_hand model; names follow MuJoCo Menagerie (bodies and joints rh_*).
   Collision geometry is capsules and boxes only (no meshes), which keeps collision detection cheap.
 
   Mount: the forearm is fixed to the world, palm facing down, fingers pointing along +x, tilted so

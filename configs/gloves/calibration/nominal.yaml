@@ -1,5 +1,5 @@
 # Nominal CyberGlove calibration, Shadow's YAML format (sr_cyberglove_config
-# calibrations/*.yaml; PROTOCOLS.md Part 2 §A7).
+# calibrations/*.yaml; Shadow's sr_cyberglove_config).
 #
 # Each entry: [sensor name, [[normalised raw, degrees], ...]], >= 2 points, raw normalised
 # as (v - 1) / 254 (8-bit records) or (v - 1) / 4094 (CyberGlove III). Values between points
