@@ -1,34 +1,39 @@
 """Host cycle over the Shadow CAN protocol, measured against its schedule, with and without a CPU
 load. Prints JSON.
 
-    .venv/bin/python benchmarks/can_cycle.py [--seconds 10] [--config NAME ...] [--loop driver|schedule]
+    .venv/bin/python benchmarks/can_cycle.py [--seconds 10] [--config NAME ...] [--load none|busy ...]
 
-Each run reports, over its measuring window: ``cycles_sent``; ``late`` (cycles that started more
-than half a period after their slot); ``lost`` (cycles whose complete status image did not
-arrive before the next cycle's sync went out; ``driver_lost_cycles`` is the driver's own
-count, no image within its 50 ms ``answer_timeout``); ``skipped`` (slots without a cycle); jitter
-against the schedule (start minus slot time) p50/p99/max; and the round trip p50/p99 (sync out
-to complete image in). Each configuration runs once idle and once under a bounded load the
-benchmark starts itself: one busy Python process per core for the run's length, killed at its
-end.
+Only public API: the driver's :meth:`~backends.shadow_can.ShadowCanHand.link_health` window (a
+:class:`handio.health.LinkHealth`), the :class:`~handio.interface.HandInterface` a user script
+drives (a new demand every 20 ms, as a 50 Hz policy sends them), and a bus log written by
+:func:`handio.canlog.can_log` and read back with ``can.LogReader``, which counts from outside
+what went on the bus.
+
+Each run reports, over its measuring window: ``cycles_sent``; ``late_starts`` (cycles that
+started more than half a period after their slot) and ``skipped`` (slots without a cycle);
+jitter against the schedule (start minus slot time) p50/p99/max; ``lost`` (cycles whose complete
+status image never came within the driver's 50 ms ``answer_timeout``, or came with a frame
+missing) and ``late`` (came after it); ``after_next_sync`` (complete and in time, but after the
+next cycle's command had gone out: the driver pipelines cycles and uses these, the strict
+"answered before the next sync" measure counts them lost, reported as ``lost_strict``); the round
+trip p50/p99/max (command out to complete image in); and from the bus log, the command images
+sent and those whose echo never came back. The baseline, in the same run: each configuration
+idle, and ``sleep-floor``. Each configuration runs once idle and once under a bounded load the
+benchmark starts itself: one busy Python process per core for the run's length, killed at its end.
 
 Configurations (``--config``):
 
 * ``sleep-floor``: a cycle thread that does nothing but keep a 1 kHz :class:`Schedule` (no bus,
-  no hand): the jitter floor this machine and interpreter give any Python cycle thread (the
-  ``loop`` setting does not apply; it runs once per load).
+  no hand): the jitter floor this machine and interpreter give any Python cycle thread.
 * ``virtual-fd-inprocess``: CAN FD at 1 kHz on python-can's in-process ``virtual`` bus, the
   virtual hand in a thread of this process (host and firmware under one interpreter lock).
 * ``socketcand-classic``: the default configuration across processes: classic CAN at 250 Hz
   through the loopback socketcand server (``handio vcan-server``) with ``handio virtual-hand``
-  in its own process (three processes; socketcand carries classic frames only).
+  in its own process (three processes; socketcand carries classic frames only), opened from the
+  README's URL.
 * ``pair-fd-process``: CAN FD at 1 kHz with the virtual hand in its own process, over a Unix
   ``SOCK_SEQPACKET`` socket pair carrying FD frames (a benchmark-only transport: there is no
   SocketCAN ``vcan`` here, and socketcand has no FD frames).
-
-Host loops (``--loop``): ``driver`` is the driver's own cycle loop (absolute deadlines, sends
-missed cycles back to back to catch up, restarts its grid 10 periods behind); ``schedule``
-replaces it by :class:`backends.shadow_can.schedule.Schedule` (skips the slots a stall covered).
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ import socket
 import struct
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -49,13 +55,22 @@ from pathlib import Path
 import can
 import numpy as np
 
-from backends.shadow_can import HandFirmware, ShadowCanHand, VirtualHand, bus_load, load_dbc, load_protocol
+from backends.shadow_can import (
+    HandFirmware,
+    ShadowCanCodec,
+    ShadowCanHand,
+    VirtualHand,
+    bus_load,
+    load_dbc,
+    load_protocol,
+)
 from backends.shadow_can.schedule import Schedule
+from handio.canlog import can_log, read_log
+from handio.registry import open_hand
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ("sleep-floor", "virtual-fd-inprocess", "socketcand-classic", "pair-fd-process")
-LOOPS = ("driver", "schedule")
 _HEADER = struct.Struct("<IB")
 """Socket-pair frame header: arbitration id, flags (1 extended, 2 FD, 4 bit-rate switch)."""
 
@@ -107,124 +122,6 @@ class SocketPairBus(can.BusABC):
         self._sock.close()
 
 
-class ProbedHand(ShadowCanHand):
-    """The driver with its cycle starts, slots and complete images recorded for the benchmark.
-
-    Args:
-        loop: ``driver`` (the driver's cycle loop, instrumented) or ``schedule``.
-    """
-
-    def __init__(self, *args: object, loop: str = "driver", **kwargs: object) -> None:
-        self.loop = loop
-        self.record = False
-        self.slots: list[float] = []
-        self.starts: list[float] = []
-        self.sent: list[tuple[int, float]] = []
-        self.received: dict[int, float] = {}
-        self.skipped = 0
-        kwargs.setdefault("connect_timeout", 10.0)  # a loaded machine starts slowly
-        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
-
-    def _cycle_loop(self) -> None:
-        if self.loop == "schedule":
-            self._schedule_loop()
-            return
-        # The driver's _cycle_loop as it stands, with each cycle's slot recorded.
-        period_ns = round(1e9 / self.rate_hz)
-        next_ns = time.perf_counter_ns()
-        while not self._stop.is_set():
-            start = time.perf_counter_ns()
-            self._probe(next_ns / 1e9, start / 1e9)
-            self._one_cycle(start / 1e9)
-            next_ns += period_ns
-            now = time.perf_counter_ns()
-            if now > next_ns + 10 * period_ns:
-                if self.record:
-                    self.skipped += (now - next_ns) // period_ns
-                next_ns = now  # far behind (a stall): restart the grid rather than burst-send
-            remaining = (next_ns - time.perf_counter_ns()) / 1e9
-            if remaining > 0:
-                self._stop.wait(remaining)
-
-    def _schedule_loop(self) -> None:
-        """What the driver's ``_cycle_loop`` becomes with :class:`Schedule`."""
-        schedule = Schedule(1.0 / self.rate_hz, time.perf_counter())
-        while not self._stop.is_set():
-            slot = schedule.next_slot(time.perf_counter())
-            wait = slot.at - time.perf_counter()
-            if wait > 0 and self._stop.wait(wait):
-                break
-            now = time.perf_counter()
-            schedule.begin(slot, now)
-            self.skipped = schedule.skipped
-            self._probe(slot.at, now)
-            self._one_cycle(now)
-
-    def _probe(self, slot: float, start: float) -> None:
-        if self.record:
-            self.slots.append(slot)
-            self.starts.append(start)
-
-    def _one_cycle(self, now: float) -> None:
-        super()._one_cycle(now)
-        if self.record:
-            self.sent.append((self._cycle, now))
-
-    def _close_image(self, close: dict[str, float], now: float) -> None:
-        complete = self._counts["complete"]
-        super()._close_image(close, now)
-        if self.record and self._counts["complete"] > complete:
-            self.received.setdefault(int(close["Echo"]), now)
-
-    def begin(self) -> None:
-        """Start recording (after the settling time)."""
-        with self._cv:
-            self.slots.clear()
-            self.starts.clear()
-            self.sent.clear()
-            self.received.clear()
-            self.skipped = 0
-            self._lost_before = self._counts["lost"]
-            self.record = True
-
-    def report(self) -> dict:
-        """The window's figures (module docstring)."""
-        self.record = False
-        with self._cv:
-            sent, received = list(self.sent), dict(self.received)
-            lateness = (np.array(self.starts[: len(sent)]) - np.array(self.slots[: len(sent)])) * 1e3
-            skipped = int(self.skipped)
-            driver_lost = self._counts["lost"] - self._lost_before
-        period_ms = 1e3 / self.rate_hz
-        # Lost: no complete image before the next sync (the last cycle has no next: left out).
-        lost, trips = 0, []
-        for (cycle, at), (_, next_at) in zip(sent, sent[1:]):
-            got = received.get(cycle)
-            if got is None or got > next_at:
-                lost += 1
-            if got is not None:
-                trips.append((got - at) * 1e3)
-        judged = max(len(sent) - 1, 1)
-
-        def pct(values, q):
-            return round(float(np.percentile(values, q)), 3) if len(values) else None
-
-        return {
-            "cycles_sent": len(sent),
-            "late": int(np.sum(lateness > period_ms / 2)),
-            "late_rate": round(float(np.mean(lateness > period_ms / 2)), 5) if lateness.size else None,
-            "lost": lost,
-            "lost_rate": round(lost / judged, 5),
-            "skipped_slots": skipped,
-            "driver_lost_cycles": driver_lost,
-            "jitter_ms_p50": pct(lateness, 50),
-            "jitter_ms_p99": pct(lateness, 99),
-            "jitter_ms_max": round(float(lateness.max()), 3) if lateness.size else None,
-            "round_trip_ms_p50": pct(trips, 50),
-            "round_trip_ms_p99": pct(trips, 99),
-        }
-
-
 def _cpu_s(pid: int | None) -> float:
     """CPU time (user + system) a process used so far, s: this one's, or ``pid``'s from /proc."""
     if pid is None:
@@ -234,7 +131,11 @@ def _cpu_s(pid: int | None) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _measure(hand: ProbedHand, seconds: float, hand_pid: int | None = None) -> dict:
+def _ms(values: tuple[float, float, float] | None) -> list[float] | None:
+    return None if values is None else [round(v * 1e3, 3) for v in values]
+
+
+def _measure(hand: ShadowCanHand, seconds: float, hand_pid: int | None = None) -> dict:
     """A user script's pace: a new demand every 20 ms, as a 50 Hz policy sends them.
 
     Besides the cycle figures, the CPU time per cycle sent of this process (host driver, and
@@ -244,18 +145,55 @@ def _measure(hand: ProbedHand, seconds: float, hand_pid: int | None = None) -> d
     goal = (hand.spec.actuator_lower + hand.spec.actuator_upper) / 2
     hand.command(goal)
     time.sleep(0.5)  # settle
-    cpu0, hand0 = _cpu_s(None), _cpu_s(hand_pid) if hand_pid else 0.0
-    hand.begin()
-    began = time.perf_counter()
-    while time.perf_counter() - began < seconds:
-        hand.command(goal)
-        time.sleep(0.02)
-    figures = hand.report()
-    n = max(figures["cycles_sent"], 1)
-    figures["cpu_ms_per_cycle_this_process"] = round((_cpu_s(None) - cpu0) * 1e3 / n, 3)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bus.asc"
+        with can_log(path, hand):
+            cpu0, hand0 = _cpu_s(None), _cpu_s(hand_pid) if hand_pid else 0.0
+            hand.link_health(reset=True)
+            began = time.perf_counter()
+            while time.perf_counter() - began < seconds:
+                hand.command(goal)
+                time.sleep(0.02)
+            health = hand.link_health()
+            cpu1, hand1 = _cpu_s(None), _cpu_s(hand_pid) if hand_pid else 0.0
+        logged = _from_log(path, hand.codec)
+    n = max(health.cycles_sent, 1)
+    figures = {
+        "cycles_sent": health.cycles_sent,
+        "late_starts": health.late_starts,
+        "skipped": health.skipped,
+        "lost": health.lost,
+        "late": health.late,
+        "lost_rate": round(health.untimely / n, 5),
+        "after_next_sync": health.after_next_sync,
+        "lost_strict": health.untimely + health.after_next_sync,
+        "lost_strict_rate": round((health.untimely + health.after_next_sync) / n, 5),
+        "link_losses": health.link_losses,
+        "jitter_ms_p50_p99_max": _ms(health.jitter_s),
+        "round_trip_ms_p50_p99_max": _ms(health.round_trip_s),
+        "longest_gap_ms": round(health.longest_gap_s * 1e3, 3),
+        **logged,
+        "cpu_ms_per_cycle_this_process": round((cpu1 - cpu0) * 1e3 / n, 3),
+    }
     if hand_pid:
-        figures["cpu_ms_per_cycle_hand_process"] = round((_cpu_s(hand_pid) - hand0) * 1e3 / n, 3)
+        figures["cpu_ms_per_cycle_hand_process"] = round((hand1 - hand0) * 1e3 / n, 3)
     return figures
+
+
+def _from_log(path: Path, codec: ShadowCanCodec) -> dict:
+    """What the bus log shows: command images sent (their close frames) and, of those, the ones
+    whose echo never came back (the last 0.1 s left out: answers still on their way).
+    """
+    sent: dict[int, float] = {}
+    echoed: set[int] = set()
+    for msg in read_log(path):
+        if msg.arbitration_id == codec.command_close_id and not msg.is_rx:
+            sent[int(codec.decode(msg)[1]["Cycle"])] = msg.timestamp
+        elif msg.arbitration_id == codec.status_close_id and msg.is_rx:
+            echoed.add(int(codec.decode(msg)[1]["Echo"]))
+    end = max(sent.values(), default=0.0) - 0.1
+    judged = [c for c, at in sent.items() if at <= end]
+    return {"log_images_sent": len(sent), "log_unanswered": sum(c not in echoed for c in judged)}
 
 
 def _start(*args: str) -> tuple[subprocess.Popen, str]:
@@ -309,14 +247,16 @@ def _sleep_floor(seconds: float, rate: float = 1000.0) -> dict:
     }
 
 
-def _run(config: str, loop: str, seconds: float) -> dict:
+def _run(config: str, seconds: float) -> dict:
     if config == "sleep-floor":
         return _sleep_floor(seconds)
     if config == "virtual-fd-inprocess":
-        channel = f"bench-{loop}-{time.monotonic_ns()}"
+        channel = f"bench-{time.monotonic_ns()}"
         virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus="fd")).start()
         try:
-            with ProbedHand(interface="virtual", channel=channel, bus_config="fd", rate_hz=1000.0, loop=loop) as hand:
+            with ShadowCanHand(
+                interface="virtual", channel=channel, bus_config="fd", rate_hz=1000.0, connect_timeout=10
+            ) as hand:
                 return _measure(hand, seconds)
         finally:
             virtual.stop()
@@ -325,14 +265,9 @@ def _run(config: str, loop: str, seconds: float) -> dict:
         port = ready.rsplit(":", 1)[1]
         hand_proc, _ = _start("virtual-hand", "--interface", "socketcand", "--port", port, "--bus", "classic")
         try:
-            with ProbedHand(
-                interface="socketcand",
-                channel="can0",
-                bus_config="classic",
-                rate_hz=250.0,
-                loop=loop,
-                bus_options={"host": "127.0.0.1", "port": int(port), "tcp_tune": True},
-            ) as hand:
+            url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0"
+            with open_hand(url) as hand:
+                assert isinstance(hand, ShadowCanHand)
                 return _measure(hand, seconds, hand_proc.pid)
         finally:
             _stop(hand_proc)
@@ -349,7 +284,7 @@ def _run(config: str, loop: str, seconds: float) -> dict:
     hand_proc.stdout.readline()  # "ready": its imports can take seconds on a loaded machine
     theirs.close()
     try:
-        with ProbedHand(SocketPairBus(ours), bus_config="fd", rate_hz=1000.0, loop=loop) as hand:
+        with ShadowCanHand(SocketPairBus(ours), bus_config="fd", rate_hz=1000.0, connect_timeout=10) as hand:
             return _measure(hand, seconds, hand_proc.pid)
     finally:
         hand_proc.terminate()
@@ -386,7 +321,6 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0, help="measuring time per run, s (figures: 60)")
     parser.add_argument("--config", choices=CONFIGS, action="append", help="configurations (default: all)")
-    parser.add_argument("--loop", choices=LOOPS, action="append", help="host loops (default: both)")
     parser.add_argument("--load", choices=("none", "busy"), action="append", help="CPU loads (default: both)")
     parser.add_argument(
         "--switch-interval",
@@ -408,30 +342,28 @@ def main() -> None:
     db, protocol = load_dbc(), load_protocol()
     runs = []
     for config in args.config or CONFIGS:
-        for loop in ("schedule",) if config == "sleep-floor" else args.loop or LOOPS:
-            for load in args.load or ("none", "busy"):
-                bus = "classic" if config == "socketcand-classic" else "fd"
-                cfg = protocol.bus(bus)
-                rate = 250.0 if bus == "classic" else 1000.0
-                before = os.getloadavg()[0]
-                try:
-                    figures = _with_load(load == "busy", lambda c=config, lp=loop: _run(c, lp, args.seconds))
-                except Exception as exc:  # noqa: BLE001 - a failed run is a figure too
-                    figures = {"error": f"{type(exc).__name__}: {exc}"}
-                runs.append(
-                    {
-                        "config": config,
-                        "loop": loop,
-                        "load": load,
-                        "rate_hz": rate,
-                        "bus": None if config == "sleep-floor" else bus,
-                        "seconds": args.seconds,
-                        **figures,
-                        "bus_load": None if config == "sleep-floor" else round(bus_load(db, cfg, rate), 4),
-                        "loadavg_1min_before_after": [round(before, 2), round(os.getloadavg()[0], 2)],
-                    }
-                )
-                print(json.dumps(runs[-1]), file=sys.stderr, flush=True)
+        for load in args.load or ("none", "busy"):
+            bus = "classic" if config == "socketcand-classic" else "fd"
+            cfg = protocol.bus(bus)
+            rate = 250.0 if bus == "classic" else 1000.0
+            before = os.getloadavg()[0]
+            try:
+                figures = _with_load(load == "busy", lambda c=config: _run(c, args.seconds))
+            except Exception as exc:  # noqa: BLE001 - a failed run is a figure too
+                figures = {"error": f"{type(exc).__name__}: {exc}"}
+            runs.append(
+                {
+                    "config": config,
+                    "load": load,
+                    "rate_hz": rate,
+                    "bus": None if config == "sleep-floor" else bus,
+                    "seconds": args.seconds,
+                    **figures,
+                    "bus_load": None if config == "sleep-floor" else round(bus_load(db, cfg, rate), 4),
+                    "loadavg_1min_before_after": [round(before, 2), round(os.getloadavg()[0], 2)],
+                }
+            )
+            print(json.dumps(runs[-1]), file=sys.stderr, flush=True)
     print(
         json.dumps(
             {

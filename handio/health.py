@@ -8,7 +8,8 @@ and ``handio play`` prints :meth:`LinkHealth.table` and exits 3 on :meth:`LinkHe
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from handio.errors import ConfigError
@@ -33,8 +34,17 @@ class LinkHealth:
             stops demanding motion).
         max_late_s: the latest answer's delay after its command, s (0: none late).
         answer_timeout_s: the driver's answer timeout, s.
-        deferred: cycle ticks the host held back because the previous image was still
-            unanswered (the achieved rate is below the nominal one by these).
+        period_s: the host's cycle period, s (0: not a cyclic link).
+        skipped: schedule slots that passed without a cycle (the host's cycle thread woke up
+            after a later slot had begun; the achieved rate is below the nominal one by these).
+        late_starts: cycles that started more than half a period after their slot.
+        after_next_sync: cycles answered complete and in time, but after the next cycle's
+            command had gone out (a pipelined host uses them; "answered before the next sync"
+            counts them lost).
+        jitter_s: cycle start minus slot time, s, as (p50, p99, max) over the window (the
+            schedule's jitter, not the time between starts); None without cycles.
+        round_trip_s: command out to complete answer in, s, as (p50, p99, max); None without
+            answers.
         cause: why the link is down now ("hand silent for 0.050 s", "server gone: connection
             reset by peer", "bus-off", ...); None while it is up.
     """
@@ -48,7 +58,12 @@ class LinkHealth:
     link_losses: int = 0
     max_late_s: float = 0.0
     answer_timeout_s: float = 0.0
-    deferred: int = 0
+    period_s: float = 0.0
+    skipped: int = 0
+    late_starts: int = 0
+    after_next_sync: int = 0
+    jitter_s: tuple[float, float, float] | None = None
+    round_trip_s: tuple[float, float, float] | None = None
     cause: str | None = None
 
     @property
@@ -86,7 +101,7 @@ class LinkHealth:
         late = f"{self.late}" + (f" (latest {self.max_late_s * 1e3:.1f} ms after its command)" if self.late else "")
         flags = ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items())) or "none"
         rows = [
-            ("cycles sent", f"{self.cycles_sent}" + (f" ({self.deferred} ticks deferred)" if self.deferred else "")),
+            ("cycles sent", f"{self.cycles_sent}" + (f" ({self.skipped} slots skipped)" if self.skipped else "")),
             ("lost", f"{self.lost} ({pct:.2f} %)"),
             ("late", late),
             ("longest gap", f"{self.longest_gap_s * 1e3:.1f} ms (answer timeout {self.answer_timeout_s * 1e3:.0f} ms)"),
@@ -94,10 +109,29 @@ class LinkHealth:
             ("watchdog halts", f"{self.watchdog_halts}"),
             ("motor flags", flags),
         ]
+        if self.jitter_s is not None:
+            p50, p99, top = (v * 1e3 for v in self.jitter_s)
+            rows.append(("cycle jitter", f"p50 {p50:.2f} / p99 {p99:.2f} / max {top:.2f} ms ({self.late_starts} late)"))
+        if self.round_trip_s is not None:
+            p50, p99, top = (v * 1e3 for v in self.round_trip_s)
+            rows.append(("round trip", f"p50 {p50:.2f} / p99 {p99:.2f} / max {top:.2f} ms"))
         if self.cause is not None:
             rows.append(("link down", self.cause))
         width = max(len(k) for k, _ in rows)
         return "link health:\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def percentile(values: Sequence[float]) -> tuple[float, float, float] | None:
+    """(p50, p99, max) of ``values`` (nearest rank, no interpolation), or None when empty."""
+    if not values:
+        return None
+    ordered = sorted(values)
+    n = len(ordered)
+
+    def rank(q: float) -> float:
+        return ordered[min(n - 1, max(0, math.ceil(q * n) - 1))]
+
+    return rank(0.50), rank(0.99), ordered[-1]
 
 
 @dataclass(frozen=True)

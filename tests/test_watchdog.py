@@ -5,7 +5,7 @@ import pytest
 
 from handio.errors import DeviceTimeout, HandOperationError
 from handio.safety import SafetyConfig
-from handio.testing import FakeHand, check_hand
+from handio.testing import FakeHand, check_hand, eventually
 from handio.types import WatchdogState
 
 TIMEOUT = 0.1
@@ -47,16 +47,26 @@ def test_limp_hand_stops_following_and_hold_keeps_the_last_safe_targets():
         np.testing.assert_array_equal(state.targets, sent)
 
 
+class _StampedFakeHand(FakeHand):
+    """A FakeHand that notes, on its own clock, when the watchdog switched it off."""
+
+    limp_at: float | None = None
+
+    def _go_limp(self) -> None:
+        self.limp_at = self.clock.now()
+        super()._go_limp()
+
+
 def test_watchdog_thread_acts_on_a_wall_clock_hand_without_any_read():
     # FakeHand.limp is set by the watchdog's _go_limp; nothing here reads the hand, so only
-    # the background thread can have acted.
+    # the background thread can have acted. Not before its timeout (a lower bound any machine
+    # meets), and eventually (however late a loaded machine wakes the thread).
     config = SafetyConfig(watchdog_timeout=TIMEOUT, watchdog_action="limp")
-    with FakeHand(safety=config) as hand:
+    with _StampedFakeHand(safety=config) as hand:
+        before = hand.clock.now()
         hand.command(np.zeros(hand.spec.n_actuators))
-        time.sleep(TIMEOUT / 2)
-        assert not hand.limp, "watchdog acted before its timeout"
-        time.sleep(TIMEOUT * 3)
-        assert hand.limp, "watchdog thread did not act"
+        assert eventually(lambda: hand.limp), "watchdog thread did not act"
+        assert hand.limp_at is not None and hand.limp_at - before >= TIMEOUT, "watchdog acted before its timeout"
         assert hand.read().watchdog is WatchdogState.LIMP
 
 

@@ -98,8 +98,8 @@ class LinkStatus:
         answer_age: seconds since the last complete status image (inf: none yet).
         hand_state: the hand's last heartbeat state (0 boot, 4 stopped, 5 operational; None:
             no heartbeat yet).
-        deferred_cycles: cycle ticks held back while the previous image was unanswered and
-            younger than 1.5 periods (the hand was behind).
+        skipped_slots: schedule slots that passed without a cycle (the cycle thread woke up
+            after a later slot had begun: a stall on this machine).
     """
 
     cycles_sent: int
@@ -114,7 +114,7 @@ class LinkStatus:
     comm_lost: bool
     answer_age: float
     hand_state: int | None
-    deferred_cycles: int = 0
+    skipped_slots: int = 0
 
     @property
     def errors(self) -> int:

@@ -201,6 +201,15 @@ class SocketcandServer:
         self._ready = threading.Event()
         self._error: HandInitializationError | None = None
 
+    def listening(self, channel: str = "can0") -> int:
+        """Clients on bus ``channel`` that frames reach now: in rawmode, past its grace
+        (:data:`RAWMODE_GRACE_S`). A test waits on this before it sends, instead of sleeping.
+        """
+        now = time.monotonic()
+        # A copy at once: the server's thread may add or remove clients meanwhile.
+        clients = list(self._channels.get(channel, ()))
+        return sum(1 for c in clients if c.raw and now >= c.raw_from and not c.dropped)
+
     # -- lifecycle -------------------------------------------------------------------------
     def start(self, timeout: float = 5.0) -> SocketcandServer:
         """Serve from a daemon thread; returns once listening.

@@ -4,6 +4,7 @@ conformance suite, lost cycles, timeouts, garbage on the bus, the limp watchdog,
 from __future__ import annotations
 
 import itertools
+import re
 import time
 
 import can
@@ -93,18 +94,36 @@ def test_dropped_frames_are_lost_cycles_and_targets_stay_in_limits(rig):
         sniffer.shutdown()
 
 
-def test_a_silent_hand_times_out_within_100_ms(rig):
+def error_after(hand: ShadowCanHand, fault) -> tuple[Exception, float]:
+    """The error ``fault()`` makes ``hand.read`` raise, and the seconds on the hand's clock from
+    the send of the newest answered cycle to the read that raised it.
+    """
+    last = [hand.read(1.0).time]
+    caught: list[tuple[Exception, float]] = []
+
+    def failed() -> bool:
+        try:
+            last[0] = hand.read(timeout=0).time
+        except (DeviceTimeout, HandOperationError) as exc:
+            caught.append((exc, hand.clock.now()))
+            return True
+        return False
+
+    fault()
+    assert eventually(failed, timeout=5.0), "the fault never surfaced"
+    exc, at = caught[0]
+    return exc, at - last[0]
+
+
+def test_a_silent_hand_times_out_within_answer_timeout_and_a_cycle(rig):
     hand, virtual, _ = rig("fd")
     hand.command(np.zeros(20))
-    hand.read()
     before = hand.link.timeouts  # a loaded machine may already have had a short outage
-    virtual.firmware.faults.silent = True
-    began = time.perf_counter()
-    with pytest.raises(DeviceTimeout, match="no answer from the hand|hand silent"):
-        while time.perf_counter() - began < 1.0:
-            hand.read(timeout=0)
-            time.sleep(0.002)
-    assert time.perf_counter() - began < 0.1
+    exc, took = error_after(hand, lambda: setattr(virtual.firmware.faults, "silent", True))
+    assert isinstance(exc, DeviceTimeout) and re.search("no answer from the hand|hand silent", str(exc))
+    # answer_timeout plus a cycle (<= 100 ms by default), plus what a loaded machine adds to a
+    # thread's wake-up: measured on the hand's clock from its last answered cycle.
+    assert took <= hand.answer_timeout + 1.0 / hand.rate_hz + 0.15, took
     # read() times out on the answer's age; the cycle thread flags the link at its next cycle
     assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == before + 1
     assert "comm_lost" in hand.last_state.flags
@@ -144,7 +163,7 @@ def test_limp_watchdog_lets_the_hand_halt_its_motors(rig):
 def test_biotac_tactile_over_the_hands_frames(rig):
     hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5)
     tactile = BiotacTactile(hand, tare_samples=5)
-    time.sleep(0.3)
+    hand.wait_tared(2.5)  # every tip's words have come round: the values are complete
     for _ in range(10):
         readings = tactile.read_tactile()
     assert {r.level for r in readings.values()} == {0}

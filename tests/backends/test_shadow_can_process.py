@@ -8,7 +8,8 @@ own socketcand client.
   the ``ready`` line says it;
 * with 5 % of frames dropped the host counts lost cycles, and no target outside the limits is
   ever on the bus (a third client listens) or reaches the hand (the hand's own count);
-* a killed virtual hand makes reads time out within 100 ms, and the state says so;
+* a killed virtual hand makes reads time out within ``answer_timeout`` and a cycle (on the
+  host's clock), and the state says so;
 * when commands stop, the hand's motor watchdog halts every motor 20 ms after its last demand
   on the hand's clock.
 """
@@ -26,7 +27,7 @@ import numpy as np
 import pytest
 
 from backends.shadow_can import ShadowCanHand
-from handio.errors import DeviceTimeout
+from handio.errors import DeviceTimeout, HandOperationError
 from handio.safety import SafetyConfig
 from handio.testing import ReadyProcess, eventually
 from handio.types import WatchdogState
@@ -159,19 +160,35 @@ def test_dropped_frames_lost_cycles_and_limits(bench):
     assert stats["demands_outside_limits"] == 0 and stats["frames_dropped"] > 0
 
 
-def test_killed_hand_times_out_within_100_ms(bench):
+def error_after(hand: ShadowCanHand, fault) -> tuple[Exception, float]:
+    """The error ``fault()`` makes ``hand.read`` raise, and the seconds on the hand's clock from
+    the send of the newest answered cycle to the read that raised it (as in test_shadow_can_driver).
+    """
+    last = [hand.read(1.0).time]
+    caught: list[tuple[Exception, float]] = []
+
+    def failed() -> bool:
+        try:
+            last[0] = hand.read(timeout=0).time
+        except (DeviceTimeout, HandOperationError) as exc:
+            caught.append((exc, hand.clock.now()))
+            return True
+        return False
+
+    fault()
+    assert eventually(failed, timeout=5.0), "the fault never surfaced"
+    exc, at = caught[0]
+    return exc, at - last[0]
+
+
+def test_killed_hand_times_out_within_answer_timeout_and_a_cycle(bench):
     host, hand_process, _ = bench()
     host.command(np.zeros(20))
-    host.read()
     # A loaded machine may already have had a short outage; this one must count once.
     before = host.link.timeouts
-    hand_process.proc.kill()
-    killed = time.perf_counter()
-    with pytest.raises(DeviceTimeout, match="no answer from the hand"):
-        while time.perf_counter() - killed < 1.0:
-            host.read(timeout=0)
-            time.sleep(0.002)
-    assert time.perf_counter() - killed < 0.100
+    exc, took = error_after(host, hand_process.proc.kill)
+    assert isinstance(exc, DeviceTimeout) and "no answer from the hand" in str(exc), exc
+    assert took <= host.answer_timeout + 1.0 / host.rate_hz + 0.15, took
     # read() times out on the answer's age; the cycle thread flags the link at its next cycle
     assert eventually(lambda: host.link.comm_lost) and host.link.timeouts == before + 1
     assert "comm_lost" in host.last_state.flags

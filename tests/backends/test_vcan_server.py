@@ -46,7 +46,7 @@ def _recv_until(bus: can.BusABC, n: int, timeout: float = 2.0) -> list[can.Messa
 def test_python_can_clients_share_a_channel(server):
     a, b, c, other = _bus(server), _bus(server), _bus(server), _bus(server, "can1")
     try:
-        time.sleep(0.05)
+        assert eventually(lambda: server.listening("can0") == 3 and server.listening("can1") == 1)
         sent = [
             can.Message(arbitration_id=0x123, data=b"\x01\x02\xff", is_extended_id=False),
             can.Message(arbitration_id=0x1ABCDEF, data=bytes(range(8)), is_extended_id=True),
@@ -69,7 +69,7 @@ def test_python_can_clients_share_a_channel(server):
 def test_frame_order_survives_a_burst(server):
     a, b = _bus(server), _bus(server)
     try:
-        time.sleep(0.05)
+        assert eventually(lambda: server.listening() == 2)
         for i in range(3000):
             a.send(can.Message(arbitration_id=0x100 + i % 16, data=i.to_bytes(2, "little"), is_extended_id=False))
         got = _recv_until(b, 3000, timeout=10)
@@ -102,7 +102,7 @@ def test_garbage_and_fd_lengths_are_refused_not_forwarded(server):
         sock.recv(64)
         sock.sendall(b"< rawmode >")
         sock.recv(64)
-        time.sleep(0.05)
+        assert eventually(lambda: server.listening() == 2)
         before = server.stats.bad_commands
         sock.sendall(
             b"noise < send zz 1 00 > < send 123 2 01 > < send 123 40 "
@@ -113,7 +113,8 @@ def test_garbage_and_fd_lengths_are_refused_not_forwarded(server):
         )
         got = _recv_until(listener, 1)
         assert [(m.arbitration_id, bytes(m.data)) for m in got] == [(0x7FF, b"\xab")]
-        time.sleep(0.05)
+        # The overlong command is the last thing sent: once its sender is dropped, all were judged.
+        assert eventually(lambda: server.stats.dropped_clients == 1)
         assert server.stats.bad_commands - before == 5  # noise, bad id, dlc mismatch, FD length, overlong
         assert server.stats.dropped_clients == 1  # the overlong command's sender
         assert listener.recv(0.1) is None
@@ -126,7 +127,7 @@ def test_a_client_that_vanishes_does_not_hurt_the_others(server):
     a, b = _bus(server), _bus(server)
     doomed = _raw(server)
     doomed.sendall(b"< open can0 >< rawmode >")
-    time.sleep(0.05)
+    assert eventually(lambda: server.listening() == 3)
     doomed.close()
     try:
         a.send(can.Message(arbitration_id=0x42, data=b"\x01", is_extended_id=False))
@@ -224,7 +225,7 @@ def test_bad_ids_get_an_error_and_are_not_forwarded(server):
     try:
         sock.sendall(b"< open can0 >")
         assert sock.recv(64) == b"< ok >"
-        time.sleep(0.05)  # the listener's rawmode grace
+        assert eventually(lambda: server.listening() == 1)  # the listener, past its rawmode grace
         for bad in (b"-7FF", b"-1", b"0x7FF", b"1_2_3"):
             sock.sendall(b"< send " + bad + b" 0 >")
             reply = sock.recv(256)
@@ -288,7 +289,7 @@ def test_a_rawmode_client_that_never_reads_frames_is_dropped():
     sender = socket.create_connection(("127.0.0.1", srv.port), timeout=10)
     try:
         sender.sendall(b"< open can0 >< rawmode >")
-        time.sleep(0.1)  # the sleeper's rawmode grace
+        assert eventually(lambda: srv.listening() == 2)  # the sleeper too, past its rawmode grace
         frames = b"< send 1FFFFFFF 8 ff ff ff ff ff ff ff ff >" * 1000
         reset, deadline = False, time.perf_counter() + 20
         while not reset and time.perf_counter() < deadline:
