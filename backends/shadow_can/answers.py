@@ -108,6 +108,9 @@ class AnswerMatcher:
             The answer when the image answers a cycle still in flight; None when it came too
             late (counted, with its delay when it was complete) or answers no cycle this host sent.
         """
+        # A cycle older than answer_timeout is lost now, even when the cycle thread (which also
+        # expires them) has not run since: its answer is late, not timely.
+        self.expire(now)
         echo = int(close["Echo"])
         seq = echo & 0xF
         frames = [close]

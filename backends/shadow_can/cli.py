@@ -24,6 +24,7 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import can
 import numpy as np
@@ -140,7 +141,7 @@ def cmd_virtual_hand(args: argparse.Namespace) -> int:
         MujocoPlant(args.scene, spec, args.seed) if args.plant == "mujoco" else FirstOrderPlant(spec, args.tau)
     )
     firmware = HandFirmware(spec, plant, bus=bus_name, faults=faults, seed=args.seed, place_after=place_after)
-    kwargs: dict[str, object] = {}
+    kwargs: dict[str, Any] = {}  # interface-specific can.Bus options
     if args.interface == "socketcand":
         kwargs.update(host=args.host, port=args.port, tcp_tune=True)
     elif config.fd:

@@ -36,6 +36,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import replace
+from typing import Any
 
 import can
 import numpy as np
@@ -156,7 +157,7 @@ class ShadowCanHand(LinkThreads, HandInterface):
         self.last_exception: BaseException | None = None
 
         if bus is None:
-            kwargs = dict(bus_options or {})
+            kwargs: dict[str, Any] = dict(bus_options or {})  # interface-specific can.Bus options
             if interface == "socketcand":
                 # Without TCP_NODELAY, Nagle holds each small frame back for the previous
                 # one's ACK: most cycles then miss answer_timeout (issue 30).

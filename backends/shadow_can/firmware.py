@@ -259,6 +259,8 @@ class HandFirmware:
         running = ~(self.flags & int(MotorFlag.NO_DEMAND)).astype(bool)
         due = self.last_demand + WATCHDOG_S
         expired = running & (due <= now)
+        if not expired.any():
+            return  # the common case, once per received frame: no np.unique
         for t in np.unique(due[expired]):
             self._advance(float(t))
             hit = expired & (due == t)

@@ -153,9 +153,12 @@ def load_dbc(path: str | None = None) -> Database:
     """
     file = Path(path) if path else config_path(*DBC_FILE)
     try:
-        return cantools.database.load_file(str(file), strict=True)
+        db = cantools.database.load_file(str(file), strict=True)
     except (OSError, cantools.database.UnsupportedDatabaseFormatError) as exc:
         raise ConfigError(f"{file}: not a readable DBC ({exc})") from exc
+    if not isinstance(db, Database):  # a diagnostics (CDD) file: no CAN frames
+        raise ConfigError(f"{file}: not a CAN database (DBC)")
+    return db
 
 
 # -- bus load ------------------------------------------------------------------------------
@@ -213,17 +216,23 @@ def cycle_time(db: Database, bus: BusConfig) -> float:
     return sum(frame_time(db.get_message_by_name(n), bus) for n in names)
 
 
+def _heartbeat_load(db: Database, bus: BusConfig) -> float:
+    """Fraction of the bus the palm's heartbeat occupies (the DBC gives its cycle time, ms)."""
+    heartbeat = db.get_message_by_name("Heartbeat")
+    if not heartbeat.cycle_time:
+        raise ConfigError("shadow_hand.dbc: the Heartbeat frame has no cycle time (GenMsgCycleTime)")
+    return frame_time(heartbeat, bus) * 1000.0 / heartbeat.cycle_time
+
+
 def bus_load(db: Database, bus: BusConfig, rate_hz: float) -> float:
     """Fraction of the bus a configuration occupies at ``rate_hz`` (1.0 = full), heartbeat included."""
-    heartbeat = db.get_message_by_name("Heartbeat")
-    beat = frame_time(heartbeat, bus) * 1000.0 / heartbeat.cycle_time
+    beat = _heartbeat_load(db, bus)
     return cycle_time(db, bus) * rate_hz + beat
 
 
 def max_rate(db: Database, bus: BusConfig, ceiling: float = MAX_BUS_LOAD) -> float:
     """The highest cycle rate, Hz, that keeps the bus load at or under ``ceiling``."""
-    heartbeat = db.get_message_by_name("Heartbeat")
-    beat = frame_time(heartbeat, bus) * 1000.0 / heartbeat.cycle_time
+    beat = _heartbeat_load(db, bus)
     return (ceiling - beat) / cycle_time(db, bus)
 
 

@@ -44,7 +44,7 @@ class LinkThreads:
     _decoder: StatusDecoder
     _counts: dict[str, int]
     _window: dict[str, float]
-    _rotation: list[int]
+    _rotation: tuple[int, ...]
     _socket: socket.socket | None
     _targets: dict[str, float] | None
     _demand: bool

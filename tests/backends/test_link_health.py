@@ -298,18 +298,23 @@ def _lost(stdout: str) -> tuple[int, int]:
 
 
 @pytest.mark.slow
-def test_the_readme_url_loses_few_cycles_across_processes(bench):
-    # Counted, not timed. On a shared two-core machine this URL lost 0.3 % at load average 7 and
-    # 11-20 % at 9-10 (the code before issue 30: 60 % and all but none).
+def test_the_readme_url_plays_a_trial_within_the_documented_loss_limit(bench):
+    # Counted, not timed. The README's command exactly (docs/hardware.md: exit 3 when more than
+    # the default --max-lost 0.1% of cycles were lost or late): it must exit 0. A machine with
+    # more runnable processes than cores cannot keep three 250 Hz Python processes on time; there
+    # the figures are reported, not judged.
     port, _, _ = bench()
-    result = _play(port, "--max-lost", "100%", "--allow-halts")
-    assert result.returncode in (0, 3), result.stderr
-    assert "link health:" in result.stdout
+    load_before = os.getloadavg()[0]
+    result = _play(port)
+    assert "link health:" in result.stdout, result.stderr
     lost, sent = _lost(result.stdout)
-    deferred = re.search(r"\((\d+) ticks deferred\)", result.stdout)
-    assert sent + (int(deferred.group(1)) if deferred else 0) > 1000  # 5 s at 250 Hz: every tick
-    limit = 0.001 if os.getloadavg()[0] < 0.5 else 0.25  # idle: the default --max-lost
-    assert lost <= limit * sent, result.stdout
+    skipped = re.search(r"\((\d+) slots skipped\)", result.stdout)
+    assert sent + (int(skipped.group(1)) if skipped else 0) > 1000  # the trial's seconds at 250 Hz
+    overloaded = max(load_before, os.getloadavg()[0]) >= (os.cpu_count() or 1)
+    if overloaded and result.returncode != 0:
+        pytest.skip(f"load average {load_before:.1f} on {os.cpu_count()} cores: {lost} of {sent} cycles lost")
+    assert result.returncode == 0, (result.stdout, result.stderr)
+    assert lost <= 0.001 * sent, result.stdout
 
 
 @pytest.mark.slow

@@ -233,3 +233,22 @@ def test_calls_after_close_raise(rig):
     hand.close()
     with pytest.raises(HandOperationError):
         hand.slow_data(0, 1)
+
+
+def test_cycles_are_pipelined_when_the_round_trip_exceeds_a_period(rig):
+    # Answers 25 ms late at 100 Hz: two and a half periods in flight. Every slot still sends its
+    # image (none held back for the previous answer: the driver before issue 30's pipelining
+    # sent one slot in two here) and the answers, matched by sequence, count as answered.
+    hand, _, _ = rig("classic", Faults(delay=0.025), rate_hz=100, answer_timeout=0.1)
+    hand.command(np.zeros(20))
+    hand.link_health(reset=True)
+    began = time.perf_counter()
+    assert eventually(lambda: hand.link_health().cycles_sent >= 150, timeout=20.0)
+    health = hand.link_health()
+    slots = (time.perf_counter() - began) * hand.rate_hz
+    assert health.cycles_sent + health.skipped >= 0.9 * slots - 2, health
+    answered = health.cycles_sent - health.lost - health.late
+    # Counted, not timed: the answers came after the next sync had gone out, and count as
+    # answered (how many the in-thread hand skips depends on the machine's load).
+    assert answered > 0 and health.after_next_sync >= 0.8 * answered, health
+    assert health.round_trip_s is not None and health.round_trip_s[0] >= 0.025
