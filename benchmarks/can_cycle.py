@@ -146,7 +146,7 @@ def _measure(hand: ShadowCanHand, seconds: float, hand_pid: int | None = None) -
     hand.command(goal)
     time.sleep(0.5)  # settle
     with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "bus.asc"
+        path = Path(tmp) / "bus.log"  # candump: the cheapest writer; ids tell the direction
         with can_log(path, hand):
             cpu0, hand0 = _cpu_s(None), _cpu_s(hand_pid) if hand_pid else 0.0
             hand.link_health(reset=True)
@@ -187,9 +187,9 @@ def _from_log(path: Path, codec: ShadowCanCodec) -> dict:
     sent: dict[int, float] = {}
     echoed: set[int] = set()
     for msg in read_log(path):
-        if msg.arbitration_id == codec.command_close_id and not msg.is_rx:
+        if msg.arbitration_id == codec.command_close_id:
             sent[int(codec.decode(msg)[1]["Cycle"])] = msg.timestamp
-        elif msg.arbitration_id == codec.status_close_id and msg.is_rx:
+        elif msg.arbitration_id == codec.status_close_id:
             echoed.add(int(codec.decode(msg)[1]["Echo"]))
     end = max(sent.values(), default=0.0) - 0.1
     judged = [c for c, at in sent.items() if at <= end]

@@ -37,6 +37,8 @@ class LinkHealth:
         period_s: the host's cycle period, s (0: not a cyclic link).
         skipped: schedule slots that passed without a cycle (the host's cycle thread woke up
             after a later slot had begun; the achieved rate is below the nominal one by these).
+        held: cycle ticks the host held back because its pipeline of unanswered images was
+            full (a hand that far behind would skip them).
         late_starts: cycles that started more than half a period after their slot.
         after_next_sync: cycles answered complete and in time, but after the next cycle's
             command had gone out (a pipelined host uses them; "answered before the next sync"
@@ -60,6 +62,7 @@ class LinkHealth:
     answer_timeout_s: float = 0.0
     period_s: float = 0.0
     skipped: int = 0
+    held: int = 0
     late_starts: int = 0
     after_next_sync: int = 0
     jitter_s: tuple[float, float, float] | None = None
@@ -95,13 +98,17 @@ class LinkHealth:
             found.append("motor flags " + ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items())))
         return found
 
+    def _not_sent(self) -> str:
+        parts = [f"{self.skipped} slots skipped"] * bool(self.skipped) + [f"{self.held} held"] * bool(self.held)
+        return f" ({', '.join(parts)})" if parts else ""
+
     def table(self) -> str:
         """A short, aligned table for a terminal."""
         pct = 100.0 * self.lost / self.cycles_sent if self.cycles_sent else 0.0
         late = f"{self.late}" + (f" (latest {self.max_late_s * 1e3:.1f} ms after its command)" if self.late else "")
         flags = ", ".join(f"{a}: {' '.join(f)}" for a, f in sorted(self.motor_flags.items())) or "none"
         rows = [
-            ("cycles sent", f"{self.cycles_sent}" + (f" ({self.skipped} slots skipped)" if self.skipped else "")),
+            ("cycles sent", f"{self.cycles_sent}" + self._not_sent()),
             ("lost", f"{self.lost} ({pct:.2f} %)"),
             ("late", late),
             ("longest gap", f"{self.longest_gap_s * 1e3:.1f} ms (answer timeout {self.answer_timeout_s * 1e3:.0f} ms)"),

@@ -84,6 +84,10 @@ class ShadowCanHand(LinkThreads, HandInterface):
             rotation of the tactile types: the default takes about 1 s at 250 Hz).
         bus_options: extra ``can.Bus`` keyword arguments (``host``, ``port``, ``tcp_tune``...).
         connect_timeout: seconds to wait for the first complete status image at open.
+        pipeline: most command images unanswered at once. A tick with that many in flight is
+            held back (a hand that is behind would skip all but the newest, and each costs it
+            time), but one goes out at least every :data:`~backends.shadow_can.threads.MAX_HOLD_S`,
+            inside the motors' 20 ms watchdog. The default, 4, covers a round trip of four periods.
 
     Raises:
         ConfigError: a bad option (the message names it), e.g. CAN FD on socketcand.
@@ -108,6 +112,7 @@ class ShadowCanHand(LinkThreads, HandInterface):
         tare_samples: int = 23,
         bus_options: Mapping[str, object] | None = None,
         connect_timeout: float = 2.0,
+        pipeline: int = 4,
     ) -> None:
         spec = spec or load_hand_spec()
         super().__init__(spec, WallClock(), safety)
@@ -122,11 +127,12 @@ class ShadowCanHand(LinkThreads, HandInterface):
         # The same bounds as the URL's: an infinite rate is a busy loop, a tiny one never cycles.
         checked = check_options(
             ShadowCanOptions,
-            {"rate": rate_hz or self.bus_config.rate_hz, "answer_timeout": answer_timeout},
+            {"rate": rate_hz or self.bus_config.rate_hz, "answer_timeout": answer_timeout, "pipeline": pipeline},
             "ShadowCanHand",
         )
         self.rate_hz = float(checked.rate or self.bus_config.rate_hz)
         self.answer_timeout = answer_timeout
+        self.pipeline = checked.pipeline
         self.velocity_tau = velocity_tau
         self.codec = ShadowCanCodec(self.bus_config)
         self.calibration = calibration or JointCalibration.load(spec.name, self.protocol.sensor_channels)
@@ -145,7 +151,7 @@ class ShadowCanHand(LinkThreads, HandInterface):
         self._slow: deque[dict[str, float]] = deque(maxlen=16)
         self._heartbeat_state: int | None = None
         # Counts the reader and the senders keep (the answers' are in self._answers.counts).
-        self._counts = dict.fromkeys(("bus", "protocol", "timeouts"), 0)
+        self._counts = dict.fromkeys(("bus", "protocol", "timeouts", "held"), 0)
         self._comm_lost = False
         # Link health (handio.health.LinkHealth): causes, late answers, halts, flags.
         self._fatal: str | None = None
@@ -209,8 +215,8 @@ class ShadowCanHand(LinkThreads, HandInterface):
 
         Options: ``interface`` (default ``virtual``), ``channel`` (default ``hand0``), ``bus``
         (``classic``/``fd``), ``rate`` (Hz), ``hand`` (spec name), ``calibration`` (table name),
-        ``answer_timeout`` (s), and, passed to ``can.Bus``: ``host``, ``port``, ``tcp_tune``,
-        ``bitrate``, ``data_bitrate``, ``receive_own_messages``.
+        ``answer_timeout`` (s), ``pipeline`` (images in flight), and, passed to ``can.Bus``:
+        ``host``, ``port``, ``tcp_tune``, ``bitrate``, ``data_bitrate``, ``receive_own_messages``.
 
         Raises:
             ConfigError: an unknown option ("did you mean"), or a value of the wrong type or out
@@ -228,6 +234,7 @@ class ShadowCanHand(LinkThreads, HandInterface):
             "calibration": JointCalibration.load(parsed.calibration or spec.name, protocol.sensor_channels),
             "protocol": protocol,
             "answer_timeout": parsed.answer_timeout,
+            "pipeline": parsed.pipeline,
             "bus_options": {k: getattr(parsed, k) for k in _BUS_OPTIONS if k in parsed.model_fields_set},
         }
         options.update(overrides)
@@ -289,6 +296,7 @@ class ShadowCanHand(LinkThreads, HandInterface):
                 answer_timeout_s=self.answer_timeout,
                 period_s=schedule.period,
                 skipped=delta["skipped"],
+                held=delta["held"],
                 late_starts=delta["late_starts"],
                 after_next_sync=delta["after_next_sync"],
                 jitter_s=percentile(lateness),

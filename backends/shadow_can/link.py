@@ -25,6 +25,7 @@ class ShadowCanOptions(URLOptions):
     hand: str = Field(default="shadow_e_right", min_length=1, description="hand spec name")
     calibration: str | None = Field(default=None, min_length=1, description="calibration table name")
     answer_timeout: float = Field(default=0.05, ge=1e-4, le=10.0, description="s")
+    pipeline: int = Field(default=4, ge=1, le=64, description="most command images in flight")
     # Passed to can.Bus (interface-specific):
     host: str | None = Field(default=None, min_length=1)
     port: int | None = Field(default=None, ge=1, le=65535)

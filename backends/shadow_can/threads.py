@@ -29,6 +29,10 @@ from handio.types import HandState
 
 _log = logging.getLogger("backends.shadow_can.driver")
 
+MAX_HOLD_S = 0.010
+"""Longest time, s, the cycle holds images back for a full pipeline: half the motors' 20 ms
+watchdog, so a slow hand keeps its demand."""
+
 
 class LinkThreads:
     """The cycle thread's tick and the reader thread's loop, on the driver's shared state."""
@@ -36,6 +40,7 @@ class LinkThreads:
     bus: can.BusABC
     codec: ShadowCanCodec
     answer_timeout: float
+    pipeline: int
     sent_observers: list[Callable[[can.Message], None]]
     last_exception: BaseException | None
     _cv: threading.Condition
@@ -114,7 +119,13 @@ class LinkThreads:
                     self._demand = False  # halt, as Shadow's loop does on a communication error
                     _log.info("shadow-can: link lost: %s", self._cause(now))
                 self._cv.notify_all()
-            # Pipelined: the image goes out in its slot whether or not the previous one was answered.
+            # Pipelined: the image goes out in its slot whether or not the previous one was
+            # answered, unless `pipeline` are unanswered: a hand that far behind answers only the
+            # newest, and every image costs it time. Never longer than MAX_HOLD_S.
+            inflight = self._answers.inflight
+            if len(inflight) >= self.pipeline and now - next(reversed(inflight.values())) < MAX_HOLD_S:
+                self._counts["held"] += 1
+                return
             cycle = self._cycle = (self._cycle + 1) & 0xFFFF
             targets = self._targets if self._demand else None
             tactile_type = self._rotation[cycle % len(self._rotation)]

@@ -308,8 +308,8 @@ def test_the_readme_url_plays_a_trial_within_the_documented_loss_limit(bench):
     result = _play(port)
     assert "link health:" in result.stdout, result.stderr
     lost, sent = _lost(result.stdout)
-    skipped = re.search(r"\((\d+) slots skipped\)", result.stdout)
-    assert sent + (int(skipped.group(1)) if skipped else 0) > 1000  # the trial's seconds at 250 Hz
+    not_sent = sum(int(n) for n in re.findall(r"(\d+) (?:slots skipped|held)", result.stdout))
+    assert sent + not_sent > 1000  # the trial's seconds at 250 Hz: every slot accounted for
     overloaded = max(load_before, os.getloadavg()[0]) >= (os.cpu_count() or 1)
     if overloaded and result.returncode != 0:
         pytest.skip(f"load average {load_before:.1f} on {os.cpu_count()} cores: {lost} of {sent} cycles lost")

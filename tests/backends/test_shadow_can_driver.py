@@ -239,7 +239,7 @@ def test_cycles_are_pipelined_when_the_round_trip_exceeds_a_period(rig):
     # Answers 25 ms late at 100 Hz: two and a half periods in flight. Every slot still sends its
     # image (none held back for the previous answer: the driver before issue 30's pipelining
     # sent one slot in two here) and the answers, matched by sequence, count as answered.
-    hand, _, _ = rig("classic", Faults(delay=0.025), rate_hz=100, answer_timeout=0.1)
+    hand, _, _ = rig("classic", Faults(delay=0.025), rate_hz=100, answer_timeout=0.1, pipeline=16)
     hand.command(np.zeros(20))
     hand.link_health(reset=True)
     began = time.perf_counter()
@@ -252,3 +252,17 @@ def test_cycles_are_pipelined_when_the_round_trip_exceeds_a_period(rig):
     # answered (how many the in-thread hand skips depends on the machine's load).
     assert answered > 0 and health.after_next_sync >= 0.8 * answered, health
     assert health.round_trip_s is not None and health.round_trip_s[0] >= 0.025
+
+
+def test_a_full_pipeline_holds_ticks_back_but_keeps_the_demand_inside_the_motor_watchdog(rig):
+    # One image in flight at most, answers 15 ms late at 500 Hz: most ticks are held back, yet an
+    # image goes out at least every 10 ms, so no motor's 20 ms watchdog halts it (counted by the
+    # hand's own halts, not timed here).
+    hand, virtual, _ = rig("fd", Faults(delay=0.015), rate_hz=500, pipeline=1, answer_timeout=0.1)
+    hand.command(np.zeros(20))
+    hand.link_health(reset=True)
+    assert eventually(lambda: hand.link_health().cycles_sent >= 60, timeout=20.0)
+    health = hand.link_health()
+    assert health.held > health.cycles_sent and health.watchdog_halts == 0, health
+    assert "held" in health.table()
+    assert not any(f.endswith(":halted") for f in hand.read(1.0).flags)
