@@ -62,7 +62,19 @@ def test_play_virtual_hand_and_server_write_logs_that_python_can_and_cantools_re
         plan.write_text("frames: 10\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: 0.4}}\n")
         url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0&answer_timeout=0.5"
         result = subprocess.run(
-            [str(HANDIO), "play", str(plan), "--hand", url, "--can-log", "bus.log"],
+            # The log is the subject here, not the link's timeliness on a loaded machine.
+            [
+                str(HANDIO),
+                "play",
+                str(plan),
+                "--hand",
+                url,
+                "--can-log",
+                "bus.log",
+                "--max-lost",
+                "100%",
+                "--allow-halts",
+            ],
             cwd=tmp_path,
             capture_output=True,
             text=True,

@@ -189,9 +189,7 @@ def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
     assert hand.tared and not any(f.endswith(":taring") for f in state.flags)
     assert {r.level for r in state.tactile.values()} == {0}
     assert not virtual.firmware.placed(time.perf_counter())
-    deadline = time.monotonic() + 5.0
-    while not virtual.firmware.placed(time.perf_counter()) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    assert eventually(lambda: virtual.firmware.placed(time.perf_counter()), timeout=5.0)
 
     def pressed() -> bool:  # the status rotations have carried the held object's PDC
         tactile = hand.read().tactile

@@ -107,7 +107,10 @@ def _on_can(host: ShadowCanHand) -> np.ndarray:
     start = host.spec.actuator_positions(host.read().positions)
     t0 = time.perf_counter()
     _run_trajectory(host.command, None, lambda t: time.sleep(max(0.0, t0 + t - time.perf_counter())), start)
-    time.sleep(0.2)
+    # The state of a cycle sent after the last command (a HandState's time is its cycle's send
+    # time), whatever the link's latency: MuJoCo's reference is read at the same instant.
+    done = host.clock.now()
+    assert eventually(lambda: host.read(1.0).time > done)
     return host.read().positions
 
 
