@@ -10,7 +10,8 @@ drives (a new demand every 20 ms, as a 50 Hz policy sends them), and a bus log w
 what went on the bus.
 
 Each run reports, over its measuring window: ``cycles_sent``; ``late_starts`` (cycles that
-started more than half a period after their slot) and ``skipped`` (slots without a cycle);
+started more than half a period after their slot), ``skipped`` (slots without a cycle) and
+``held`` (ticks held back for a full pipeline of unanswered images);
 jitter against the schedule (start minus slot time) p50/p99/max; ``lost`` (cycles whose complete
 status image never came within the driver's 50 ms ``answer_timeout``, or came with a frame
 missing) and ``late`` (came after it); ``after_next_sync`` (complete and in time, but after the
@@ -162,6 +163,7 @@ def _measure(hand: ShadowCanHand, seconds: float, hand_pid: int | None = None) -
         "cycles_sent": health.cycles_sent,
         "late_starts": health.late_starts,
         "skipped": health.skipped,
+        "held": health.held,
         "lost": health.lost,
         "late": health.late,
         "lost_rate": round(health.untimely / n, 5),
