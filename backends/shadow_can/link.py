@@ -25,6 +25,7 @@ class ShadowCanOptions(URLOptions):
     hand: str = Field(default="shadow_e_right", min_length=1, description="hand spec name")
     calibration: str | None = Field(default=None, min_length=1, description="calibration table name")
     answer_timeout: float = Field(default=0.05, ge=1e-4, le=10.0, description="s")
+    pipeline: int = Field(default=4, ge=1, le=64, description="most command images in flight")
     # Passed to can.Bus (interface-specific):
     host: str | None = Field(default=None, min_length=1)
     port: int | None = Field(default=None, ge=1, le=65535)
@@ -98,8 +99,8 @@ class LinkStatus:
         answer_age: seconds since the last complete status image (inf: none yet).
         hand_state: the hand's last heartbeat state (0 boot, 4 stopped, 5 operational; None:
             no heartbeat yet).
-        deferred_cycles: cycle ticks held back while the previous image was unanswered and
-            younger than 1.5 periods (the hand was behind).
+        skipped_slots: schedule slots that passed without a cycle (the cycle thread woke up
+            after a later slot had begun: a stall on this machine).
     """
 
     cycles_sent: int
@@ -114,7 +115,7 @@ class LinkStatus:
     comm_lost: bool
     answer_age: float
     hand_state: int | None
-    deferred_cycles: int = 0
+    skipped_slots: int = 0
 
     @property
     def errors(self) -> int:

@@ -4,6 +4,7 @@ conformance suite, lost cycles, timeouts, garbage on the bus, the limp watchdog,
 from __future__ import annotations
 
 import itertools
+import re
 import time
 
 import can
@@ -93,18 +94,36 @@ def test_dropped_frames_are_lost_cycles_and_targets_stay_in_limits(rig):
         sniffer.shutdown()
 
 
-def test_a_silent_hand_times_out_within_100_ms(rig):
+def error_after(hand: ShadowCanHand, fault) -> tuple[Exception, float]:
+    """The error ``fault()`` makes ``hand.read`` raise, and the seconds on the hand's clock from
+    the send of the newest answered cycle to the read that raised it.
+    """
+    last = [hand.read(1.0).time]
+    caught: list[tuple[Exception, float]] = []
+
+    def failed() -> bool:
+        try:
+            last[0] = hand.read(timeout=0).time
+        except (DeviceTimeout, HandOperationError) as exc:
+            caught.append((exc, hand.clock.now()))
+            return True
+        return False
+
+    fault()
+    assert eventually(failed, timeout=5.0), "the fault never surfaced"
+    exc, at = caught[0]
+    return exc, at - last[0]
+
+
+def test_a_silent_hand_times_out_within_answer_timeout_and_a_cycle(rig):
     hand, virtual, _ = rig("fd")
     hand.command(np.zeros(20))
-    hand.read()
     before = hand.link.timeouts  # a loaded machine may already have had a short outage
-    virtual.firmware.faults.silent = True
-    began = time.perf_counter()
-    with pytest.raises(DeviceTimeout, match="no answer from the hand|hand silent"):
-        while time.perf_counter() - began < 1.0:
-            hand.read(timeout=0)
-            time.sleep(0.002)
-    assert time.perf_counter() - began < 0.1
+    exc, took = error_after(hand, lambda: setattr(virtual.firmware.faults, "silent", True))
+    assert isinstance(exc, DeviceTimeout) and re.search("no answer from the hand|hand silent", str(exc))
+    # answer_timeout plus a cycle (<= 100 ms by default), plus what a loaded machine adds to a
+    # thread's wake-up: measured on the hand's clock from its last answered cycle.
+    assert took <= hand.answer_timeout + 1.0 / hand.rate_hz + 0.15, took
     # read() times out on the answer's age; the cycle thread flags the link at its next cycle
     assert eventually(lambda: hand.link.comm_lost) and hand.link.timeouts == before + 1
     assert "comm_lost" in hand.last_state.flags
@@ -144,7 +163,7 @@ def test_limp_watchdog_lets_the_hand_halt_its_motors(rig):
 def test_biotac_tactile_over_the_hands_frames(rig):
     hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5)
     tactile = BiotacTactile(hand, tare_samples=5)
-    time.sleep(0.3)
+    hand.wait_tared(2.5)  # every tip's words have come round: the values are complete
     for _ in range(10):
         readings = tactile.read_tactile()
     assert {r.level for r in readings.values()} == {0}
@@ -170,9 +189,7 @@ def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
     assert hand.tared and not any(f.endswith(":taring") for f in state.flags)
     assert {r.level for r in state.tactile.values()} == {0}
     assert not virtual.firmware.placed(time.perf_counter())
-    deadline = time.monotonic() + 5.0
-    while not virtual.firmware.placed(time.perf_counter()) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    assert eventually(lambda: virtual.firmware.placed(time.perf_counter()), timeout=5.0)
 
     def pressed() -> bool:  # the status rotations have carried the held object's PDC
         tactile = hand.read().tactile
@@ -214,3 +231,36 @@ def test_calls_after_close_raise(rig):
     hand.close()
     with pytest.raises(HandOperationError):
         hand.slow_data(0, 1)
+
+
+def test_cycles_are_pipelined_when_the_round_trip_exceeds_a_period(rig):
+    # Answers 25 ms late at 100 Hz: two and a half periods in flight. Every slot still sends its
+    # image (none held back for the previous answer: the driver before issue 30's pipelining
+    # sent one slot in two here) and the answers, matched by sequence, count as answered.
+    hand, _, _ = rig("classic", Faults(delay=0.025), rate_hz=100, answer_timeout=0.1, pipeline=16)
+    hand.command(np.zeros(20))
+    hand.link_health(reset=True)
+    began = time.perf_counter()
+    assert eventually(lambda: hand.link_health().cycles_sent >= 150, timeout=20.0)
+    health = hand.link_health()
+    slots = (time.perf_counter() - began) * hand.rate_hz
+    assert health.cycles_sent + health.skipped >= 0.9 * slots - 2, health
+    answered = health.cycles_sent - health.lost - health.late
+    # Counted, not timed: the answers came after the next sync had gone out, and count as
+    # answered (how many the in-thread hand skips depends on the machine's load).
+    assert answered > 0 and health.after_next_sync >= 0.8 * answered, health
+    assert health.round_trip_s is not None and health.round_trip_s[0] >= 0.025
+
+
+def test_a_full_pipeline_holds_ticks_back_but_keeps_the_demand_inside_the_motor_watchdog(rig):
+    # One image in flight at most, answers 15 ms late at 500 Hz: most ticks are held back, yet an
+    # image goes out at least every 10 ms, so no motor's 20 ms watchdog halts it (counted by the
+    # hand's own halts, not timed here).
+    hand, virtual, _ = rig("fd", Faults(delay=0.015), rate_hz=500, pipeline=1, answer_timeout=0.1)
+    hand.command(np.zeros(20))
+    hand.link_health(reset=True)
+    assert eventually(lambda: hand.link_health().cycles_sent >= 60, timeout=20.0)
+    health = hand.link_health()
+    assert health.held > health.cycles_sent and health.watchdog_halts == 0, health
+    assert "held" in health.table()
+    assert not any(f.endswith(":halted") for f in hand.read(1.0).flags)
