@@ -14,6 +14,11 @@ def _python_blocks(page: str) -> list[str]:
     return re.findall(r"```python\n(.*?)```", (DOCS / page).read_text(), flags=re.S)
 
 
+def test_the_readme_shows_the_lab_script_the_docs_explain():
+    readme = re.findall(r"```python\n(.*?)```", (DOCS.parent / "README.md").read_text(), flags=re.S)
+    assert _python_blocks("lab_script.md") == readme[:1]
+
+
 @pytest.mark.slow
 def test_the_lab_script_turns_the_rod_and_exits_0(tmp_path):
     (script,) = _python_blocks("lab_script.md")
