@@ -2,11 +2,16 @@
 
 The cylinder rotation learned on the default scene is refined on a changed scene (lower
 friction, larger cylinder) that stands in for "the real hand". A scripted teacher answers from
-the task's hidden ``S_t`` with 0 %, 10 % and 20 % wrong answers. Printed as JSON: ``S_t`` on the
-default scene, on the changed scene before and after refining, the answers used against the
-thesis's ``7 d_m`` bound, and the wall time.
+the task's ``S_t`` (on a tie, from how near the failing stage came, as a person watching sees;
+``--oracle-sees score`` for ``S_t`` alone) with a share of wrong answers. Each mode runs once per
+seed and error rate: ``repair`` (the default of ``handio refine``) until it ends by itself,
+``thesis`` (Eq. 7.1-7.6) until its bounds are narrow or ``7 d_m`` answers. Printed as JSON: per
+run ``S_t`` before and after on the learning's scale, whether the refined plan passes every
+stage, the answers used against the thesis's ``7 d_m`` bound, whether the session ended by
+itself, and the wall time; per mode and error rate the tallies.
 
-    python benchmarks/human_reward.py [--plan FILE] [--max-trials N] [--seeds S ...]
+    python benchmarks/human_reward.py [--scene friction=0.6,object_scale=1.1] [--seeds 0 1 ...]
+        [--error-rates 0.1] [--modes repair thesis] [--workers 2]
 """
 
 from __future__ import annotations
@@ -14,29 +19,97 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import statistics
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from backends.mujoco import MujocoHand
 from gist.human_reward import HumanRewardLearner
-from handio.cli.refine import MIN_WIDTH_DEG, PlanTrials, plan_parameters
+from gist.human_reward_repair import RepairLearner
+from handio.cli.refine import ORACLE_CLOSENESS
 from handio.config import config_path
-from handio.controller import load_trial_plan
-from handio.learning.refine import ScriptedTeacher, run_session
+from handio.controller import TrialPlan, load_trial_plan
+from handio.learning.refine import Learner, ScriptedTeacher, run_session
+from handio.learning.refine_trials import MIN_WIDTH_DEG, PlanTrials, Scoring, learning_scoring, plan_parameters
 
 TASK = "cylinder_rotation"
-CHANGED = {"friction": 0.6, "object_scale": 1.1}
+CHANGED = "friction=0.6,object_scale=1.1"
 
 
-def learning_stage_dims() -> list[int]:
-    """Parameters per stage as the learning run counted them (Eq. 6.4's S_b)."""
-    from handio.cli.learn import most_popular_gist
-    from handio.learning import setup_task
+def scene_options(text: str) -> dict[str, Any]:
+    """``friction=0.6,object_scale=1.1`` as keyword arguments of :class:`MujocoHand`."""
+    return {k: float(v) for k, v in (item.split("=") for item in text.split(",") if item)}
 
-    return setup_task(TASK, most_popular_gist("screw_cap")).space.stage_dims().tolist()
+
+_HAND: dict[str, Any] = {}
+
+
+def _runner(plan: TrialPlan, scoring: Scoring, scene: str) -> PlanTrials:
+    """This process's trial runner on ``scene`` (one MuJoCo hand per process)."""
+    if scene not in _HAND:
+        _HAND[scene] = MujocoHand("cylinder", **scene_options(scene))
+    hand = _HAND[scene]
+    params = plan_parameters(plan, hand.spec, hand.reset(0).targets)
+    return PlanTrials(hand, plan, params, scoring, 0)
+
+
+def one_run(job: dict[str, Any]) -> dict[str, Any]:
+    """One session: a mode, an error rate and a seed on the changed scene."""
+    runner = _runner(job["plan"], job["scoring"], job["scene"])
+    p = runner.parameters
+    d = len(p.names)
+    min_width = np.radians(MIN_WIDTH_DEG)
+    learner: Learner
+    if job["mode"] == "repair":
+        learner = RepairLearner(p.values, p.lower, p.upper, min_width, influence=runner.influence(), seed=job["seed"])
+    else:
+        learner = HumanRewardLearner(p.values, p.lower, p.upper, min_width, score=0.0, seed=job["seed"])
+    sees = ORACLE_CLOSENESS if job["oracle_sees"] == "closeness" else None
+    teacher = ScriptedTeacher(job["error_rate"], seed=job["seed"], closeness_tolerance=sees)
+    began = time.perf_counter()
+    with tempfile.TemporaryDirectory() as folder:
+        learner = run_session(learner, runner, teacher, Path(folder), max_trials=7 * d, out=io.StringIO())
+    wall = time.perf_counter() - began
+    before, after = runner(p.values), runner(learner.best_params)
+    assert before.hidden is not None and after.hidden is not None
+    return {
+        "mode": job["mode"],
+        "error_rate": job["error_rate"],
+        "seed": job["seed"],
+        "S_t_before": round(before.hidden, 4),
+        "S_t_after": round(after.hidden, 4),
+        "passes_all_stages": after.passed,
+        "stages_after": after.details["stages"],
+        "answers_used": learner.answers_used,
+        "trials": len(learner.history),
+        "wrong_answers": teacher.wrong,
+        "equal_answers": sum(1 for s in learner.history if s.answer == "equal"),
+        "ended_by_itself": learner.done,
+        "stop_reason": learner.stop_reason if isinstance(learner, RepairLearner) else None,
+        "wall_s": round(wall, 1),
+    }
+
+
+def tally(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per mode and error rate: passes, sessions that ended by themselves, answers, S_t change."""
+    out = {}
+    for key in dict.fromkeys((r["mode"], r["error_rate"]) for r in runs):
+        rs = [r for r in runs if (r["mode"], r["error_rate"]) == key]
+        out[f"{key[0]} at {key[1]:.0%} wrong"] = {
+            "runs": len(rs),
+            "pass_all_stages": sum(r["passes_all_stages"] for r in rs),
+            "ended_by_itself": sum(r["ended_by_itself"] for r in rs),
+            "median_answers": statistics.median(r["answers_used"] for r in rs),
+            "max_answers": max(r["answers_used"] for r in rs),
+            "worse_than_start": sum(r["S_t_after"] < r["S_t_before"] for r in rs),
+            "min_S_t_change": round(min(r["S_t_after"] - r["S_t_before"] for r in rs), 4),
+        }
+    return out
 
 
 def main() -> None:
@@ -46,74 +119,57 @@ def main() -> None:
         default="cylinder_rotation_learned.yaml",
         help="parameter file, or a name under configs/trials (default: the learned one)",
     )
-    parser.add_argument(
-        "--max-trials",
-        type=int,
-        default=None,
-        help="trials per error rate (default: until every bound is narrow, at most 7 d_m)",
-    )
-    parser.add_argument(
-        "--seeds", type=int, nargs="+", default=[0, 1, 2], help="learner and teacher seeds, one run each per error rate"
-    )
-    parser.add_argument("--error-rates", type=float, nargs="+", default=[0.0, 0.1, 0.2])
+    parser.add_argument("--scene", default=CHANGED, help=f"the changed cylinder scene's options (default {CHANGED})")
+    parser.add_argument("--seeds", type=int, nargs="+", default=list(range(10)), help="learner and teacher seeds")
+    parser.add_argument("--error-rates", type=float, nargs="+", default=[0.1])
+    parser.add_argument("--modes", nargs="+", choices=("repair", "thesis"), default=["repair", "thesis"])
+    parser.add_argument("--oracle-sees", choices=("closeness", "score"), default="closeness")
+    parser.add_argument("--workers", type=int, default=2, help="processes, one MuJoCo hand each")
     args = parser.parse_args()
+
+    from handio.cli.learn import most_popular_gist
 
     path = Path(args.plan) if Path(args.plan).exists() else config_path("trials", args.plan)
     plan = load_trial_plan(path)
-    dims = learning_stage_dims()
-    with MujocoHand("cylinder") as default_hand:
-        start = default_hand.read().targets
-        params = plan_parameters(plan, default_hand.spec, start)
-        on_default = PlanTrials(default_hand, plan, params, TASK, 0, dims)(params.values).hidden
-    d = len(params.names)
-    budget = args.max_trials or 7 * d
-    results = []
-    with MujocoHand("cylinder", **CHANGED) as hand:
-        before = PlanTrials(hand, plan, params, TASK, 0, dims)(params.values).hidden
-        for rate in args.error_rates:
-            for seed in args.seeds:
-                learner = HumanRewardLearner(
-                    params=params.values,
-                    lower=params.lower,
-                    upper=params.upper,
-                    min_width=np.radians(MIN_WIDTH_DEG),
-                    score=0.0,
-                    seed=seed,
-                )
-                teacher = ScriptedTeacher(rate, seed=seed)
-                runner = PlanTrials(hand, plan, params, TASK, 0, dims)
-                began = time.perf_counter()
-                with tempfile.TemporaryDirectory() as folder:
-                    learner = run_session(learner, runner, teacher, Path(folder), max_trials=budget, out=io.StringIO())
-                wall = time.perf_counter() - began
-                after = runner(learner.best_params).hidden
-                results.append(
-                    {
-                        "error_rate": rate,
-                        "seed": seed,
-                        "S_t_before": before,
-                        "S_t_after": after,
-                        "improvement": after - before,
-                        "trials": len(learner.history),
-                        "answers_used": learner.answers_used,
-                        "wrong_answers": teacher.wrong,
-                        "converged": learner.done,
-                        "bound_7_d_m": 7 * d,
-                        "wall_s": round(wall, 1),
-                        "trials_per_s": round(len(learner.history) / wall, 2),
-                    }
-                )
+    scoring = learning_scoring(TASK, most_popular_gist("screw_cap"))
+    on_default = _runner(plan, scoring, "")
+    default_score = on_default(on_default.parameters.values).hidden
+    jobs = [
+        {
+            "plan": plan,
+            "scoring": scoring,
+            "scene": args.scene,
+            "mode": mode,
+            "error_rate": rate,
+            "seed": seed,
+            "oracle_sees": args.oracle_sees,
+        }
+        for mode in args.modes
+        for rate in args.error_rates
+        for seed in args.seeds
+    ]
+    began = time.perf_counter()
+    if args.workers > 1:
+        with ProcessPoolExecutor(args.workers) as pool:
+            runs = list(pool.map(one_run, jobs))
+    else:
+        runs = [one_run(job) for job in jobs]
+    d = len(on_default.parameters.names)
     print(
         json.dumps(
             {
                 "task": TASK,
                 "plan": args.plan,
-                "changed_scene": CHANGED,
+                "changed_scene": scene_options(args.scene),
+                "oracle_sees": args.oracle_sees,
                 "d_m_angles": d,
-                "max_S_t": sum(dims) + 1,
-                "stage_dims": dims,
-                "S_t_on_default_scene": on_default,
-                "runs": results,
+                "bound_7_d_m": 7 * d,
+                "max_S_t": scoring.max_score,
+                "stage_dims": list(scoring.dims),
+                "S_t_on_default_scene": default_score,
+                "summary": tally(runs),
+                "runs": runs,
+                "wall_s": round(time.perf_counter() - began, 1),
             },
             indent=1,
         )

@@ -153,8 +153,8 @@ class HumanRewardLearner:
     delta: float = 1.0
     selection: Selection = "random"
     seed: int = 0
-    rewards: np.ndarray = field(default=None)  # type: ignore[assignment]
-    best_params: np.ndarray = field(default=None)  # type: ignore[assignment]
+    rewards: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    best_params: np.ndarray = field(default=None)  # type: ignore[arg-type]
     best_score: float = field(default=None)  # type: ignore[assignment]
     history: list[Step] = field(default_factory=list)
     rng: np.random.Generator = field(default=None, repr=False)  # type: ignore[assignment]

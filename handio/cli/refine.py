@@ -9,164 +9,81 @@ plays). The refined parameters are written in the same format (``--out``). The s
 resumable: run the same command again after ``q`` or an interruption; a session resumed with
 another plan, hand, task or learner settings is refused (``--force`` starts it over).
 
-What is refined: the joint-angle change of every motion (the thesis changes one finger's
-opening or closing movement per trial, Sec. 7.2.5); start times stay as learned. Bounds are the
-one-sided bounds a motion's direction implies (guide §4.5): ``[0, J_up - J_now]`` for a joint
-that the motion increases, ``[J_lo - J_now, 0]`` for one it decreases, with ``J_now`` the
-actuator's planned value at the motion's start; a zero change gets the two-sided range.
+``--mode repair`` (the default, :mod:`gist.human_reward_repair`) adapts each parameter's step to
+the answers, compares every trial with the kept plan and ends by itself; ``--mode thesis`` is
+Eq. 7.1-7.6 as written (:mod:`gist.human_reward`). What is refined and how trials are scored:
+:mod:`handio.learning.refine_trials`.
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import yaml
 
 from gist.human_reward import HumanRewardLearner
+from gist.human_reward_repair import MODES, RepairLearner
 from handio.cli_args import fraction, positive_float, positive_int
-from handio.controller import MotionCommand, TrialPlan, load_trial_plan, plan_frames, stream_trial
+from handio.controller import TrialPlan, load_trial_plan, plan_frames
 from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
-from handio.interface import HandInterface, WorldObserver
-from handio.learning.refine import (
-    ScriptedTeacher,
-    SessionIdentity,
-    TerminalTeacher,
-    TrialOutcome,
-    run_session,
-    tactile_score,
+from handio.learning.refine import Learner, ScriptedTeacher, SessionIdentity, TerminalTeacher, run_session, score_text
+from handio.learning.refine_trials import (
+    MIN_WIDTH_DEG,
+    PlanParameters,
+    PlanTrials,
+    Scoring,
+    learning_scoring,
+    plan_parameters,
+    plan_scoring,
 )
 from handio.registry import open_hand
 from handio.spec import HandSpec
 
-MIN_WIDTH_DEG = 2.0
-"""Sec. 7.2.1: a parameter is moved while its bounds are wider than this."""
+ORACLE_CLOSENESS = 1e-3
+"""The smallest change of a failing stage's closeness the oracle sees (about a tenth of a degree
+of rotation per checked sample on a 90-degree stage): ``--oracle-sees closeness``."""
 
 
-@dataclass(frozen=True)
-class PlanParameters:
-    """The angle parameters of a parameter file, with their bounds.
+def scoring_for(task: str | None, plan: TrialPlan, spec: HandSpec) -> Scoring | None:
+    """The learning's scoring of a learning task's name, else the plan's own for a task file."""
+    if task is None:
+        return None
+    from handio.learning import TASKS
 
-    Attributes:
-        keys: (motion index, actuator name) of each parameter.
-        values: the changes, rad.
-        lower, upper: their bounds, rad.
-        names: labels such as ``m3 FF rh_FFJ3``.
-    """
+    if task in TASKS:
+        from handio.cli.learn import most_popular_gist
 
-    keys: tuple[tuple[int, str], ...]
-    values: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    names: tuple[str, ...]
+        return learning_scoring(task, most_popular_gist(TASKS[task].demo))
+    return plan_scoring(task, plan, spec)
 
-    def apply(self, plan: TrialPlan, x: np.ndarray) -> TrialPlan:
-        """The plan with its angle changes replaced by ``x``."""
-        motions = [dict(m.delta) for m in plan.motions]
-        for (i, name), value in zip(self.keys, x):
-            motions[i][name] = float(value)
-        return plan.model_copy(
-            update={"motions": tuple(m.model_copy(update={"delta": d}) for m, d in zip(plan.motions, motions))}
+
+def make_learner(args: argparse.Namespace, params: PlanParameters, runner: PlanTrials) -> Learner:
+    """The learner of ``--mode`` with the command's settings."""
+    min_width = np.radians(args.min_width_deg)
+    if args.mode == "thesis":
+        return HumanRewardLearner(
+            params=params.values,
+            lower=params.lower,
+            upper=params.upper,
+            min_width=min_width,
+            score=0.0,
+            delta=args.delta,
+            selection=args.selection,
+            seed=args.seed,
         )
-
-
-def plan_parameters(plan: TrialPlan, spec: HandSpec, start: np.ndarray) -> PlanParameters:
-    """The refinable parameters of a plan and their one-sided bounds (module docstring).
-
-    Args:
-        plan: the parameter file.
-        spec: the hand (actuator limits).
-        start: the actuator targets the trial starts from, rad.
-    """
-    keys, values, lower, upper, names = [], [], [], [], []
-    order = sorted(range(len(plan.motions)), key=lambda i: plan.motions[i].start)
-    # A measured pose can sit a hair outside a limit (sensor noise); plan from inside them.
-    now = np.clip(np.asarray(start, dtype=float), spec.actuator_lower, spec.actuator_upper)
-    for i in order:
-        motion: MotionCommand = plan.motions[i]
-        for name, delta in motion.delta.items():
-            a = spec.actuator_index(name)
-            room_up = spec.actuator_upper[a] - now[a]
-            room_down = spec.actuator_lower[a] - now[a]
-            lo, up = (0.0, room_up) if delta > 0 else (room_down, 0.0) if delta < 0 else (room_down, room_up)
-            keys.append((i, name))
-            values.append(float(np.clip(delta, lo, up)))
-            lower.append(min(lo, 0.0))
-            upper.append(max(up, 0.0))
-            names.append(f"m{i} {motion.finger} {spec.actuator_names[a]}")
-            now[a] += values[-1]
-    return PlanParameters(tuple(keys), np.array(values), np.array(lower), np.array(upper), tuple(names))
-
-
-def stage_dims(plan: TrialPlan, ends: np.ndarray, spec: HandSpec) -> list[int]:
-    """Parameters per stage of a parameter file, for ``S_b`` of Eq. 6.4.
-
-    A motion carries ``1 + L_joint(finger)`` parameters (Eq. 6.2) and belongs to the first
-    stage whose checkpoint lies after its start, as in :mod:`gist.params`.
-    """
-    dims = [0] * len(ends)
-    for motion in plan.motions:
-        k = min(int(np.searchsorted(ends, motion.start, side="right")), len(ends) - 1)
-        dims[k] += 1 + len(spec.finger_actuators(motion.finger))
-    return dims
-
-
-class PlanTrials:
-    """Runs a parameter vector on a hand: a :data:`handio.learning.refine.TrialRunner`.
-
-    Args:
-        hand: any backend.
-        plan: the parameter file whose angle changes are replaced.
-        parameters: which values the vector holds.
-        task: a state-action gist to score trials with (for the scripted teacher and the log);
-            needs a hand that observes its world (the simulator).
-        seed: the simulator's reset seed between trials (a real hand is reset by a person).
-        dims: parameters per stage for ``S_b`` (Eq. 6.4); default :func:`stage_dims` of the
-            plan. A learning run assigns parameters to stages by the demonstration's start
-            times, which its search may have moved: pass its ``ParameterSpace.stage_dims()``
-            to score exactly as it did.
-    """
-
-    def __init__(
-        self,
-        hand: HandInterface,
-        plan: TrialPlan,
-        parameters: PlanParameters,
-        task: str | None,
-        seed: int = 0,
-        dims: list[int] | None = None,
-    ) -> None:
-        self.hand, self.plan, self.parameters, self.seed = hand, plan, parameters, seed
-        self.observer = hand if isinstance(hand, WorldObserver) else None
-        self.task = None
-        self.dims = dims
-        if task is not None:
-            from handio.recording.trials import load_task
-
-            self.task = load_task(task)
-            if self.dims is None:
-                self.dims = stage_dims(plan, self.task.ends, hand.spec)
-
-    def __call__(self, x: np.ndarray) -> TrialOutcome:
-        """Run one trial and score it."""
-        reset = getattr(self.hand, "reset", None)
-        if callable(reset):
-            reset(self.seed)
-        plan = self.parameters.apply(self.plan, x)
-        record = stream_trial(self.hand, plan, observer=self.observer)
-        hidden, details = None, {}
-        if self.task is not None and record.world:
-            from gist.state import check_trial
-            from handio.recording.trials import trial_samples
-
-            check = check_trial(self.task, trial_samples(record, plan.frames))
-            assert self.dims is not None
-            hidden = float(sum(self.dims[: check.n_passed]) + check.achievement)  # S_t, Eq. 6.4
-            details = {"stages": f"{check.n_passed}/{check.n_stages}", "S_t": round(hidden, 3)}
-        return TrialOutcome(tactile=tactile_score(record), hidden=hidden, details=details)
+    return RepairLearner(
+        params=params.values,
+        lower=params.lower,
+        upper=params.upper,
+        min_width=min_width,
+        influence=runner.influence(),
+        patience=args.patience,
+        max_answers=args.max_answers,
+        seed=args.seed,
+    )
 
 
 def _cmd_refine(args: argparse.Namespace) -> int:
@@ -189,27 +106,27 @@ def _cmd_refine(args: argparse.Namespace) -> int:
         # Check the plan against this hand before anything moves.
         plan_frames(hand.spec, plan.motions, plan.frames, start)
         params = plan_parameters(plan, hand.spec, start)
-        learner = HumanRewardLearner(
-            params=params.values,
-            lower=params.lower,
-            upper=params.upper,
-            min_width=np.radians(args.min_width_deg),
-            score=0.0,
-            delta=args.delta,
-            selection=args.selection,
-            seed=args.seed,
+        scoring = scoring_for(args.task, plan, hand.spec)
+        runner = PlanTrials(hand, plan, params, scoring, seed=args.seed)
+        learner = make_learner(args, params, runner)
+        if args.teacher == "human":
+            teacher: TerminalTeacher | ScriptedTeacher = TerminalTeacher()
+        else:
+            sees = ORACLE_CLOSENESS if args.oracle_sees == "closeness" else None
+            teacher = ScriptedTeacher(args.error_rate, seed=args.seed, closeness_tolerance=sees)
+        settings = (
+            {"delta": args.delta, "selection": args.selection}
+            if args.mode == "thesis"
+            else {"mode": "repair", "patience": args.patience, "max_answers": args.max_answers}
         )
-        teacher = TerminalTeacher() if args.teacher == "human" else ScriptedTeacher(args.error_rate, seed=args.seed)
-        runner = PlanTrials(hand, plan, params, args.task, seed=args.seed)
         identity = SessionIdentity.of(
             args.params,
             args.hand,
             args.task,
             len(params.names),
             min_width_deg=args.min_width_deg,
-            delta=args.delta,
-            selection=args.selection,
             seed=args.seed,
+            **settings,
         )
         learner = run_session(
             learner,
@@ -222,10 +139,14 @@ def _cmd_refine(args: argparse.Namespace) -> int:
             identity=identity,
             force=args.force,
         )
+        final = ""
+        if scoring is not None and callable(getattr(hand, "reset", None)):  # a simulator: score it once more
+            final = score_text(runner(learner.best_params))
+            print(f"refined plan: {final}")
     refined = params.apply(plan, learner.best_params)
     header = (
         f"# Refined by handio refine ({len(learner.history)} trials, "
-        f"{learner.answers_used} answers): score {learner.best_score:.1f}\n"
+        f"{learner.answers_used} answers) in --mode {args.mode}{': ' + final if final else ''}\n"
     )
     atomic_write(out, header + yaml.safe_dump(refined.model_dump(mode="json"), sort_keys=False))
     print(
@@ -256,6 +177,29 @@ def add_refine_parser(subparsers: argparse._SubParsersAction) -> None:  # type: 
         help="who answers: the person at the terminal (default) or a scripted oracle",
     )
     p.add_argument("--error-rate", type=fraction(), default=0.0, help="oracle: share of wrong answers (0..1)")
+    p.add_argument(
+        "--oracle-sees",
+        choices=("closeness", "score"),
+        default="closeness",
+        help="oracle: on a tie of S_t it sees how near the failing stage came, as a person does (default), or only S_t",
+    )
+    p.add_argument(
+        "--mode",
+        choices=MODES,
+        default="repair",
+        help="repair (default): steps adapted to the answers, compared with the kept plan, ends by itself; "
+        "thesis: Eq. 7.1-7.6 as written",
+    )
+    p.add_argument(
+        "--patience",
+        type=positive_int(),
+        help="repair: end after this many 'equal' answers in a row (default: the parameter count)",
+    )
+    p.add_argument(
+        "--max-answers",
+        type=positive_int(),
+        help="repair: end after this many answers (default 7 d_m, the thesis's bound)",
+    )
     p.add_argument("--session", required=True, metavar="DIR", help="folder for the log and resume state")
     p.add_argument(
         "--force", action="store_true", help="start the session in DIR over (its saved state and log are discarded)"
@@ -266,14 +210,14 @@ def add_refine_parser(subparsers: argparse._SubParsersAction) -> None:  # type: 
         "--min-width-deg",
         type=positive_float(),
         default=MIN_WIDTH_DEG,
-        help="move a parameter while its bounds are wider than this (default 2)",
+        help="move a parameter while its bounds (repair: its step) exceed this (default 2)",
     )
-    p.add_argument("--delta", type=positive_float(), default=1.0, help="Delta of Eq. 7.3 (default 1)")
+    p.add_argument("--delta", type=positive_float(), default=1.0, help="thesis: Delta of Eq. 7.3 (default 1)")
     p.add_argument(
         "--selection",
         choices=("random", "wide"),
         default="random",
-        help="which parameter moves: any movable (default) or the wider than average",
+        help="thesis: which parameter moves: any movable (default) or the wider than average",
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the random choices")
     p.set_defaults(func=_cmd_refine)

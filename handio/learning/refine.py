@@ -1,18 +1,14 @@
 """The refinement session: a person (or a scripted teacher) says better / worse / equal.
 
-This is the I/O half of thesis Chapter 7; the algorithm is :mod:`gist.human_reward`. The
-session runs the starting solution once (the first "previous trial"), then loops: the learner
-proposes a one-parameter change, the trial runs on any hand, the teacher compares it with the
-previous trial, the learner updates. After every answer the learner's state is written
-atomically and the trial appended to a JSON-lines log, so an interrupted session resumes where
-it stopped, with the same random choices.
-
-The state file (``refine_state.json``) is plain JSON, checked field by field on load
-(:class:`RefineState`), and names what it refines (:class:`SessionIdentity`: the plan file and
-its SHA-256, the hand, the task, the parameter count and the learner's settings). A session
-resumed with another plan, hand, task or settings is refused, naming each that differs: the
-saved bounds and values belong to the plan they were learned on (28 values put onto a
-76-parameter plan are no refinement of it).
+This is the I/O half of thesis Chapter 7; the algorithms are :mod:`gist.human_reward_repair`
+(the default, repairing mode) and :mod:`gist.human_reward` (the thesis's mode, Eq. 7.1-7.6).
+The session runs the starting solution once, then loops: the learner proposes a one-parameter
+change, the trial runs on any hand, the teacher compares it with the reference trial (the
+previous trial in the thesis's mode, the kept plan when repairing), the learner updates. After
+every answer the learner's state is written atomically (:mod:`handio.learning.refine_state`) and
+the trial appended to a JSON-lines log, so an interrupted session resumes where it stopped, with
+the same random choices. Where trials are scored, the start's and each trial's ``S_t`` are
+printed on the learning's scale (``S_t 22.43/41``).
 
 Keys at the terminal: ``b`` better, ``w`` worse, ``e`` equal, ``s`` skip (no answer: the tactile
 score decides), ``r`` run the same trial again, ``q`` stop (resume later).
@@ -27,16 +23,25 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Protocol, TextIO
+from typing import Any, Protocol, TextIO
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError
 
-from gist.human_reward import Answer, HumanRewardLearner
-from handio.config import load_json, read_bytes
+from gist.human_reward import Answer
+from gist.human_reward_repair import RepairLearner
 from handio.controller import TrialRecord
 from handio.errors import ConfigError
 from handio.files import atomic_write
+from handio.learning.refine_state import (  # noqa: F401 - the session's public names
+    Learner,
+    RefineState,
+    RepairState,
+    SessionFiles,
+    SessionIdentity,
+    cut_log,
+    load_state,
+    state_text,
+)
 
 KEYS: dict[str, str] = {"b": "better", "w": "worse", "e": "equal", "s": "skip", "r": "repeat", "q": "quit"}
 PROMPT = "[b]etter [w]orse [e]qual [s]kip [r]epeat [q]uit > "
@@ -53,14 +58,23 @@ class TrialOutcome:
 
     Attributes:
         tactile: the tactile score ``S_c``.
-        hidden: a score the learner never sees (the task's ``S_t`` in simulation), for a
-            scripted teacher and for reporting; None on a real hand.
-        details: short facts for the summary line (e.g. object rotation).
+        hidden: the task's ``S_t`` (Eq. 6.4, on the learning's scale) where the trial is scored
+            (a simulator, or a hand that observes its object); None on a real hand. The thesis's
+            mode never reads it; the repairing mode keeps the kept plan with the best of it.
+        details: short facts for the summary line (e.g. stages passed).
+        closeness: how near the failing stage came to its criteria (:attr:`gist.learn.Score.closeness`).
+        stage: the first failed stage, None when every stage passed or the trial is not scored.
+        passed: every stage passed.
+        max_score: the largest ``S_t`` (``d_m + 1``), for the printed scale.
     """
 
     tactile: float
     hidden: float | None = None
     details: dict[str, Any] = field(default_factory=dict)
+    closeness: float | None = None
+    stage: int | None = None
+    passed: bool = False
+    max_score: float | None = None
 
 
 TrialRunner = Callable[[np.ndarray], TrialOutcome]
@@ -70,8 +84,8 @@ TrialRunner = Callable[[np.ndarray], TrialOutcome]
 class Teacher(Protocol):
     """Who answers after each trial: a person at the terminal, or a scripted oracle."""
 
-    def baseline(self, outcome: TrialOutcome) -> None:
-        """See the first trial, the one later trials are compared with."""
+    def baseline(self, outcome: TrialOutcome, label: str = "start") -> None:
+        """See the trial the next answers compare with (``label``: ``start`` for the first)."""
 
     def ask(self, outcome: TrialOutcome, summary: str) -> str:
         """Return one of ``better``, ``worse``, ``equal``, ``skip``, ``repeat``, ``quit``."""
@@ -89,9 +103,9 @@ class TerminalTeacher:
         self.stdin = stdin or sys.stdin
         self.stdout = stdout or sys.stdout
 
-    def baseline(self, outcome: TrialOutcome) -> None:
-        """Show the starting trial."""
-        self.stdout.write(f"start: tactile score S_c = {outcome.tactile:.0f} {_details(outcome)}\n")
+    def baseline(self, outcome: TrialOutcome, label: str = "start") -> None:
+        """Show the trial the next answers compare with."""
+        self.stdout.write(f"{label}: tactile score S_c = {outcome.tactile:.0f} {_details(outcome)}\n")
         self.stdout.flush()
 
     def ask(self, outcome: TrialOutcome, summary: str) -> str:
@@ -147,28 +161,40 @@ class ScriptedTeacher:
         error_rate: probability that a better/worse answer comes out reversed.
         tolerance: hidden scores closer than this are "equal".
         seed: seeds the errors.
+        closeness_tolerance: None: the oracle sees only ``S_t``. A number: on a tie of ``S_t``
+            it sees how near the failing stage came (:attr:`TrialOutcome.closeness`: the rod
+            turned further, a fingertip came closer), where the two differ by more than this,
+            as a person watching the trial would; Eq. 6.3's samples are binary, so ``S_t`` alone
+            is "equal" for most changes of a plan that fails a stage.
     """
 
-    def __init__(self, error_rate: float = 0.0, tolerance: float = 1e-6, seed: int = 0) -> None:
+    def __init__(
+        self, error_rate: float = 0.0, tolerance: float = 1e-6, seed: int = 0, closeness_tolerance: float | None = None
+    ) -> None:
         if not 0.0 <= error_rate <= 1.0:
             raise ValueError(f"error_rate must be in [0, 1], got {error_rate!r}")
         self.error_rate = error_rate
         self.tolerance = tolerance
+        self.closeness_tolerance = closeness_tolerance
         self.rng = np.random.default_rng(seed)
-        self.previous: float | None = None
+        self.previous: TrialOutcome | None = None
         self.wrong = 0
 
-    def baseline(self, outcome: TrialOutcome) -> None:
-        """Remember the starting trial's hidden score."""
-        self.previous = _hidden(outcome)
+    def baseline(self, outcome: TrialOutcome, label: str = "start") -> None:
+        """Remember the trial the next answer compares with."""
+        _hidden(outcome)
+        self.previous = outcome
 
     def ask(self, outcome: TrialOutcome, summary: str) -> str:
-        """Compare with the previous trial's hidden score."""
-        current = _hidden(outcome)
+        """Compare with the previous (or the reference) trial's hidden score."""
         assert self.previous is not None, "baseline() first"
-        diff, self.previous = current - self.previous, current
+        previous, self.previous = self.previous, outcome
+        diff = _hidden(outcome) - _hidden(previous)
         if abs(diff) <= self.tolerance:
-            return "equal"
+            near = (outcome.closeness or 0.0) - (previous.closeness or 0.0)
+            if self.closeness_tolerance is None or abs(near) <= self.closeness_tolerance:
+                return "equal"
+            diff = near
         truth = "better" if diff > 0 else "worse"
         if self.rng.random() < self.error_rate:
             self.wrong += 1
@@ -182,170 +208,22 @@ def _hidden(outcome: TrialOutcome) -> float:
     return outcome.hidden
 
 
+def score_text(outcome: TrialOutcome) -> str:
+    """``S_t 22.43/41`` (the learning's scale, as ``handio learn`` prints it), or '' unscored."""
+    if outcome.hidden is None:
+        return ""
+    of = f"/{outcome.max_score:.0f}" if outcome.max_score is not None else ""
+    return f"S_t {outcome.hidden:.2f}{of}"
+
+
 def _details(outcome: TrialOutcome) -> str:
-    return " ".join(f"{k}={v}" for k, v in outcome.details.items())
-
-
-class SessionIdentity(BaseModel):
-    """What a session refines: a resumed session must refine the same.
-
-    Attributes:
-        plan: the parameter file, as given (for messages; a moved file is the same plan).
-        plan_sha256: the SHA-256 of its bytes (what decides whether it is the same plan).
-        hand: the hand's URL.
-        task: the task that scores trials, if any.
-        parameters: the refined parameters' count.
-        settings: the learner's settings (``min_width_deg``, ``delta``, ``selection``, ``seed``).
-    """
-
-    model_config = ConfigDict(extra="forbid")
-
-    plan: str
-    plan_sha256: str
-    hand: str
-    task: str | None
-    parameters: int
-    settings: dict[str, Any]
-
-    @classmethod
-    def of(cls, plan: Path | str, hand: str, task: str | None, parameters: int, **settings: Any) -> SessionIdentity:
-        """The identity of a session on ``plan`` (read here for its hash)."""
-        import hashlib
-
-        digest = hashlib.sha256(read_bytes(plan, "parameter file")).hexdigest()
-        return cls(plan=str(plan), plan_sha256=digest, hand=hand, task=task, parameters=parameters, settings=settings)
-
-    def differences(self, asked: SessionIdentity) -> list[str]:
-        """What differs from ``asked``, one phrase each ("hand 'a' there, 'b' asked")."""
-        out = []
-        if self.plan_sha256 != asked.plan_sha256:
-            out.append(
-                f"plan {self.plan!r} (sha256 {self.plan_sha256[:12]}) there, {asked.plan!r} "
-                f"(sha256 {asked.plan_sha256[:12]}) asked"
-            )
-        for name in ("hand", "task", "parameters"):
-            if getattr(self, name) != getattr(asked, name):
-                out.append(f"{name} {getattr(self, name)!r} there, {getattr(asked, name)!r} asked")
-        for k in dict.fromkeys([*self.settings, *asked.settings]):
-            a, b = self.settings.get(k, "(none)"), asked.settings.get(k, "(none)")
-            if a != b:
-                out.append(f"{k} {a!r} there, {b!r} asked")
-        return out
-
-
-class _Step(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-    index: int
-    old: float
-    new: float
-    tactile: float
-    answer: Literal["better", "worse", "equal"] | None
-    score_before: float
-    score_after: float
-    reward: float
-    bounds: tuple[float, float]
-
-
-class _Learner(BaseModel):
-    """:meth:`HumanRewardLearner.to_dict`'s fields, typed (finite numbers only)."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-
-    params: list[float]
-    lower: list[float]
-    upper: list[float]
-    min_width: list[float]
-    score: float
-    delta: float
-    selection: Literal["random", "wide"]
-    seed: int
-    rewards: list[float]
-    best_params: list[float]
-    best_score: float
-    history: list[_Step]
-    rng: dict[str, Any]
-
-
-class RefineState(BaseModel):
-    """``refine_state.json``: what the session refines and the learner's state."""
-
-    model_config = ConfigDict(extra="forbid")
-
-    format: Literal["handio-refine-state"] = "handio-refine-state"
-    version: Literal[1] = 1
-    identity: SessionIdentity | None
-    learner: _Learner
-
-
-def _load_state(path: Path) -> tuple[SessionIdentity | None, HumanRewardLearner]:
-    """Read and check a session's state.
-
-    Raises:
-        ConfigError: unreadable, not JSON, a bad field, or a state the learner refuses (one line).
-    """
-    data = load_json(path, "session state")
-    if isinstance(data, dict) and "format" not in data and "params" in data:
-        raise ConfigError(
-            f"{path}: a session of an older handio, which did not record the plan, hand and task "
-            "it refines; give another --session, or --force to start this one over"
-        )
-    try:
-        state = RefineState.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        where = ".".join(str(p) for p in err["loc"]) or "<root>"
-        more = f" (and {len(exc.errors()) - 1} more)" if len(exc.errors()) > 1 else ""
-        raise ConfigError(f"{path}: not a refinement state: {where}: {err['msg']}{more}") from None
-    learner = state.learner
-    d = len(learner.params)
-    for name in ("lower", "upper", "min_width", "rewards", "best_params"):
-        if len(getattr(learner, name)) != d:
-            raise ConfigError(
-                f"{path}: not a refinement state: learner.{name} has {len(getattr(learner, name))} "
-                f"values for {d} parameters"
-            )
-    if any(not 0 <= s.index < d for s in learner.history):
-        raise ConfigError(f"{path}: not a refinement state: a step of its history moves no parameter of {d}")
-    if state.identity is not None and state.identity.parameters != d:
-        raise ConfigError(
-            f"{path}: not a refinement state: {d} values for the {state.identity.parameters} parameters it names"
-        )
-    try:
-        return state.identity, HumanRewardLearner.from_dict(learner.model_dump())
-    except (ValueError, TypeError, KeyError) as exc:
-        raise ConfigError(f"{path}: not a refinement state: {exc}") from None
-
-
-def _state_text(identity: SessionIdentity | None, learner: HumanRewardLearner) -> str:
-    data = {
-        "format": "handio-refine-state",
-        "version": 1,
-        "identity": None if identity is None else identity.model_dump(),
-        "learner": learner.to_dict(),
-    }
-    return json.dumps(data, allow_nan=False)
-
-
-@dataclass
-class SessionFiles:
-    """Where a session keeps its state (resume point) and its JSON-lines trial log."""
-
-    folder: Path
-
-    @property
-    def state(self) -> Path:
-        """The learner's state after the last answer."""
-        return self.folder / "refine_state.json"
-
-    @property
-    def log(self) -> Path:
-        """One JSON object per trial."""
-        return self.folder / "refine_log.jsonl"
+    return " ".join(
+        [score_text(outcome)] * (outcome.hidden is not None) + [f"{k}={v}" for k, v in outcome.details.items()]
+    )
 
 
 def run_session(
-    learner: HumanRewardLearner,
+    learner: Learner,
     run_trial: TrialRunner,
     teacher: Teacher,
     folder: Path,
@@ -356,11 +234,12 @@ def run_session(
     out: TextIO | None = None,
     identity: SessionIdentity | None = None,
     force: bool = False,
-) -> HumanRewardLearner:
-    """Run (or resume) a refinement session until the bounds are narrow, ``max_trials``, or quit.
+) -> Learner:
+    """Run (or resume) a refinement session until the learner is done, ``max_trials``, or quit.
 
     Args:
-        learner: the starting learner; ignored when ``folder`` holds a saved state (resume).
+        learner: the starting learner (either mode); ignored when ``folder`` holds a saved
+            state (resume).
         run_trial: runs a parameter vector on the hand and scores it.
         teacher: who answers.
         folder: where the state and the log live.
@@ -386,7 +265,7 @@ def run_session(
         files.state.unlink(missing_ok=True)
         files.log.unlink(missing_ok=True)
     if files.state.exists():
-        saved, learner = _load_state(files.state)
+        saved, learner = load_state(files.state)
         if identity is not None:
             differ = ["the saved state records no plan, hand or task"] if saved is None else saved.differences(identity)
             if differ:
@@ -395,9 +274,12 @@ def run_session(
                     "another --session, or --force to start this one over"
                 )
         identity = saved if identity is None else identity
-        _cut_log(files.log, len(learner.history))
-        out.write(f"resuming after {len(learner.history)} trials (score S = {learner.score:.1f})\n")
-        teacher.baseline(run_trial(learner.params))
+        cut_log(files.log, len(learner.history))
+        score = f"{learner.score:.1f}" if learner.score is not None else "unscored"
+        out.write(f"resuming after {len(learner.history)} trials (score S = {score})\n")
+        # Either mode's reference is its current parameters: the last trial, or the kept plan.
+        reference = run_trial(learner.params)
+        teacher.baseline(reference)
     else:
         if files.log.exists():  # the state is saved before the first trial is logged
             raise ConfigError(
@@ -405,9 +287,15 @@ def run_session(
                 "--session, or --force to start this one over"
             )
         start = run_trial(learner.params)
-        learner.score = learner.best_score = start.tactile
+        if isinstance(learner, RepairLearner):
+            learner.start(start.tactile, start.hidden, start.stage, start.passed)
+        else:
+            learner.score = learner.best_score = start.tactile
+        if start.hidden is not None:
+            out.write(f"start: {score_text(start)} ({start.details.get('stages', '')} stages)\n")
+        reference = start
         teacher.baseline(start)
-        atomic_write(files.state, _state_text(identity, learner))
+        atomic_write(files.state, state_text(identity, learner))
     d = learner.params.shape[0]
     names = list(names) if names is not None else [f"p{i}" for i in range(d)]
     angle = list(angle) if angle is not None else [False] * d
@@ -422,8 +310,7 @@ def run_session(
             summary = (
                 f"trial {len(learner.history) + 1}: {names[i]} {proposal.old * scale:+.2f} -> "
                 f"{proposal.new * scale:+.2f} {unit} (bounds {learner.lower[i] * scale:+.2f}.."
-                f"{learner.upper[i] * scale:+.2f}); tactile S_c = {outcome.tactile:.0f} "
-                f"(previous S = {learner.score:.1f}) {_details(outcome)}"
+                f"{learner.upper[i] * scale:+.2f}); tactile S_c = {outcome.tactile:.0f} {_details(outcome)}"
             )
             answer = teacher.ask(outcome, summary)
             if answer != "repeat":
@@ -433,28 +320,32 @@ def run_session(
             # The state on disk predates this proposal, so a resume proposes it again.
             return learner
         given: Answer | None = None if answer == "skip" else answer  # type: ignore[assignment]
-        step = learner.update(proposal, outcome.tactile, given)
-        entry = asdict(step) | {"name": names[i], "hidden": outcome.hidden, "details": outcome.details}
+        if isinstance(learner, RepairLearner):
+            step: Any = learner.update(
+                proposal, outcome.tactile, given, judged=outcome.hidden, stage=outcome.stage, passed=outcome.passed
+            )
+            if step.kept:
+                reference = outcome
+            else:  # the next trial is compared with the kept plan, not with this one
+                teacher.baseline(reference, "compare with the kept plan")
+            verdict = f"{'kept' if step.kept else 'dropped'}, step {step.step * scale:.2f} {unit}"
+        else:
+            step = learner.update(proposal, outcome.tactile, given)
+            verdict = f"S {step.score_before:.1f} -> {step.score_after:.1f} (best {learner.best_score:.1f})"
+        entry = asdict(step) | {
+            "name": names[i],
+            "hidden": outcome.hidden,
+            "closeness": outcome.closeness,
+            "details": outcome.details,
+        }
         with files.log.open("a", encoding="utf-8") as log:
             log.write(json.dumps(entry) + "\n")
-        atomic_write(files.state, _state_text(identity, learner))
-        out.write(
-            f"  trial {len(learner.history)}: {names[i]} {answer}; S {step.score_before:.1f} -> "
-            f"{step.score_after:.1f} (best {learner.best_score:.1f}) {_details(outcome)}\n"
-        )
+        atomic_write(files.state, state_text(identity, learner))
+        out.write(f"  trial {len(learner.history)}: {names[i]} {answer}; {verdict} {_details(outcome)}\n")
         out.flush()
         trials += 1
-    if learner.done:
+    if isinstance(learner, RepairLearner) and learner.done:
+        out.write(f"done after {len(learner.history)} trials: {learner.stop_reason}\n")
+    elif learner.done:
         out.write(f"done: every bound is narrower than its width limit after {len(learner.history)} trials\n")
     return learner
-
-
-def _cut_log(path: Path, trials: int) -> None:
-    """Keep the log's first ``trials`` lines, the ones the state has: a session killed after
-    logging a trial and before saving its state would otherwise log that trial twice.
-    """
-    if not path.exists():
-        return
-    lines = read_bytes(path, "session log").splitlines(keepends=True)
-    if len(lines) > trials:
-        atomic_write(path, b"".join(lines[:trials]))

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from gist.human_reward import HumanRewardLearner
-from handio.cli.refine import plan_parameters
 from handio.controller import MotionCommand, TrialPlan
 from handio.learning.refine import PROMPT, ScriptedTeacher, TrialOutcome, run_session
+from handio.learning.refine_trials import plan_parameters
 from handio.spec import load_hand_spec
 
 HANDIO = Path(sys.executable).parent / "handio"

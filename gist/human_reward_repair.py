@@ -1,0 +1,340 @@
+"""Refinement that repairs: the default mode of ``handio refine`` (thesis Chapter 7, extended).
+
+Eq. 7.1-7.6 (:mod:`gist.human_reward`, the thesis's mode) draw each step at random within the
+bounds and cut the bounds only on ``better`` or ``worse``; on a plan that fails a stage the
+answers are mostly ``equal`` (the task score sits on a plateau), nothing narrows, and the
+session never ends. This mode keeps the thesis's protocol (one parameter per trial, a person
+answering better / worse / equal, about ``7 d_m`` answers) and changes how the answers are used:
+
+- the parameter is drawn among those that act on the failing stage (:func:`stage_influence`);
+- the trial is compared with the kept plan, and only ``better`` changes the kept plan;
+- each parameter's step grows after ``better`` and shrinks after ``worse`` both ways (a
+  (1+1) step adaptation per coordinate); ``equal`` both ways rests the parameter;
+- the session ends by itself (:attr:`RepairLearner.stop_reason`);
+- the plan returned is the kept plan with the best ``S_t`` where trials are scored.
+
+Pure: the caller runs the trials and asks the person (see :mod:`handio.learning.refine`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+
+from gist.human_reward import Answer, Proposal
+
+# The repairing mode: a step-adapting coordinate search on the person's answers
+
+
+Mode = Literal["repair", "thesis"]
+MODES: tuple[Mode, ...] = ("repair", "thesis")
+
+
+def stage_influence(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """How much of each stage a parameter's motion acts on: shape (stages, parameters), in [0, 1].
+
+    A motion starting at normalised time ``s`` acts on stage ``k`` (its samples from ``e_{k-1}``
+    to ``e_k``) for the share ``(e_k - s) / (e_k - e_{k-1})`` of it, clipped to [0, 1]: a
+    motion that starts before the stage moves every sample the stage's check reads, one that
+    starts after its checkpoint none. This is the sensitivity a stage's failure can have to a
+    parameter before any answer has come in (Sec. 7.2.5 moves "the finger that is related").
+
+    Args:
+        starts: each parameter's motion start, normalised trial time.
+        ends: each stage's checking moment, normalised trial time, increasing.
+    """
+    ends = np.asarray(ends, dtype=float)
+    begins = np.concatenate(([0.0], ends[:-1]))
+    span = np.maximum(ends - begins, 1e-9)
+    share = (ends[:, None] - np.asarray(starts, dtype=float)[None, :]) / span[:, None]
+    return np.clip(share, 0.0, 1.0)
+
+
+@dataclass
+class RepairStep:
+    """One finished trial of :class:`RepairLearner`, as logged.
+
+    ``judged`` is the trial's task score ``S_t`` where trials are scored (None on a hand that
+    cannot observe its object); ``kept`` whether the trial's plan became the one compared with.
+    """
+
+    index: int
+    old: float
+    new: float
+    tactile: float
+    answer: Answer | None
+    judged: float | None
+    stage: int | None
+    kept: bool
+    step: float
+
+
+@dataclass
+class RepairLearner:
+    """Refinement that repairs: one parameter per trial, its step adapted to the answers.
+
+    Each trial changes one parameter of the kept plan and is compared with the kept plan
+    (not with the last trial: a rejected trial is no reference). ``better`` keeps the change,
+    grows that parameter's step by ``grow`` and moves it again the same way; ``worse`` or
+    ``equal`` drops it and tries the other direction; when both directions failed the step
+    shrinks by ``shrink`` (``worse``: the kept value is near the best at this scale) or the
+    parameter rests (``equal`` both ways: the stage does not feel it). The parameter is drawn
+    among those acting on the kept plan's failing stage, weighted by :func:`stage_influence`.
+
+    The session ends by itself: when the kept plan passes every stage, when no parameter can
+    move (each step below ``min_width`` or resting), after ``patience`` answers ``equal`` in a
+    row, or after ``max_answers`` answers. The returned plan (``best_params``) is the kept
+    plan with the highest ``S_t`` (the later one on a tie), so where trials are scored it is
+    never worse than the start by ``S_t``; without scores it is the kept plan.
+
+    Args:
+        params: the solution to refine, shape (d,).
+        lower, upper: bounds of each parameter.
+        min_width: the smallest step worth a trial (2 degrees for angles, Sec. 7.2.1).
+        influence: (stages, d) weights from :func:`stage_influence`; None: every parameter alike.
+        step0: the first step of each parameter, as a share of its bound width.
+        grow, shrink: the step's factors after ``better`` and after ``worse`` both ways.
+        patience: ``equal`` answers in a row that end the session (None: ``d``): the person
+            sees no difference whatever moves.
+        max_answers: answers that end the session (None: ``7 d``, the thesis's bound, Sec. 7.2.5).
+        seed: seeds the choice of parameter.
+    """
+
+    params: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    min_width: np.ndarray
+    influence: np.ndarray | None = None
+    step0: float = 0.25
+    grow: float = 2.0
+    shrink: float = 0.5
+    patience: int | None = None
+    max_answers: int | None = None
+    seed: int = 0
+    score: float | None = None
+    tactile: float = 0.0
+    stage: int | None = None
+    passed: bool = False
+    steps: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    direction: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    flipped: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    resting: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    current: int | None = None
+    streak: int = 0
+    best_params: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    best_score: float | None = None
+    history: list[RepairStep] = field(default_factory=list)
+    rng: np.random.Generator = field(default=None, repr=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        self.params = np.array(self.params, dtype=float)
+        d = self.params.shape[0]
+        self.lower = np.array(self.lower, dtype=float)
+        self.upper = np.array(self.upper, dtype=float)
+        self.min_width = np.broadcast_to(np.asarray(self.min_width, dtype=float), (d,)).copy()
+        if self.lower.shape != (d,) or self.upper.shape != (d,):
+            raise ValueError(f"lower/upper: expected shape ({d},), got {self.lower.shape} and {self.upper.shape}")
+        if np.any((self.params < self.lower) | (self.params > self.upper)):
+            i = int(np.flatnonzero((self.params < self.lower) | (self.params > self.upper))[0])
+            raise ValueError(f"params[{i}] = {float(self.params[i])!r} is outside its bounds")
+        if self.influence is None:
+            self.influence = np.ones((1, d))
+        self.influence = np.array(self.influence, dtype=float)
+        if self.influence.ndim != 2 or self.influence.shape[1] != d:
+            raise ValueError(f"influence: expected shape (stages, {d}), got {self.influence.shape}")
+        if not (0.0 < self.step0 <= 1.0 and self.grow >= 1.0 and 0.0 < self.shrink < 1.0):
+            raise ValueError(
+                f"need 0 < step0 <= 1, grow >= 1, 0 < shrink < 1; got {self.step0}, {self.grow}, {self.shrink}"
+            )
+        if self.steps is None:
+            self.steps = self.step0 * (self.upper - self.lower)
+        # A one-sided parameter first moves into its room; a two-sided one first grows its change.
+        if self.direction is None:
+            self.direction = np.where(self.upper - self.params >= self.params - self.lower, 1.0, -1.0)
+        if self.flipped is None:
+            self.flipped = np.zeros(d, dtype=bool)
+        if self.resting is None:
+            self.resting = np.zeros(d, dtype=bool)
+        if self.best_params is None:
+            self.best_params = self.params.copy()
+        if self.rng is None:
+            self.rng = np.random.default_rng(self.seed)
+
+    # -- the session's view --------------------------------------------------------------------
+    def start(self, tactile: float, judged: float | None, stage: int | None, passed: bool) -> None:
+        """Take the starting trial: the first kept plan."""
+        self.tactile, self.score, self.stage, self.passed = float(tactile), judged, stage, passed
+        self.best_params, self.best_score = self.params.copy(), judged
+
+    def _room(self, i: int, direction: float) -> bool:
+        """Parameter ``i`` can move at least ``min_width`` in ``direction``."""
+        room = self.upper[i] - self.params[i] if direction > 0 else self.params[i] - self.lower[i]
+        return bool(room >= self.min_width[i])
+
+    @property
+    def movable(self) -> np.ndarray:
+        """Indices of the parameters whose step is still worth a trial."""
+        room = np.maximum(self.upper - self.params, self.params - self.lower)
+        ok = (self.steps >= self.min_width) & (room >= self.min_width) & ~self.resting
+        return np.flatnonzero(ok)
+
+    @property
+    def answers_used(self) -> int:
+        """Trials that got a better/worse/equal answer."""
+        return sum(1 for s in self.history if s.answer is not None)
+
+    @property
+    def stop_reason(self) -> str | None:
+        """Why the session is over, or None while it goes on."""
+        d = self.params.shape[0]
+        if self.passed:
+            return "the kept plan passes every stage"
+        if self.movable.size == 0:
+            return "no parameter's step is worth a trial any more"
+        if self.streak >= (self.patience if self.patience is not None else d):
+            return f"{self.streak} answers 'equal' in a row"
+        if self.answers_used >= (self.max_answers if self.max_answers is not None else 7 * d):
+            return f"{self.answers_used} answers, the thesis's bound of about 7 d_m"
+        return None
+
+    @property
+    def done(self) -> bool:
+        """True when the session should end (:attr:`stop_reason`)."""
+        return self.stop_reason is not None
+
+    def _weights(self, candidates: np.ndarray) -> np.ndarray:
+        rows = self.influence
+        assert rows is not None  # set in __post_init__
+        k = min(self.stage if self.stage is not None else 0, rows.shape[0] - 1)
+        w = rows[k, candidates] if self.stage is not None or rows.shape[0] == 1 else rows[:, candidates].max(axis=0)
+        return w if w.sum() > 0 else np.ones(candidates.size)
+
+    def propose(self) -> Proposal:
+        """The parameter to move and its new value: the one followed, else one drawn by influence.
+
+        Raises:
+            StopIteration: the session is over (:attr:`stop_reason`).
+        """
+        reason = self.stop_reason
+        if reason is not None:
+            raise StopIteration(reason)
+        candidates = self.movable
+        if self.current is not None and self.current in candidates:
+            i = self.current
+        else:
+            w = self._weights(candidates)
+            i = int(self.rng.choice(candidates, p=w / w.sum()))
+        old = float(self.params[i])
+        if not self._room(i, self.direction[i]):  # at its bound: the other way is the only way
+            self.direction[i] = -self.direction[i]
+        new = float(np.clip(old + self.direction[i] * self.steps[i], self.lower[i], self.upper[i]))
+        trial = self.params.copy()
+        trial[i] = new
+        return Proposal(index=i, old=old, new=new, params=trial)
+
+    def update(
+        self,
+        proposal: Proposal,
+        tactile: float,
+        answer: Answer | None,
+        judged: float | None = None,
+        stage: int | None = None,
+        passed: bool = False,
+    ) -> RepairStep:
+        """Take the answer on a trial (compared with the kept plan) and adapt.
+
+        Args:
+            proposal: the trial's change.
+            tactile: its tactile score ``S_c``; decides when there is no answer.
+            answer: better / worse / equal, or None.
+            judged: its ``S_t`` where the trial is scored, else None.
+            stage: its first failed stage (None: passed or not known).
+            passed: it passed every stage.
+        """
+        i = proposal.index
+        given = answer
+        if given is None:
+            given = "better" if tactile > self.tactile else "worse" if tactile < self.tactile else "equal"
+        kept = given == "better"
+        if kept:
+            if stage != self.stage:  # another stage fails now: what rested may matter to it
+                self.resting[:] = False
+            self.params[i] = proposal.new
+            self.tactile, self.score, self.stage, self.passed = float(tactile), judged, stage, passed
+            self.steps[i] = min(self.steps[i] * self.grow, self.upper[i] - self.lower[i])
+            self.flipped[i], self.current, self.streak = False, i, 0
+            if judged is None or self.best_score is None or judged >= self.best_score:
+                self.best_params, self.best_score = self.params.copy(), judged
+        else:
+            # Rosenbrock's rule: the other way next time, at a smaller step; the next trial moves
+            # another parameter. Two 'equal' in a row on one parameter: the stage does not feel it.
+            self.streak = self.streak + 1 if given == "equal" else 0
+            if given == "equal" and self.flipped[i]:
+                self.resting[i] = True
+            self.flipped[i] = given == "equal"
+            self.direction[i] = -self.direction[i]
+            self.steps[i] *= self.shrink
+            self.current = None
+        record = RepairStep(
+            index=i,
+            old=proposal.old,
+            new=proposal.new,
+            tactile=float(tactile),
+            answer=answer,
+            judged=judged,
+            stage=stage,
+            kept=kept,
+            step=float(self.steps[i]),
+        )
+        self.history.append(record)
+        return record
+
+    # -- persistence -------------------------------------------------------------------------
+    _ARRAYS: ClassVar[tuple[str, ...]] = (
+        "params",
+        "lower",
+        "upper",
+        "min_width",
+        "influence",
+        "steps",
+        "direction",
+        "best_params",
+    )
+    _FLAGS: ClassVar[tuple[str, ...]] = ("flipped", "resting")
+    _SCALARS: ClassVar[tuple[str, ...]] = (
+        "step0",
+        "grow",
+        "shrink",
+        "patience",
+        "max_answers",
+        "seed",
+        "score",
+        "tactile",
+        "stage",
+        "passed",
+        "current",
+        "streak",
+        "best_score",
+    )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Everything needed to resume, as JSON-compatible data."""
+        out: dict[str, Any] = {"kind": "repair"}
+        out |= {k: getattr(self, k).tolist() for k in self._ARRAYS + self._FLAGS}
+        out |= {k: getattr(self, k) for k in self._SCALARS}
+        out["history"] = [s.__dict__.copy() for s in self.history]
+        out["rng"] = self.rng.bit_generator.state
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RepairLearner:
+        """Rebuild a learner saved with :meth:`to_dict`; it continues exactly where it was."""
+        rng = np.random.default_rng()
+        rng.bit_generator.state = data["rng"]
+        arrays: dict[str, Any] = {k: np.array(data[k], dtype=float) for k in cls._ARRAYS}
+        flags: dict[str, Any] = {k: np.array(data[k], dtype=bool) for k in cls._FLAGS}
+        scalars: dict[str, Any] = {k: data[k] for k in cls._SCALARS}
+        history = [RepairStep(**s) for s in data["history"]]
+        return cls(**arrays, **flags, **scalars, history=history, rng=rng)

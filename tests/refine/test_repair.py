@@ -1,0 +1,120 @@
+"""The repairing mode: it ends by itself, never returns a plan worse than the start by S_t, and
+resumes exactly; the thesis's mode beside it for the behaviour it keeps."""
+
+import io
+import json
+
+import numpy as np
+import pytest
+
+from gist.human_reward import HumanRewardLearner
+from gist.human_reward_repair import RepairLearner, stage_influence
+from handio.learning.refine import ScriptedTeacher, TrialOutcome, run_session
+
+TARGET = np.array([0.3, -0.2, 0.6, 0.0])
+
+
+class Runner:
+    """A trial on a made-up hand: ``S_t`` rises towards TARGET on a plateau of steps, with the
+    tactile score against it; counts trials and refuses to run forever."""
+
+    def __init__(self, limit=2000, flat=False):
+        self.trials, self.limit, self.flat = 0, limit, flat
+
+    def __call__(self, x):
+        self.trials += 1
+        assert self.trials <= self.limit, "the session did not end by itself"
+        near = -float(np.sum((x - TARGET) ** 2))
+        total = 0.0 if self.flat else np.floor(near * 4) / 4  # a plateau of S_t, like Eq. 6.3's
+        return TrialOutcome(tactile=-near, hidden=total, closeness=None if self.flat else 1 + near / 10)
+
+
+def repair(seed=0, **kw):
+    d = TARGET.size
+    return RepairLearner(np.zeros(d), -np.ones(d), np.ones(d), np.radians(2.0), seed=seed, **kw)
+
+
+def test_a_session_of_equal_answers_ends_by_itself(tmp_path):
+    """Every answer 'equal' (the plan's stage does not feel the changes): the thesis's mode cuts
+    no bound and would run on forever; the repairing mode ends within the thesis's 7 d_m."""
+    run = Runner(flat=True)
+    done = run_session(repair(), run, ScriptedTeacher(), tmp_path / "r", out=io.StringIO())
+    assert done.done and done.stop_reason is not None
+    assert {s.answer for s in done.history} == {"equal"} and done.answers_used <= 7 * TARGET.size
+
+    thesis = HumanRewardLearner(np.zeros(4), -np.ones(4), np.ones(4), np.radians(2.0), score=0.0)
+    run = Runner(limit=300, flat=True)
+    with pytest.raises(AssertionError, match="did not end by itself"):
+        run_session(thesis, run, ScriptedTeacher(), tmp_path / "t", out=io.StringIO())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_refined_plan_is_never_worse_than_the_start_by_its_score(tmp_path, seed):
+    """A teacher wrong 40 % of the time and a tactile score that points the wrong way: the kept
+    plan may drift, the returned one scores at least the start."""
+    run = Runner()
+    start = run(np.zeros(4)).hidden
+    teacher = ScriptedTeacher(error_rate=0.4, seed=seed, closeness_tolerance=1e-4)
+    done = run_session(repair(seed), run, teacher, tmp_path, out=io.StringIO())
+    assert done.done and teacher.wrong > 0
+    assert run(done.best_params).hidden >= start
+    assert done.best_score == run(done.best_params).hidden
+
+
+def test_a_right_teacher_repairs_and_the_session_ends_when_it_passes(tmp_path):
+    def run(x):
+        near = -float(np.sum((x - TARGET) ** 2))
+        passed = near > -0.04
+        return TrialOutcome(
+            tactile=0.0, hidden=1.0 if passed else 0.0, closeness=1 + near, passed=passed, stage=None if passed else 0
+        )
+
+    teacher = ScriptedTeacher(closeness_tolerance=1e-6)
+    out = io.StringIO()
+    done = run_session(repair(), run, teacher, tmp_path, out=out)
+    assert done.passed and done.stop_reason == "the kept plan passes every stage"
+    assert run(done.best_params).passed
+    assert "done after" in out.getvalue()
+
+
+def test_each_trial_is_compared_with_the_kept_plan(tmp_path):
+    """After a dropped trial the reference is the kept plan again, not the dropped trial."""
+    seen = []
+
+    class Recorder(ScriptedTeacher):
+        def baseline(self, outcome, label="start"):
+            seen.append((label, outcome.hidden))
+            super().baseline(outcome, label)
+
+    run = Runner()
+    start = run(np.zeros(4))
+    done = run_session(repair(), run, Recorder(closeness_tolerance=1e-4), tmp_path, out=io.StringIO(), max_trials=12)
+    kept = [start.hidden] + [s.judged for s in done.history if s.kept]
+    assert seen[0] == ("start", start.hidden)
+    assert all(label == "compare with the kept plan" and h in kept for label, h in seen[1:])
+    assert any(not s.kept for s in done.history)
+
+
+def test_the_parameter_is_drawn_among_those_acting_on_the_failing_stage():
+    ends = np.array([0.5, 0.9, 1.0])
+    influence = stage_influence(np.array([0.1, 0.6, 0.95]), ends)
+    assert influence[1].tolist() == pytest.approx([1.0, 0.75, 0.0])
+    learner = RepairLearner(np.zeros(3), -np.ones(3), np.ones(3), 0.01, influence=influence)
+    learner.start(0.0, 10.0, stage=1, passed=False)
+    drawn = {learner.propose().index for _ in range(50)}
+    assert drawn == {0, 1}
+
+
+def test_a_repair_session_resumes_exactly(tmp_path):
+    def session(folder, max_trials):
+        teacher = ScriptedTeacher(seed=2, closeness_tolerance=1e-4)  # errors are drawn anew on resume
+        return run_session(repair(3), Runner(), teacher, folder, out=io.StringIO(), max_trials=max_trials)
+
+    session(tmp_path / "whole", 9)
+    session(tmp_path / "split", 4)
+    session(tmp_path / "split", 5)
+    for name in ("refine_log.jsonl", "refine_state.json"):
+        whole, split = ((tmp_path / f / name).read_text() for f in ("whole", "split"))
+        assert (json.loads(whole) if name.endswith("json") else whole) == (
+            json.loads(split) if name.endswith("json") else split
+        )
