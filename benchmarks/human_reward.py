@@ -42,7 +42,8 @@ CHANGED = "friction=0.6,object_scale=1.1"
 
 
 def scene_options(text: str) -> dict[str, Any]:
-    """``friction=0.6,object_scale=1.1`` as keyword arguments of :class:`MujocoHand`."""
+    """``friction=0.6,object_scale=1.1`` as keyword arguments (of :class:`MujocoHand`, or of
+    :class:`RepairLearner` for ``--repair``)."""
     return {k: float(v) for k, v in (item.split("=") for item in text.split(",") if item)}
 
 
@@ -66,7 +67,9 @@ def one_run(job: dict[str, Any]) -> dict[str, Any]:
     min_width = np.radians(MIN_WIDTH_DEG)
     learner: Learner
     if job["mode"] == "repair":
-        learner = RepairLearner(p.values, p.lower, p.upper, min_width, influence=runner.influence(), seed=job["seed"])
+        learner = RepairLearner(
+            p.values, p.lower, p.upper, min_width, influence=runner.influence(), seed=job["seed"], **job["repair"]
+        )
     else:
         learner = HumanRewardLearner(p.values, p.lower, p.upper, min_width, score=0.0, seed=job["seed"])
     sees = ORACLE_CLOSENESS if job["oracle_sees"] == "closeness" else None
@@ -125,6 +128,12 @@ def main() -> None:
     parser.add_argument("--modes", nargs="+", choices=("repair", "thesis"), default=["repair", "thesis"])
     parser.add_argument("--oracle-sees", choices=("closeness", "score"), default="closeness")
     parser.add_argument("--workers", type=int, default=2, help="processes, one MuJoCo hand each")
+    parser.add_argument(
+        "--repair",
+        default="",
+        metavar="KEY=VALUE,...",
+        help="repair mode settings other than the defaults, e.g. step0=0.1,grow=2 (for choosing them on another scene)",
+    )
     args = parser.parse_args()
 
     from handio.cli.learn import most_popular_gist
@@ -143,6 +152,7 @@ def main() -> None:
             "error_rate": rate,
             "seed": seed,
             "oracle_sees": args.oracle_sees,
+            "repair": scene_options(args.repair),
         }
         for mode in args.modes
         for rate in args.error_rates
@@ -162,6 +172,7 @@ def main() -> None:
                 "plan": args.plan,
                 "changed_scene": scene_options(args.scene),
                 "oracle_sees": args.oracle_sees,
+                "repair_settings": scene_options(args.repair),
                 "d_m_angles": d,
                 "bound_7_d_m": 7 * d,
                 "max_S_t": scoring.max_score,

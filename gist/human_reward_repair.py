@@ -83,8 +83,11 @@ class RepairLearner:
     parameter rests (``equal`` both ways: the stage does not feel it). The parameter is drawn
     among those acting on the kept plan's failing stage, weighted by :func:`stage_influence`.
 
+    When no parameter can move any more (each step below ``min_width`` or resting) the steps
+    start over from the kept plan, as long as the round brought a ``better``.
+
     The session ends by itself: when the kept plan passes every stage, when no parameter can
-    move (each step below ``min_width`` or resting), after ``patience`` answers ``equal`` in a
+    move after a round without ``better``, after ``patience`` answers ``equal`` in a
     row, or after ``max_answers`` answers. The returned plan (``best_params``) is the kept
     plan with the highest ``S_t`` (the later one on a tie), so where trials are scored it is
     never worse than the start by ``S_t``; without scores it is the kept plan.
@@ -123,6 +126,8 @@ class RepairLearner:
     resting: np.ndarray = field(default=None)  # type: ignore[arg-type]
     current: int | None = None
     streak: int = 0
+    improved: bool = False
+    restarts: int = 0
     best_params: np.ndarray = field(default=None)  # type: ignore[arg-type]
     best_score: float | None = None
     history: list[RepairStep] = field(default_factory=list)
@@ -192,7 +197,7 @@ class RepairLearner:
         if self.passed:
             return "the kept plan passes every stage"
         if self.movable.size == 0:
-            return "no parameter's step is worth a trial any more"
+            return f"no parameter's step is worth a trial any more ({self.restarts} restarts)"
         if self.streak >= (self.patience if self.patience is not None else d):
             return f"{self.streak} answers 'equal' in a row"
         if self.answers_used >= (self.max_answers if self.max_answers is not None else 7 * d):
@@ -264,7 +269,7 @@ class RepairLearner:
             self.params[i] = proposal.new
             self.tactile, self.score, self.stage, self.passed = float(tactile), judged, stage, passed
             self.steps[i] = min(self.steps[i] * self.grow, self.upper[i] - self.lower[i])
-            self.flipped[i], self.current, self.streak = False, i, 0
+            self.flipped[i], self.current, self.streak, self.improved = False, i, 0, True
             if judged is None or self.best_score is None or judged >= self.best_score:
                 self.best_params, self.best_score = self.params.copy(), judged
         else:
@@ -277,6 +282,12 @@ class RepairLearner:
             self.direction[i] = -self.direction[i]
             self.steps[i] *= self.shrink
             self.current = None
+        if self.movable.size == 0 and self.improved:
+            # Every step has shrunk below min_width since the last 'better': start the steps
+            # over from the kept plan (a restart); a round without 'better' ends the session.
+            self.steps = self.step0 * (self.upper - self.lower)
+            self.resting[:], self.flipped[:], self.improved = False, False, False
+            self.restarts += 1
         record = RepairStep(
             index=i,
             old=proposal.old,
@@ -316,6 +327,8 @@ class RepairLearner:
         "passed",
         "current",
         "streak",
+        "improved",
+        "restarts",
         "best_score",
     )
 

@@ -163,6 +163,8 @@ class _RepairLearner(BaseModel):
     passed: bool
     current: int | None
     streak: int
+    improved: bool
+    restarts: int
     best_score: float | None
     history: list[_RepairStep]
     rng: dict[str, Any]

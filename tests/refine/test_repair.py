@@ -118,3 +118,50 @@ def test_a_repair_session_resumes_exactly(tmp_path):
         assert (json.loads(whole) if name.endswith("json") else whole) == (
             json.loads(split) if name.endswith("json") else split
         )
+
+
+CHANGED = "mujoco://cylinder?friction=0.6&object_scale=1.1"
+
+
+def test_the_printed_scores_are_on_the_learnings_scale(tmp_path, capsys):
+    """The start's and each trial's S_t as ``handio learn`` scores the same plan on the same scene
+    (its TrialEvaluator, the parameters per stage of its run), not the plan's own stage split."""
+    import dataclasses
+    import re
+
+    from handio.cli import main
+    from handio.cli.learn import most_popular_gist
+    from handio.config import config_path
+    from handio.controller import load_trial_plan
+    from handio.learning import setup_task
+
+    plan_file = config_path("trials", "cylinder_rotation_learned.yaml")
+    setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
+    ev = setup.evaluator
+    ev = dataclasses.replace(ev, settings=dataclasses.replace(ev.settings, hand_url=CHANGED))
+    learning = ev(setup.space.encode(load_trial_plan(plan_file).motions)).total
+    args = ["refine", str(plan_file), "--hand", CHANGED, "--task", "cylinder_rotation", "--teacher", "oracle"]
+    assert main([*args, "--session", str(tmp_path / "s"), "--max-trials", "2"]) == 0
+    printed = capsys.readouterr().out
+    start = re.search(r"start: S_t ([\d.]+)/(\d+)", printed)
+    assert start, printed
+    assert float(start.group(1)) == pytest.approx(learning, abs=0.005)
+    assert int(start.group(2)) == setup.space.dim + 1
+    logged = [json.loads(line) for line in (tmp_path / "s" / "refine_log.jsonl").read_text().splitlines()]
+    assert all(f"S_t {e['hidden']:.2f}/{setup.space.dim + 1}" in printed for e in logged)
+
+
+def test_an_oracle_session_from_the_command_line_ends_by_itself(tmp_path, capsys):
+    """No --max-trials: the default mode stops on its own and says why."""
+    from handio.cli import main
+
+    (tmp_path / "plan.yaml").write_text(
+        "frames: 20\nrate_hz: 20\nmotions:\n"
+        "  - {finger: TH, start: 0.0, delta: {THJ5: 0.10, THJ4: 0.05}}\n"
+        "  - {finger: FF, start: 0.2, delta: {FFJ3: -0.08, FFJ4: 0.0}}\n"
+    )
+    args = ["refine", str(tmp_path / "plan.yaml"), "--hand", "mujoco://cylinder", "--task", "cylinder_rotation"]
+    assert main([*args, "--teacher", "oracle", "--error-rate", "0.1", "--session", str(tmp_path / "s")]) == 0
+    out = capsys.readouterr().out
+    assert "done after" in out and "refined plan: S_t" in out
+    assert len((tmp_path / "s" / "refine_log.jsonl").read_text().splitlines()) <= 7 * 4
