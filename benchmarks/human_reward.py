@@ -44,7 +44,7 @@ CHANGED = "friction=0.6,object_scale=1.1"
 def scene_options(text: str) -> dict[str, Any]:
     """``friction=0.6,object_scale=1.1`` as keyword arguments (of :class:`MujocoHand`, or of
     :class:`RepairLearner` for ``--repair``)."""
-    return {k: float(v) for k, v in (item.split("=") for item in text.split(",") if item)}
+    return {k: json.loads(v) for k, v in (item.split("=") for item in text.split(",") if item)}
 
 
 _HAND: dict[str, Any] = {}

@@ -97,7 +97,8 @@ class RepairLearner:
         lower, upper: bounds of each parameter.
         min_width: the smallest step worth a trial (2 degrees for angles, Sec. 7.2.1).
         influence: (stages, d) weights from :func:`stage_influence`; None: every parameter alike.
-        step0: the first step of each parameter, as a share of its bound width.
+        step0: the first step of each parameter, as a share of its bound width (chosen on
+            another scene than the one reported, docs/refinement.md).
         grow, shrink: the step's factors after ``better`` and after ``worse`` both ways.
         patience: ``equal`` answers in a row that end the session (None: ``d``): the person
             sees no difference whatever moves.
@@ -110,7 +111,7 @@ class RepairLearner:
     upper: np.ndarray
     min_width: np.ndarray
     influence: np.ndarray | None = None
-    step0: float = 0.25
+    step0: float = 0.1
     grow: float = 2.0
     shrink: float = 0.5
     patience: int | None = None
@@ -285,9 +286,9 @@ class RepairLearner:
         if self.movable.size == 0 and self.improved:
             # Every step has shrunk below min_width since the last 'better': start the steps
             # over from the kept plan (a restart); a round without 'better' ends the session.
+            self.restarts += 1
             self.steps = self.step0 * (self.upper - self.lower)
             self.resting[:], self.flipped[:], self.improved = False, False, False
-            self.restarts += 1
         record = RepairStep(
             index=i,
             old=proposal.old,
