@@ -8,8 +8,8 @@ answering better / worse / equal, about ``7 d_m`` answers) and changes how the a
 
 - the parameter is drawn among those that act on the failing stage (:func:`stage_influence`);
 - the trial is compared with the kept plan, and only ``better`` changes the kept plan;
-- each parameter's step grows after ``better`` and shrinks after ``worse`` both ways (a
-  (1+1) step adaptation per coordinate); ``equal`` both ways rests the parameter;
+- each parameter's step grows after ``better``; after ``worse`` or ``equal`` its next move goes
+  the other way at half the step (Rosenbrock's rule); ``equal`` twice rests the parameter;
 - the session ends by itself (:attr:`RepairLearner.stop_reason`);
 - the plan returned is the kept plan with the best ``S_t`` where trials are scored.
 
@@ -78,10 +78,10 @@ class RepairLearner:
     Each trial changes one parameter of the kept plan and is compared with the kept plan
     (not with the last trial: a rejected trial is no reference). ``better`` keeps the change,
     grows that parameter's step by ``grow`` and moves it again the same way; ``worse`` or
-    ``equal`` drops it and tries the other direction; when both directions failed the step
-    shrinks by ``shrink`` (``worse``: the kept value is near the best at this scale) or the
-    parameter rests (``equal`` both ways: the stage does not feel it). The parameter is drawn
-    among those acting on the kept plan's failing stage, weighted by :func:`stage_influence`.
+    ``equal`` drops it, and that parameter's next move goes the other way at ``shrink`` times
+    the step (Rosenbrock's rule); two ``equal`` in a row on one parameter rest it (the stage
+    does not feel it) until another stage fails. The parameter is drawn among those acting on
+    the kept plan's failing stage, weighted by :func:`stage_influence`.
 
     When no parameter can move any more (each step below ``min_width`` or resting) the steps
     start over from the kept plan, as long as the round brought a ``better``.
@@ -99,7 +99,7 @@ class RepairLearner:
         influence: (stages, d) weights from :func:`stage_influence`; None: every parameter alike.
         step0: the first step of each parameter, as a share of its bound width (chosen on
             another scene than the one reported, docs/refinement.md).
-        grow, shrink: the step's factors after ``better`` and after ``worse`` both ways.
+        grow, shrink: the step's factors after ``better`` and after ``worse`` or ``equal``.
         patience: ``equal`` answers in a row that end the session (None: ``d``): the person
             sees no difference whatever moves.
         max_answers: answers that end the session (None: ``7 d``, the thesis's bound, Sec. 7.2.5).
