@@ -83,7 +83,7 @@ def resolve_config(name_or_path: str | Path, folder: str, suffixes: tuple[str, .
     path = Path(text)
     if path.is_absolute() or len(path.parts) > 1 or path.is_file():
         if not path.is_file():
-            raise ConfigError(one_line(f"config file {text!r} not found"))
+            raise ConfigError(one_line(f"config file {text!r} does not exist"))
         return path
     stem = path.stem if path.suffix in suffixes else text
     roots = ([Path(os.environ[CONFIG_DIR_ENV])] if os.environ.get(CONFIG_DIR_ENV) else []) + [builtin_config_dir()]

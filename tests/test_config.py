@@ -127,7 +127,7 @@ def test_a_name_resolves_with_or_without_its_suffix_and_a_path_as_it_is(tmp_path
     own.write_text("x: 1\n")
     assert resolve_config(own, "gloves") == own  # absolute path
     assert resolve_config("mine.yaml", "gloves") == Path("mine.yaml")  # an existing relative file
-    with pytest.raises(ConfigError, match=r"'sub/none\.yaml' not found"):
+    with pytest.raises(ConfigError, match=r"'sub/none\.yaml' does not exist"):
         resolve_config("sub/none.yaml", "gloves")  # a path is never looked up by name
 
 

@@ -15,15 +15,13 @@ from handio.cli.state import add_state_parsers
 from handio.controller import MotionCommand, TrialPlan, TrialRecord, stream_trial
 from handio.errors import ConfigError
 from handio.gloves import load_glove_layout
+from handio.recording.state_recordings import StateRecording, load_state_recording, save_state_recording
 from handio.recording.trials import (
-    StateRecording,
     TrialMonitor,
-    load_state_recording,
     load_task,
     load_trial,
     object_motion_line,
     save_gist,
-    save_state_recording,
     save_trial,
     trial_object_motion,
     trial_samples,

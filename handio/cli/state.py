@@ -33,14 +33,8 @@ from handio.errors import ConfigError
 from handio.files import atomic_write, check_output
 from handio.recording.gist_files import load_action_gist
 from handio.recording.read import read_mcap
-from handio.recording.trials import (
-    StateRecording,
-    load_state_recording,
-    load_task,
-    load_trial,
-    save_gist,
-    trial_samples,
-)
+from handio.recording.state_recordings import StateRecording, load_state_recording
+from handio.recording.trials import load_task, load_trial, save_gist, trial_samples
 
 SCRIPT_SUFFIXES = (".yaml", ".yml", ".json")
 

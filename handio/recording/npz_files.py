@@ -131,7 +131,7 @@ class _StreamEntry(BaseModel):
 
 
 class StateHeader(BaseModel):
-    """The JSON header of a state recording (``handio.recording.trials.save_state_recording``)."""
+    """The JSON header of a state recording (``handio.recording.state_recordings.save_state_recording``)."""
 
     model_config = ConfigDict(extra="forbid")
 

@@ -4,8 +4,8 @@
   in one ``.npz`` (arrays plus a JSON header), so ``handio gist check TRIAL`` can read it;
 * samples: :func:`trial_samples` turns a trial (or the frames seen so far, for
   :class:`TrialMonitor`) into the :class:`~gist.state.StateSamples` the criteria read;
-* state recordings: :func:`save_state_recording` / :func:`load_state_recording` keep tracker,
-  camera and tactile-array streams of a demonstration (``handio gist state REC``);
+* state recordings (tracker, camera and tactile-array streams of a demonstration) are
+  :mod:`handio.recording.state_recordings`;
 * scripts: :func:`load_task` / :func:`save_gist` for state-action gists (``configs/tasks``);
 * object motion: :func:`trial_object_motion` and :func:`object_motion_line`, the twist about the
   object's own axis, its tilt and displacement over a trial (:func:`gist.state.object_motion`).
@@ -49,19 +49,16 @@ from gist.state import (
     frame_progress,
     object_motion,
 )
-from gist.sync import Stream
-from handio.config import load_model, one_line, resolve_config
+from handio.config import load_model, resolve_config
 from handio.controller import TrialRecord
 from handio.errors import ConfigError
 from handio.files import atomic_write
 from handio.recording.npz_files import (
-    STATE_FORMAT,
     TRIAL_FORMAT,
     array,
     finite_times,
     npz_bytes,
     open_npz,
-    state_header,
     trial_header,
 )
 from handio.types import HandState, TactileReading, WorldSample
@@ -393,78 +390,6 @@ def object_motion_line(trial: SavedTrial | TrialRecord, axis: Sequence[float] = 
         f"({m.tilt_deg[-1]:.1f} at the end), moved up to {m.max_displacement * 100:.1f} cm "
         f"({m.displacement_m[-1] * 100:.1f} at the end)"
     )
-
-
-# ---------------------------------------------------------------------------------------------
-# State recordings (demonstration sensors)
-
-
-@dataclass(frozen=True)
-class StateRecording:
-    """A demonstration's state sensors.
-
-    Attributes:
-        streams: signal name -> stream (trackers, camera tracks, ...).
-        tactile_times: tactile array sample times, s (empty without arrays).
-        tactile: finger -> (N, cells) raw fingertip array values, NaN for lost frames.
-        tactile_sensor: the arrays' sensor name.
-        meta: free metadata.
-    """
-
-    streams: dict[str, Stream]
-    tactile_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    tactile: dict[str, np.ndarray] = field(default_factory=dict)
-    tactile_sensor: str = "tekscan"
-    meta: dict[str, Any] = field(default_factory=dict)
-
-
-def save_state_recording(path: str | Path, recording: StateRecording) -> Path:
-    """Write a state recording (``.npz``)."""
-    path = Path(path)
-    arrays: dict[str, np.ndarray] = {}
-    for k, s in enumerate(recording.streams.values()):
-        arrays[f"stream{k}.times"], arrays[f"stream{k}.values"] = s.times, np.asarray(s.values)
-    for f, frames in recording.tactile.items():
-        arrays[f"tactile.{f}"] = frames
-    arrays["tactile.times"] = recording.tactile_times
-    header = {
-        "format": STATE_FORMAT,
-        "streams": [{"name": n, "sensor": s.sensor, "kind": s.kind} for n, s in recording.streams.items()],
-        "tactile": sorted(recording.tactile),
-        "tactile_sensor": recording.tactile_sensor,
-        "meta": recording.meta,
-    }
-    atomic_write(path, npz_bytes(arrays, header))
-    return path
-
-
-def load_state_recording(path: str | Path) -> StateRecording:
-    """Read a state recording written by :func:`save_state_recording`.
-
-    Raises:
-        ConfigError: no such file, not a state recording, or a stream with bad times.
-    """
-    path = Path(path)
-    data, header = open_npz(path, STATE_FORMAT, "state recording")
-    h = state_header(header, path)
-    streams = {}
-    for k, entry in enumerate(h.streams):
-        key = f"stream{k}.times"
-        times = finite_times(array(data, key, path, (None,)), key, path)
-        values = data.get(f"stream{k}.values")
-        if values is None or values.ndim not in (1, 2) or len(values) != len(times):
-            raise ConfigError(
-                f"{path}: stream {entry.name!r}: array 'stream{k}.values' is missing or not one row per time"
-            )
-        try:
-            streams[entry.name] = Stream(times, values, entry.sensor, entry.kind)
-        except ValueError as exc:
-            raise ConfigError(one_line(f"{path}: stream {entry.name!r}: {exc}")) from None
-    tactile_times = finite_times(array(data, "tactile.times", path, (None,)), "tactile.times", path)
-    tactile = {f: array(data, f"tactile.{f}", path, (len(tactile_times), None)) for f in h.tactile}
-    if tactile and np.any(np.diff(tactile_times) <= 0):
-        raise ConfigError(f"{path}: tactile.times does not increase")
-    return StateRecording(streams, tactile_times, tactile, h.tactile_sensor, h.meta)
 
 
 # ---------------------------------------------------------------------------------------------

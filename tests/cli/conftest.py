@@ -127,7 +127,8 @@ def _foreign_mcap() -> bytes:
 def _make_trials(root: Path) -> None:
     from gist.sync import Stream
     from handio.controller import load_trial_plan, stream_trial
-    from handio.recording.trials import StateRecording, save_state_recording, save_trial
+    from handio.recording.state_recordings import StateRecording, save_state_recording
+    from handio.recording.trials import save_trial
     from handio.testing import FakeHand
 
     plan = load_trial_plan(root / "plan.yaml")
