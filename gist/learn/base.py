@@ -341,7 +341,10 @@ def check_settings(owner: str, settings: Mapping[str, Any], **rules: tuple[bool,
 
 
 OPTIMIZERS: dict[str, Callable[..., Optimizer]] = {}
-"""Method name -> class; filled by the method modules (``pso``, ``lsrs``, ``cma``)."""
+"""Method name -> class. Each method module registers its classes when it is imported, and
+``gist/learn/__init__.py`` imports every method module, which Python runs before any of its
+submodules (this one included): the registry is full whatever ``gist.learn`` name is imported
+first. This module imports no method, so there is no import cycle."""
 
 
 def make_optimizer(name: str, problem: SearchProblem, rng: np.random.Generator, **settings: Any) -> Optimizer:
@@ -350,10 +353,6 @@ def make_optimizer(name: str, problem: SearchProblem, rng: np.random.Generator, 
     Raises:
         ValueError: unknown method (the message lists the known ones).
     """
-    import gist.learn.cmaes  # noqa: F401 - registers the methods
-    import gist.learn.lsrs  # noqa: F401
-    import gist.learn.pso  # noqa: F401
-
     if name not in OPTIMIZERS:
         raise ValueError(f"algo: unknown {name!r}; known: {sorted(OPTIMIZERS)}")
     return OPTIMIZERS[name](problem, rng, **settings)

@@ -155,12 +155,12 @@ class LSRS(Optimizer):
             if dims.size == 0:
                 self.collapsed_at = self.iteration
                 raise RuntimeError(f"lsrs: every active bound collapsed at loop {self.iteration}")
-            cands = np.repeat(self.best_x[None, :], 2 * dims.size, axis=0)
+            probes = np.repeat(self.best_x[None, :], 2 * dims.size, axis=0)
             rows = np.arange(dims.size)
-            cands[2 * rows, dims] = np.maximum(self.best_x[dims] - self._delta[dims], self.lower[dims])
-            cands[2 * rows + 1, dims] = np.minimum(self.best_x[dims] + self._delta[dims], self.upper[dims])
+            probes[2 * rows, dims] = np.maximum(self.best_x[dims] - self._delta[dims], self.lower[dims])
+            probes[2 * rows + 1, dims] = np.minimum(self.best_x[dims] + self._delta[dims], self.upper[dims])
             self._owner = dims
-            return cands
+            return probes
 
     def _tell(self, xs: np.ndarray, scores: list[Score]) -> None:
         if self.phase == "random":

@@ -207,9 +207,12 @@ class PSO(Optimizer):
     def _rejoin_laggards(self) -> None:
         pr, spread = self.problem, self.settings["rejoin"]
         width = np.abs(pr.upper - pr.lower)
-        lead = max(s.passed for s in self.p_score)
-        leaders = [j for j, s in enumerate(self.p_score) if s.passed == lead]
-        for i, s in enumerate(self.p_score):
+        # called after an iteration of moves: every particle has a personal best by then
+        scored = [s for s in self.p_score if s is not None]
+        assert len(scored) == len(self.p_score)
+        lead = max(s.passed for s in scored)
+        leaders = [j for j, s in enumerate(scored) if s.passed == lead]
+        for i, s in enumerate(scored):
             if s.passed < lead and not self._rose[i]:
                 j = leaders[self.rng.integers(len(leaders))]
                 self.p[i], self.p_score[i] = self.p[j].copy(), self.p_score[j]

@@ -90,6 +90,10 @@ METHODS: dict[str, Method] = {
     # The same tie-break for CMA-ES's ranking: 10 of 10 cylinder seeds against 8, 6 of 10
     # thinner-cylinder seeds against 2, and the star prism's eight stages (README).
     "cma-close": Method("cma", {"tie_break": True}, "CMA-ES, ties of S_t broken by how near the failed stage came"),
+    # cma-close until its best stalls, then BIPOP restarts at the best (gist/learn/restarts.py, docs/learning.md)
+    "cma-restarts": Method(
+        "cma-restarts", {"regime": "bipop", "tie_break": True}, "CMA-ES, BIPOP restarts at the best"
+    ),
 }
 
 

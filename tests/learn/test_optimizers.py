@@ -16,6 +16,18 @@ SMALL = {
     "lsrs": ("lsrs", {"n_particles": 4, "n_iter": 3, "n_iter_ls": 2}),
     "cma": ("cma", {"max_iter": 30}),
     "cma-close": ("cma", {"max_iter": 30, "tie_break": True}),
+    "cma-restarts": ("cma-restarts", {"max_iter": 60, "stall": 3}),  # stall 3: several restarts
+    "ipop": ("cma-restarts", {"max_iter": 60, "stall": 3, "regime": "ipop"}),
+    "portfolio": (
+        "portfolio",
+        {
+            "members": [
+                {"optimizer": "cma-restarts", "settings": {"max_iter": 20, "stall": 3}},
+                {"optimizer": "pso", "settings": {**METHODS["pso-close"].settings, "n_particles": 12, "n_iter": 8}},
+            ],
+            "shares": [2, 1],
+        },
+    ),
 }
 
 
@@ -37,7 +49,9 @@ def _run(label, problem, f, seed, budget=2000, on_ask=None):
     return opt, history
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close"])
+@pytest.mark.parametrize(
+    "algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close", "cma-restarts", "portfolio"]
+)
 def test_same_seed_same_run(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -257,7 +271,9 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
     assert np.any((opt.upper - opt.lower) < (problem.upper - problem.lower))
 
 
-@pytest.mark.parametrize("algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close"])
+@pytest.mark.parametrize(
+    "algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close", "cma-restarts", "ipop", "portfolio"]
+)
 @pytest.mark.parametrize("stop", [1, 4, 9])
 def test_a_plain_data_state_resumes_to_the_same_result(algo, stop):
     problem, target = make_problem()
@@ -286,7 +302,7 @@ def test_a_plain_data_state_resumes_to_the_same_result(algo, stop):
     assert json.dumps(opt.state_dict()) == json.dumps(whole.state_dict())
 
 
-@pytest.mark.parametrize("algo", ["pso-local", "lsrs", "cma"])
+@pytest.mark.parametrize("algo", ["pso-local", "lsrs", "cma", "cma-restarts", "portfolio"])
 def test_a_bad_state_is_refused_with_the_field_named(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -340,3 +356,97 @@ def test_bad_settings_name_the_setting_and_its_value(algo, settings, message):
     problem, _ = make_problem()
     with pytest.raises(ValueError, match=message):
         make_optimizer(algo, problem, np.random.default_rng(0), **settings)
+
+
+def test_importing_gist_learn_registers_every_method():
+    # A fresh interpreter: the registry must be full after the package import alone, before any
+    # make_optimizer (it was {} until the first one, whose body imported the method modules).
+    import subprocess
+    import sys
+
+    code = "import gist.learn as g; print(','.join(sorted(g.OPTIMIZERS)))"
+    out = subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().split(",") == ["cma", "cma-restarts", "lsrs", "portfolio", "pso"]
+    code = "from gist.learn.base import OPTIMIZERS; print(len(OPTIMIZERS))"
+    assert (
+        subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, check=True).stdout == "5\n"
+    )
+
+
+def _plateau_run(label, stall, gens):
+    """A run on a flat S_t (no rise after the first generation): it can only restart."""
+    problem, _ = make_problem()
+    algo, settings = SMALL[label]
+    opt = make_optimizer(algo, problem, np.random.default_rng(0), **{**settings, "stall": stall, "max_iter": gens})
+    flat = staged_score([False], [0.5], [int(n) for n in np.bincount(problem.stage)])
+    sizes = []
+    while not opt.done:
+        xs = opt.ask()
+        sizes.append(len(xs))
+        opt.tell(xs, [flat] * len(xs))
+    return opt, sizes
+
+
+def test_ipop_doubles_the_population_at_each_restart_and_restarts_at_the_best():
+    opt, sizes = _plateau_run("ipop", stall=2, gens=12)
+    lam0 = sizes[0]
+    # generation 1 sets the best; two more without a rise end each strategy
+    assert sizes == [lam0] * 3 + [2 * lam0] * 2 + [4 * lam0] * 2 + [8 * lam0] * 2 + [16 * lam0] * 2 + [32 * lam0]
+    assert [r["popsize"] for r in opt.restart_log] == [2 * lam0, 4 * lam0, 8 * lam0, 16 * lam0, 32 * lam0]
+    assert all(not r["small"] for r in opt.restart_log)
+
+
+def test_bipop_alternates_large_restarts_with_small_local_ones_by_trials_spent():
+    opt, sizes = _plateau_run("cma-restarts", stall=2, gens=40)
+    lam0 = sizes[0]
+    log = opt.restart_log
+    assert log[0]["small"] is False and log[0]["popsize"] == 2 * lam0  # the default regime counts as large
+    small = [r for r in log if r["small"]]
+    assert small, "no small restart"
+    for r in small:  # a small population below the large one's half, a step at most sigma0
+        assert 2 <= r["popsize"] <= lam0 * 2 ** sum(not q["small"] for q in log) / 2 + 1e-9
+        assert 0.05 * 0.01 - 1e-12 <= r["sigma"] <= 0.05
+    # the small regime is used until its trials catch up with the large one's
+    assert opt._small_trials <= opt._large_trials + max(r["popsize"] for r in small) * 3
+
+
+def test_restarts_keep_the_best_and_search_around_it():
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 0.15)
+    opt = make_optimizer("cma-restarts", problem, np.random.default_rng(1), stall=2, max_iter=200)
+    while not opt.done:
+        best = opt.best_x.copy()
+        restarts = opt.restarts
+        xs = opt.ask()
+        opt.tell(xs, [f(x) for x in xs])
+        if opt.restarts > restarts:  # a restart's strategy is centred on the best so far
+            dims = opt._dims
+            u = (opt.best_x[dims] - problem.lower[dims]) / (problem.upper[dims] - problem.lower[dims])
+            assert np.allclose(opt._es.mean, np.clip(u, 0, 1))
+        assert f(opt.best_x).total >= f(best).total
+    assert opt.restarts > 0 and opt.best_score.passed >= 1
+
+
+def test_portfolio_gives_each_member_its_share_of_the_trials_and_keeps_the_best_of_all():
+    problem, target = make_problem()
+    f = StagedObjective(problem, target, 0.15)
+    opt = _make("portfolio", problem, 0)
+    seen, largest = [], 0
+    while not opt.done and opt.trials < 600:
+        xs = opt.ask()
+        scores = [f(x) for x in xs]
+        seen += scores
+        largest = max(largest, len(xs))
+        opt.tell(xs, scores)
+    cma, pso = opt.members
+    assert cma.trials + pso.trials == opt.trials and pso.trials > 0
+    assert abs(cma.trials - 2 * pso.trials) <= 2 * largest  # shares 2:1, within a batch
+    assert opt.best_score.total == max(s.total for s in seen)
+
+
+def test_portfolio_refuses_an_unknown_member_and_bad_shares():
+    problem, _ = make_problem()
+    with pytest.raises(ValueError, match=r"Portfolio\.members\[0\]\.optimizer: unknown 'nope'"):
+        make_optimizer("portfolio", problem, np.random.default_rng(0), members=[{"optimizer": "nope"}])
+    with pytest.raises(ValueError, match=r"Portfolio\.shares"):
+        make_optimizer("portfolio", problem, np.random.default_rng(0), members=[{"optimizer": "cma"}], shares=[0])
