@@ -37,10 +37,23 @@ from typing import Any
 
 import numpy as np
 
+from gist.learn import make_optimizer
+from gist.learn.cycles import cycle_ties
 from handio.cli.learn import METHODS, learn, most_popular_gist
+from handio.controller import load_trial_plan
 from handio.errors import ConfigError
 from handio.files import atomic_write_json
-from handio.learning import TASKS, LearningSetup, plot_learning_curves, read_log, setup_task, software_versions, stalls
+from handio.learning import (
+    TASKS,
+    LearningSetup,
+    make_executor,
+    plot_learning_curves,
+    read_log,
+    run_learning,
+    setup_task,
+    software_versions,
+    stalls,
+)
 from handio.recording.trials import trial_samples
 
 DEFAULT_ALGO = "cma-restarts"
@@ -110,6 +123,7 @@ def replay_motion(setup: LearningSetup, x: np.ndarray) -> dict[str, Any]:
     per_stage = np.diff(at_end)
     per_cycle = [float(per_stage[ks].sum()) for ks in cycles(setup)]
     return {
+        "series": {"progress": progress.tolist(), "twist_deg": twist.tolist(), "tilt_deg": tilt.tolist()},
         "twist_deg_at_stage_ends": [round(v, 2) for v in at_end[1:]],
         "twist_deg_per_stage": [round(float(v), 2) for v in per_stage],
         "twist_deg_per_cycle": [round(v, 2) for v in per_cycle],
@@ -117,6 +131,91 @@ def replay_motion(setup: LearningSetup, x: np.ndarray) -> dict[str, Any]:
         "tilt_deg_max": round(float(tilt.max()), 2),
         "displacement_cm_max": round(float(np.linalg.norm(pos - pos[0], axis=1).max() * 100), 2),
         "frames": int(record.n_frames),
+    }
+
+
+def plot_twist(motions: dict[str, dict[str, Any]], ends: Sequence[float], path: Path, title: str) -> Path:
+    """The object's twist about its own axis (and its tilt) over the trial, one line per run.
+
+    Raises:
+        MissingDependency: matplotlib is not installed.
+    """
+    from gist.optional import require_matplotlib
+
+    plt = require_matplotlib()
+    fig, (ax_w, ax_t) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for label, m in motions.items():
+        ax_w.plot(m["series"]["progress"], m["series"]["twist_deg"], label=label)
+        ax_t.plot(m["series"]["progress"], m["series"]["tilt_deg"], label=label)
+    for ax in (ax_w, ax_t):
+        for e in ends:
+            ax.axvline(e, color="0.8", lw=0.8)
+    ax_w.set(ylabel="twist about the object's axis (deg)", title=title)
+    ax_t.set(xlabel="normalised trial time (stage ends: grey)", ylabel="tilt of the axis (deg)")
+    ax_w.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def replay_plans(setup: LearningSetup, plans: list[str], chart: Path) -> dict[str, Any]:
+    """``--replay``: how each plan file moves the object (no learning), and the chart."""
+    motions = {}
+    for plan in plans:
+        x = setup.space.encode(load_trial_plan(plan).motions)  # type: ignore[arg-type] # MotionCommand has its fields
+        motions[plan] = replay_motion(setup, x)
+        print(f"[bench] {plan}: twist per cycle {motions[plan]['twist_deg_per_cycle']} deg", file=sys.stderr)
+    plot_twist(motions, setup.evaluator.script.ends.tolist(), chart, f"{setup.task.name}: replayed plans")
+    return {"task": setup.task.name, "chart": str(chart), "plans": motions}
+
+
+def learn_cycled(
+    setup: LearningSetup, name: str, out: Path, settings: dict[str, Any], *, seed: int, **common: Any
+) -> dict[str, Any]:
+    """:func:`handio.cli.learn.learn` with the method wrapped in :class:`gist.learn.cycles.Cycled`:
+    the first gait cycle searched, the later ones its copies (``--repeat-cycle``)."""
+    problem = setup.problem()
+    s = setup.space
+    ties = cycle_ties(s.names, s.stage, problem.searchable, problem.x0, cycles(setup))
+    inner = METHODS[name].optimizer
+    opt = make_optimizer(
+        "cycled", problem, np.random.default_rng(seed), inner=inner, inner_settings=settings, ties=ties
+    )
+    workers = common["workers"]
+    with make_executor(workers) as executor:
+        state = run_learning(
+            setup,
+            opt,
+            executor,
+            out,
+            budget=common["budget"],
+            workers=workers,
+            resume=common["resume"],
+            force=common["force"],
+            stop_when_passed=common["stop_when_passed"],
+            method=f"{name}, one cycle repeated",
+        )
+    best = state.optimizer.best_score
+    assert best is not None
+    return {
+        "algo": f"{name} repeat-cycle",
+        "method": name,
+        "conventional": False,
+        "seed": seed,
+        "start": None,
+        "d_m": s.dim,
+        "tied": len(ties),
+        "best_total": best.total,
+        "max_score": s.dim + 1,
+        "best_achievement": best.achievement,
+        "passed": f"{best.passed}/{best.n_stages}",
+        "trials": state.optimizer.trials,
+        "wall_s": state.wall_s,
+        "first_pass_trials": state.first_pass_trials,
+        "first_pass_wall_s": state.first_pass_wall_s,
+        "trials_per_s": state.optimizer.trials / state.wall_s if state.wall_s else None,
     }
 
 
@@ -134,8 +233,10 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
         "budget": args.budget,
         "stop_when_passed": args.stop_when_passed,
         "start": args.start,
+        "repeat_cycle": args.repeat_cycle,
     }
-    out = Path(args.out) / args.task / f"{algo}_seed{seed}"
+    label = algo + ("-repeat-cycle" if args.repeat_cycle else "")
+    out = Path(args.out) / args.task / f"{label}_seed{seed}"
     done = out / RESULT
     if done.exists() and not args.fresh:
         saved = json.loads(done.read_text(encoding="utf-8"))
@@ -143,28 +244,36 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
             print(f"[bench] {algo} seed {seed}: finished before, reused ({done})", file=sys.stderr, flush=True)
             return saved
     resume = (out / "checkpoint.json").exists() and not args.fresh and not done.exists()
-    common = {
-        "conventional": conventional,
+    common: dict[str, Any] = {
         "workers": args.workers,
         "budget": args.budget,
         "seed": seed,
-        "settings": settings,
         "stop_when_passed": args.stop_when_passed,
-        "start": args.start,
     }
+    if not args.repeat_cycle:
+        common.update(conventional=conventional, settings=settings, start=args.start)
+
+    def go(resume: bool) -> dict[str, Any]:
+        if args.repeat_cycle:
+            if conventional or args.start:
+                raise ConfigError("--repeat-cycle: not with a -conventional method or --start")
+            return learn_cycled(setup, name, out, settings, resume=resume, force=not resume, **common)
+        return learn(setup, name, out, resume=resume, force=not resume, **common)  # type: ignore[arg-type]
+
     try:
-        summary = learn(setup, name, out, resume=resume, force=not resume, **common)  # type: ignore[arg-type]
+        summary = go(resume)
     except ConfigError as exc:
         if not resume:
             raise
         # a checkpoint of other settings (another budget or method): this command's run starts over
         print(f"[bench] {algo} seed {seed}: not resumed ({exc}); started over", file=sys.stderr, flush=True)
-        summary = learn(setup, name, out, force=True, **common)  # type: ignore[arg-type]
+        summary = go(False)
     log = read_log(out)
     best = json.loads((out / "best.json").read_text(encoding="utf-8"))
     result: dict[str, Any] = {
         "identity": identity,
         **summary,
+        "folder": str(out),
         "resumed": resume,
         "passed_all": summary["first_pass_trials"] is not None,
         **stalls(log),
@@ -186,8 +295,8 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
 def summarise(runs: list[dict[str, Any]], task: str, budget: int) -> dict[str, Any]:
     """Per method: runs passing within the budget, trials to pass, twist per cycle, the target."""
     out: dict[str, Any] = {}
-    for algo in dict.fromkeys(r["identity"]["algo"] for r in runs):
-        mine = [r for r in runs if r["identity"]["algo"] == algo]
+    for algo in dict.fromkeys(r["algo"] for r in runs):
+        mine = [r for r in runs if r["algo"] == algo]
         passing = [r for r in mine if r["passed_all"] and r["first_pass_trials"] <= budget]
         trials = [r["first_pass_trials"] for r in passing]
         per_cycle = [c for r in mine for c in r["motion"]["twist_deg_per_cycle"]]
@@ -241,6 +350,17 @@ def main() -> None:
     )
     p.add_argument("--start", metavar="PLAN.yaml", help="start every run from this plan (handio learn --start)")
     p.add_argument("--fresh", action="store_true", help="start every run over (no reuse, no resume)")
+    p.add_argument(
+        "--repeat-cycle",
+        action="store_true",
+        help="search the first gait cycle and repeat it in the later ones (gist.learn.cycles.Cycled)",
+    )
+    p.add_argument(
+        "--replay",
+        nargs="+",
+        metavar="PLAN.yaml",
+        help="learn nothing: replay these plan files, print how they move the object, chart it to OUT/TASK/twist.png",
+    )
     args = p.parse_args()
     try:
         seeds = seed_list(args.seeds)
@@ -251,6 +371,13 @@ def main() -> None:
             p.error(f"--algos: unknown {algo!r}; known: {sorted(METHODS)}")
     args.budget = args.budget or BUDGETS.get(args.task, 4000)
     setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
+    if args.replay:
+        replayed = replay_plans(setup, args.replay, Path(args.out) / args.task / "twist.png")
+        if args.json:
+            atomic_write_json(Path(args.json), replayed)
+        else:
+            print(json.dumps(replayed, indent=1))
+        return
     began = time.perf_counter()
     runs: list[dict[str, Any]] = []
 
@@ -275,13 +402,10 @@ def main() -> None:
                 atomic_write_json(Path(args.json), report())
     result = report()
     try:
-        curves: dict[str, Sequence[dict[str, Any]]] = {
-            f"{r['identity']['algo']} s{r['seed']}": read_log(
-                Path(args.out) / args.task / f"{r['identity']['algo']}_seed{r['seed']}"
-            )
-            for r in runs
-        }
+        curves: dict[str, Sequence[dict[str, Any]]] = {f"{r['algo']} s{r['seed']}": read_log(r["folder"]) for r in runs}
         plot_learning_curves(curves, Path(args.out) / args.task / "learning_curves.png", args.task)
+        twists = {f"{r['algo']} s{r['seed']}": r["motion"] for r in runs}
+        plot_twist(twists, setup.evaluator.script.ends.tolist(), Path(args.out) / args.task / "twist.png", args.task)
     except Exception as exc:  # noqa: BLE001 - the chart is optional, the JSON is the result
         result["chart_error"] = str(exc)
     if args.json:

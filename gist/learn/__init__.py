@@ -9,7 +9,7 @@ register themselves; Python runs this file before any submodule, so ``from gist.
 import OPTIMIZERS`` sees them too).
 """
 
-from gist.learn import cmaes, lsrs, portfolio, pso, restarts  # noqa: F401 - each registers its methods
+from gist.learn import cmaes, cycles, lsrs, portfolio, pso, restarts  # noqa: F401 - each registers its methods
 from gist.learn.base import OPTIMIZERS, Optimizer, SearchProblem, make_optimizer
 from gist.learn.evaluation import Score, active_mask, single_checkpoint_score, staged_score
 

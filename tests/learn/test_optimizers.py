@@ -6,7 +6,10 @@ import pytest
 from staged import StagedObjective, make_problem
 
 from gist.learn import Score, SearchProblem, make_optimizer, staged_score
+from gist.learn.cycles import cycle_ties
 from handio.cli.learn import METHODS
+
+TIES = [[8, 4, 0.0], [9, 5, 0.1], [10, 6, 0.0]]
 
 # label -> (optimiser, small settings); "pso-local" is handio learn's method, on a smaller swarm
 SMALL = {
@@ -18,6 +21,8 @@ SMALL = {
     "cma-close": ("cma", {"max_iter": 30, "tie_break": True}),
     "cma-restarts": ("cma-restarts", {"max_iter": 60, "stall": 3}),  # stall 3: several restarts
     "ipop": ("cma-restarts", {"max_iter": 60, "stall": 3, "regime": "ipop"}),
+    # stage 2's dimensions 8-10 copy stage 1's 4-6 (11 is stage 2's dummy)
+    "cycled": ("cycled", {"inner": "cma-restarts", "inner_settings": {"max_iter": 40}, "ties": TIES}),
     "portfolio": (
         "portfolio",
         {
@@ -272,7 +277,7 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
 
 
 @pytest.mark.parametrize(
-    "algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close", "cma-restarts", "ipop", "portfolio"]
+    "algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close", "cma-restarts", "ipop", "portfolio", "cycled"]
 )
 @pytest.mark.parametrize("stop", [1, 4, 9])
 def test_a_plain_data_state_resumes_to_the_same_result(algo, stop):
@@ -366,10 +371,10 @@ def test_importing_gist_learn_registers_every_method():
 
     code = "import gist.learn as g; print(','.join(sorted(g.OPTIMIZERS)))"
     out = subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip().split(",") == ["cma", "cma-restarts", "lsrs", "portfolio", "pso"]
+    assert out.strip().split(",") == ["cma", "cma-restarts", "cycled", "lsrs", "portfolio", "pso"]
     code = "from gist.learn.base import OPTIMIZERS; print(len(OPTIMIZERS))"
     assert (
-        subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, check=True).stdout == "5\n"
+        subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, check=True).stdout == "6\n"
     )
 
 
@@ -450,3 +455,37 @@ def test_portfolio_refuses_an_unknown_member_and_bad_shares():
         make_optimizer("portfolio", problem, np.random.default_rng(0), members=[{"optimizer": "nope"}])
     with pytest.raises(ValueError, match=r"Portfolio\.shares"):
         make_optimizer("portfolio", problem, np.random.default_rng(0), members=[{"optimizer": "cma"}], shares=[0])
+
+
+def test_cycle_ties_match_the_later_cycles_motions_to_the_first_cycles_by_finger_label_and_rank():
+    names = ["0:TH7.start", "0:TH7.THJ3", "1:FF5.start", "1:FF5.FFJ0", "2:TH7.start", "2:TH7.THJ3"]
+    names += ["3:FF5.start", "3:FF5.FFJ0", "4:LF9.start", "4:LF9.LFJ4", "5:TH7.start", "5:TH7.THJ3"]
+    stage = np.array([0, 0, 1, 1, 0, 0, 2, 2, 3, 3, 3, 3])
+    searchable = np.ones(12, dtype=bool)
+    searchable[7] = False  # a fixed joint is never copied
+    x0 = np.arange(12) / 20
+    ties = cycle_ties(names, stage, searchable, x0, [[0, 1], [2, 3]])
+    # cycle 2's first thumb 7 (motion 5) copies cycle 1's first (motion 0), start shifted by the
+    # demonstration's; its first finger 5 copies the start only; the little finger has no match
+    assert ties == [[6, 2, pytest.approx(0.2)], [10, 0, pytest.approx(0.5)], [11, 1, 0.0]]
+    with pytest.raises(ValueError, match=r"names\[0\]: 'x' is not"):
+        cycle_ties(["x"], np.zeros(1, dtype=int), np.ones(1, dtype=bool), np.zeros(1), [[0]])
+
+
+def test_cycled_searches_the_first_cycle_and_repeats_it():
+    problem, target = make_problem()
+    target[[8, 9, 10]] = np.clip(target[[4, 5, 6]] + [0.0, 0.1, 0.0], 0, 1)  # the third stage repeats the second
+    f = StagedObjective(problem, target, 0.15)
+    opt = _make("cycled", problem, 0)
+    while not opt.done and opt.trials < 2000:
+        xs = opt.ask()
+        assert np.allclose(xs[:, [8, 9, 10]], np.clip(xs[:, [4, 5, 6]] + [0.0, 0.1, 0.0], 0, 1))
+        opt.tell(xs, [f(x) for x in xs])
+    assert opt.best_score.all_passed  # the copies pass the third stage without searching it
+    assert not opt.inner_problem.searchable[[8, 9, 10]].any() and problem.searchable[[8, 9, 10]].all()
+
+
+def test_cycled_refuses_ties_that_copy_a_copy():
+    problem, _ = make_problem()
+    with pytest.raises(ValueError, match="a copy copied"):
+        make_optimizer("cycled", problem, np.random.default_rng(0), inner="cma", ties=[[8, 4, 0], [4, 0, 0]])
