@@ -3,12 +3,15 @@ object turned (twist about its own axis per stage and per gait cycle, from a rep
 
     python benchmarks/learning.py [--task cylinder_rotation] [--seeds 0-29] [--budget N]
         [--algos cma-restarts] [--workers 2] [--out bench_runs] [--json FILE]
-        [--no-stop-when-passed] [--start PLAN.yaml] [--fresh]
+        [--no-stop-when-passed] [--start PLAN.yaml] [--fresh] [--repeat-cycle]
+        [--algos portfolio --members cma-restarts pso-close] [--replay PLAN.yaml ...]
 
 The default learner is ``cma-restarts`` (``handio learn --algo cma-restarts``: BIPOP-CMA-ES with
 ties of S_t broken by closeness, ``gist.learn.restarts``). The default budget is the issue's for
 the task: 4,000 trials for the cylinder tasks, 24,000 for the star prism. ``--seeds`` takes
-numbers and ranges (``0-9``, ``0-4 7``, ``3,5``).
+numbers and ranges (``0-9``, ``0-4 7``, ``3,5``). ``--algos portfolio`` runs the ``--members``
+as one portfolio on each run's budget (``gist.learn.portfolio``); ``--repeat-cycle`` searches
+the first gait cycle and repeats it in the later ones (``gist.learn.cycles``).
 
 Resumable: each run's folder (OUT/TASK/ALGO_seedN) keeps the learner's checkpoint, and a run
 that finished keeps ``bench_result.json``; running the same command again reuses every finished
@@ -171,18 +174,27 @@ def replay_plans(setup: LearningSetup, plans: list[str], chart: Path) -> dict[st
     return {"task": setup.task.name, "chart": str(chart), "plans": motions}
 
 
-def learn_cycled(
-    setup: LearningSetup, name: str, out: Path, settings: dict[str, Any], *, seed: int, **common: Any
+def learn_with(
+    setup: LearningSetup,
+    optimizer: str,
+    settings: dict[str, Any],
+    out: Path,
+    *,
+    label: str,
+    repeat_cycle: bool,
+    seed: int,
+    **common: Any,
 ) -> dict[str, Any]:
-    """:func:`handio.cli.learn.learn` with the method wrapped in :class:`gist.learn.cycles.Cycled`:
-    the first gait cycle searched, the later ones its copies (``--repeat-cycle``)."""
+    """:func:`handio.cli.learn.learn` for an optimiser that is no ``handio learn`` method: a
+    ``portfolio`` of methods, or any of them wrapped in :class:`gist.learn.cycles.Cycled` (the
+    first gait cycle searched, the later ones its copies; ``--repeat-cycle``)."""
     problem = setup.problem()
     s = setup.space
-    ties = cycle_ties(s.names, s.stage, problem.searchable, problem.x0, cycles(setup))
-    inner = METHODS[name].optimizer
-    opt = make_optimizer(
-        "cycled", problem, np.random.default_rng(seed), inner=inner, inner_settings=settings, ties=ties
-    )
+    ties: list[list[float]] = []
+    if repeat_cycle:
+        ties = cycle_ties(s.names, s.stage, problem.searchable, problem.x0, cycles(setup))
+        optimizer, settings = "cycled", {"inner": optimizer, "inner_settings": settings, "ties": ties}
+    opt = make_optimizer(optimizer, problem, np.random.default_rng(seed), **settings)
     workers = common["workers"]
     with make_executor(workers) as executor:
         state = run_learning(
@@ -195,13 +207,13 @@ def learn_cycled(
             resume=common["resume"],
             force=common["force"],
             stop_when_passed=common["stop_when_passed"],
-            method=f"{name}, one cycle repeated",
+            method=label,
         )
     best = state.optimizer.best_score
     assert best is not None
     return {
-        "algo": f"{name} repeat-cycle",
-        "method": name,
+        "algo": label,
+        "method": label,
         "conventional": False,
         "seed": seed,
         "start": None,
@@ -222,7 +234,12 @@ def learn_cycled(
 def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int) -> dict[str, Any]:
     """One (method, seed) run: reused if finished with the same settings, else resumed or started."""
     name, conventional = algo.removesuffix("-conventional"), algo.endswith("-conventional")
-    settings = dict(METHODS[name].settings)
+    settings: dict[str, Any]
+    if name == "portfolio":
+        members = [{"optimizer": METHODS[m].optimizer, "settings": dict(METHODS[m].settings)} for m in args.members]
+        optimizer, settings = "portfolio", {"members": members}
+    else:
+        optimizer, settings = METHODS[name].optimizer, dict(METHODS[name].settings)
     if name == "lsrs" and args.lsrs_particles is not None:
         settings["n_particles"] = args.lsrs_particles
     identity = {
@@ -241,8 +258,8 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
     if done.exists() and not args.fresh:
         saved = json.loads(done.read_text(encoding="utf-8"))
         if saved.get("identity") == json.loads(json.dumps(identity)):
-            print(f"[bench] {algo} seed {seed}: finished before, reused ({done})", file=sys.stderr, flush=True)
-            return saved
+            print(f"[bench] {label} seed {seed}: finished before, reused ({done})", file=sys.stderr, flush=True)
+            return dict(saved)
     resume = (out / "checkpoint.json").exists() and not args.fresh and not done.exists()
     common: dict[str, Any] = {
         "workers": args.workers,
@@ -250,15 +267,34 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
         "seed": seed,
         "stop_when_passed": args.stop_when_passed,
     }
-    if not args.repeat_cycle:
-        common.update(conventional=conventional, settings=settings, start=args.start)
+    wrapped = args.repeat_cycle or name == "portfolio"
+    if wrapped and (conventional or args.start):
+        raise ConfigError(f"{label}: a portfolio or --repeat-cycle takes no -conventional and no --start")
 
     def go(resume: bool) -> dict[str, Any]:
-        if args.repeat_cycle:
-            if conventional or args.start:
-                raise ConfigError("--repeat-cycle: not with a -conventional method or --start")
-            return learn_cycled(setup, name, out, settings, resume=resume, force=not resume, **common)
-        return learn(setup, name, out, resume=resume, force=not resume, **common)  # type: ignore[arg-type]
+        if wrapped:
+            return learn_with(
+                setup,
+                optimizer,
+                settings,
+                out,
+                label=label,
+                repeat_cycle=args.repeat_cycle,
+                resume=resume,
+                force=not resume,
+                **common,
+            )
+        return learn(  # type: ignore[arg-type]
+            setup,
+            name,
+            out,
+            resume=resume,
+            force=not resume,
+            conventional=conventional,
+            settings=settings,
+            start=args.start,
+            **common,
+        )
 
     try:
         summary = go(resume)
@@ -266,7 +302,7 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
         if not resume:
             raise
         # a checkpoint of other settings (another budget or method): this command's run starts over
-        print(f"[bench] {algo} seed {seed}: not resumed ({exc}); started over", file=sys.stderr, flush=True)
+        print(f"[bench] {label} seed {seed}: not resumed ({exc}); started over", file=sys.stderr, flush=True)
         summary = go(False)
     log = read_log(out)
     best = json.loads((out / "best.json").read_text(encoding="utf-8"))
@@ -283,7 +319,7 @@ def run_one(setup: LearningSetup, args: argparse.Namespace, algo: str, seed: int
     atomic_write_json(done, result)
     m = result["motion"]
     print(
-        f"[bench] {algo} seed {seed}: S_t {summary['best_total']:.2f}/{summary['max_score']} stages "
+        f"[bench] {label} seed {seed}: S_t {summary['best_total']:.2f}/{summary['max_score']} stages "
         f"{summary['passed']}, first pass {summary['first_pass_trials']}, {summary['trials']} trials; twist per "
         f"cycle {m['twist_deg_per_cycle']} deg, tilt max {m['tilt_deg_max']} deg",
         file=sys.stderr,
@@ -336,8 +372,14 @@ def main() -> None:
         "--algos",
         nargs="+",
         default=[DEFAULT_ALGO],
-        help=f"methods of handio learn --algo (default {DEFAULT_ALGO}); suffix -conventional: two-sided "
-        "bounds, all dimensions active",
+        help=f"methods of handio learn --algo (default {DEFAULT_ALGO}), or portfolio (of --members); suffix "
+        "-conventional: two-sided bounds, all dimensions active",
+    )
+    p.add_argument(
+        "--members",
+        nargs="+",
+        default=["cma-restarts", "pso-close"],
+        help="the methods of --algos portfolio, equal shares of each run's trials (default %(default)s)",
     )
     p.add_argument("--lsrs-particles", type=int, help="LSRS's particle count (default: the thesis's 200)")
     p.add_argument("--out", default="bench_runs", help="run folders go to OUT/TASK/ALGO_seedN, the chart to OUT/TASK")
@@ -367,8 +409,11 @@ def main() -> None:
     except argparse.ArgumentTypeError as exc:
         p.error(str(exc))
     for algo in args.algos:
-        if algo.removesuffix("-conventional") not in METHODS:
-            p.error(f"--algos: unknown {algo!r}; known: {sorted(METHODS)}")
+        if algo.removesuffix("-conventional") not in [*METHODS, "portfolio"]:
+            p.error(f"--algos: unknown {algo!r}; known: {sorted(METHODS)} and portfolio")
+    for algo in args.members:
+        if algo not in METHODS:
+            p.error(f"--members: unknown {algo!r}; known: {sorted(METHODS)}")
     args.budget = args.budget or BUDGETS.get(args.task, 4000)
     setup = setup_task(args.task, most_popular_gist(TASKS[args.task].demo))
     if args.replay:
