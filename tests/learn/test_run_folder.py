@@ -55,6 +55,7 @@ def _synthetic(setup, kill_at=None):
 SMALL = {
     "pso-local": ("pso", {**METHODS["pso-local"].settings, "n_particles": 6}),
     "cma": ("cma", {"popsize": 4}),
+    "cma-restarts": ("cma-restarts", {"popsize": 4, "stall": 2}),  # restarts within the 40 trials
     "lsrs": ("lsrs", {"n_particles": 3, "n_iter": 20, "n_iter_ls": 1}),
 }
 BUDGET = 40
