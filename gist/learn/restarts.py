@@ -94,7 +94,7 @@ class RestartCMAES(CMAES):
         self._large_trials = 0  # trials of the large regime (the default strategy's included)
         self._small_trials = 0
         self._in_small = False
-        self._since_rise = 0  # generations of this strategy since the best last rose
+        self._since_rise = 0  # generations since the best last rose (a same-regime refresh goes on counting)
         self._best_value = -math.inf
         self.restart_log: list[dict[str, Any]] = []
         super().__init__(
