@@ -110,10 +110,11 @@ def replay_motion(setup: LearningSetup, x: np.ndarray) -> dict[str, Any]:
     Returns:
         Twist about the object's own axis (anticlockwise positive, degrees) at each stage's
         end, per stage and per gait cycle (:func:`cycles`), the largest tilt of the axis
-        (degrees) and displacement (cm), and the frames streamed.
+        (degrees) and displacement (cm), the frames streamed, and the replay's ``S_t`` and
+        stages passed under the task as it is now.
     """
     evaluator = dataclasses.replace(setup.evaluator, stop_at_failure=False)
-    _, record = evaluator.run(x)
+    score, record = evaluator.run(x)
     n = evaluator.settings.frames
     samples = trial_samples(record, n)
     twist = np.degrees(samples.signals["object.rotation"].values)
@@ -134,6 +135,8 @@ def replay_motion(setup: LearningSetup, x: np.ndarray) -> dict[str, Any]:
         "tilt_deg_max": round(float(tilt.max()), 2),
         "displacement_cm_max": round(float(np.linalg.norm(pos - pos[0], axis=1).max() * 100), 2),
         "frames": int(record.n_frames),
+        "replayed_score": round(score.total, 3),
+        "replayed_stages_passed": f"{score.passed}/{score.n_stages}",
     }
 
 
