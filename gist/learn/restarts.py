@@ -15,7 +15,7 @@ How it fits the babbling learner (§6.3.2, 2* of Alg. 5 and 7):
   them away (a fresh strategy at the demonstration fails the first stage again). The restart
   searches every dimension the best activates, the earlier stages' included, so it can move the
   grasp a later stage needs.
-* The next regime starts when the best has not risen for ``stall`` generations (``None``:
+* The next regime starts when the best ``S_t`` has not risen for ``stall`` generations (``None``:
   ``10 + 30 n / λ``, after the form of ``cma``'s "tolstagnation", ``n`` the searched dimensions
   and ``λ`` the population), so a larger population waits fewer generations of more trials.
   A strategy that meets ``cma``'s own stopping rules first (on a flat ``S_t`` it does after one
@@ -175,7 +175,10 @@ class RestartCMAES(CMAES):
             self._small_trials += len(xs)
         else:
             self._large_trials += len(xs)
-        value = ranking_value(self.best_score, self.tie_break)
+        # S_t alone, not the closeness: a tie-break's closeness creeps up on a plateau for
+        # thousands of trials (a star-prism run sat at S_t 91.9 from trial 1,098 to 9,003 with
+        # its closeness still rising, so a stall on the ranking value never came)
+        value = self.best_score.total
         if value > self._best_value:
             self._best_value, self._since_rise = value, 0
         else:

@@ -427,7 +427,7 @@ def test_restarts_keep_the_best_and_search_around_it():
         if opt.restarts > restarts:  # a restart's strategy is centred on the best so far
             dims = opt._dims
             u = (opt.best_x[dims] - problem.lower[dims]) / (problem.upper[dims] - problem.lower[dims])
-            assert np.allclose(opt._es.mean, np.clip(u, 0, 1))
+            assert np.allclose(opt._u0, np.clip(u, 0, 1))  # cma's own mean is in its bound-repaired coordinates
         assert f(opt.best_x).total >= f(best).total
     assert opt.restarts > 0 and opt.best_score.passed >= 1
 
