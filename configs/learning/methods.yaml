@@ -61,3 +61,9 @@ methods:
     optimizer: cma
     title: CMA-ES, ties of S_t broken by how near the failed stage came
     settings: {tie_break: true}
+  # cma-close until its best stalls, then BIPOP restarts from the best (gist/learn/restarts.py,
+  # docs/learning.md).
+  cma-restarts:
+    optimizer: cma-restarts
+    title: CMA-ES, BIPOP restarts at the best
+    settings: {regime: bipop, tie_break: true}

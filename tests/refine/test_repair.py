@@ -130,10 +130,9 @@ def test_the_printed_scores_are_on_the_learnings_scale(tmp_path, capsys):
     import re
 
     from handio.cli import main
-    from handio.cli.learn import most_popular_gist
     from handio.config import config_path
     from handio.controller import load_trial_plan
-    from handio.learning import setup_task
+    from handio.learning import most_popular_gist, setup_task
 
     plan_file = config_path("trials", "cylinder_rotation_learned.yaml")
     setup = setup_task("cylinder_rotation", most_popular_gist("screw_cap"))
