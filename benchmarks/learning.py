@@ -2,16 +2,17 @@
 object turned (twist about its own axis per stage and per gait cycle, from a replay of the best).
 
     python benchmarks/learning.py [--task cylinder_rotation] [--seeds 0-29] [--budget N]
-        [--algos cma-restarts] [--workers 2] [--out bench_runs] [--json FILE]
+        [--algos cma-close] [--workers 2] [--out bench_runs] [--json FILE]
         [--no-stop-when-passed] [--start PLAN.yaml] [--fresh] [--repeat-cycle]
         [--algos portfolio --members cma-restarts pso-close] [--replay PLAN.yaml ...]
 
-The default learner is ``cma-restarts`` (``handio learn --algo cma-restarts``: BIPOP-CMA-ES with
-ties of S_t broken by closeness, ``gist.learn.restarts``). The default budget is the issue's for
-the task: 4,000 trials for the cylinder tasks, 24,000 for the star prism. ``--seeds`` takes
-numbers and ranges (``0-9``, ``0-4 7``, ``3,5``). ``--algos portfolio`` runs the ``--members``
-as one portfolio on each run's budget (``gist.learn.portfolio``); ``--repeat-cycle`` searches
-the first gait cycle and repeats it in the later ones (``gist.learn.cycles``).
+The default learner is ``handio learn``'s default (``cma-close``: CMA-ES with ties of S_t broken
+by closeness); ``--algos cma-restarts`` adds BIPOP restarts at the best (``gist.learn.restarts``).
+The default budget is the issue's for the task: 4,000 trials for the cylinder tasks, 24,000 for
+the star prism. ``--seeds`` takes numbers and ranges (``0-9``, ``0-4 7``, ``3,5``).
+``--algos portfolio`` runs the ``--members`` as one portfolio on each run's budget
+(``gist.learn.portfolio``); ``--repeat-cycle`` searches the first gait cycle and repeats it in
+the later ones (``gist.learn.cycles``).
 
 Resumable: each run's folder (OUT/TASK/ALGO_seedN) keeps the learner's checkpoint, and a run
 that finished keeps ``bench_result.json``; running the same command again reuses every finished
@@ -46,6 +47,7 @@ from handio.controller import load_trial_plan
 from handio.errors import ConfigError
 from handio.files import atomic_write_json
 from handio.learning import (
+    DEFAULT_METHOD,
     METHODS,
     TASKS,
     LearningSetup,
@@ -61,7 +63,7 @@ from handio.learning import (
 )
 from handio.recording.trials import trial_samples
 
-DEFAULT_ALGO = "cma-restarts"
+DEFAULT_ALGO = DEFAULT_METHOD  # handio learn's default: the benchmark measures what a user gets
 BUDGETS = {"cylinder_rotation": 4000, "thin_cylinder_rotation": 4000, "star_prism_gaiting": 24000}
 TARGETS: dict[str, dict[str, Any]] = {
     # issue 32's "Done when": seeds, runs that must pass every stage, within the task's budget
