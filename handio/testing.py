@@ -1,10 +1,12 @@
 """Tools for testing backends: the conformance suite and a kinematic fake hand.
 
-Every backend in this project passes :func:`check_hand`; a third-party backend's authors can
-run it in their own CI::
+Every hand backend in this project passes :func:`check_hand` and every glove backend
+:func:`check_glove` (``tests/test_conformance.py`` runs them on each registered backend); a
+third-party backend's authors can run them in their own CI::
 
-    from handio.testing import check_hand
+    from handio.testing import check_glove, check_hand
     check_hand(lambda: MyHand(...))
+    check_glove(lambda: MyGlove(...))
 
 :func:`eventually` waits for what a driver's threads do, for tests that must hold on a loaded
 machine.
@@ -20,7 +22,7 @@ from pydantic import Field
 
 from handio.clock import Clock, SimClock, WallClock
 from handio.errors import DeviceTimeout, HandOperationError, SafetyViolation
-from handio.interface import HandInterface
+from handio.interface import GloveInterface, HandInterface
 from handio.registry import BackendURL, URLOptions, check_options
 from handio.safety import SafetyConfig
 from handio.spec import HandSpec, load_hand_spec
@@ -97,6 +99,52 @@ def check_hand(open_hand: Callable[[], HandInterface], *, read_timeout: float = 
     with open_hand() as second:
         second.read(read_timeout)
     assert second.closed, "the context manager did not close the hand"
+
+
+def check_glove(open_glove: Callable[[], GloveInterface], *, read_timeout: float = 1.0, reads: int = 20) -> None:
+    """Run the glove conformance checks on a backend; raise AssertionError naming the failed one.
+
+    A glove passes when each read returns within its timeout a sample with one finite value per
+    sensor of its layout (``sensor_names``), the samples' times increase, a second ``close()``
+    is harmless, a read after close raises :class:`~handio.errors.HandOperationError` and the
+    context manager closes the glove.
+
+    Args:
+        open_glove: makes a fresh, open glove (called twice: the lifecycle check closes one).
+        read_timeout: the timeout each read must honour, s.
+        reads: how many samples to read and check.
+    """
+    glove = open_glove()
+    try:
+        names = tuple(glove.sensor_names)
+        assert names, "the glove has no sensor_names (its layout's wire order)"
+        assert len(set(names)) == len(names), f"sensor_names repeat a name: {names}"
+        last = -np.inf
+        for i in range(reads):
+            began = time.perf_counter()
+            sample = glove.read(read_timeout)
+            took = time.perf_counter() - began
+            # The 0.5 s margin is what a loaded machine adds to a thread's wake-up.
+            assert took <= read_timeout + 0.5, f"read {i} took {took:.3f} s with timeout {read_timeout} s"
+            raw = np.asarray(sample.raw)
+            assert raw.shape == (len(names),), f"sample {i}: raw has shape {raw.shape}, the layout {len(names)} sensors"
+            assert np.isfinite(raw.astype(float)).all(), f"sample {i}: raw is not finite: {raw}"
+            assert np.isfinite(sample.time), f"sample {i}: time is {sample.time}"
+            assert sample.time > last, f"sample {i}: time {sample.time} does not increase (previous {last})"
+            last = sample.time
+    finally:
+        glove.close()
+    glove.close()  # a second close must be harmless
+    try:
+        glove.read(read_timeout)
+    except HandOperationError:
+        pass
+    else:
+        raise AssertionError("a read after close() did not raise HandOperationError")
+
+    with open_glove() as second:
+        second.read(read_timeout)
+    assert second.closed, "the context manager did not close the glove"
 
 
 class FakeHandOptions(URLOptions):
