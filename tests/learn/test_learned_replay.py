@@ -62,6 +62,7 @@ def test_learned_cylinder_rotation_replays_and_turns_the_rod_as_tab_6_1_says(tmp
     )
     assert check.first_failed_stage is None and all(stage.passed for stage in check.stages)
     # the twist about the rod's own axis, from its saved quaternions: anticlockwise, as the demo
+    # golden: MuJoCo MUJOCO_GOLDEN = 4.2.0 (tests/golden.py); regenerate: python benchmarks/shipped_plans.py
     assert motion.turns(bounds)[1] == pytest.approx(95.7, abs=0.5)
     assert motion.twist == pytest.approx(100.5, abs=0.5) and motion.max_tilt == pytest.approx(18.5, abs=0.5)
     forces = _fingertips(samples)
@@ -81,6 +82,7 @@ def test_learned_thinner_cylinder_rotation_replays_within_the_force_window(tmp_p
     assert [stage.passed for stage in check.stages] == [True] * 3
     assert check.score(setup.space.stage_dims().tolist()) == pytest.approx(41.0)
     turn = next(c for c in check.stages[1].criteria if c.criterion.kind == "rotation")
+    # golden: MuJoCo MUJOCO_GOLDEN = 4.2.0 (tests/golden.py); regenerate: python benchmarks/shipped_plans.py
     assert turn.value == pytest.approx(92.2, abs=0.1)  # the file header's figure
     assert motion.turns(bounds)[1] == pytest.approx(92.2, abs=0.1)  # the same, from the quaternions
     assert motion.max_tilt == pytest.approx(16.2, abs=0.5)
@@ -89,6 +91,7 @@ def test_learned_thinner_cylinder_rotation_replays_within_the_force_window(tmp_p
         assert np.all((forces[:, k] >= 0.05) & (forces[:, k] <= 10.0)), finger
 
 
+# golden: MuJoCo MUJOCO_GOLDEN = 4.2.0 (tests/golden.py); regenerate: python benchmarks/shipped_plans.py
 @pytest.mark.xfail(
     strict=True,
     reason="the shipped star-prism plan predates the gait task: replayed and read from its saved trial it "
