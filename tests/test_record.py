@@ -31,6 +31,7 @@ from handio.recording.record import (
     resample,
 )
 from handio.registry import register_backend
+from handio.testing import eventually
 from handio.types import GloveSample, TactileReading
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
@@ -124,9 +125,7 @@ def test_kill_9_leaves_a_readable_file(tmp_path):
             stderr=subprocess.PIPE,
         )
         # 2.5 s of records streamed (the recorder's start-up takes longer on a loaded machine)
-        deadline = time.monotonic() + 30.0
-        while emu.sent_count < 250 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        eventually(lambda: emu.sent_count >= 250, timeout=30.0)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(5)
         last_sent = emu.sent_count - 1  # the emulator logs every record it wrote

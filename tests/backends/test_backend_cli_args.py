@@ -8,7 +8,6 @@ import argparse
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -78,9 +77,8 @@ def test_a_vcan_server_port_in_use_is_one_line_at_once():
     taken.listen()
     port = taken.getsockname()[1]
     try:
-        started = time.perf_counter()
-        done = subprocess.run([HANDIO, "vcan-server", "--port", str(port)], capture_output=True, text=True, timeout=60)
-        assert time.perf_counter() - started < 30  # the old server waited 5 s for its thread
+        # A server that waits on its thread instead of failing at once runs into the timeout.
+        done = subprocess.run([HANDIO, "vcan-server", "--port", str(port)], capture_output=True, text=True, timeout=30)
         assert done.returncode != 0 and done.stdout == ""
         assert done.stderr.strip().splitlines() == [
             f"handio: error: vcan server: cannot listen on 127.0.0.1:{port}: Address already in use"

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
-import time
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -206,11 +207,20 @@ def test_vanished_port_ends_in_a_clear_error(emulator):
     glove = CyberGlove(emulator.port, rate=100, reconnect=2, reconnect_interval=0.1)
     glove.read(1.0)
     emulator.vanish()
-    start = time.monotonic()
-    with pytest.raises(HandOperationError, match=r"port vanished .*2 reconnect attempt\(s\)"):
-        for _ in range(10):
-            glove.read(1.0)
-    assert time.monotonic() - start < 3.0
+    errors: list[Exception] = []
+
+    def read_until_the_error() -> None:
+        try:
+            for _ in range(10):
+                glove.read(1.0)
+        except Exception as exc:
+            errors.append(exc)
+
+    threading.Thread(target=read_until_the_error, daemon=True).start()
+    # Two 0.1 s attempts, not ten 1 s read timeouts: the error comes well before the reads run out.
+    assert eventually(lambda: bool(errors), timeout=5.0), "no error within 5 s of the port vanishing"
+    assert isinstance(errors[0], HandOperationError), errors[0]
+    assert re.search(r"port vanished .*2 reconnect attempt\(s\)", str(errors[0])), errors[0]
     glove.close()
     with pytest.raises(HandOperationError, match="after close"):
         glove.read(0.1)
@@ -235,7 +245,7 @@ def test_glove_unplugged_from_interface_unit(emulator):
 
 def test_stream_already_running_and_leftovers_at_open():
     with GloveEmulator(stream_at_open=True) as emu:
-        time.sleep(0.2)  # bytes pile up in the pty before the driver opens it
+        assert eventually(lambda: emu.sent_count >= 10)  # records pile up in the pty before the driver opens it
         with CyberGlove(emu.port, rate=100) as glove:
             first = glove.read(1.0)
             assert glove.stats.garbage_bytes == 0 and glove.stats.dropped == 0

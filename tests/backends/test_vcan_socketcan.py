@@ -6,7 +6,6 @@ Skipped where there is no ``vcan0`` (``sudo modprobe vcan && sudo ip link add vc
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import can
@@ -14,7 +13,7 @@ import numpy as np
 import pytest
 
 from backends.shadow_can import HandFirmware, ShadowCanHand, VirtualHand
-from handio.testing import check_hand
+from handio.testing import check_hand, eventually
 
 pytestmark = pytest.mark.skipif(not Path("/sys/class/net/vcan0").exists(), reason="no SocketCAN vcan0 on this machine")
 
@@ -34,10 +33,11 @@ def test_driver_and_virtual_hand_on_vcan0(bus):
         check_hand(lambda: ShadowCanHand(interface="socketcan", channel="vcan0", bus_config=bus))
         with ShadowCanHand(interface="socketcan", channel="vcan0", bus_config=bus) as hand:
             goal = (hand.spec.actuator_lower + hand.spec.actuator_upper) / 2
-            end = time.perf_counter() + 1.0
-            while time.perf_counter() < end:
+
+            def near_goal() -> bool:
                 hand.command(goal)
-                time.sleep(0.02)
-            np.testing.assert_allclose(hand.spec.actuator_positions(hand.read().positions), goal, atol=0.01)
+                return np.allclose(hand.spec.actuator_positions(hand.read().positions), goal, atol=0.01)
+
+            assert eventually(near_goal, timeout=5.0)
     finally:
         virtual.stop()

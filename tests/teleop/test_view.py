@@ -70,16 +70,15 @@ def xvfb():
     one never connects to it.
     """
     import shutil
-    import time
+
+    from handio.testing import eventually
 
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed")
     display = f":{90 + os.getpid() % 100}"
     proc = subprocess.Popen(["Xvfb", display, "-screen", "0", "800x600x24"], stderr=subprocess.DEVNULL)
     socket = f"/tmp/.X11-unix/X{display[1:]}"
-    deadline = time.monotonic() + 10
-    while not os.path.exists(socket) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    eventually(lambda: os.path.exists(socket), timeout=10.0)  # a display that never comes fails the viewer test
     yield {**os.environ, "DISPLAY": display, "HANDIO_VIEW_STAY": "0"}  # close once the trial ends
     proc.terminate()
     proc.wait(5)
