@@ -51,6 +51,7 @@ def listed_commands(help_text: str) -> dict[str, str]:
     return found
 
 
+@pytest.mark.slow
 def test_help_lists_every_command_with_its_help(tmp_path):
     result = run("--help", cwd=tmp_path)
     assert result.returncode == 0
@@ -70,6 +71,7 @@ def test_every_command_explains_itself(command):
     assert info.value.code == 0
 
 
+@pytest.mark.slow
 def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
     result = run("demo", "--quick", "--out", "out", cwd=tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
@@ -84,6 +86,7 @@ def test_demo_runs_headless_from_another_directory_and_turns_the_cap(tmp_path):
     assert (tmp_path / "out" / "learn" / "learning_curves.png").exists()
 
 
+@pytest.mark.slow
 def test_sim_plays_a_parameter_file_and_plots(tmp_path):
     plan = tmp_path / "open.yaml"
     plan.write_text("frames: 20\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: -0.3}}\n")
@@ -93,6 +96,7 @@ def test_sim_plays_a_parameter_file_and_plots(tmp_path):
     assert (tmp_path / "trial.png").exists()
 
 
+@pytest.mark.slow
 def test_a_bad_parameter_file_is_a_clear_error(tmp_path):
     plan = tmp_path / "bad.yaml"
     plan.write_text("frames: -3\nmotions:\n  - {finger: XX, start: 0.0}\n")
@@ -103,6 +107,7 @@ def test_a_bad_parameter_file_is_a_clear_error(tmp_path):
     assert "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_unknown_scene_names_the_choices(tmp_path):
     plan = tmp_path / "p.yaml"
     plan.write_text("motions:\n  - {finger: FF, start: 0.0}\n")
@@ -111,6 +116,7 @@ def test_unknown_scene_names_the_choices(tmp_path):
     assert "moon" in result.stderr and "cylinder" in result.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "fake", "shadow-can", "cyberglove"])
 def test_hands_lists_the_built_in_backends_as_usable(tmp_path, backend):
     result = run("hands", cwd=tmp_path)
@@ -127,6 +133,7 @@ def _start(args, cwd):
     return proc, line
 
 
+@pytest.mark.slow
 def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
     """The lab path: loopback CAN server, the hand's firmware and the host, three processes."""
     server, ready = _start(["vcan-server", "--port", "0"], tmp_path)
@@ -151,6 +158,7 @@ def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
             proc.wait(timeout=10)
 
 
+@pytest.mark.slow
 def test_a_recording_from_the_glove_goes_straight_into_the_gist_tools(tmp_path):
     """record (MCAP, through a real pty) -> handio gist extract, the demonstration path."""
     from backends.cyberglove.emulator import FrameSource, GloveEmulator

@@ -10,6 +10,7 @@ function that opens a fresh device.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import time
 from collections.abc import Callable, Iterator
@@ -21,7 +22,7 @@ import pytest
 from handio.errors import HandOperationError
 from handio.interface import GloveInterface, HandInterface
 from handio.registry import available_backends, backend_class, open_glove, open_hand
-from handio.testing import check_glove, check_hand
+from handio.testing import FakeHand, check_glove, check_hand
 from handio.types import GloveSample
 
 _channels = itertools.count()
@@ -169,3 +170,43 @@ def test_check_glove_catches_a_broken_glove(broken, match):
 def test_check_glove_catches_a_second_close_that_raises():
     with pytest.raises(HandOperationError, match="closed twice"):
         check_glove(_SecondCloseRaises)
+
+
+class _ShortState(FakeHand):
+    def _read_state(self, timeout):
+        state = super()._read_state(timeout)
+        return dataclasses.replace(state, positions=state.positions[:-1])
+
+
+class _NoLimits(FakeHand):
+    def command(self, targets):
+        sent = np.asarray(targets, dtype=float)
+        self._write_targets(sent)  # past the safety filter
+        return sent
+
+
+class _AcceptsNaN(FakeHand):
+    def command(self, targets):
+        if isinstance(targets, np.ndarray) and np.isnan(targets).any():
+            return targets
+        return super().command(targets)
+
+
+class _SlowRead(FakeHand):
+    def _read_state(self, timeout):
+        time.sleep((timeout or 0.0) + 0.6)
+        return super()._read_state(timeout)
+
+
+@pytest.mark.parametrize(
+    "broken, match",
+    [
+        (_ShortState, r"state.positions has shape"),
+        (_NoLimits, "outside the limits"),
+        (_AcceptsNaN, "NaN target was accepted"),
+        (_SlowRead, r"read took .* with timeout 0\.05 s"),
+    ],
+)
+def test_check_hand_catches_a_broken_hand(broken, match):
+    with pytest.raises(AssertionError, match=match):
+        check_hand(broken, read_timeout=0.05)

@@ -9,6 +9,7 @@ import pytest
 import gist
 
 
+@pytest.mark.slow
 def test_no_gist_module_loads_handio_or_backends():
     names = sorted(m.name for m in pkgutil.walk_packages(gist.__path__, "gist."))
     code = (

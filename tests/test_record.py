@@ -69,6 +69,7 @@ def contiguous_tail(sent: list[tuple[int, ...]], recorded: np.ndarray) -> tuple[
     return first, first + len(rows) - 1
 
 
+@pytest.mark.slow
 def test_record_in_process_loses_nothing(tmp_path):
     out = tmp_path / "demo.mcap"
     status = io.StringIO()
@@ -108,6 +109,7 @@ def test_read_glove_mcap_uses_the_glove_clock(tmp_path):
     assert raw.shape == (len(times), 22) and names[1] == "G_ThumbMPJ"
 
 
+@pytest.mark.slow
 def test_kill_9_leaves_a_readable_file(tmp_path):
     out = tmp_path / "killed.mcap"
     with GloveEmulator() as emu:
@@ -171,6 +173,7 @@ def test_resample_onto_one_time_base_keeps_original_stamps(tmp_path):
     assert np.all(held.values[:, cols["/glove/raw/a"]] == np.floor(held.values[:, cols["/glove/raw/a"]]))
 
 
+@pytest.mark.slow
 def test_export_csv_and_cli(tmp_path):
     path, _ = _synthetic(tmp_path)
     out = tmp_path / "t.csv"

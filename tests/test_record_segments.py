@@ -161,6 +161,7 @@ def test_repair_keeps_the_original_and_refuses_to_overwrite_a_backup(tmp_path):
     assert last.read_bytes() == cut
 
 
+@pytest.mark.slow
 def test_a_glove_that_stalls_is_reported_and_the_recording_goes_on(tmp_path):
     out = tmp_path / "stall.mcap"
     warn = io.StringIO()
@@ -184,6 +185,7 @@ def test_a_glove_that_stalls_is_reported_and_the_recording_goes_on(tmp_path):
     assert np.max(np.diff(times)) > 1.0 and times[-1] - times[0] > 2.0  # it came back, recorded
 
 
+@pytest.mark.slow
 def test_the_first_status_line_shows_the_glove_rate(tmp_path):
     status = io.StringIO()
     with GloveEmulator() as emu:
@@ -193,6 +195,7 @@ def test_the_first_status_line_shows_the_glove_rate(tmp_path):
     assert 35 <= rate <= 65, first
 
 
+@pytest.mark.slow
 def test_record_cli_exits_3_after_a_stall(tmp_path):
     out = tmp_path / "cli.mcap"
     with GloveEmulator() as emu:
@@ -218,6 +221,7 @@ def test_record_cli_exits_3_after_a_stall(tmp_path):
     assert "sent nothing for" in err and "exit status 3" in err
 
 
+@pytest.mark.slow
 def test_the_emulator_stops_on_sigterm_with_its_summary_and_removes_its_link(tmp_path):
     link = tmp_path / "glove"
     proc = subprocess.Popen(
@@ -235,6 +239,7 @@ def test_the_emulator_stops_on_sigterm_with_its_summary_and_removes_its_link(tmp
     assert not os.path.lexists(link)
 
 
+@pytest.mark.slow
 def test_a_split_recording_refuses_the_name_of_an_earlier_one(tmp_path):
     """New segments would be read together with the old ones that they did not replace."""
     out = _segmented(tmp_path)

@@ -271,6 +271,7 @@ def _assert_refusal_was_due(targets: object, spec: HandSpec, config: SafetyConfi
 _SETTINGS = {"deadline": None, "suppress_health_check": [HealthCheck.too_slow, HealthCheck.data_too_large]}
 
 
+@pytest.mark.slow
 @settings(max_examples=FAST_EXAMPLES, **_SETTINGS)
 @given(scenarios())
 def test_filter_output_is_finite_within_limits_and_slew_limited(scenario):

@@ -71,6 +71,7 @@ def test_virtual_hand_report_path_is_checked_before_the_run(tmp_path, capsys):
     assert "--report" in capsys.readouterr().err and not report.exists()
 
 
+@pytest.mark.slow
 def test_a_vcan_server_port_in_use_is_one_line_at_once():
     taken = socket.socket()
     taken.bind(("127.0.0.1", 0))

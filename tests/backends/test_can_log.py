@@ -35,6 +35,7 @@ def _decoded(path: Path) -> tuple[list[can.Message], set[str]]:
     return frames, names
 
 
+@pytest.mark.slow
 def test_play_virtual_hand_and_server_write_logs_that_python_can_and_cantools_read(tmp_path):
     """Three processes, each logging: play (candump .log), the hand (.asc), the server (.blf)."""
     server, ready = _start(["vcan-server", "--port", "0", "--can-log", "server.blf"], tmp_path)
@@ -124,6 +125,7 @@ def test_a_log_replays_into_a_decoder_bus(tmp_path):
         hand.shutdown()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["bus.xyz", "missing/bus.log"])
 def test_a_bad_log_file_is_refused_before_anything_opens(tmp_path, name):
     result = subprocess.run(

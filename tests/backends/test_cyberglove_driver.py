@@ -294,6 +294,7 @@ def test_emulator_unknown_command_and_queries(emulator):
         assert port.read(2) == b"\x03\x00"
 
 
+@pytest.mark.slow
 def test_emulator_cli_serves_a_glove(tmp_path):
     link = tmp_path / "glove"
     proc = subprocess.Popen(
@@ -312,6 +313,7 @@ def test_emulator_cli_serves_a_glove(tmp_path):
         proc.wait(5)
 
 
+@pytest.mark.slow
 def test_emulator_cli_refuses_two_faults_on_one_record():
     done = subprocess.run(
         [HANDIO, "glove-emulator", "--duration", "1", "--fault", "noise@5", "--fault", "garbage@5"],
@@ -345,6 +347,7 @@ OAI_CLIENT = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stream_at_open", [False, True])
 def test_openai_reader_decodes_the_iii_stream(tmp_path, stream_at_open):
     pytest.importorskip("cyberglove.driver")

@@ -34,6 +34,7 @@ def test_an_existing_folder_at_the_link_path_is_refused_and_kept(tmp_path):
     assert (folder / "inside").read_text() == "x"
 
 
+@pytest.mark.slow
 def test_the_cli_refuses_an_existing_file_in_one_line(tmp_path):
     precious = tmp_path / "notes.txt"
     precious.write_text("my data\n")

@@ -188,6 +188,7 @@ def test_late_answers_are_reported_late_with_their_delay(rig):
     assert health.max_late_s >= 0.08 and health.cause.startswith("hand answers late")
 
 
+@pytest.mark.slow
 def test_a_late_hand_at_connect_is_named_late_not_silent(rig):
     with pytest.raises(HandInitializationError, match=r"answers late: up to \d+ ms after each command") as info:
         rig(Faults(delay=0.06))

@@ -39,6 +39,7 @@ def _run(code: str, extra_path: Path | None = None) -> subprocess.CompletedProce
     )
 
 
+@pytest.mark.slow
 def test_a_model_naming_a_module_does_not_import_it(tmp_path):
     path = _map(tmp_path, "this:x.xml")
     done = _run(f"""
@@ -57,6 +58,7 @@ def test_a_model_naming_a_module_does_not_import_it(tmp_path):
     assert "'this' is a module, not a package" in error
 
 
+@pytest.mark.slow
 def test_a_package_named_by_a_map_is_found_but_not_executed(tmp_path):
     marker = tmp_path / "executed"
     package = tmp_path / "site" / "sidefx_pkg"
@@ -163,6 +165,7 @@ def test_a_path_given_by_the_program_is_taken_as_it_is(tmp_path):
     assert resolve_model_file(str(model)) == model.resolve()
 
 
+@pytest.mark.slow
 def test_the_shipped_gymnasium_map_resolves_without_importing_gymnasium_robotics():
     pytest.importorskip("mujoco")
     if importlib.util.find_spec("gymnasium_robotics") is None:

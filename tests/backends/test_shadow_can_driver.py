@@ -67,6 +67,7 @@ def test_targets_reach_the_hand_and_the_state_follows(rig):
     assert set(state.tactile) == set(hand.spec.finger_names)
 
 
+@pytest.mark.slow
 def test_dropped_frames_are_lost_cycles_and_targets_stay_in_limits(rig):
     hand, _, channel = rig("classic", Faults(drop=0.05), answer_timeout=0.05)
     sniffer = can.Bus(interface="virtual", channel=channel)
@@ -160,6 +161,7 @@ class HeldPlant(FirstOrderPlant):
         return {"FF": 4.0, "TH": 4.0}
 
 
+@pytest.mark.slow
 def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
     # 5 fresh PDC samples: 6 rotations of 11 cycles = 0.13 s at 500 Hz; the object comes at 3 s,
     # a margin that holds on a loaded machine.

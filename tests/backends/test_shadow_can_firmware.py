@@ -131,6 +131,7 @@ def test_injected_flags_and_overheating_switch_motors_off():
     assert _cycle(fw, 26, 0.2, _targets(0.1))["CycleStatus"]["HaltedMask"] == 1 << 7
 
 
+@pytest.mark.slow
 def test_silent_and_dropping_hands():
     fw = HandFirmware(SPEC, bus="classic", faults=Faults(silent=True))
     assert _cycle(fw, 0, 0.0, _targets(0.0)) == {}

@@ -110,6 +110,7 @@ def _on_can(host: ShadowCanHand) -> np.ndarray:
     return host.read().positions
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant", ["first-order", "mujoco"])
 def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
     # The trajectory starts at once: the object is in the hand from the first command image.
@@ -132,6 +133,7 @@ def test_place_after_needs_a_plant_with_an_object():
     assert "--place-after 1.0: the first-order plant holds no object" in result.stderr
 
 
+@pytest.mark.slow
 def test_dropped_frames_lost_cycles_and_limits(bench):
     host, hand_process, report = bench("--drop", "0.05", "--seed", "7")
     sniffer = can.Bus(interface="socketcand", host="127.0.0.1", port=bench.port, channel="can0")
@@ -159,6 +161,7 @@ def test_dropped_frames_lost_cycles_and_limits(bench):
     assert stats["demands_outside_limits"] == 0 and stats["frames_dropped"] > 0
 
 
+@pytest.mark.slow
 def test_killed_hand_times_out_within_100_ms(bench):
     host, hand_process, _ = bench()
     host.command(np.zeros(20))
@@ -177,6 +180,7 @@ def test_killed_hand_times_out_within_100_ms(bench):
     assert "comm_lost" in host.last_state.flags
 
 
+@pytest.mark.slow
 def test_watchdog_halts_motors_20_ms_after_commands_stop(bench):
     host, hand_process, report = bench(safety=SafetyConfig(watchdog_timeout=0.1, watchdog_action="limp"))
     mid = (host.spec.actuator_lower + host.spec.actuator_upper) / 2

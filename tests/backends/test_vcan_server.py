@@ -281,6 +281,7 @@ def test_a_client_that_sends_bad_commands_and_never_reads_is_dropped(caplog):
         srv.stop()
 
 
+@pytest.mark.slow
 def test_a_rawmode_client_that_never_reads_frames_is_dropped():
     srv = SocketcandServer("127.0.0.1", 0, max_backlog=64 << 10).start()
     sleeper = _unread_client(srv)

@@ -44,6 +44,7 @@ def tops(modules: set[str]) -> set[str]:
     return {m.split(".")[0] for m in modules}
 
 
+@pytest.mark.slow
 def test_gist_extract_loads_no_python_can_or_cantools(tmp_path):
     demo = generate("screw_cap")[0]
     rec = tmp_path / "rec.csv"
@@ -55,6 +56,7 @@ def test_gist_extract_loads_no_python_can_or_cantools(tmp_path):
     assert not any(m.startswith("backends.shadow_can") for m in modules)
 
 
+@pytest.mark.slow
 def test_a_can_command_does_load_python_can(tmp_path):
     """The control: the same probe sees python-can where a command needs it."""
     code, modules = loaded(["vcan-server", "--help"], tmp_path)

@@ -111,6 +111,7 @@ def test_an_argparse_error_is_one_line_naming_option_and_value(capsys) -> None:
     assert err == "handio sim: error: argument --seed: must be >= 0: '-1' (see 'handio sim --help')\n"
 
 
+@pytest.mark.slow
 def test_the_console_script_exits_2_on_a_bad_plan_without_a_traceback(tmp_path: Path) -> None:
     """End to end, in another process: the installed script, a missing folder for --plot."""
     plan = tmp_path / "p.yaml"
@@ -126,6 +127,7 @@ def test_the_console_script_exits_2_on_a_bad_plan_without_a_traceback(tmp_path: 
     assert done.stderr == "handio: error: --plot 'no/such/t.png': the folder 'no/such' does not exist\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("unbuffered", ["1", ""])
 def test_a_closed_pipe_on_stdout_is_not_reported_as_a_bug(tmp_path: Path, unbuffered: str) -> None:
     """``handio hands | head -1``: the reader leaves early; no traceback, exit 141 as for SIGPIPE.

@@ -103,6 +103,7 @@ def test_cli_synth_extract_rank_segment(tmp_path, capsys):
         p.parse_args(["gist", "extract", str(rec[0]), "--idle", "4"])
 
 
+@pytest.mark.slow
 def test_gist_demo(tmp_path):
     """The demo's gist part: a popularity ranking of every demonstration, the winner's motions,
     and a segmentation that finds every cycle of the periodic demonstration."""

@@ -219,6 +219,7 @@ def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     assert opt.best_score.all_passed
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("algo", "settings", "limit_key"),
     [

@@ -173,6 +173,7 @@ def _cli(capsys, *args):
     return code, capsys.readouterr().err.strip().splitlines()
 
 
+@pytest.mark.slow
 def test_refused_runs_leave_the_folder_byte_identical(tmp_path, capsys):
     run = tmp_path / "run"
     assert _cli(capsys, "--budget", "30", "--out", run)[0] == 0
@@ -208,6 +209,7 @@ def _crafted_pickle(marker: Path) -> bytes:
     return f"cos\nsystem\n(S'touch {marker}'\ntR.".encode()
 
 
+@pytest.mark.slow
 def test_a_crafted_pickled_checkpoint_has_no_effect(tmp_path, capsys):
     marker, run = tmp_path / "pwned", tmp_path / "run"
     run.mkdir()

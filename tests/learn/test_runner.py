@@ -151,6 +151,7 @@ def test_stalls_measure_the_trials_between_rises_up_to_the_first_pass():
     assert stalls([_entry(50, 0.9, 0)]) == {"last_gain_trials": 50, "longest_stall_trials": 0, "stall_at_end_trials": 0}
 
 
+@pytest.mark.slow
 def test_dask_gives_the_same_scores(setup):
     distributed = pytest.importorskip("distributed")
     xs = [setup.space.x0, setup.problem().uniform(np.random.default_rng(1), 1)[0]]
@@ -170,6 +171,7 @@ def test_learn_parser():
     assert (args.algo, args.budget, args.conventional, args.workers) == ("cma", 10, False, 2)
 
 
+@pytest.mark.slow
 def test_learn_seed_seeds_the_search_and_not_the_demonstrations(tmp_path, capsys):
     # ``--seed 1`` once also drew other synthetic demonstrations: on the thinner cylinder a
     # 54-parameter gist, not the 40 of the task that benchmarks/learning.py's seed 1 learns.

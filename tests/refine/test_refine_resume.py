@@ -45,6 +45,7 @@ def _refine(capsys, monkeypatch, plan, session, *extra, answers="b\nw\n"):
     return code, capsys.readouterr().err.strip().splitlines()
 
 
+@pytest.mark.slow
 def test_a_session_resumed_with_another_plan_hand_or_task_is_refused_and_nothing_changes(tmp_path, capsys, monkeypatch):
     (tmp_path / "plan.yaml").write_text(PLAN)
     (tmp_path / "other.yaml").write_text(OTHER_PLAN)

@@ -78,6 +78,7 @@ def log_lines(session):
     return [json.loads(line) for line in (session / "refine_log.jsonl").read_text().splitlines()]
 
 
+@pytest.mark.slow
 def test_terminal_session_completes_logs_and_resumes(tmp_path):
     (tmp_path / "plan.yaml").write_text(PLAN)
     args = [
@@ -184,6 +185,7 @@ def _service(args, cwd):
     return proc, line
 
 
+@pytest.mark.slow
 def test_session_on_the_virtual_hand_over_can_scores_biotac_levels(tmp_path):
     """The virtual hand (MuJoCo behind its firmware) in another process, on the loopback server."""
     (tmp_path / "plan.yaml").write_text(PLAN)

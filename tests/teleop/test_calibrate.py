@@ -46,6 +46,7 @@ def calibrated(tmp_path_factory):
     return truth, out, stdout.getvalue(), stderr.getvalue(), code
 
 
+@pytest.mark.slow
 def test_fit_recovers_the_emulators_gains_and_offsets_within_2_percent(calibrated):
     truth, out, report, _, code = calibrated
     assert code == 0
@@ -67,6 +68,7 @@ def test_fit_recovers_the_emulators_gains_and_offsets_within_2_percent(calibrate
     assert "ok" in report
 
 
+@pytest.mark.slow
 def test_dead_sensor_is_reported_and_keeps_the_fallback_entry(calibrated):
     _, out, report, _, _ = calibrated
     assert f"WARNING: {DEAD}: DID NOT MOVE" in report
@@ -76,6 +78,7 @@ def test_dead_sensor_is_reported_and_keeps_the_fallback_entry(calibrated):
     assert f"{DEAD}: DID NOT MOVE" in out.read_text()  # the file says so too
 
 
+@pytest.mark.slow
 def test_prompts_and_progress_are_shown(calibrated):
     _, _, _, live, _ = calibrated
     assert "pose 2/8 'fist'" in live and "[####################] 100%" in live and "raw " in live

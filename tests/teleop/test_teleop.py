@@ -84,6 +84,7 @@ def test_teleop_reproduces_the_mapped_pose_within_the_safety_limits(virtual_hand
     assert np.allclose(reached[columns], np.clip(mapped, lower, upper), atol=0.02)
 
 
+@pytest.mark.slow
 def test_glove_unplugged_mid_teleop_holds_the_hand_and_exits_with_a_clear_error(virtual_hand):
     url, firmware = virtual_hand
     stderr = io.StringIO()
@@ -115,6 +116,7 @@ def test_glove_unplugged_mid_teleop_holds_the_hand_and_exits_with_a_clear_error(
     assert "glove fault" in message and "vanished" in message and "held for 0.5 s, then released" in message
 
 
+@pytest.mark.slow
 def test_hold_then_release_after_a_glove_fault(virtual_hand):
     url, firmware = virtual_hand
     sent: list[np.ndarray] = []
@@ -147,6 +149,7 @@ def _messages(path) -> dict[str, list[dict]]:
     return out
 
 
+@pytest.mark.slow
 def test_recording_has_three_streams_on_one_clock_and_gist_extract_reads_it(tmp_path):
     path = tmp_path / "demo.mcap"
     with GloveEmulator(source=FrameSource.load("synth:screw_cap")) as glove:
@@ -166,6 +169,7 @@ def test_recording_has_three_streams_on_one_clock_and_gist_extract_reads_it(tmp_
     assert out.getvalue().startswith("TH:")
 
 
+@pytest.mark.slow
 def test_link_fault_stops_teleop_and_names_the_hand():
     channel = f"teleop-test-{next(_channels)}"
     virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus="fd", seed=0)).start()
@@ -185,6 +189,7 @@ def test_link_fault_stops_teleop_and_names_the_hand():
         virtual.stop()
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_teleop_cleanly_after_the_hold(tmp_path):
     import os
     import signal
