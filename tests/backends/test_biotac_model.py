@@ -63,6 +63,7 @@ FORCES = st.lists(
 )
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**32 - 1), FORCES, st.sampled_from([19, 24]))
 def test_bank_equals_the_per_sensor_loop(seed, forces, electrodes):

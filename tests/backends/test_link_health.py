@@ -97,6 +97,7 @@ class _BreakableBus(can.BusABC):
             self.inner.shutdown()
 
 
+@pytest.mark.slow
 def test_socketcand_gets_tcp_nodelay_by_default(monkeypatch):
     # Without TCP_NODELAY the README's URL lost 76 % of cycles (issue 30).
     seen: list[dict] = []
@@ -171,6 +172,7 @@ def test_an_outage_while_commanding_counts_watchdog_halts(rig):
     assert hand.link_health().watchdog_halts == 0
 
 
+@pytest.mark.slow
 def test_late_answers_are_reported_late_with_their_delay(rig):
     hand, virtual = rig()
     hand.command(np.zeros(20))

@@ -139,6 +139,7 @@ def test_screw_cap_reports_its_angle() -> None:
         assert hand.observe().object_angle is None
 
 
+@pytest.mark.slow
 def test_gymnasium_robotics_model_through_name_map() -> None:
     pytest.importorskip("gymnasium_robotics")
     with MujocoHand(name_map="gymnasium_robotics_shadow") as hand:

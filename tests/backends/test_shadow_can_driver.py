@@ -198,6 +198,7 @@ def test_no_hand_on_the_bus_fails_at_open():
         ShadowCanHand(interface="virtual", channel="nobody-here", connect_timeout=0.2)
 
 
+@pytest.mark.slow
 def test_url_options(rig):
     _, _, channel = rig("fd")
     with open_hand(f"shadow-can://?interface=virtual&channel={channel}&rate=200") as hand:

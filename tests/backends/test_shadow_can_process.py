@@ -121,6 +121,7 @@ def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
     assert host.link.cycles_complete > 0 and host.link.protocol_errors == 0
 
 
+@pytest.mark.slow
 def test_place_after_needs_a_plant_with_an_object():
     result = subprocess.run(
         [HANDIO, "virtual-hand", "--place-after", "1"],

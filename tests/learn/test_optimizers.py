@@ -191,6 +191,7 @@ def test_cma_tie_break_climbs_a_plateau_of_s_t(tie_break):
         assert opt.best_score == first and opt.trials > 200
 
 
+@pytest.mark.slow
 def test_cma_keeps_its_strategy_when_a_passed_stage_adds_no_dimension():
     stage = np.array([0, 0, 0, 1, 1, 1, 2])  # the last stage: one dummy, nothing to search
     searchable = np.array([True] * 6 + [False])

@@ -26,6 +26,7 @@ def test_teleop_and_the_learner_read_one_file():
         config_path("gloves", "maps", "thesis_default.txt")
 
 
+@pytest.mark.slow
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.floats(-50, 50), min_size=22, max_size=22))
 def test_both_consumers_read_the_same_numbers(raw_change):

@@ -53,6 +53,7 @@ def _pose() -> np.ndarray:
     return x
 
 
+@pytest.mark.slow
 def test_teleop_reproduces_the_mapped_pose_within_the_safety_limits(virtual_hand, tmp_path):
     url, firmware = virtual_hand
     source = FrameSource(_pose()[None, :], "fist")
