@@ -31,6 +31,7 @@ from handio.recording.record import (
     resample,
 )
 from handio.registry import register_backend
+from handio.testing import eventually
 from handio.types import GloveSample, TactileReading
 
 HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
@@ -68,6 +69,7 @@ def contiguous_tail(sent: list[tuple[int, ...]], recorded: np.ndarray) -> tuple[
     return first, first + len(rows) - 1
 
 
+@pytest.mark.slow
 def test_record_in_process_loses_nothing(tmp_path):
     out = tmp_path / "demo.mcap"
     status = io.StringIO()
@@ -107,6 +109,7 @@ def test_read_glove_mcap_uses_the_glove_clock(tmp_path):
     assert raw.shape == (len(times), 22) and names[1] == "G_ThumbMPJ"
 
 
+@pytest.mark.slow
 def test_kill_9_leaves_a_readable_file(tmp_path):
     out = tmp_path / "killed.mcap"
     with GloveEmulator() as emu:
@@ -124,9 +127,7 @@ def test_kill_9_leaves_a_readable_file(tmp_path):
             stderr=subprocess.PIPE,
         )
         # 2.5 s of records streamed (the recorder's start-up takes longer on a loaded machine)
-        deadline = time.monotonic() + 30.0
-        while emu.sent_count < 250 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        eventually(lambda: emu.sent_count >= 250, timeout=30.0)
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(5)
         last_sent = emu.sent_count - 1  # the emulator logs every record it wrote
@@ -184,6 +185,7 @@ def test_state_streams_are_the_tactile_levels_since_the_first_glove_record(tmp_p
     assert ff.values.tolist() == [float(i >= 15) for i in range(31)]
 
 
+@pytest.mark.slow
 def test_export_csv_and_cli(tmp_path):
     path, _ = _synthetic(tmp_path)
     out = tmp_path / "t.csv"

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
-import time
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -206,11 +207,20 @@ def test_vanished_port_ends_in_a_clear_error(emulator):
     glove = CyberGlove(emulator.port, rate=100, reconnect=2, reconnect_interval=0.1)
     glove.read(1.0)
     emulator.vanish()
-    start = time.monotonic()
-    with pytest.raises(HandOperationError, match=r"port vanished .*2 reconnect attempt\(s\)"):
-        for _ in range(10):
-            glove.read(1.0)
-    assert time.monotonic() - start < 3.0
+    errors: list[Exception] = []
+
+    def read_until_the_error() -> None:
+        try:
+            for _ in range(10):
+                glove.read(1.0)
+        except Exception as exc:
+            errors.append(exc)
+
+    threading.Thread(target=read_until_the_error, daemon=True).start()
+    # Two 0.1 s attempts, not ten 1 s read timeouts: the error comes well before the reads run out.
+    assert eventually(lambda: bool(errors), timeout=5.0), "no error within 5 s of the port vanishing"
+    assert isinstance(errors[0], HandOperationError), errors[0]
+    assert re.search(r"port vanished .*2 reconnect attempt\(s\)", str(errors[0])), errors[0]
     glove.close()
     with pytest.raises(HandOperationError, match="after close"):
         glove.read(0.1)
@@ -235,7 +245,7 @@ def test_glove_unplugged_from_interface_unit(emulator):
 
 def test_stream_already_running_and_leftovers_at_open():
     with GloveEmulator(stream_at_open=True) as emu:
-        time.sleep(0.2)  # bytes pile up in the pty before the driver opens it
+        assert eventually(lambda: emu.sent_count >= 10)  # records pile up in the pty before the driver opens it
         with CyberGlove(emu.port, rate=100) as glove:
             first = glove.read(1.0)
             assert glove.stats.garbage_bytes == 0 and glove.stats.dropped == 0
@@ -284,6 +294,7 @@ def test_emulator_unknown_command_and_queries(emulator):
         assert port.read(2) == b"\x03\x00"
 
 
+@pytest.mark.slow
 def test_emulator_cli_serves_a_glove(tmp_path):
     link = tmp_path / "glove"
     proc = subprocess.Popen(
@@ -302,6 +313,7 @@ def test_emulator_cli_serves_a_glove(tmp_path):
         proc.wait(5)
 
 
+@pytest.mark.slow
 def test_emulator_cli_refuses_two_faults_on_one_record():
     done = subprocess.run(
         [HANDIO, "glove-emulator", "--duration", "1", "--fault", "noise@5", "--fault", "garbage@5"],
@@ -335,6 +347,7 @@ OAI_CLIENT = textwrap.dedent(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stream_at_open", [False, True])
 def test_openai_reader_decodes_the_iii_stream(tmp_path, stream_at_open):
     pytest.importorskip("cyberglove.driver")

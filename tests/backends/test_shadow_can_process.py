@@ -114,6 +114,7 @@ def _on_can(host: ShadowCanHand) -> np.ndarray:
     return host.read().positions
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("plant", ["first-order", "mujoco"])
 def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
     # The trajectory starts at once: the object is in the hand from the first command image.
@@ -124,6 +125,7 @@ def test_same_trajectory_same_final_state_as_mujoco(bench, plant):
     assert host.link.cycles_complete > 0 and host.link.protocol_errors == 0
 
 
+@pytest.mark.slow
 def test_place_after_needs_a_plant_with_an_object():
     result = subprocess.run(
         [HANDIO, "virtual-hand", "--place-after", "1"],
@@ -136,6 +138,7 @@ def test_place_after_needs_a_plant_with_an_object():
     assert "--place-after 1.0: the first-order plant holds no object" in result.stderr
 
 
+@pytest.mark.slow
 def test_dropped_frames_lost_cycles_and_limits(bench):
     host, hand_process, report = bench("--drop", "0.05", "--seed", "7")
     sniffer = can.Bus(interface="socketcand", host="127.0.0.1", port=bench.port, channel="can0")
@@ -197,6 +200,7 @@ def test_killed_hand_times_out_within_answer_timeout_and_a_cycle(bench):
     assert "comm_lost" in host.last_state.flags
 
 
+@pytest.mark.slow
 def test_watchdog_halts_motors_20_ms_after_commands_stop(bench):
     host, hand_process, report = bench(safety=SafetyConfig(watchdog_timeout=0.1, watchdog_action="limp"))
     mid = (host.spec.actuator_lower + host.spec.actuator_upper) / 2

@@ -41,6 +41,7 @@ def test_config_folders_are_named_for_what_they_hold():
     assert load_name_map("gymnasium_robotics_shadow").model  # mujoco://?name_map=NAME
 
 
+@pytest.mark.slow
 @settings(max_examples=50, deadline=None)
 @given(st.lists(st.floats(-50, 50), min_size=22, max_size=22))
 def test_both_consumers_read_the_same_numbers(raw_change):

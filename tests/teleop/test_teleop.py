@@ -54,6 +54,7 @@ def _pose() -> np.ndarray:
     return x
 
 
+@pytest.mark.slow
 def test_teleop_reproduces_the_mapped_pose_within_the_safety_limits(virtual_hand, tmp_path):
     url, firmware = virtual_hand
     source = FrameSource(_pose()[None, :], "fist")
@@ -85,6 +86,7 @@ def test_teleop_reproduces_the_mapped_pose_within_the_safety_limits(virtual_hand
     assert np.allclose(reached[columns], np.clip(mapped, lower, upper), atol=0.02)
 
 
+@pytest.mark.slow
 def test_glove_unplugged_mid_teleop_holds_the_hand_and_exits_with_a_clear_error(virtual_hand):
     url, firmware = virtual_hand
     stderr = io.StringIO()
@@ -116,6 +118,7 @@ def test_glove_unplugged_mid_teleop_holds_the_hand_and_exits_with_a_clear_error(
     assert "glove fault" in message and "vanished" in message and "held for 0.5 s, then released" in message
 
 
+@pytest.mark.slow
 def test_hold_then_release_after_a_glove_fault(virtual_hand):
     url, firmware = virtual_hand
     sent: list[np.ndarray] = []
@@ -148,6 +151,7 @@ def _messages(path) -> dict[str, list[dict]]:
     return out
 
 
+@pytest.mark.slow
 def test_recording_has_three_streams_on_one_clock_and_gist_extract_reads_it(tmp_path):
     path = tmp_path / "demo.mcap"
     with GloveEmulator(source=load_frame_source("synth:screw_cap")) as glove:
@@ -167,6 +171,7 @@ def test_recording_has_three_streams_on_one_clock_and_gist_extract_reads_it(tmp_
     assert out.getvalue().startswith("TH:")
 
 
+@pytest.mark.slow
 def test_link_fault_stops_teleop_and_names_the_hand():
     channel = f"teleop-test-{next(_channels)}"
     virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus="fd", seed=0)).start()
@@ -186,6 +191,7 @@ def test_link_fault_stops_teleop_and_names_the_hand():
         virtual.stop()
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_teleop_cleanly_after_the_hold(tmp_path):
     import os
     import signal
