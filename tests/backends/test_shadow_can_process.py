@@ -187,6 +187,7 @@ def error_after(hand: ShadowCanHand, fault) -> tuple[Exception, float]:
     return exc, at - last[0]
 
 
+@pytest.mark.slow
 def test_killed_hand_times_out_within_answer_timeout_and_a_cycle(bench):
     host, hand_process, _ = bench()
     host.command(np.zeros(20))
