@@ -35,7 +35,7 @@ def _action_gist(args: argparse.Namespace) -> ActionGist:
     if args.gist:
         return load_action_gist(args.gist)
     if args.demo:
-        return recordings_gist(args.demo, args.glove, sigma=args.sigma)
+        return recordings_gist(args.demo, args.glove, sigma_s=args.sigma)
     return most_popular_gist(TASKS[args.task].demo)
 
 
@@ -94,7 +94,14 @@ def add_learn_parser(subparsers: argparse._SubParsersAction) -> argparse.Argumen
     src.add_argument("--demo", nargs="+", metavar="REC", help="glove recordings (CSV) of the task")
     src.add_argument("--gist", metavar="GIST.json", help="an action gist (handio gist extract --json)")
     p.add_argument("--glove", default="cyberglove_22", help="glove layout for --demo (default %(default)s)")
-    p.add_argument("--sigma", type=positive_float(), default=5.0, help="GMRF sigma for --demo, frames (default 5)")
+    p.add_argument(
+        "--sigma",
+        type=positive_float(),
+        default=None,
+        metavar="SECONDS",
+        help="GMRF sigma for --demo, seconds, resolved for each recording's rate as in 'handio gist extract' "
+        "(default: 5 frames, the setting the tasks were built on)",
+    )
     p.add_argument(
         "--algo",
         choices=list(METHODS),

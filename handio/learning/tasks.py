@@ -23,6 +23,7 @@ from gist.params import GloveToRobotMap, ParameterSpace, RobotJoints, build_para
 from gist.popularity import rank_gists
 from gist.state import StateActionGist
 from gist.synth import generate
+from gist.units import frame_rate
 from handio.config import config_path, load_model, load_yaml, resolve_config
 from handio.controller import TrialPlan
 from handio.errors import ConfigError
@@ -114,21 +115,30 @@ def most_popular_gist(scenario: str) -> ActionGist:
     return gists[ranking[0].index]
 
 
-def recordings_gist(paths: Sequence[Path | str], glove: str = "cyberglove_22", *, sigma: float = 5.0) -> ActionGist:
+def recordings_gist(
+    paths: Sequence[Path | str], glove: str = "cyberglove_22", *, sigma_s: float | None = None
+) -> ActionGist:
     """The most popular action gist (Eq. 5.3) of glove recordings (CSV) of a task.
 
     Args:
         paths: the recordings.
         glove: their glove layout.
-        sigma: the GMRF's sigma (Eq. 3.2), frames; the other settings are :data:`GIST_PARAMS`'.
+        sigma_s: the GMRF's sigma (Eq. 3.2), seconds, resolved for each recording's own frame
+            rate (as ``handio gist extract --sigma``); None keeps :data:`GIST_PARAMS`' 5 frames,
+            the setting the tasks' stage ends were resolved on. The other settings are
+            :data:`GIST_PARAMS`'.
 
     Raises:
         ConfigError: a recording or the layout cannot be read.
     """
     layout = load_glove_layout(glove)
     recs = [load_glove_recording(p, layout) for p in paths]
-    params = dataclasses.replace(GIST_PARAMS, sigma=sigma)
-    gists = [extract_action_gist(r.raw, r.times, layout.channel_map(), params, layout.raw_bits) for r in recs]
+    gists = []
+    for r in recs:
+        params = (
+            GIST_PARAMS if sigma_s is None else dataclasses.replace(GIST_PARAMS, sigma=sigma_s * frame_rate(r.times))
+        )
+        gists.append(extract_action_gist(r.raw, r.times, layout.channel_map(), params, layout.raw_bits))
     return gists[rank_gists([[(m.finger, m.label) for m in g.sequence(include_idle=False)] for g in gists])[0].index]
 
 
