@@ -9,7 +9,7 @@
 
 from backends.shadow_can.calibration import JointCalibration
 from backends.shadow_can.driver import LinkStatus, ShadowCanHand
-from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, SlowId, VirtualHand
+from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, SlowId
 from backends.shadow_can.protocol import (
     SERIOUS_FLAGS,
     BusConfig,
@@ -21,6 +21,7 @@ from backends.shadow_can.protocol import (
     load_protocol,
     max_rate,
 )
+from backends.shadow_can.virtual_hand import VirtualHand
 
 __all__ = [
     "SERIOUS_FLAGS",

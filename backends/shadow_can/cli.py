@@ -29,8 +29,9 @@ from typing import Any
 import can
 import numpy as np
 
-from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, MujocoPlant, Plant, VirtualHand
+from backends.shadow_can.firmware import Faults, FirstOrderPlant, HandFirmware, MujocoPlant, Plant
 from backends.shadow_can.protocol import CLASSIC_ONLY, load_protocol
+from backends.shadow_can.virtual_hand import VirtualHand
 from backends.vcan.server import SocketcandServer
 from handio.canlog import BusLog, can_log, open_writer
 from handio.canlog import log_path as can_log_path
