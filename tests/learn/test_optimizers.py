@@ -281,7 +281,8 @@ def test_lsrs_bounds_shrink_and_stay_ordered():
 @pytest.mark.parametrize(
     "algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close", "cma-restarts", "ipop", "portfolio", "cycled"]
 )
-@pytest.mark.parametrize("stop", [1, 4, 9])
+# Stopping after one batch keeps every method's resume in the fast subset; later stops are slow.
+@pytest.mark.parametrize("stop", [1, pytest.param(4, marks=pytest.mark.slow), pytest.param(9, marks=pytest.mark.slow)])
 def test_a_plain_data_state_resumes_to_the_same_result(algo, stop):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -365,6 +366,7 @@ def test_bad_settings_name_the_setting_and_its_value(algo, settings, message):
         make_optimizer(algo, problem, np.random.default_rng(0), **settings)
 
 
+@pytest.mark.slow  # a fresh interpreter
 def test_importing_gist_learn_registers_every_method():
     # A fresh interpreter: the registry must be full after the package import alone, before any
     # make_optimizer (it was {} until the first one, whose body imported the method modules).

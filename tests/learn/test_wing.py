@@ -93,6 +93,7 @@ def test_learn_without_algo_uses_the_method_that_passes(tmp_path, capsys):
     assert header.startswith("# Learned by handio learn cylinder_rotation (cma-close)")
 
 
+@pytest.mark.slow  # a whole learn command on a changed scene
 def test_learn_runs_on_the_hand_url_it_is_given(tmp_path, capsys):
     url = "mujoco://cylinder?friction=0.6&object_scale=1.1"
     assert main([*CLI, "--hand", url, "--out", str(tmp_path / "variant")]) == 0
