@@ -104,6 +104,33 @@ def step(p: float, lower: float, upper: float, last_reward: float, rng: np.rando
     return p + rng.uniform(0.0, upper - p)
 
 
+def check_box(learner: Any) -> int:
+    """Make a learner's ``params``, ``lower``, ``upper`` and ``min_width`` float arrays, checked (either mode).
+
+    ``min_width`` may be one value for every parameter; the arrays are copies, so the caller's
+    lists are never changed by the learner.
+
+    Returns:
+        The parameter count ``d``.
+
+    Raises:
+        ValueError: a bound of another length than ``params``, or a value outside its bounds.
+    """
+    p = learner.params = np.array(learner.params, dtype=float)
+    d = p.shape[0]
+    lo = learner.lower = np.array(learner.lower, dtype=float)
+    hi = learner.upper = np.array(learner.upper, dtype=float)
+    learner.min_width = np.broadcast_to(np.asarray(learner.min_width, dtype=float), (d,)).copy()
+    for name, bound in (("lower", lo), ("upper", hi)):
+        if bound.shape != (d,):
+            raise ValueError(f"{name}: expected shape ({d},), got {bound.shape}")
+    outside = (p < lo) | (p > hi)
+    if outside.any():
+        i = int(np.flatnonzero(outside)[0])
+        raise ValueError(f"params[{i}] = {float(p[i])!r} is outside its bounds [{float(lo[i])!r}, {float(hi[i])!r}]")
+    return d
+
+
 @dataclass
 class Proposal:
     """The trial the learner asks for next: parameter ``index`` moves from ``old`` to ``new``."""
@@ -160,21 +187,7 @@ class HumanRewardLearner:
     rng: np.random.Generator = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        self.params = np.array(self.params, dtype=float)
-        d = self.params.shape[0]
-        self.lower = np.array(self.lower, dtype=float)
-        self.upper = np.array(self.upper, dtype=float)
-        self.min_width = np.broadcast_to(np.asarray(self.min_width, dtype=float), (d,)).copy()
-        for name in ("lower", "upper"):
-            if getattr(self, name).shape != (d,):
-                raise ValueError(f"{name}: expected shape ({d},), got {getattr(self, name).shape}")
-        outside = (self.params < self.lower) | (self.params > self.upper)
-        if outside.any():
-            i = int(np.flatnonzero(outside)[0])
-            raise ValueError(
-                f"params[{i}] = {float(self.params[i])!r} is outside its bounds "
-                f"[{float(self.lower[i])!r}, {float(self.upper[i])!r}]"
-            )
+        d = check_box(self)
         if self.selection not in ("random", "wide"):
             raise ValueError(f"selection must be 'random' or 'wide', got {self.selection!r}")
         if self.rewards is None:

@@ -23,7 +23,7 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 
-from gist.human_reward import Answer, Proposal
+from gist.human_reward import Answer, Proposal, check_box
 
 # The repairing mode: a step-adapting coordinate search on the person's answers
 
@@ -135,16 +135,7 @@ class RepairLearner:
     rng: np.random.Generator = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        self.params = np.array(self.params, dtype=float)
-        d = self.params.shape[0]
-        self.lower = np.array(self.lower, dtype=float)
-        self.upper = np.array(self.upper, dtype=float)
-        self.min_width = np.broadcast_to(np.asarray(self.min_width, dtype=float), (d,)).copy()
-        if self.lower.shape != (d,) or self.upper.shape != (d,):
-            raise ValueError(f"lower/upper: expected shape ({d},), got {self.lower.shape} and {self.upper.shape}")
-        if np.any((self.params < self.lower) | (self.params > self.upper)):
-            i = int(np.flatnonzero((self.params < self.lower) | (self.params > self.upper))[0])
-            raise ValueError(f"params[{i}] = {float(self.params[i])!r} is outside its bounds")
+        d = check_box(self)
         if self.influence is None:
             self.influence = np.ones((1, d))
         self.influence = np.array(self.influence, dtype=float)

@@ -29,6 +29,7 @@ import numpy as np
 
 from gist.action import FINGERS, IDLE, REVERSE_PAIRS
 from gist.synth import SyntheticDemo
+from gist.synth_render import frame_times, joint_amplitude, move_profile
 
 _OTHERS = ("FF", "MF", "RF", "LF")
 SENSORS_J22: tuple[str, ...] = (
@@ -160,21 +161,15 @@ def demo(
 ) -> SyntheticDemo:
     """One demonstration at ``rate`` Hz."""
     motions, starts, duration = _script(rng, periodic, n_moves)
-    n = int(round(duration * rate))
-    t = np.arange(n) / rate
+    t = frame_times(duration, rate)
+    n = t.size
     joint = {f: np.zeros((n, 4)) for f in FINGERS}  # DIP, PIP, own abduction, MCP; degrees
     spans = []
     jumps = np.zeros((n, len(SENSORS_J22)))
     for f, lab, s, d, touch in motions:
-        flex, abd, mcp = _LABEL_DIR[lab]
-        amp = np.array(
-            [flex * rng.uniform(6, 18), flex * rng.uniform(10, 24), abd * rng.uniform(5, 12), mcp * rng.uniform(8, 20)]
-        )
+        amp = joint_amplitude(rng, _LABEL_DIR[lab], ((6, 18), (10, 24), (5, 12), (8, 20)))
         i0, i1 = np.searchsorted(t, (s, s + d))
-        prof = np.ones(n)
-        prof[:i0] = 0.0
-        prof[i0:i1] = _trapezoid((t[i0:i1] - s) / d, rng.uniform(0.0, 0.6))
-        joint[f] += prof[:, None] * amp
+        joint[f] += move_profile(n, i0, i1, _trapezoid((t[i0:i1] - s) / d, rng.uniform(0.0, 0.6)))[:, None] * amp
         spans.append((f, lab, i0, i1))
         if touch and i1 < n:  # the fingertip meets the object at the end of the closing
             tip = SENSORS_J22.index("th_ip" if f == "TH" else f"dip_{f}")

@@ -27,6 +27,7 @@ from scipy.special import betainc
 
 from gist.action import FINGERS, IDLE, REVERSE_PAIRS
 from gist.synth import SyntheticDemo
+from gist.synth_render import frame_times, joint_amplitude, move_profile
 
 # wire order: little finger first, thumb last; per finger abduction, MCP, PIP, DIP
 SENSORS_20: tuple[str, ...] = tuple(
@@ -139,23 +140,17 @@ def demo(
 ) -> SyntheticDemo:
     """One demonstration at ``rate`` Hz (any rate; 15-150 Hz is what gloves send)."""
     motions, starts, duration = _script(rng, periodic, n_phases)
-    n = int(round(duration * rate))
-    t = np.arange(n) / rate
+    t = frame_times(duration, rate)
+    n = t.size
     # joint angles, degrees, thesis frame: per finger (DIP, PIP, abduction, MCP)
     joint = {f: np.zeros((n, 4)) for f in FINGERS}
     truth = {f: np.full(n, IDLE, dtype=np.int8) for f in FINGERS}
     for f, lab, s, d in motions:
-        flex, abd, mcp = _LABEL_DIR[lab]
-        amp = np.array(
-            [flex * rng.uniform(8, 20), flex * rng.uniform(12, 25), abd * rng.uniform(4, 10), mcp * rng.uniform(8, 18)]
-        )
+        amp = joint_amplitude(rng, _LABEL_DIR[lab], ((8, 20), (12, 25), (4, 10), (8, 18)))
         a = rng.uniform(1.6, 2.6)
         b = a * rng.uniform(1.2, 2.0)  # skewed: accelerate fast, brake slowly
         i0, i1 = np.searchsorted(t, (s, s + d))
-        prof = np.ones(n)
-        prof[:i0] = 0.0
-        prof[i0:i1] = _profile((t[i0:i1] - s) / d, a, b, rng.uniform(-0.5, 0.5))
-        joint[f] += prof[:, None] * amp
+        joint[f] += move_profile(n, i0, i1, _profile((t[i0:i1] - s) / d, a, b, rng.uniform(-0.5, 0.5)))[:, None] * amp
         truth[f][i0:i1] = lab
     for f in FINGERS:
         for _ in range(rng.poisson(duration / 6.0)):  # tremor bursts

@@ -248,6 +248,34 @@ def _min_jerk(tau: np.ndarray) -> np.ndarray:
     return t**3 * (10 - 15 * t + 6 * t**2)
 
 
+def frame_times(duration: float, rate: float) -> np.ndarray:
+    """The frame times of a recording ``duration`` s long at ``rate`` Hz, s from 0."""
+    return np.arange(int(round(duration * rate))) / rate
+
+
+def joint_amplitude(
+    rng: np.random.Generator, direction: tuple[int, int, int], ranges: tuple[tuple[float, float], ...]
+) -> np.ndarray:
+    """One move's peak excursion per joint (DIP, PIP, abduction, MCP), deg.
+
+    Args:
+        rng: draws one magnitude per joint, in that order.
+        direction: the move's sign of flexion (DIP and PIP), abduction and MCP flexion (-1, 0, 1).
+        ranges: the (low, high) magnitude of each of the four joints, deg.
+    """
+    flex, abd, mcp = direction
+    signs = (flex, flex, abd, mcp)
+    return np.array([sign * rng.uniform(lo, hi) for sign, (lo, hi) in zip(signs, ranges)])
+
+
+def move_profile(n: int, i0: int, i1: int, ramp: np.ndarray) -> np.ndarray:
+    """A move's progress over ``n`` frames: 0 before frame ``i0``, ``ramp`` up to ``i1``, then 1."""
+    prof = np.ones(n)
+    prof[:i0] = 0.0
+    prof[i0:i1] = ramp
+    return prof
+
+
 def render(
     strokes: list[Stroke] | tuple[Stroke, ...],
     duration: float,
@@ -272,8 +300,8 @@ def render(
         ValueError: overlapping strokes on one finger, or a label outside 1..8.
     """
     model = model or HumanModel()
-    n = int(round(duration * rate))
-    t = np.arange(n) / rate
+    t = frame_times(duration, rate)
+    n = t.size
     joints = {f: np.zeros((n, 4)) for f in FINGERS}  # thesis frame v1..v4, degrees
     truth = {f: np.full(n, IDLE, dtype=np.int8) for f in FINGERS}
     contact_true = {f: np.zeros(n, dtype=bool) for f in FINGERS}

@@ -144,11 +144,7 @@ class HandSpec(BaseModel):
         Raises:
             ConfigError: no actuator of that name.
         """
-        bare = name.removeprefix(self.prefix)
-        for i, act in enumerate(self.actuators):
-            if act.name == bare:
-                return i
-        raise ConfigError(f"actuator {name!r} is not on hand {self.name!r}; known: {list(self.actuator_names)}")
+        return self._index("actuator", name, [a.name for a in self.actuators], self.actuator_names)
 
     def joint_index(self, name: str) -> int:
         """Index of a joint in state arrays; accepts names with or without the prefix.
@@ -156,11 +152,14 @@ class HandSpec(BaseModel):
         Raises:
             ConfigError: no joint of that name.
         """
+        return self._index("joint", name, [j.name for j in self.joints], self.joint_names)
+
+    def _index(self, kind: str, name: str, bare_names: list[str], known: tuple[str, ...]) -> int:
+        """Where ``name`` (prefixed or not) stands among ``bare_names``; ConfigError naming ``known`` if nowhere."""
         bare = name.removeprefix(self.prefix)
-        for i, joint in enumerate(self.joints):
-            if joint.name == bare:
-                return i
-        raise ConfigError(f"joint {name!r} is not on hand {self.name!r}; known: {list(self.joint_names)}")
+        if bare in bare_names:
+            return bare_names.index(bare)
+        raise ConfigError(f"{kind} {name!r} is not on hand {self.name!r}; known: {list(known)}")
 
     def finger_actuators(self, finger: str) -> tuple[int, ...]:
         """Target-array indices of a finger's actuators (e.g. FF: J4, J3, J0)."""

@@ -235,7 +235,31 @@ def period_words(rate_hz: float) -> tuple[int, int]:
 
 
 # -- packetizers ------------------------------------------------------------------------------
-class ClassicPacketizer:
+class _Packetizer:
+    """What both packetizers share: the bytes held, the counters, and ``feed`` around ``_cut``."""
+
+    def __init__(self) -> None:
+        self.stats = PacketizerStats()
+        self._buffer = bytearray()
+
+    @property
+    def pending(self) -> int:
+        """Bytes held that do not yet make a whole record."""
+        return len(self._buffer)
+
+    def feed(self, data: bytes) -> list[Record]:
+        """Add bytes; return the records they completed, in order."""
+        self._buffer += data
+        out = self._cut()
+        self.stats.records += len(out)
+        return out
+
+    def _cut(self) -> list[Record]:
+        """Take the whole records off the front of the buffer (each format its own way)."""
+        raise NotImplementedError
+
+
+class ClassicPacketizer(_Packetizer):
     """Cuts classic 8-bit records from a byte stream by their NUL terminator.
 
     Each NUL-terminated frame is classified:
@@ -271,17 +295,9 @@ class ClassicPacketizer:
         self.status = status
         self.echoes = echoes
         self.length = 1 + n_sensors + (5 if timestamp else 0) + (1 if status else 0)
-        self.stats = PacketizerStats()
-        self._buffer = bytearray()
+        super().__init__()
 
-    @property
-    def pending(self) -> int:
-        """Bytes held that do not yet end in a NUL."""
-        return len(self._buffer)
-
-    def feed(self, data: bytes) -> list[Record]:
-        """Add bytes; return the records they completed, in order."""
-        self._buffer += data
+    def _cut(self) -> list[Record]:
         out: list[Record] = []
         while True:
             end = self._buffer.find(0)
@@ -297,7 +313,6 @@ class ClassicPacketizer:
         if len(self._buffer) > limit:
             self._reject(bytes(self._buffer[:-limit]))
             del self._buffer[:-limit]
-        self.stats.records += len(out)
         return out
 
     def flush(self) -> int:
@@ -349,7 +364,7 @@ class ClassicPacketizer:
         return Record(values, echo=frame[:1], ticks=ticks, status=status, error=error)
 
 
-class Glove3Packetizer:
+class Glove3Packetizer(_Packetizer):
     """Cuts CyberGlove III 61-byte records from a byte stream by their time code.
 
     A candidate starts at a time code; it is a record when its 61 bytes end in CR LF NUL, no
@@ -359,18 +374,7 @@ class Glove3Packetizer:
     skipped and counted as garbage.
     """
 
-    def __init__(self) -> None:
-        self.stats = PacketizerStats()
-        self._buffer = bytearray()
-
-    @property
-    def pending(self) -> int:
-        """Bytes held that do not yet make a whole record."""
-        return len(self._buffer)
-
-    def feed(self, data: bytes) -> list[Record]:
-        """Add bytes; return the records they completed, in order."""
-        self._buffer += data
+    def _cut(self) -> list[Record]:
         out: list[Record] = []
         while True:
             match = TIMECODE_RE.search(self._buffer)
@@ -392,7 +396,6 @@ class Glove3Packetizer:
                 continue
             del self._buffer[:GLOVE3_RECORD_LEN]
             out.append(record)
-        self.stats.records += len(out)
         return out
 
     def flush(self) -> int:

@@ -87,16 +87,21 @@ class LinkThreads:
         try:
             self.bus.send(frame)
         except (can.CanError, OSError) as exc:
-            self._send_failed(exc)
+            self._bus_failed(exc)
 
-    def _send_failed(self, exc: Exception) -> None:
-        """Count a failed send; one that means the link is gone (a reset, a closed server) ends it."""
+    def _bus_failed(self, exc: Exception) -> str | None:
+        """Count a failed send or read; one that means the link is gone (a reset, a closed server) ends it.
+
+        Returns:
+            Why the link is gone, or None where the error may pass (the bus is still there).
+        """
         cause = _fatal_cause(exc)
         with self._cv:
             self._counts["bus"] += 1
             if cause is not None and not self._stop.is_set():
                 self._set_fatal(cause)
         self.last_exception = exc
+        return cause
 
     def _set_fatal(self, cause: str) -> None:
         """The link is gone for good (called under the lock): stop the threads, wake readers."""
@@ -148,7 +153,7 @@ class LinkThreads:
                 for frame in frames:
                     observer(frame)
         except OSError as exc:
-            self._send_failed(exc)
+            self._bus_failed(exc)
 
     def _read_loop(self) -> None:
         while not self._stop.is_set() and self._fatal is None:
@@ -156,13 +161,7 @@ class LinkThreads:
             try:
                 msg = self.bus.recv(0.05)
             except (can.CanError, OSError, ValueError) as exc:
-                cause = _fatal_cause(exc)
-                with self._cv:
-                    self._counts["bus"] += 1
-                    if cause is not None and not self._stop.is_set():
-                        self._set_fatal(cause)
-                self.last_exception = exc
-                if cause is not None:
+                if self._bus_failed(exc) is not None:
                     return  # nothing more will come: stop rather than spin on the error
                 self._stop.wait(0.01)  # a dead interface raises at once: don't spin
                 continue

@@ -99,6 +99,14 @@ def stage_ends(action: ActionGist, fingers: Iterable[str] | None = None, min_fra
     return np.array(kept, dtype=float) / action.n_frames
 
 
+def _keep_if_holds(out: list[Any], criterion: Any, v: np.ndarray, lo: int, hi: int) -> bool:
+    """Append ``criterion`` to ``out`` when it holds over frames ``lo:hi`` of ``v``; say whether it did."""
+    if criterion._evaluate(v, lo, hi)[0]:
+        out.append(criterion)
+        return True
+    return False
+
+
 def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRules) -> list[Any]:
     out: list[Any] = []
     b = _base(lo)
@@ -107,14 +115,9 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
         sensor = sig.sensor
         if sig.kind == "distance" and v.ndim == 1:
             kept = PositionKept(
-                signal=name,
-                threshold=rules.kept_threshold_m,
-                smooth_sigma=rules.smooth_sigma,
-                sensor=sensor,
+                signal=name, threshold=rules.kept_threshold_m, smooth_sigma=rules.smooth_sigma, sensor=sensor
             )
-            if kept._evaluate(v, lo, hi)[0]:
-                out.append(kept)
-            else:
+            if not _keep_if_holds(out, kept, v, lo, hi):
                 labels = direction_labels(v[:hi], rules.sigma)[lo:hi]
                 for pattern in (1, 2):
                     if labels.size and np.mean(labels == pattern) >= rules.min_pattern_fraction:
@@ -123,17 +126,12 @@ def _stage_criteria(samples: StateSamples, lo: int, hi: int, rules: ExtractionRu
             radius = rules.image_radius if sig.kind == "image_position" else rules.position_radius_m
             norm: Literal["euclidean", "max"] = "max" if sig.kind == "image_position" else "euclidean"
             within = PositionWithin(signal=name, radius=radius, reference="stage_start", norm=norm, sensor=sensor)
-            if within._evaluate(v, lo, hi)[0]:
-                out.append(within)
+            _keep_if_holds(out, within, v, lo, hi)
         elif sig.kind == "angle":
             kept_a = OrientationKept(
-                signal=name,
-                threshold_deg=rules.kept_threshold_deg,
-                smooth_sigma=rules.smooth_sigma,
-                sensor=sensor,
+                signal=name, threshold_deg=rules.kept_threshold_deg, smooth_sigma=rules.smooth_sigma, sensor=sensor
             )
-            if kept_a._evaluate(v, lo, hi)[0]:
-                out.append(kept_a)
+            _keep_if_holds(out, kept_a, v, lo, hi)
         elif sig.kind == "rotation":
             turned = float(np.degrees(v[hi - 1] - v[b]))
             if abs(turned) >= rules.min_rotation_deg:

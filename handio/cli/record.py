@@ -20,11 +20,10 @@ from __future__ import annotations
 
 import argparse
 import re
-import signal
 import sys
-import threading
 
 from handio.cli.gist import writing
+from handio.cli.runs import report_failure, status_stream, stop_on_signals
 from handio.cli_args import finite_float, positive_float
 from handio.errors import ConfigError, HandIOError
 from handio.files import check_output
@@ -131,32 +130,23 @@ def cmd_record(args: argparse.Namespace) -> int:
 
         check_output(segment_path(args.out, 0), "--out")
         check_new_recording(args.out)
-    stop = threading.Event()
-
-    def on_signal(signum: int, frame: object) -> None:
-        stop.set()
-
-    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        summary = record(
-            args.glove,
-            args.out,
-            tactile_urls=args.tactile,
-            duration=args.duration,
-            chunk_interval=args.chunk_interval,
-            status=None if args.quiet else sys.stderr,
-            stop=stop,
-            split=args.split,
-            warn=sys.stderr,
-        )
-    except ConfigError:
-        raise
-    except HandIOError as exc:
-        sys.stderr.write(f"\nhandio record: {exc}\n")
-        return 3
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+    with stop_on_signals() as stop:
+        try:
+            summary = record(
+                args.glove,
+                args.out,
+                tactile_urls=args.tactile,
+                duration=args.duration,
+                chunk_interval=args.chunk_interval,
+                status=status_stream(args),
+                stop=stop,
+                split=args.split,
+                warn=sys.stderr,
+            )
+        except ConfigError:
+            raise
+        except HandIOError as exc:
+            return report_failure("record", exc)
     where = summary.path if len(summary.files) <= 1 else f"{len(summary.files)} segments {summary.files[0]} ..."
     sys.stderr.write(
         f"wrote {where}: {summary.records} glove records ({summary.rate:.1f} Hz), "

@@ -16,13 +16,11 @@ the hand did not open, a glove unplugged or a hand link lost during teleop, no d
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import threading
-from typing import Any
 
+from handio.cli.runs import report_failure, status_stream, stop_on_signals
 from handio.cli_args import non_negative_float, positive_float
-from handio.errors import ConfigError, HandIOError
+from handio.errors import HandIOError
 
 
 def add_parsers(subparsers: argparse._SubParsersAction) -> None:
@@ -86,10 +84,6 @@ def add_parsers(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_teleop)
 
 
-def _exit_code(exc: HandIOError) -> int:
-    return 2 if isinstance(exc, ConfigError) else 3
-
-
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Run ``handio calibrate``; returns the exit status."""
     from handio.teleop.calibrate import format_report, run_calibrate
@@ -102,11 +96,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             settle_s=args.settle,
             hold_s=args.hold,
             fallback=args.fallback,
-            status=None if args.quiet else sys.stderr,
+            status=status_stream(args),
         )
     except HandIOError as exc:
-        sys.stderr.write(f"\nhandio calibrate: {exc}\n")
-        return _exit_code(exc)
+        return report_failure("calibrate", exc)
     print(format_report(result))
     print(f"calibration: {args.out}" + (f" ({len(result.warnings)} warning(s))" if result.warnings else ""))
     return 0
@@ -116,32 +109,23 @@ def cmd_teleop(args: argparse.Namespace) -> int:
     """Run ``handio teleop``; returns the exit status."""
     from handio.teleop.loop import open_and_run
 
-    stop = threading.Event()
-
-    def on_signal(signum: int, frame: Any) -> None:
-        stop.set()
-
-    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        summary = open_and_run(
-            args.glove,
-            args.hand,
-            cal=args.cal,
-            map_name=args.map,
-            duration=args.duration,
-            stop=stop,
-            record=args.record,
-            status=None if args.quiet else sys.stderr,
-            glove_timeout=args.glove_timeout,
-            hold_s=args.hold,
-            view=args.view,
-        )
-    except HandIOError as exc:
-        sys.stderr.write(f"\nhandio teleop: {exc}\n")
-        return _exit_code(exc)
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+    with stop_on_signals() as stop:
+        try:
+            summary = open_and_run(
+                args.glove,
+                args.hand,
+                cal=args.cal,
+                map_name=args.map,
+                duration=args.duration,
+                stop=stop,
+                record=args.record,
+                status=status_stream(args),
+                glove_timeout=args.glove_timeout,
+                hold_s=args.hold,
+                view=args.view,
+            )
+        except HandIOError as exc:
+            return report_failure("teleop", exc)
     lat = sorted(summary.latency_ms)
     p99 = lat[min(len(lat) - 1, int(0.99 * len(lat)))] if lat else float("nan")
     sys.stderr.write(

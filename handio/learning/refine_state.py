@@ -75,7 +75,9 @@ class SessionIdentity(BaseModel):
         return out
 
 
-class _Step(BaseModel):
+class _StepBase(BaseModel):
+    """What a history step of either mode records: the parameter moved, its values, the answer."""
+
     model_config = ConfigDict(extra="forbid")
 
     index: int
@@ -83,14 +85,17 @@ class _Step(BaseModel):
     new: float
     tactile: float
     answer: Literal["better", "worse", "equal"] | None
+
+
+class _Step(_StepBase):
     score_before: float
     score_after: float
     reward: float
     bounds: tuple[float, float]
 
 
-class _Learner(BaseModel):
-    """:meth:`HumanRewardLearner.to_dict`'s fields, typed (finite numbers only)."""
+class _LearnerBase(BaseModel):
+    """The fields either mode's learner saves: the parameters and their search box (finite only)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
@@ -98,6 +103,11 @@ class _Learner(BaseModel):
     lower: list[float]
     upper: list[float]
     min_width: list[float]
+
+
+class _Learner(_LearnerBase):
+    """:meth:`HumanRewardLearner.to_dict`'s fields, typed (finite numbers only)."""
+
     score: float
     delta: float
     selection: Literal["random", "wide"]
@@ -109,42 +119,34 @@ class _Learner(BaseModel):
     rng: dict[str, Any]
 
 
-class RefineState(BaseModel):
-    """``refine_state.json``: what the session refines and the learner's state."""
+class _StateFile(BaseModel):
+    """The header both modes' state files share (the mode, identity and learner follow)."""
 
     model_config = ConfigDict(extra="forbid")
 
     format: Literal["handio-refine-state"] = "handio-refine-state"
     version: Literal[1] = 1
+
+
+class RefineState(_StateFile):
+    """``refine_state.json``: what the session refines and the learner's state."""
+
     mode: Literal["thesis"] = "thesis"
     identity: SessionIdentity | None
     learner: _Learner
 
 
-class _RepairStep(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-    index: int
-    old: float
-    new: float
-    tactile: float
-    answer: Literal["better", "worse", "equal"] | None
+class _RepairStep(_StepBase):
     judged: float | None
     stage: int | None
     kept: bool
     step: float
 
 
-class _RepairLearner(BaseModel):
+class _RepairLearner(_LearnerBase):
     """:meth:`RepairLearner.to_dict`'s fields, typed (finite numbers only)."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-
     kind: Literal["repair"]
-    params: list[float]
-    lower: list[float]
-    upper: list[float]
-    min_width: list[float]
     influence: list[list[float]]
     steps: list[float]
     direction: list[float]
@@ -170,13 +172,9 @@ class _RepairLearner(BaseModel):
     rng: dict[str, Any]
 
 
-class RepairState(BaseModel):
+class RepairState(_StateFile):
     """``refine_state.json`` of the repairing mode."""
 
-    model_config = ConfigDict(extra="forbid")
-
-    format: Literal["handio-refine-state"] = "handio-refine-state"
-    version: Literal[1] = 1
     mode: Literal["repair"] = "repair"
     identity: SessionIdentity | None
     learner: _RepairLearner

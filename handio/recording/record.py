@@ -168,6 +168,19 @@ class McapRecorder:
             )
         return self._schemas[name]
 
+    def add_channel(self, topic: str, schema: dict[str, Any], **metadata: str) -> int:
+        """Register a JSON channel on ``topic`` whose messages follow ``schema``; returns its id.
+
+        Args:
+            topic: the channel's topic.
+            schema: its JSON schema (registered once per ``title``).
+            **metadata: the channel's metadata (strings).
+        """
+        with self._lock:
+            return self._writer.register_channel(
+                topic=topic, message_encoding="json", schema_id=self._schema(schema), metadata=metadata
+            )
+
     def add_glove(
         self,
         sensor_names: Iterable[str],
@@ -177,34 +190,17 @@ class McapRecorder:
         topic: str = GLOVE_TOPIC,
     ) -> int:
         """Register the glove channel; returns its id."""
-        with self._lock:
-            return self._writer.register_channel(
-                topic=topic,
-                message_encoding="json",
-                schema_id=self._schema(_GLOVE_SCHEMA),
-                metadata={
-                    "sensor_names": json.dumps(list(sensor_names)),
-                    "raw_bits": str(raw_bits),
-                    "url": url,
-                },
-            )
+        return self.add_channel(
+            topic, _GLOVE_SCHEMA, sensor_names=json.dumps(list(sensor_names)), raw_bits=str(raw_bits), url=url
+        )
 
     def add_tactile(self, index: int, *, url: str = "") -> int:
         """Register tactile channel ``/tactile/<index>``; returns its id."""
-        with self._lock:
-            return self._writer.register_channel(
-                topic=TACTILE_TOPIC.format(index=index),
-                message_encoding="json",
-                schema_id=self._schema(_TACTILE_SCHEMA),
-                metadata={"url": url},
-            )
+        return self.add_channel(TACTILE_TOPIC.format(index=index), _TACTILE_SCHEMA, url=url)
 
     def add_stats(self) -> int:
         """Register the recorder statistics channel; returns its id."""
-        with self._lock:
-            return self._writer.register_channel(
-                topic=STATS_TOPIC, message_encoding="json", schema_id=self._schema(_STATS_SCHEMA)
-            )
+        return self.add_channel(STATS_TOPIC, _STATS_SCHEMA)
 
     def write(self, channel: int, host_time: float, message: dict[str, Any], sequence: int = 0) -> None:
         """Add one message stamped ``host_time`` (s since the epoch); flush a due chunk."""

@@ -89,19 +89,8 @@ class TeleopRecorder(McapRecorder):
         """Register ``/hand/targets`` and ``/hand/state``; returns their ids."""
         import json
 
-        with self._lock:
-            targets = self._writer.register_channel(
-                topic=TARGETS_TOPIC,
-                message_encoding="json",
-                schema_id=self._schema(_TARGETS_SCHEMA),
-                metadata={"actuator_names": json.dumps(actuator_names), "url": url},
-            )
-            state = self._writer.register_channel(
-                topic=STATE_TOPIC,
-                message_encoding="json",
-                schema_id=self._schema(_STATE_SCHEMA),
-                metadata={"joint_names": json.dumps(joint_names), "url": url},
-            )
+        targets = self.add_channel(TARGETS_TOPIC, _TARGETS_SCHEMA, actuator_names=json.dumps(actuator_names), url=url)
+        state = self.add_channel(STATE_TOPIC, _STATE_SCHEMA, joint_names=json.dumps(joint_names), url=url)
         return targets, state
 
     def write_state(self, channel: int, host_time: float, state: HandState) -> None:

@@ -165,3 +165,12 @@ def test_an_oracle_session_from_the_command_line_ends_by_itself(tmp_path, capsys
     out = capsys.readouterr().out
     assert "done after" in out and "refined plan: S_t" in out
     assert len((tmp_path / "s" / "refine_log.jsonl").read_text().splitlines()) <= 7 * 4
+
+
+@pytest.mark.parametrize("kind", [HumanRewardLearner, RepairLearner])
+def test_both_learners_name_the_bad_box_alike(kind) -> None:
+    # One check for either mode: a value outside its bounds is named with those bounds.
+    with pytest.raises(ValueError, match=r"params\[1\] = 2\.0 is outside its bounds \[-1\.0, 1\.0\]"):
+        kind(np.array([0.0, 2.0]), -np.ones(2), np.ones(2), 0.01, score=0.0)
+    with pytest.raises(ValueError, match=r"upper: expected shape \(2,\), got \(3,\)"):
+        kind(np.zeros(2), -np.ones(2), np.ones(3), 0.01, score=0.0)
