@@ -68,8 +68,8 @@ from backends.shadow_can import (
 from backends.shadow_can.schedule import Schedule
 from handio.canlog import can_log, read_log
 from handio.registry import open_hand
+from handio.testing import ReadyProcess
 
-HANDIO = str(Path(sys.executable).parent / "handio")  # the installed console script
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ("sleep-floor", "virtual-fd-inprocess", "socketcand-classic", "pair-fd-process")
 _HEADER = struct.Struct("<IB")
@@ -198,25 +198,6 @@ def _from_log(path: Path, codec: ShadowCanCodec) -> dict:
     return {"log_images_sent": len(sent), "log_unanswered": sum(c not in echoed for c in judged)}
 
 
-def _start(*args: str) -> tuple[subprocess.Popen, str]:
-    proc = subprocess.Popen(
-        [HANDIO, *args], cwd=ROOT, stdout=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"}
-    )
-    assert proc.stdout is not None
-    return proc, proc.stdout.readline().strip()
-
-
-def _stop(proc: subprocess.Popen) -> None:
-    proc.send_signal(signal.SIGTERM)
-    try:
-        proc.wait(10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-    if proc.stdout is not None:
-        proc.stdout.close()
-
-
 def _sleep_floor(seconds: float, rate: float = 1000.0) -> dict:
     """The ``sleep-floor`` configuration: an empty cycle on a :class:`Schedule`, in a thread
     (as the driver's), while the main thread sleeps.
@@ -263,17 +244,19 @@ def _run(config: str, seconds: float) -> dict:
         finally:
             virtual.stop()
     if config == "socketcand-classic":
-        server, ready = _start("vcan-server", "--port", "0")
-        port = ready.rsplit(":", 1)[1]
-        hand_proc, _ = _start("virtual-hand", "--interface", "socketcand", "--port", port, "--bus", "classic")
+        server = ReadyProcess("vcan-server", "--port", "0", cwd=str(ROOT))
+        port = server.ready.rsplit(":", 1)[1]
+        hand_proc = ReadyProcess(
+            "virtual-hand", "--interface", "socketcand", "--port", port, "--bus", "classic", cwd=str(ROOT)
+        )
         try:
             url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0"
             with open_hand(url) as hand:
                 assert isinstance(hand, ShadowCanHand)
-                return _measure(hand, seconds, hand_proc.pid)
+                return _measure(hand, seconds, hand_proc.proc.pid)
         finally:
-            _stop(hand_proc)
-            _stop(server)
+            hand_proc.stop()
+            server.stop()
     ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     hand_proc = subprocess.Popen(
         [sys.executable, __file__, "--serve-hand", str(theirs.fileno())],

@@ -33,20 +33,8 @@ from pathlib import Path
 import can
 import numpy as np
 
-HANDIO = str(Path(sys.executable).parent / "handio")
 ROOT = Path(__file__).resolve().parents[1]
 P99_TARGET_MS = 20.0
-
-
-def _start(*args: str) -> tuple[subprocess.Popen, str]:
-    proc = subprocess.Popen(
-        [HANDIO, *args],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
-    )
-    return proc, proc.stdout.readline().strip()
 
 
 def _stop(proc: subprocess.Popen) -> None:
@@ -112,11 +100,14 @@ def run(seconds: float, rate: float, can_rate: float) -> dict:
     from backends.shadow_can import ShadowCanHand
     from handio.registry import open_glove
     from handio.teleop.loop import run_teleop
+    from handio.testing import ReadyProcess
 
     load_before = os.getloadavg()[0]
-    server, ready = _start("vcan-server", "--port", "0")
-    port = int(ready.rsplit(":", 1)[1])
-    hand_proc, _ = _start("virtual-hand", "--interface", "socketcand", "--port", str(port), "--bus", "classic")
+    server = ReadyProcess("vcan-server", "--port", "0", cwd=str(ROOT))
+    port = int(server.ready.rsplit(":", 1)[1])
+    hand_proc = ReadyProcess(
+        "virtual-hand", "--interface", "socketcand", "--port", str(port), "--bus", "classic", cwd=str(ROOT)
+    )
     emulator = GloveEmulator()
     written: dict[int, float] = {}
     send = emulator._send
@@ -167,8 +158,8 @@ def run(seconds: float, rate: float, can_rate: float) -> dict:
     finally:
         emulator.stop()
         _stop(listener)
-        _stop(hand_proc)
-        _stop(server)
+        hand_proc.stop()
+        server.stop()
     images = _images(json.loads(frames_file.read_text()), codec)
     times = np.array([t for t, _ in images])
     latencies, superseded, unmatched = [], 0, 0
