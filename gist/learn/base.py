@@ -196,8 +196,12 @@ class Optimizer(ABC):
         """The method's own stopping rule (iterations spent, bounds collapsed)."""
 
     def describe(self) -> dict[str, Any]:
-        """Settings for logs (JSON-ready)."""
-        return {"name": self.name, "incremental": self.problem.incremental}
+        """Settings for logs (JSON-ready): the method, its mode, its ``settings``, then :meth:`_progress`."""
+        return {"name": self.name, "incremental": self.problem.incremental, **self.settings, **self._progress()}
+
+    def _progress(self) -> dict[str, Any]:
+        """What a method adds to :meth:`describe` about how its search went (none by default)."""
+        return {}
 
     # -- state as plain data -----------------------------------------------------------------
     def state_dict(self) -> dict[str, Any]:

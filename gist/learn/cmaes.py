@@ -176,9 +176,8 @@ class CMAES(Optimizer):
             self.restarts += 0 if grown else 1
             self._start(self.best_x, self.best_score)
 
-    def describe(self) -> dict[str, Any]:
-        """Settings for logs."""
-        return {**super().describe(), **self.settings, "restarts": self.restarts}
+    def _progress(self) -> dict[str, Any]:
+        return {"restarts": self.restarts}
 
     def _state(self) -> dict[str, Any]:
         return {

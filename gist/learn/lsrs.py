@@ -187,9 +187,8 @@ class LSRS(Optimizer):
         if not np.any(self._open(self.problem.active(self.best_score))):
             self.collapsed_at = self.iteration
 
-    def describe(self) -> dict[str, Any]:
-        """Settings for logs."""
-        return {**super().describe(), **self.settings, "collapsed_at": self.collapsed_at}
+    def _progress(self) -> dict[str, Any]:
+        return {"collapsed_at": self.collapsed_at}
 
     def _state(self) -> dict[str, Any]:
         return {

@@ -218,10 +218,6 @@ class PSO(Optimizer):
                 self.x[i] = np.where(act, pr.clip(moved), self.p[j])
                 self.v[i] = np.where(act, self.rng.uniform(-spread * width, spread * width), 0.0)
 
-    def describe(self) -> dict[str, Any]:
-        """Settings for logs."""
-        return {**super().describe(), **self.settings}
-
     def _state(self) -> dict[str, Any]:
         return {
             "x": floats(self.x),
