@@ -135,7 +135,20 @@ class CMAES(Optimizer):
         self._told = []
         self._es = self._strategy(self._u0, dims)
 
+    def default_popsize(self, n: int) -> int:
+        """The population for ``n`` searched dimensions: the setting, else cma's ``4 + 3 ln n`` (at least 8)."""
+        return int(self.settings["popsize"] or max(8, int(4 + 3 * np.log(max(n, 1)))))
+
+    def _population(self, dims: np.ndarray) -> int:
+        """The population of the next strategy (a restarting subclass grows it)."""
+        return self.default_popsize(dims.size)
+
+    def _step(self) -> float:
+        """The initial step of the next strategy, in the unit box (a restarting subclass sets it)."""
+        return float(self.settings["sigma0"])
+
     def _strategy(self, u0: np.ndarray, dims: np.ndarray) -> cma.CMAEvolutionStrategy:
+        # cma fixes the population and the step at construction.
         opts: dict[str, Any] = {
             "bounds": [0.0, 1.0],
             "randn": self._randn,
@@ -144,10 +157,9 @@ class CMAES(Optimizer):
             "verb_disp": 0,
             "verb_log": 0,
             "CMA_diagonal": dims.size > self.settings["diagonal_above"],
+            "popsize": self._population(dims),
         }
-        popsize = self.settings["popsize"] or max(8, int(4 + 3 * np.log(max(dims.size, 1))))
-        opts["popsize"] = popsize
-        return cma.CMAEvolutionStrategy(u0, self.settings["sigma0"], opts)
+        return cma.CMAEvolutionStrategy(u0, self._step(), opts)
 
     def _exhausted(self) -> bool:
         limit = self.settings["max_iter"]

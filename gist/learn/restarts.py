@@ -36,7 +36,6 @@ import math
 from collections.abc import Mapping
 from typing import Any, Literal
 
-import cma
 import numpy as np
 
 from gist.learn.base import OPTIMIZERS, SearchProblem, check_settings, count
@@ -110,23 +109,11 @@ class RestartCMAES(CMAES):
         self.settings.update(extra)
 
     # -- the regimes -------------------------------------------------------------------------
-    def default_popsize(self, n: int) -> int:
-        """The default regime's population for ``n`` searched dimensions (CMAES's)."""
-        return int(self.settings["popsize"] or max(8, int(4 + 3 * np.log(max(n, 1)))))
+    def _population(self, dims: np.ndarray) -> int:
+        return int(self._lam or self.default_popsize(dims.size))
 
-    def _strategy(self, u0: np.ndarray, dims: np.ndarray) -> cma.CMAEvolutionStrategy:
-        # cma fixes the population and the step at construction: the regime's go in here.
-        opts: dict[str, Any] = {
-            "bounds": [0.0, 1.0],
-            "randn": self._randn,
-            "seed": np.nan,
-            "verbose": -9,
-            "verb_disp": 0,
-            "verb_log": 0,
-            "CMA_diagonal": dims.size > self.settings["diagonal_above"],
-            "popsize": self._lam or self.default_popsize(dims.size),
-        }
-        return cma.CMAEvolutionStrategy(u0, self._sigma or self.settings["sigma0"], opts)
+    def _step(self) -> float:
+        return float(self._sigma or self.settings["sigma0"])
 
     def stall_limit(self) -> int:
         """Generations without a rise that end the current strategy."""
