@@ -10,6 +10,10 @@ answering better / worse / equal, about ``7 d_m`` answers) and changes how the a
 - the trial is compared with the kept plan, and only ``better`` changes the kept plan;
 - each parameter's step grows after ``better``; after ``worse`` or ``equal`` its next move goes
   the other way at half the step (Rosenbrock's rule); ``equal`` twice rests the parameter;
+- after a ``better`` that leaves the kept plan changed in two parameters or more since the last
+  pattern base, the next trial moves all of them together along that summed change (a
+  Hooke-Jeeves pattern move): joints that must change together are found by two one-joint
+  answers and then followed as one direction;
 - the session ends by itself (:attr:`RepairLearner.stop_reason`);
 - the plan returned is the kept plan with the best ``S_t`` where trials are scored.
 
@@ -86,6 +90,12 @@ class RepairLearner:
     When no parameter can move any more (each step below ``min_width`` or resting) the steps
     start over from the kept plan, as long as the round brought a ``better``.
 
+    Pattern moves (``pattern``, Hooke and Jeeves 1961): ``anchor`` is the kept plan where the
+    last pattern began; once a ``better`` leaves the kept plan changed from it in two parameters
+    or more, the next trial adds the whole change ``kept - anchor`` to the kept plan at once. A
+    ``better`` on it keeps it and repeats the same change from there (the anchor moves to the
+    plan before it); ``worse`` or ``equal`` drops it and starts a new pattern at the kept plan.
+
     The session ends by itself: when the kept plan passes every stage, when no parameter can
     move after a round without ``better``, after ``patience`` answers ``equal`` in a
     row, or after ``max_answers`` answers. The returned plan (``best_params``) is the kept
@@ -104,6 +114,9 @@ class RepairLearner:
             sees no difference whatever moves.
         max_answers: answers that end the session (None: ``7 d``, the thesis's bound, Sec. 7.2.5).
         seed: seeds the choice of parameter.
+        pattern: make pattern moves (False: one parameter per trial only).
+        guard: where trials are scored, keep no trial whose ``S_t`` is below the kept plan's,
+            whatever the answer (False: the answer alone decides).
     """
 
     params: np.ndarray
@@ -117,6 +130,8 @@ class RepairLearner:
     patience: int | None = None
     max_answers: int | None = None
     seed: int = 0
+    pattern: bool = True
+    guard: bool = True
     score: float | None = None
     tactile: float = 0.0
     stage: int | None = None
@@ -126,6 +141,8 @@ class RepairLearner:
     flipped: np.ndarray = field(default=None)  # type: ignore[arg-type]
     resting: np.ndarray = field(default=None)  # type: ignore[arg-type]
     current: int | None = None
+    anchor: np.ndarray = field(default=None)  # type: ignore[arg-type]
+    pattern_next: bool = False
     streak: int = 0
     improved: bool = False
     restarts: int = 0
@@ -165,6 +182,8 @@ class RepairLearner:
             self.resting = np.zeros(d, dtype=bool)
         if self.best_params is None:
             self.best_params = self.params.copy()
+        if self.anchor is None:
+            self.anchor = self.params.copy()
         if self.rng is None:
             self.rng = np.random.default_rng(self.seed)
 
@@ -226,6 +245,11 @@ class RepairLearner:
         reason = self.stop_reason
         if reason is not None:
             raise StopIteration(reason)
+        if self.pattern_next:
+            change = self.params - self.anchor
+            trial = np.clip(self.params + change, self.lower, self.upper)
+            i = int(np.argmax(np.abs(trial - self.params)))  # the largest change names the trial
+            return Proposal(index=i, old=float(self.params[i]), new=float(trial[i]), params=trial)
         candidates = self.movable
         if self.current is not None and self.current in candidates:
             i = self.current
@@ -263,7 +287,9 @@ class RepairLearner:
         given = answer
         if given is None:
             given = "better" if tactile > self.tactile else "worse" if tactile < self.tactile else "equal"
-        kept = given == "better"
+        kept = given == "better" and not self._falls(judged)
+        if self.pattern_next:
+            return self._update_pattern(proposal, tactile, answer, given, judged, stage, passed)
         if kept:
             if stage != self.stage:  # another stage fails now: what rested may matter to it
                 self.resting[:] = False
@@ -273,6 +299,7 @@ class RepairLearner:
             self.flipped[i], self.current, self.streak, self.improved = False, i, 0, True
             if judged is None or self.best_score is None or judged >= self.best_score:
                 self.best_params, self.best_score = self.params.copy(), judged
+            self.pattern_next = self.pattern and int(np.count_nonzero(self.params != self.anchor)) >= 2
         else:
             # Rosenbrock's rule: the other way next time, at a smaller step; the next trial moves
             # another parameter. Two 'equal' in a row on one parameter: the stage does not feel it.
@@ -303,6 +330,51 @@ class RepairLearner:
         self.history.append(record)
         return record
 
+    def _falls(self, judged: float | None) -> bool:
+        """With ``guard``: the trial's ``S_t`` is below the kept plan's, so a ``better`` on it is
+        not taken (the answer was a slip, or the person saw what the task's check does not)."""
+        return self.guard and judged is not None and self.score is not None and judged < self.score
+
+    def _update_pattern(
+        self,
+        proposal: Proposal,
+        tactile: float,
+        answer: Answer | None,
+        given: Answer,
+        judged: float | None,
+        stage: int | None,
+        passed: bool,
+    ) -> RepairStep:
+        """Take the answer on a pattern move (:meth:`update`): the steps are left as they were."""
+        self.pattern_next = False
+        kept = given == "better" and not self._falls(judged)
+        if kept:
+            if stage != self.stage:
+                self.resting[:] = False
+            self.anchor = self.params.copy()
+            self.params = np.array(proposal.params, dtype=float)
+            self.tactile, self.score, self.stage, self.passed = float(tactile), judged, stage, passed
+            self.streak, self.improved, self.current = 0, True, None
+            if judged is None or self.best_score is None or judged >= self.best_score:
+                self.best_params, self.best_score = self.params.copy(), judged
+            self.pattern_next = bool(np.any(self.params != self.anchor))
+        else:
+            self.anchor = self.params.copy()
+            self.streak = self.streak + 1 if given == "equal" else 0
+        record = RepairStep(
+            index=proposal.index,
+            old=proposal.old,
+            new=proposal.new,
+            tactile=float(tactile),
+            answer=answer,
+            judged=judged,
+            stage=stage,
+            kept=kept,
+            step=float(self.steps[proposal.index]),
+        )
+        self.history.append(record)
+        return record
+
     # -- persistence -------------------------------------------------------------------------
     _ARRAYS: ClassVar[tuple[str, ...]] = (
         "params",
@@ -313,6 +385,7 @@ class RepairLearner:
         "steps",
         "direction",
         "best_params",
+        "anchor",
     )
     _FLAGS: ClassVar[tuple[str, ...]] = ("flipped", "resting")
     _SCALARS: ClassVar[tuple[str, ...]] = (
@@ -322,6 +395,9 @@ class RepairLearner:
         "patience",
         "max_answers",
         "seed",
+        "pattern",
+        "pattern_next",
+        "guard",
         "score",
         "tactile",
         "stage",
@@ -347,6 +423,9 @@ class RepairLearner:
         """Rebuild a learner saved with :meth:`to_dict`; it continues exactly where it was."""
         rng = np.random.default_rng()
         rng.bit_generator.state = data["rng"]
+        # A state saved before pattern moves existed has no anchor: it resumes without them.
+        data = {"pattern": False, "pattern_next": False, "guard": False} | data
+        data["anchor"] = data["params"] if data.get("anchor") is None else data["anchor"]
         arrays: dict[str, Any] = {k: np.array(data[k], dtype=float) for k in cls._ARRAYS}
         flags: dict[str, Any] = {k: np.array(data[k], dtype=bool) for k in cls._FLAGS}
         scalars: dict[str, Any] = {k: data[k] for k in cls._SCALARS}

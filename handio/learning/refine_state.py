@@ -162,6 +162,10 @@ class _RepairLearner(BaseModel):
     stage: int | None
     passed: bool
     current: int | None
+    anchor: list[float] | None = None  # absent in a state saved before pattern moves
+    pattern: bool = False
+    pattern_next: bool = False
+    guard: bool = False
     streak: int
     improved: bool
     restarts: int

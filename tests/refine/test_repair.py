@@ -105,6 +105,52 @@ def test_the_parameter_is_drawn_among_those_acting_on_the_failing_stage():
     assert drawn == {0, 1}
 
 
+def test_a_better_on_a_trial_that_scores_lower_is_not_kept(tmp_path):
+    """A teacher that answers 'better' every time: where trials are scored, no kept plan scores
+    below the one before it, so the kept plan cannot drift down on slips of the person."""
+
+    class Yes(ScriptedTeacher):
+        def ask(self, outcome, summary):
+            return "better"
+
+    run = Runner()
+    done = run_session(repair(), run, Yes(), tmp_path, out=io.StringIO(), max_trials=40)
+    kept = [run(np.zeros(4)).hidden] + [s.judged for s in done.history if s.kept]
+    assert kept == sorted(kept) and any(not s.kept for s in done.history)
+    assert done.score == kept[-1]
+
+
+def test_two_kept_one_joint_changes_are_then_followed_together():
+    """Hooke-Jeeves: once the kept plan has changed in two parameters, the next trial moves both
+    along the summed change; kept, the same change again; dropped, back to one joint a trial."""
+    learner = RepairLearner(np.zeros(3), -np.ones(3), np.ones(3), 0.01, seed=1)
+    learner.start(0.0, 0.0, stage=0, passed=False)
+    kept_in = set()
+    while len(kept_in) < 2:  # 'better' on the first move of each parameter, 'worse' on the rest
+        p = learner.propose()
+        assert np.count_nonzero(p.params != learner.params) == 1
+        better = p.index not in kept_in
+        learner.update(p, 0.0, "better" if better else "worse", judged=len(kept_in) + 1.0, stage=0)
+        kept_in |= {p.index} if better else set()
+    change = learner.params.copy()
+    pattern = learner.propose()
+    assert pattern.params == pytest.approx(2 * change) and np.count_nonzero(pattern.params) == 2
+    learner.update(pattern, 0.0, "better", judged=5.0, stage=0)
+    assert learner.params == pytest.approx(2 * change) and learner.best_score == 5.0
+    again = learner.propose()
+    assert again.params == pytest.approx(3 * change)
+    learner.update(again, 0.0, "worse", judged=4.0, stage=0)
+    assert learner.params == pytest.approx(2 * change)
+    assert np.count_nonzero(learner.propose().params != learner.params) == 1
+
+    plain = RepairLearner(np.zeros(3), -np.ones(3), np.ones(3), 0.01, seed=1, pattern=False)
+    plain.start(0.0, 0.0, stage=0, passed=False)
+    for _ in range(12):
+        p = plain.propose()
+        assert np.count_nonzero(p.params != plain.params) == 1
+        plain.update(p, 0.0, "better", judged=1.0, stage=0)
+
+
 def test_a_repair_session_resumes_exactly(tmp_path):
     def session(folder, max_trials):
         teacher = ScriptedTeacher(seed=2, closeness_tolerance=1e-4)  # errors are drawn anew on resume
