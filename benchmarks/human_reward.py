@@ -37,6 +37,8 @@ from handio.learning.refine import ORACLE_CLOSENESS, Learner, ScriptedTeacher, r
 from handio.learning.refine_trials import MIN_WIDTH_DEG, PlanTrials, Scoring, learning_scoring, plan_parameters
 
 TASK = "cylinder_rotation"
+# The repairing mode's settings printed with each run (the defaults, then --repair's changes).
+REPAIR_KNOBS = ("step0", "grow", "shrink", "pattern", "guard", "retries")
 CHANGED = "friction=0.6,object_scale=1.1"
 
 
@@ -171,7 +173,7 @@ def main() -> None:
                 "plan": args.plan,
                 "changed_scene": scene_options(args.scene),
                 "oracle_sees": args.oracle_sees,
-                "repair_settings": scene_options(args.repair),
+                "repair_settings": {k: getattr(RepairLearner, k) for k in REPAIR_KNOBS} | scene_options(args.repair),
                 "d_m_angles": d,
                 "bound_7_d_m": 7 * d,
                 "max_S_t": scoring.max_score,

@@ -7,13 +7,14 @@ session never ends. This mode keeps the thesis's protocol (one parameter per tri
 answering better / worse / equal, about ``7 d_m`` answers) and changes how the answers are used:
 
 - the parameter is drawn among those that act on the failing stage (:func:`stage_influence`);
-- the trial is compared with the kept plan, and only ``better`` changes the kept plan;
+- the trial is compared with the kept plan, and only ``better`` changes the kept plan; where
+  trials are scored, not a trial whose ``S_t`` is below the kept plan's (a slip of the person
+  would otherwise move the reference down, and every later answer with it);
 - each parameter's step grows after ``better``; after ``worse`` or ``equal`` its next move goes
   the other way at half the step (Rosenbrock's rule); ``equal`` twice rests the parameter;
-- after a ``better`` that leaves the kept plan changed in two parameters or more since the last
-  pattern base, the next trial moves all of them together along that summed change (a
-  Hooke-Jeeves pattern move): joints that must change together are found by two one-joint
-  answers and then followed as one direction;
+- with ``pattern``, after a ``better`` that leaves the kept plan changed in two parameters or
+  more since the last pattern base, the next trial moves all of them together along that summed
+  change (a Hooke-Jeeves pattern move);
 - the session ends by itself (:attr:`RepairLearner.stop_reason`);
 - the plan returned is the kept plan with the best ``S_t`` where trials are scored.
 
@@ -88,7 +89,9 @@ class RepairLearner:
     the kept plan's failing stage, weighted by :func:`stage_influence`.
 
     When no parameter can move any more (each step below ``min_width`` or resting) the steps
-    start over from the kept plan, as long as the round brought a ``better``.
+    start over from the kept plan: at the first step after a round that brought a ``better``,
+    at twice the previous start after a round without one (``retries`` times: the changes were
+    too small to be seen).
 
     Pattern moves (``pattern``, Hooke and Jeeves 1961): ``anchor`` is the kept plan where the
     last pattern began; once a ``better`` leaves the kept plan changed from it in two parameters
@@ -97,10 +100,11 @@ class RepairLearner:
     plan before it); ``worse`` or ``equal`` drops it and starts a new pattern at the kept plan.
 
     The session ends by itself: when the kept plan passes every stage, when no parameter can
-    move after a round without ``better``, after ``patience`` answers ``equal`` in a
+    move after a round without ``better`` and no retry is left, after ``patience`` answers ``equal`` in a
     row, or after ``max_answers`` answers. The returned plan (``best_params``) is the kept
     plan with the highest ``S_t`` (the later one on a tie), so where trials are scored it is
-    never worse than the start by ``S_t``; without scores it is the kept plan.
+    never worse than the start by ``S_t``; without scores it is the kept plan. With ``guard``
+    the kept plan's ``S_t`` never falls, so the returned plan is the last kept one.
 
     Args:
         params: the solution to refine, shape (d,).
@@ -117,6 +121,8 @@ class RepairLearner:
         pattern: make pattern moves (False: one parameter per trial only).
         guard: where trials are scored, keep no trial whose ``S_t`` is below the kept plan's,
             whatever the answer (False: the answer alone decides).
+        retries: rounds without ``better`` that start the steps over at twice the first step
+            (``retried`` counts them) before the session ends.
     """
 
     params: np.ndarray
@@ -130,8 +136,10 @@ class RepairLearner:
     patience: int | None = None
     max_answers: int | None = None
     seed: int = 0
-    pattern: bool = True
+    pattern: bool = False
     guard: bool = True
+    retries: int = 2
+    retried: int = 0
     score: float | None = None
     tactile: float = 0.0
     stage: int | None = None
@@ -310,11 +318,13 @@ class RepairLearner:
             self.direction[i] = -self.direction[i]
             self.steps[i] *= self.shrink
             self.current = None
-        if self.movable.size == 0 and self.improved:
+        if self.movable.size == 0 and (self.improved or self.retried < self.retries):
             # Every step has shrunk below min_width since the last 'better': start the steps
-            # over from the kept plan (a restart); a round without 'better' ends the session.
+            # over from the kept plan (a restart). After a round without 'better' the small
+            # changes were not felt: start over at twice the first step, ``retries`` times.
+            self.retried += not self.improved
             self.restarts += 1
-            self.steps = self.step0 * (self.upper - self.lower)
+            self.steps = min(1.0, self.step0 * 2.0**self.retried) * (self.upper - self.lower)
             self.resting[:], self.flipped[:], self.improved = False, False, False
         record = RepairStep(
             index=i,
@@ -332,7 +342,8 @@ class RepairLearner:
 
     def _falls(self, judged: float | None) -> bool:
         """With ``guard``: the trial's ``S_t`` is below the kept plan's, so a ``better`` on it is
-        not taken (the answer was a slip, or the person saw what the task's check does not)."""
+        not taken (the answer was a slip, or the person saw what the task's check does not).
+        """
         return self.guard and judged is not None and self.score is not None and judged < self.score
 
     def _update_pattern(
@@ -398,6 +409,8 @@ class RepairLearner:
         "pattern",
         "pattern_next",
         "guard",
+        "retries",
+        "retried",
         "score",
         "tactile",
         "stage",
@@ -424,7 +437,7 @@ class RepairLearner:
         rng = np.random.default_rng()
         rng.bit_generator.state = data["rng"]
         # A state saved before pattern moves existed has no anchor: it resumes without them.
-        data = {"pattern": False, "pattern_next": False, "guard": False} | data
+        data = {"pattern": False, "pattern_next": False, "guard": False, "retries": 0, "retried": 0} | data
         data["anchor"] = data["params"] if data.get("anchor") is None else data["anchor"]
         arrays: dict[str, Any] = {k: np.array(data[k], dtype=float) for k in cls._ARRAYS}
         flags: dict[str, Any] = {k: np.array(data[k], dtype=bool) for k in cls._FLAGS}

@@ -166,6 +166,8 @@ class _RepairLearner(BaseModel):
     pattern: bool = False
     pattern_next: bool = False
     guard: bool = False
+    retries: int = 0
+    retried: int = 0
     streak: int
     improved: bool
     restarts: int

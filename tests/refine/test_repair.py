@@ -120,10 +120,24 @@ def test_a_better_on_a_trial_that_scores_lower_is_not_kept(tmp_path):
     assert done.score == kept[-1]
 
 
+def test_a_round_without_better_starts_over_at_twice_the_step_then_ends():
+    """Changes too small to be seen: each retry starts at twice the last first step; after the
+    retries the session ends by itself."""
+    learner = RepairLearner(np.zeros(2), -np.ones(2), np.ones(2), 0.05, patience=1000, retries=2)
+    learner.start(0.0, 0.0, stage=0, passed=False)
+    first = {}
+    while not learner.done:
+        p = learner.propose()
+        first.setdefault(learner.restarts, abs(p.new - p.old))
+        learner.update(p, 0.0, "equal", judged=0.0, stage=0)
+    assert first == pytest.approx({0: 0.2, 1: 0.4, 2: 0.8})
+    assert learner.stop_reason.startswith("no parameter's step is worth a trial")
+
+
 def test_two_kept_one_joint_changes_are_then_followed_together():
     """Hooke-Jeeves: once the kept plan has changed in two parameters, the next trial moves both
     along the summed change; kept, the same change again; dropped, back to one joint a trial."""
-    learner = RepairLearner(np.zeros(3), -np.ones(3), np.ones(3), 0.01, seed=1)
+    learner = RepairLearner(np.zeros(3), -np.ones(3), np.ones(3), 0.01, seed=1, pattern=True)
     learner.start(0.0, 0.0, stage=0, passed=False)
     kept_in = set()
     while len(kept_in) < 2:  # 'better' on the first move of each parameter, 'worse' on the rest
