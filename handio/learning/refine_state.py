@@ -164,6 +164,12 @@ class _RepairLearner(_LearnerBase):
     stage: int | None
     passed: bool
     current: int | None
+    anchor: list[float] | None = None  # absent in a state saved before pattern moves
+    pattern: bool = False
+    pattern_next: bool = False
+    guard: bool = False
+    retries: int = 0
+    retried: int = 0
     streak: int
     improved: bool
     restarts: int
