@@ -147,11 +147,15 @@ def test_play_drives_the_virtual_hand_in_other_processes(tmp_path):
         procs.append(hand)
         plan = tmp_path / "p.yaml"
         plan.write_text("frames: 10\nrate_hz: 20\nmotions:\n  - {finger: FF, start: 0.0, delta: {FFJ3: 0.4}}\n")
-        # A generous answer timeout: this checks the session, not the link latency.
+        # This checks the session across three processes, not the link's timeliness: a generous
+        # answer timeout, and any loss allowed (on a loaded 2-core machine a few cycles of 125 come
+        # late). The loss limit itself is tested by test_link_health's README-URL test and
+        # test_play_exits_3_when_the_hand_is_killed_mid_trial.
         url = f"shadow-can://?interface=socketcand&host=127.0.0.1&port={port}&channel=can0&answer_timeout=0.5"
-        result = run("play", str(plan), "--hand", url, cwd=tmp_path)
+        result = run("play", str(plan), "--hand", url, "--max-lost", "100%", cwd=tmp_path)
         assert result.returncode == 0, result.stderr
         assert "frames streamed: 10" in result.stdout
+        assert "cycles sent" in result.stdout  # the link's health table was printed
     finally:
         for proc in reversed(procs):
             proc.terminate()

@@ -51,11 +51,11 @@ def _run(tmp_path, *extra):
 def test_a_finished_run_is_reused_and_its_motion_reported(tmp_path):
     first, err = _run(tmp_path)
     (run,) = first["runs"]
-    assert "[bench] cma-restarts seed 0: S_t" in err
+    assert "[bench] cma-close seed 0: S_t" in err  # handio learn's default method
     motion = run["motion"]
     assert len(motion["twist_deg_per_stage"]) == 3 and len(motion["twist_deg_per_cycle"]) == 1
     assert motion["twist_deg_per_cycle"][0] == pytest.approx(sum(motion["twist_deg_per_stage"]), abs=0.05)
-    assert first["summary"]["cma-restarts incremental"]["target_met"] is None  # one seed of the 30
+    assert first["summary"]["cma-close incremental"]["target_met"] is None  # one seed of the 30
     again, err = _run(tmp_path)
     assert "finished before, reused" in err and again["runs"] == first["runs"]
     other, err = _run(tmp_path, "--budget", "30")  # other settings: run again, not reused
