@@ -78,6 +78,7 @@ def test_validation_errors_are_one_capped_line(tmp_path):
         (b"- a\n---\n- b\n", "single document"),
     ],
 )
+@pytest.mark.slow
 def test_bad_yaml_bytes_are_one_line(tmp_path, content, match):
     path = tmp_path / "bad.yaml"
     path.write_bytes(content)

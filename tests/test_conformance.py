@@ -162,6 +162,7 @@ class _SecondCloseRaises(CountingGlove):
         (_ReadsAfterClose, "read after close"),
     ],
 )
+@pytest.mark.slow
 def test_check_glove_catches_a_broken_glove(broken, match):
     with pytest.raises(AssertionError, match=match):
         check_glove(broken, read_timeout=0.05, reads=3)
@@ -207,6 +208,7 @@ class _SlowRead(FakeHand):
         (_SlowRead, r"read took .* with timeout 0\.05 s"),
     ],
 )
+@pytest.mark.slow
 def test_check_hand_catches_a_broken_hand(broken, match):
     with pytest.raises(AssertionError, match=match):
         check_hand(broken, read_timeout=0.05)

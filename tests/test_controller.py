@@ -54,6 +54,7 @@ PLAN = TrialPlan(
     [FakeHand, sim_clock_fake, lambda: open_hand("mujoco://tea_caddy")],
     ids=["wall-clock fake", "sim-clock fake", "mujoco"],
 )
+@pytest.mark.slow
 def test_the_same_controller_code_drives_every_backend(make):
     with make() as hand:
         record = stream_trial(hand, PLAN, observer=hand if hasattr(hand, "observe") else None)

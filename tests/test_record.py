@@ -100,6 +100,7 @@ def test_record_in_process_loses_nothing(tmp_path):
     assert "Hz | records" in line and "lost 0" in line and "elapsed" in line
 
 
+@pytest.mark.slow
 def test_read_glove_mcap_uses_the_glove_clock(tmp_path):
     out = tmp_path / "g.mcap"
     with GloveEmulator() as emu:

@@ -21,6 +21,7 @@ def within_limits(values):
 
 @settings(max_examples=300, deadline=None)
 @given(st.lists(target_arrays, min_size=1, max_size=6), st.sampled_from(["clamp", "reject"]))
+@pytest.mark.slow
 def test_random_huge_and_nan_targets_never_leave_the_limits(sequence, mode):
     safety = SafetyFilter(SPEC, SafetyConfig(limit_mode=mode))
     for k, wanted in enumerate(sequence):
@@ -195,6 +196,7 @@ def command_hand():
         ({"FFJ9": 0.1}, ConfigError, "'FFJ9' is not on hand"),
     ],
 )
+@pytest.mark.slow
 def test_command_refuses_what_is_not_a_real_target_naming_the_value(targets, error, text):
     # command("abc") raised a bare ValueError, {1: 0.5} an AttributeError, and a complex
     # target was cast with its imaginary part dropped.

@@ -182,6 +182,7 @@ def _cli(*argv):
     return args.func(args)
 
 
+@pytest.mark.slow
 def test_cli_state_extracts_a_script_from_a_recording(tmp_path, capsys):
     demo = star_prism_tactile(np.random.default_rng(0))
     action = extract_action_gist(demo.glove.raw, demo.glove.times, load_glove_layout("cyberglove_22").channel_map())

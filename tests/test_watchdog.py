@@ -100,6 +100,7 @@ def test_calls_after_close_name_the_call():
 
 
 @pytest.mark.filterwarnings("ignore:FakeHand was not closed:ResourceWarning")
+@pytest.mark.slow
 def test_a_hand_never_closed_is_not_kept_alive_by_its_watchdog_thread():
     import gc
     import weakref

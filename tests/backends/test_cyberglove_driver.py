@@ -46,6 +46,7 @@ def raw(sample) -> tuple[int, ...]:
 READ_BOUND = 200
 
 
+@pytest.mark.slow
 def test_ii_stream_reads_the_values_sent(emulator):
     with CyberGlove(emulator.port, rate=100, timestamp=True, status=True) as glove:
         samples = [glove.read(1.0) for _ in range(30)]
@@ -82,6 +83,7 @@ def test_sensor_count_mismatch_is_an_init_error():
             CyberGlove(emu.port, sensors=22)
 
 
+@pytest.mark.slow
 def test_iii_stream_reads_the_values_sent(emulator):
     with CyberGlove(emulator.port, mode="iii", rate=60) as glove:
         samples = [glove.read(1.0) for _ in range(20)]
@@ -112,6 +114,7 @@ def test_url_option_errors():
         open_glove("cyberglove:///dev/ttyUSB0?sensors=x")
 
 
+@pytest.mark.slow
 def test_garbage_and_misaligned_records_resync_and_count(emulator):
     with CyberGlove(emulator.port, rate=100, timestamp=True, status=True) as glove:
         glove.read(1.0)
@@ -143,6 +146,7 @@ def test_a_fault_at_a_record_written_or_taken_is_refused(emulator):
             emulator.inject("garbage", count=2, at=999)
 
 
+@pytest.mark.slow
 def test_split_writes_lose_nothing():
     with GloveEmulator(split_writes=True) as emu, CyberGlove(emu.port, rate=100) as glove:
         samples = [glove.read(1.0) for _ in range(40)]
@@ -150,6 +154,7 @@ def test_split_writes_lose_nothing():
     assert [raw(s) for s in samples] == sent_values(emu)[:40]
 
 
+@pytest.mark.slow
 def test_truncated_record_at_stream_end_times_out_and_counts(emulator):
     with CyberGlove(emulator.port, rate=100) as glove:
         glove.read(1.0)
@@ -193,6 +198,7 @@ def test_iii_faults(emulator):
     assert stats.dropped == 4 and stats.missed == 4
 
 
+@pytest.mark.slow
 def test_vanished_port_reconnects_when_it_comes_back(tmp_path):
     with GloveEmulator(link=tmp_path / "glove") as emu:
         with CyberGlove(emu.port, rate=100, reconnect_interval=0.2) as glove:
@@ -231,6 +237,7 @@ def test_no_device_at_open():
         CyberGlove("/nonexistent/tty")
 
 
+@pytest.mark.slow
 def test_silent_glove_at_open(emulator):
     emulator.set_state("silence")
     with pytest.raises(HandInitializationError, match=r"no answer to '\?G'.*switched on"):
@@ -261,6 +268,7 @@ def test_silence_while_streaming_is_a_timeout(emulator):
                 glove.read(0.2)
 
 
+@pytest.mark.slow
 def test_led_toggle_is_passed_through():
     with GloveEmulator() as emu, CyberGlove(emu.port, rate=100, status=True) as glove:
         emu.set_state("led_toggle")

@@ -118,6 +118,7 @@ def test_socketcand_gets_tcp_nodelay_by_default(monkeypatch):
     assert "tcp_tune" not in seen[-1]
 
 
+@pytest.mark.slow
 def test_stream_trial_returns_the_trials_health(rig):
     hand, _ = rig()
     plan = TrialPlan(frames=10, rate_hz=50.0, motions=(MotionCommand(finger="FF", start=0.0, delta={"FFJ3": 0.1}),))

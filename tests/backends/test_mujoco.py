@@ -26,6 +26,7 @@ def _hold(hand: MujocoHand, targets: np.ndarray, seconds: float, rate_hz: float 
 
 
 @pytest.mark.parametrize("scene", FREE_SCENES)
+@pytest.mark.slow
 def test_grasp_holds_object_for_two_seconds(scene: str) -> None:
     with MujocoHand(scene) as hand:
         start = hand.observe().object_position
@@ -156,10 +157,12 @@ def test_gymnasium_robotics_model_through_name_map() -> None:
 
 
 @pytest.mark.parametrize("scene", sorted(SCENES))
+@pytest.mark.slow
 def test_conformance_suite(scene: str) -> None:
     check_hand(lambda: MujocoHand(scene))
 
 
+@pytest.mark.slow
 def test_variant_changes_object_size_mass_and_friction() -> None:
     with (
         MujocoHand("cylinder") as base,

@@ -44,6 +44,7 @@ def rig():
 
 
 @pytest.mark.parametrize("bus", ["classic", "fd"])
+@pytest.mark.slow
 def test_conformance(rig, bus):
     channel = f"shadow-test-{next(_channels)}"
     virtual = VirtualHand(can.Bus(interface="virtual", channel=channel), HandFirmware(bus=bus)).start()
@@ -53,6 +54,7 @@ def test_conformance(rig, bus):
         virtual.stop()
 
 
+@pytest.mark.slow
 def test_targets_reach_the_hand_and_the_state_follows(rig):
     hand, virtual, _ = rig("fd", rate_hz=500)
     goal = (hand.spec.actuator_lower + hand.spec.actuator_upper) / 2
@@ -150,6 +152,7 @@ def test_garbage_on_the_bus_is_counted_not_fatal(rig):
         noise.shutdown()
 
 
+@pytest.mark.slow
 def test_limp_watchdog_lets_the_hand_halt_its_motors(rig):
     hand, virtual, _ = rig("fd", safety=SafetyConfig(watchdog_timeout=0.1, watchdog_action="limp"))
     hand.command(np.zeros(20))
@@ -161,6 +164,7 @@ def test_limp_watchdog_lets_the_hand_halt_its_motors(rig):
     assert eventually(lambda: not any(f.endswith(":halted") for f in hand.read().flags))
 
 
+@pytest.mark.slow
 def test_biotac_tactile_over_the_hands_frames(rig):
     hand, virtual, _ = rig("fd", rate_hz=500, tare_samples=5)
     tactile = BiotacTactile(hand, tare_samples=5)
@@ -204,6 +208,7 @@ def test_tare_with_free_fingertips_then_levels_once_the_object_is_placed(rig):
     assert {r.level for r in hand.read().tactile.values()} == {0}
 
 
+@pytest.mark.slow
 def test_wait_tared_times_out_naming_the_tips(rig):
     hand, _, _ = rig("fd", rate_hz=500, tare_samples=1000)
     with pytest.raises(DeviceTimeout, match=r"tare not complete within timeout=0.1 s .*FF \d+/1000"):
@@ -236,6 +241,7 @@ def test_calls_after_close_raise(rig):
         hand.slow_data(0, 1)
 
 
+@pytest.mark.slow
 def test_cycles_are_pipelined_when_the_round_trip_exceeds_a_period(rig):
     # Answers 25 ms late at 100 Hz: two and a half periods in flight. Every slot still sends its
     # image (none held back for the previous answer: the driver before issue 30's pipelining
@@ -255,6 +261,7 @@ def test_cycles_are_pipelined_when_the_round_trip_exceeds_a_period(rig):
     assert health.round_trip_s is not None and health.round_trip_s[0] >= 0.025
 
 
+@pytest.mark.slow
 def test_a_full_pipeline_holds_ticks_back_but_keeps_the_demand_inside_the_motor_watchdog(rig):
     # One image in flight at most, answers 15 ms late at 500 Hz: most ticks are held back, yet an
     # image goes out at least every 10 ms, so no motor's 20 ms watchdog halts it (counted by the

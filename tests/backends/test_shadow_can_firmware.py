@@ -54,6 +54,7 @@ def test_each_sync_gets_a_status_image_closed_by_the_echo(firmware):
     assert codec.decode(out[-1])[1]["Echo"] == 4242
 
 
+@pytest.mark.slow
 def test_first_order_plant_reaches_targets_within_limits(firmware):
     goal = np.where(np.arange(20) % 2, 3.2, -3.2)  # outside every limit (3.2 rad: within int16)
     for k in range(400):
@@ -157,6 +158,7 @@ def test_slow_data(firmware):
     assert firmware.codec.decode(answer[-1])[1]["SlowStatus"] == 1
 
 
+@pytest.mark.slow
 def test_joint_sensors_read_back_through_the_calibration(firmware):
     for k in range(300):
         status = _cycle(firmware, k, 0.004 * k, _targets(0.3))

@@ -128,6 +128,7 @@ def _status_strategy():
 @pytest.mark.parametrize("name", BUSES)
 @given(cycle=st.integers(0, 2**16 - 1), signals=_status_strategy())
 @settings(max_examples=60, deadline=None)
+@pytest.mark.slow
 def test_status_image_round_trip(name, cycle, signals):
     codec = ShadowCanCodec(PROTOCOL.bus(name))
     frames = codec.encode_status(cycle, signals)

@@ -258,6 +258,7 @@ def _unread_client(srv: SocketcandServer) -> socket.socket:
     return sock
 
 
+@pytest.mark.slow
 def test_a_client_that_sends_bad_commands_and_never_reads_is_dropped(caplog):
     # "<>" costs 2 bytes and earns a 45-byte error reply: the reply backlog is what grew.
     srv = SocketcandServer("127.0.0.1", 0, max_backlog=64 << 10).start()

@@ -31,6 +31,7 @@ def plan(tmp_path: Path) -> str:
     return str(path)
 
 
+@pytest.mark.slow
 def test_sim_replays_on_a_changed_scene_by_url_and_check_fails_the_trial(tmp_path, capsys):
     same, changed = tmp_path / "same.npz", tmp_path / "changed.npz"
     assert main(["sim", "cylinder", "--play", LEARNED, "--save", str(same)]) == 0
@@ -70,6 +71,7 @@ def test_sim_on_a_hand_that_does_not_observe_a_world(tmp_path, capsys, plan):
     assert "not a mujoco:// hand" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_play_saves_a_trial_that_gist_check_reads(tmp_path, capsys, plan):
     save = tmp_path / "t.npz"
     assert main(["play", plan, "--hand", "mujoco://cylinder", "--save", str(save)]) == 0

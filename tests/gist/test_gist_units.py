@@ -153,6 +153,7 @@ def test_generators_are_reproducible_and_use_their_own_channel_maps():
         assert layout.channel_map() == mod.channel_map()
 
 
+@pytest.mark.slow
 def test_self_scaling_segmentation_finds_the_cycles_at_several_rates():
     # no scale given: the same settings at 15 and 30 Hz (the figures at every rate and on the
     # held-out generators are in benchmarks/gist_accuracy.py; they are not all this good)
@@ -170,6 +171,7 @@ def test_self_scaling_segmentation_finds_the_cycles_at_several_rates():
     assert out["pattern"]["finger"] in ("TH", "FF", "MF", "RF", "LF")
 
 
+@pytest.mark.slow
 def test_self_scaling_segmentation_holds_on_a_glove_it_was_not_tuned_on():
     # the tremor glove (another wire order, skewed velocities, tremor bursts, hysteresis) was
     # not used to choose any constant; its cycles start after the rests between them. The

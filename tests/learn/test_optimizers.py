@@ -57,6 +57,7 @@ def _run(label, problem, f, seed, budget=2000, on_ask=None):
 @pytest.mark.parametrize(
     "algo", ["pso", "pso-local", "pso-close", "lsrs", "cma", "cma-close", "cma-restarts", "portfolio"]
 )
+@pytest.mark.slow
 def test_same_seed_same_run(algo):
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)
@@ -419,6 +420,7 @@ def test_bipop_alternates_large_restarts_with_small_local_ones_by_trials_spent()
     assert opt._small_trials <= opt._large_trials + max(r["popsize"] for r in small) * 3
 
 
+@pytest.mark.slow
 def test_restarts_keep_the_best_and_search_around_it():
     problem, target = make_problem()
     f = StagedObjective(problem, target, 0.15)

@@ -275,6 +275,7 @@ def _gist_text():
         (lambda d: json.dumps(d).replace('"start": 0', '"start": -3', 1), r"motions.\w+.0.start: .*\(got -3\)"),
     ],
 )
+@pytest.mark.slow
 def test_a_bad_gist_file_is_refused_in_one_line(tmp_path, capsys, edit, message):
     path = tmp_path / ("missing.json" if edit is None else "gist.json")
     if edit is not None:

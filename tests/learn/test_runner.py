@@ -93,6 +93,7 @@ def test_resuming_under_other_software_warns_and_goes_on(setup, tmp_path):
     assert resumed.optimizer.trials == 12
 
 
+@pytest.mark.slow
 def test_run_resumes_from_its_checkpoint_to_the_same_result(setup, tmp_path):
     whole = run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "whole", budget=12, progress=None)
     run_learning(setup, _opt(setup), SerialExecutor(), tmp_path / "part", budget=8, progress=None)

@@ -85,6 +85,7 @@ def test_a_pickled_hand_cache_arrives_as_the_workers_own(gist):
 CLI = ["learn", "cylinder_rotation", "--workers", "1", "--frames", "10", "--budget", "2"]
 
 
+@pytest.mark.slow
 def test_learn_without_algo_uses_the_method_that_passes(tmp_path, capsys):
     assert DEFAULT_METHOD == "cma-close"
     assert main([*CLI, "--out", str(tmp_path)]) == 0
@@ -102,6 +103,7 @@ def test_learn_runs_on_the_hand_url_it_is_given(tmp_path, capsys):
     assert ran[0]["hand_url"] == url and ran[1]["hand_url"] == "mujoco://cylinder"
 
 
+@pytest.mark.slow
 def test_dask_missing_or_a_bad_address_is_bad_input(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)  # as if not installed
     assert main([*CLI, "--dask", "local", "--out", str(tmp_path / "a")]) == 2
@@ -145,6 +147,7 @@ def test_fast_trials_checkpoint_at_most_every_few_seconds(gist, tmp_path, monkey
     assert len(saves) <= 3  # the start's, the last batch's, and none between (not one per batch)
 
 
+@pytest.mark.slow
 def test_gymnasium_environments_pass_the_checker_and_close_their_hand():
     gym = pytest.importorskip("gymnasium")
     from gymnasium.utils.env_checker import check_env

@@ -34,6 +34,7 @@ def repair(seed=0, **kw):
     return RepairLearner(np.zeros(d), -np.ones(d), np.ones(d), np.radians(2.0), seed=seed, **kw)
 
 
+@pytest.mark.slow
 def test_a_session_of_equal_answers_ends_by_itself(tmp_path):
     """Every answer 'equal' (the plan's stage does not feel the changes): the thesis's mode cuts
     no bound and would run on forever; the repairing mode ends within the thesis's 7 d_m."""
@@ -183,6 +184,7 @@ def test_a_repair_session_resumes_exactly(tmp_path):
 CHANGED = "mujoco://cylinder?friction=0.6&object_scale=1.1"
 
 
+@pytest.mark.slow
 def test_the_printed_scores_are_on_the_learnings_scale(tmp_path, capsys):
     """The start's and each trial's S_t as ``handio learn`` scores the same plan on the same scene
     (its TrialEvaluator, the parameters per stage of its run), not the plan's own stage split."""
@@ -210,6 +212,7 @@ def test_the_printed_scores_are_on_the_learnings_scale(tmp_path, capsys):
     assert all(f"S_t {e['hidden']:.2f}/{setup.space.dim + 1}" in printed for e in logged)
 
 
+@pytest.mark.slow
 def test_an_oracle_session_from_the_command_line_ends_by_itself(tmp_path, capsys):
     """No --max-trials: the default mode stops on its own and says why."""
     from handio.cli import main
