@@ -7,61 +7,26 @@ module of the backend reaches a handio wing or the synthetic demonstrations, eve
 
 from __future__ import annotations
 
-import ast
 from pathlib import Path
 
 import numpy as np
 import pytest
+from test_floors import imports
 
 import backends.cyberglove
 from backends.cyberglove.protocol import TICK_HZ, Record, TimeCode
 from backends.cyberglove.records import DeviceClock
 from handio.recording.glove_replay import load_frame_source
 
-CORE = {
-    "errors",
-    "types",
-    "clock",
-    "config",
-    "files",
-    "cli_args",
-    "spec",
-    "gloves",
-    "safety",
-    "interface",
-    "registry",
-    "tactile",
-    "controller",
-    "testing",
-    "health",
-    "canlog",
-}
 PACKAGE = Path(backends.cyberglove.__file__).parent
 
 
-def _imports(path: Path) -> list[str]:
-    """Every module ``path`` imports, at module level or inside a function."""
-    out = []
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            out += [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            out.append(node.module)
-    return out
-
-
-@pytest.mark.parametrize("path", sorted(p for p in PACKAGE.glob("*.py") if p.name != "cli.py"), ids=lambda p: p.name)
-def test_backend_modules_import_only_the_core_and_gist_algorithms(path):
-    bad = []
-    for module in _imports(path):
-        parts = module.split(".")
-        if parts[0] == "handio" and (len(parts) < 2 or parts[1] not in CORE):
-            bad.append(module)  # a wing (recording, teleop, learning) or the CLI
-        if parts[0] == "gist" and len(parts) > 1 and parts[1].startswith("synth"):
-            bad.append(module)  # synthetic demonstrations are the caller's to hand in
-        if parts[0] == "backends" and parts[1:2] != ["cyberglove"]:
-            bad.append(module)
-    assert not bad, f"{path.name} imports {bad}"
+# The floors (a backend imports only the core and gist) are tests/test_floors.py's, for every
+# backend; what is the glove's own: synthetic demonstrations are the caller's to hand in.
+@pytest.mark.parametrize("path", sorted(PACKAGE.glob("*.py")), ids=lambda p: p.name)
+def test_the_glove_backend_does_not_make_its_own_demonstrations(path):
+    synth = sorted(m for m in imports(path) if m.startswith("gist.synth"))
+    assert not synth, f"{path.name} imports {synth}"
 
 
 @pytest.mark.parametrize("path", sorted(PACKAGE.glob("*.py")), ids=lambda p: p.name)

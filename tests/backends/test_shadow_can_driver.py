@@ -10,6 +10,7 @@ import time
 import can
 import numpy as np
 import pytest
+from link_faults import error_after
 
 from backends.biotac import BiotacTactile
 from backends.shadow_can import Faults, FirstOrderPlant, HandFirmware, ShadowCanHand, SlowId, VirtualHand
@@ -95,27 +96,6 @@ def test_dropped_frames_are_lost_cycles_and_targets_stay_in_limits(rig):
         assert seen > 1000
     finally:
         sniffer.shutdown()
-
-
-def error_after(hand: ShadowCanHand, fault) -> tuple[Exception, float]:
-    """The error ``fault()`` makes ``hand.read`` raise, and the seconds on the hand's clock from
-    the send of the newest answered cycle to the read that raised it.
-    """
-    last = [hand.read(1.0).time]
-    caught: list[tuple[Exception, float]] = []
-
-    def failed() -> bool:
-        try:
-            last[0] = hand.read(timeout=0).time
-        except (DeviceTimeout, HandOperationError) as exc:
-            caught.append((exc, hand.clock.now()))
-            return True
-        return False
-
-    fault()
-    assert eventually(failed, timeout=5.0), "the fault never surfaced"
-    exc, at = caught[0]
-    return exc, at - last[0]
 
 
 def test_a_silent_hand_times_out_within_answer_timeout_and_a_cycle(rig):

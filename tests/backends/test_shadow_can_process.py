@@ -25,9 +25,10 @@ from pathlib import Path
 import can
 import numpy as np
 import pytest
+from link_faults import error_after
 
 from backends.shadow_can import ShadowCanHand
-from handio.errors import DeviceTimeout, HandOperationError
+from handio.errors import DeviceTimeout
 from handio.safety import SafetyConfig
 from handio.testing import ReadyProcess, eventually
 from handio.types import WatchdogState
@@ -164,27 +165,6 @@ def test_dropped_frames_lost_cycles_and_limits(bench):
     assert hand_process.stop() == 0
     stats = json.loads(report.read_text())["stats"]
     assert stats["demands_outside_limits"] == 0 and stats["frames_dropped"] > 0
-
-
-def error_after(hand: ShadowCanHand, fault) -> tuple[Exception, float]:
-    """The error ``fault()`` makes ``hand.read`` raise, and the seconds on the hand's clock from
-    the send of the newest answered cycle to the read that raised it (as in test_shadow_can_driver).
-    """
-    last = [hand.read(1.0).time]
-    caught: list[tuple[Exception, float]] = []
-
-    def failed() -> bool:
-        try:
-            last[0] = hand.read(timeout=0).time
-        except (DeviceTimeout, HandOperationError) as exc:
-            caught.append((exc, hand.clock.now()))
-            return True
-        return False
-
-    fault()
-    assert eventually(failed, timeout=5.0), "the fault never surfaced"
-    exc, at = caught[0]
-    return exc, at - last[0]
 
 
 @pytest.mark.slow
