@@ -7,18 +7,16 @@ module of the backend reaches a handio wing or the synthetic demonstrations, eve
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-from test_floors import imports
+from test_floors import ROOT, imports
 
-import backends.cyberglove
 from backends.cyberglove.protocol import TICK_HZ, Record, TimeCode
 from backends.cyberglove.records import DeviceClock
 from handio.recording.glove_replay import load_frame_source
 
-PACKAGE = Path(backends.cyberglove.__file__).parent
+# The checkout's source (CI installs the package elsewhere; the floors are read from the source).
+PACKAGE = ROOT / "backends" / "cyberglove"
 
 
 # The floors (a backend imports only the core and gist) are tests/test_floors.py's, for every
